@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs what locomap's build needs on Debian/Ubuntu: a Rust toolchain (must be present),
+# pkg-config and GDAL's development files (libgdal-dev, which brings PROJ). As root it runs apt;
+# otherwise it prints the exact command to run.
+set -euo pipefail
+
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "locomap setup: cargo not found. Install Rust first: https://rustup.rs (then re-run)." >&2
+  exit 1
+fi
+
+missing=()
+command -v pkg-config >/dev/null 2>&1 || missing+=(pkg-config)
+if ! pkg-config --exists gdal 2>/dev/null; then missing+=(libgdal-dev); fi
+command -v gdalinfo >/dev/null 2>&1 || missing+=(gdal-bin)
+
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" = "0" ]; then
+    echo "locomap setup: installing ${missing[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
+  else
+    echo "locomap setup: missing ${missing[*]}. Run:" >&2
+    echo "  sudo apt-get update && sudo apt-get install -y ${missing[*]}" >&2
+    exit 1
+  fi
+fi
+echo "locomap setup: GDAL $(pkg-config --modversion gdal), $(cargo --version)"

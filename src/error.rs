@@ -1,0 +1,111 @@
+//! The library's error type and the process exit codes the CLI maps it to.
+//!
+//! Every error names the file it came from and, where there is one, the place in it (line, row,
+//! key, cell) and what was expected, so a user can fix the input without reading the code.
+
+use std::path::{Path, PathBuf};
+
+/// Exit codes of the `locomap` binary (documented in the README).
+pub mod exit_code {
+    /// Success.
+    pub const OK: i32 = 0;
+    /// Bad input: a file, a config or a flag is wrong.
+    pub const BAD_INPUT: i32 = 1;
+    /// Nothing to do or no result: no route exists, nothing matched.
+    pub const NO_RESULT: i32 = 2;
+    /// The requested stage is not implemented yet.
+    pub const NOT_IMPLEMENTED: i32 = 3;
+    /// Reading or writing failed for a reason outside the input (disk, permissions, GDAL).
+    pub const IO: i32 = 4;
+}
+
+/// Everything that can go wrong in locomap.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A config file could not be parsed or failed validation.
+    #[error("{path}: {message}")]
+    Config { path: PathBuf, message: String },
+    /// A data file (recording, raster, table, GeoJSON) is malformed or inconsistent.
+    #[error("{path}: {location}: {message}")]
+    Input {
+        path: PathBuf,
+        location: String,
+        message: String,
+    },
+    /// A command-line value is wrong.
+    #[error("{flag}: {message}")]
+    Flag { flag: String, message: String },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// GDAL reported an error while handling a file.
+    #[error("{path}: GDAL: {source}")]
+    Gdal {
+        path: PathBuf,
+        #[source]
+        source: gdal::errors::GdalError,
+    },
+    /// A stage of the pipeline that does not exist yet was asked for.
+    #[error("`{0}` is not implemented yet in this version of locomap")]
+    NotImplemented(&'static str),
+    /// A computation had no result (no route, no data to work on).
+    #[error("{0}")]
+    NoResult(String),
+    /// Invalid data that did not come from a file (an internal consistency check).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl Error {
+    /// The exit code the CLI returns for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Config { .. } | Error::Input { .. } | Error::Flag { .. } | Error::Invalid(_) => {
+                exit_code::BAD_INPUT
+            }
+            Error::NoResult(_) => exit_code::NO_RESULT,
+            Error::NotImplemented(_) => exit_code::NOT_IMPLEMENTED,
+            Error::Io { .. } | Error::Gdal { .. } => exit_code::IO,
+        }
+    }
+
+    /// A config error for `path`.
+    pub fn config(path: &Path, message: impl Into<String>) -> Self {
+        Error::Config {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+
+    /// An input error for `path` at `location` (a row, a cell, a key).
+    pub fn input(path: &Path, location: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Input {
+            path: path.to_path_buf(),
+            location: location.into(),
+            message: message.into(),
+        }
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    /// A GDAL error on `path`.
+    pub fn gdal(path: &Path, source: gdal::errors::GdalError) -> Self {
+        Error::Gdal {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// The library's result type.
+pub type Result<T> = std::result::Result<T, Error>;

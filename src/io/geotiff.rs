@@ -1,0 +1,279 @@
+//! GeoTIFF output and input through GDAL: tiled, DEFLATE-compressed, georeferenced rasters.
+//!
+//! The site's rasters and (later) the layered cost maps go through here so they share one set of
+//! creation options and one way of naming bands.
+
+use crate::error::{Error, Result};
+use crate::io::PendingFile;
+use gdal::raster::{
+    Buffer, ColorEntry, ColorTable, GdalType, PaletteInterpretation, RasterCreationOptions,
+};
+use gdal::spatial_ref::SpatialRef;
+use gdal::{Dataset, DriverManager, Metadata};
+use std::path::Path;
+
+/// A north-up grid: top-left corner, square cells, size and CRS.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSpec {
+    /// x of the grid's west edge (CRS units, metres).
+    pub min_x: f64,
+    /// y of the grid's north edge (CRS units, metres).
+    pub max_y: f64,
+    /// Cell size (metres).
+    pub cell_m: f64,
+    /// Number of columns.
+    pub cols: usize,
+    /// Number of rows.
+    pub rows: usize,
+    /// EPSG code of the CRS.
+    pub epsg: u32,
+}
+
+impl GridSpec {
+    /// The GDAL geotransform of this grid.
+    pub fn geo_transform(&self) -> [f64; 6] {
+        [self.min_x, self.cell_m, 0.0, self.max_y, 0.0, -self.cell_m]
+    }
+
+    /// Centre of cell (col, row) in CRS coordinates.
+    pub fn cell_centre(&self, col: usize, row: usize) -> (f64, f64) {
+        (
+            self.min_x + (col as f64 + 0.5) * self.cell_m,
+            self.max_y - (row as f64 + 0.5) * self.cell_m,
+        )
+    }
+
+    /// The cell containing (x, y), or `None` outside the grid.
+    pub fn cell_of(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        let c = ((x - self.min_x) / self.cell_m).floor();
+        let r = ((self.max_y - y) / self.cell_m).floor();
+        if c < 0.0 || r < 0.0 || c >= self.cols as f64 || r >= self.rows as f64 {
+            None
+        } else {
+            Some((c as usize, r as usize))
+        }
+    }
+}
+
+/// One band to write: its description and row-major values.
+pub struct Band<'a, T> {
+    pub description: &'a str,
+    pub values: &'a [T],
+}
+
+/// Extra per-file settings for [`write_bands`].
+#[derive(Default)]
+pub struct WriteOptions<'a> {
+    /// Nodata value declared on every band.
+    pub nodata: Option<f64>,
+    /// Palette for a single-band UInt8 raster: (code, r, g, b).
+    pub palette: Option<&'a [(u8, u8, u8, u8)]>,
+    /// Dataset-level metadata items (key, value), e.g. which tool made the file.
+    pub metadata: &'a [(&'a str, String)],
+}
+
+/// Writes `bands` as one tiled, DEFLATE-compressed GeoTIFF, atomically.
+pub fn write_bands<T: GdalType + Copy>(
+    path: &Path,
+    grid: &GridSpec,
+    bands: &[Band<'_, T>],
+    options: &WriteOptions<'_>,
+) -> Result<()> {
+    let n = grid.cols * grid.rows;
+    for b in bands {
+        if b.values.len() != n {
+            return Err(Error::Invalid(format!(
+                "{}: band '{}' has {} values, the grid {}",
+                path.display(),
+                b.description,
+                b.values.len(),
+                n
+            )));
+        }
+    }
+    let pending = PendingFile::new(path)?;
+    let g = |e| Error::gdal(path, e);
+    let driver = DriverManager::get_driver_by_name("GTiff").map_err(g)?;
+    let is_float = matches!(
+        T::datatype(),
+        gdal::raster::GdalDataType::Float32 | gdal::raster::GdalDataType::Float64
+    );
+    let predictor = if is_float { "3" } else { "2" };
+    let creation: RasterCreationOptions = [
+        "TILED=YES",
+        "BLOCKXSIZE=256",
+        "BLOCKYSIZE=256",
+        "COMPRESS=DEFLATE",
+        "ZLEVEL=6",
+        &format!("PREDICTOR={predictor}"),
+        if bands.len() > 1 {
+            "INTERLEAVE=BAND"
+        } else {
+            "INTERLEAVE=PIXEL"
+        },
+    ]
+    .into_iter()
+    .collect();
+    {
+        let mut ds = driver
+            .create_with_band_type_with_options::<T, _>(
+                pending.path(),
+                grid.cols,
+                grid.rows,
+                bands.len(),
+                &creation,
+            )
+            .map_err(g)?;
+        ds.set_geo_transform(&grid.geo_transform()).map_err(g)?;
+        let srs = SpatialRef::from_epsg(grid.epsg).map_err(g)?;
+        ds.set_spatial_ref(&srs).map_err(g)?;
+        for (k, v) in options.metadata {
+            ds.set_metadata_item(k, v, "").map_err(g)?;
+        }
+        for (i, b) in bands.iter().enumerate() {
+            let mut band = ds.rasterband(i + 1).map_err(g)?;
+            band.set_description(b.description).map_err(g)?;
+            if let Some(nd) = options.nodata {
+                band.set_no_data_value(Some(nd)).map_err(g)?;
+            }
+            if let Some(pal) = options.palette {
+                let mut table = ColorTable::new(PaletteInterpretation::Rgba);
+                for &(code, r, gg, bb) in pal {
+                    table.set_color_entry(
+                        code as u16,
+                        &ColorEntry::rgba(r as i16, gg as i16, bb as i16, 255),
+                    );
+                }
+                band.set_color_table(&table);
+            }
+            let mut buf = Buffer::new((grid.cols, grid.rows), b.values.to_vec());
+            band.write((0, 0), (grid.cols, grid.rows), &mut buf)
+                .map_err(g)?;
+        }
+        ds.close().map_err(g)?;
+    }
+    pending.commit()
+}
+
+/// A raster band read whole into memory, with its grid and nodata value.
+pub struct RasterData<T> {
+    pub grid: GridSpec,
+    pub values: Vec<T>,
+    pub nodata: Option<f64>,
+}
+
+/// Opens `path` and checks it is a north-up raster in a projected CRS with square cells.
+pub fn open_projected(path: &Path) -> Result<(Dataset, GridSpec)> {
+    let g = |e| Error::gdal(path, e);
+    let ds = Dataset::open(path).map_err(g)?;
+    let gt = ds
+        .geo_transform()
+        .map_err(|_| Error::input(path, "georeferencing", "the raster has no geotransform"))?;
+    if gt[2] != 0.0 || gt[4] != 0.0 {
+        return Err(Error::input(
+            path,
+            "georeferencing",
+            "rotated rasters are not supported; warp it north-up first (gdalwarp)",
+        ));
+    }
+    if (gt[1] + gt[5]).abs() > 1e-9 * gt[1].abs() {
+        return Err(Error::input(
+            path,
+            "georeferencing",
+            format!("cells must be square, got {} × {}", gt[1], -gt[5]),
+        ));
+    }
+    let srs = ds
+        .spatial_ref()
+        .map_err(|_| Error::input(path, "CRS", "the raster declares no CRS"))?;
+    if !srs.is_projected() {
+        return Err(Error::input(
+            path,
+            "CRS",
+            "the raster is not in a projected CRS (metres); warp it first, e.g. gdalwarp -t_srs EPSG:32633",
+        ));
+    }
+    let epsg = srs
+        .auth_code()
+        .map_err(|_| Error::input(path, "CRS", "the CRS has no EPSG code"))? as u32;
+    let (cols, rows) = ds.raster_size();
+    Ok((
+        ds,
+        GridSpec {
+            min_x: gt[0],
+            max_y: gt[3],
+            cell_m: gt[1],
+            cols,
+            rows,
+            epsg,
+        },
+    ))
+}
+
+/// Reads band `index` (1-based) of `path` whole.
+pub fn read_band<T: GdalType + Copy>(path: &Path, index: usize) -> Result<RasterData<T>> {
+    let (ds, grid) = open_projected(path)?;
+    let g = |e| Error::gdal(path, e);
+    let band = ds.rasterband(index).map_err(g)?;
+    let buf = band.read_band_as::<T>().map_err(g)?;
+    let (_, values) = buf.into_shape_and_vec();
+    Ok(RasterData {
+        grid,
+        values,
+        nodata: band.no_data_value(),
+    })
+}
+
+/// Band descriptions of `path`, in order.
+pub fn band_descriptions(path: &Path) -> Result<Vec<String>> {
+    let ds = Dataset::open(path).map_err(|e| Error::gdal(path, e))?;
+    ds.rasterbands()
+        .map(|b| {
+            b.map(|b| b.description().unwrap_or_default())
+                .map_err(|e| Error::gdal(path, e))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn georeferencing_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.tif");
+        let grid = GridSpec {
+            min_x: 470_000.0,
+            max_y: 5_218_000.0,
+            cell_m: 2.0,
+            cols: 300,
+            rows: 200,
+            epsg: 32633,
+        };
+        let values: Vec<f32> = (0..grid.cols * grid.rows).map(|i| i as f32 * 0.5).collect();
+        write_bands(
+            &path,
+            &grid,
+            &[Band {
+                description: "elevation_m",
+                values: &values,
+            }],
+            &WriteOptions {
+                nodata: Some(-9999.0),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let back = read_band::<f32>(&path, 1).unwrap();
+        assert_eq!(back.grid, grid);
+        assert_eq!(back.values, values);
+        assert_eq!(back.nodata, Some(-9999.0));
+        assert_eq!(
+            band_descriptions(&path).unwrap(),
+            vec!["elevation_m".to_string()]
+        );
+        assert_eq!(grid.cell_of(470_001.0, 5_217_999.0), Some((0, 0)));
+        assert_eq!(grid.cell_of(469_999.0, 5_217_999.0), None);
+    }
+}

@@ -1,0 +1,18 @@
+//! locomap: terrain cost maps from a robot's own driving experience and earth-observation
+//! rasters (after Eder et al. 2023, "Traversability analysis for off-road environments using
+//! locomotion experiments and earth observation data").
+//!
+//! Stages (see `docs/method.md`): recordings → features → cleaning → terrain classes →
+//! hold-out → bins and cost table → filling → validation → layered cost maps → planning →
+//! comparison with expert paths → report. Each stage is a module taking typed data.
+
+pub mod config;
+pub mod error;
+pub mod features;
+pub mod geo_crs;
+pub mod io;
+pub mod report;
+pub mod simulate;
+pub mod terrain;
+
+pub use error::{Error, Result};

@@ -1,0 +1,266 @@
+//! The `locomap` command line: parse, call the library, print the error chain once, exit with
+//! a documented code (0 ok, 1 bad input, 2 no result, 3 not implemented yet, 4 I/O).
+
+use clap::{Parser, Subcommand};
+use locomap::error::exit_code;
+use locomap::{Error, config, simulate};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Terrain cost maps from a robot's own driving experience and earth-observation rasters.
+#[derive(Parser)]
+#[command(name = "locomap", version, about, long_about = None)]
+struct Cli {
+    /// Print less (errors only).
+    #[arg(short, long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write the simulated demo world (site, recordings, expert paths, ground truth).
+    ///
+    /// Example: locomap simulate --out /tmp/world --seed 42
+    Simulate {
+        /// Output folder (created if missing; existing files are replaced atomically).
+        #[arg(long)]
+        out: PathBuf,
+        /// Seed of every random choice; the same seed gives byte-identical files.
+        #[arg(long, default_value_t = 42)]
+        seed: u64,
+        /// Skip the full-length Parquet recordings (rasters, samples, truth and experts only).
+        #[arg(long)]
+        no_recordings: bool,
+    },
+    /// Generate the demo world if it is missing, then run the demo run config.
+    Demo {
+        /// Folder holding the demo world (the repository root by default).
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Seed of the world if it has to be generated.
+        #[arg(long, default_value_t = 42)]
+        seed: u64,
+    },
+    /// Locomotion features from a GNSS + IMU recording.
+    Features {
+        #[arg(long)]
+        gnss: PathBuf,
+        #[arg(long)]
+        imu: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Horn slope, aspect and gradient bands of a DEM.
+    Terrain {
+        #[arg(long)]
+        dem: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Build a platform's cost table from its recordings.
+    Table {
+        #[arg(long)]
+        config: PathBuf,
+        #[arg(long)]
+        platform: String,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Validate a cost table on held-out path segments.
+    Validate {
+        #[arg(long)]
+        config: PathBuf,
+        #[arg(long)]
+        platform: String,
+    },
+    /// Layered, direction-dependent cost map (GeoTIFF).
+    Map {
+        #[arg(long)]
+        site: PathBuf,
+        #[arg(long)]
+        table: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// A* route on a layered cost map.
+    Plan {
+        #[arg(long)]
+        map: PathBuf,
+        #[arg(long)]
+        from: String,
+        #[arg(long)]
+        to: String,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Compare a planned route with expert paths (Fréchet distance, cost APE).
+    Compare {
+        #[arg(long)]
+        map: PathBuf,
+        #[arg(long)]
+        planned: PathBuf,
+        #[arg(long, num_args = 1..)]
+        experts: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run every platform of a run config through every stage.
+    Run {
+        #[arg(long)]
+        config: PathBuf,
+    },
+    /// Check configs without running anything (platform, site or run config).
+    Check {
+        /// Config files to check; the kind is told by the file name (site.toml, platforms/*.toml, else run).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::from(exit_code::OK as u8),
+        Err(e) => {
+            eprintln!("locomap: error: {e}");
+            let mut src = std::error::Error::source(&e);
+            while let Some(s) = src {
+                eprintln!("  caused by: {s}");
+                src = s.source();
+            }
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Error> {
+    match cli.command {
+        Command::Simulate {
+            out,
+            seed,
+            no_recordings,
+        } => {
+            let s = simulate::simulate(&out, seed, !no_recordings)?;
+            if !cli.quiet {
+                print_world(&out, &s);
+            }
+            Ok(())
+        }
+        Command::Demo { root, seed } => demo(&root, seed, cli.quiet),
+        Command::Check { files } => {
+            for f in &files {
+                check(f)?;
+                if !cli.quiet {
+                    println!("{}: ok", f.display());
+                }
+            }
+            Ok(())
+        }
+        Command::Features { .. } => Err(Error::NotImplemented("locomap features (issue 3)")),
+        Command::Terrain { .. } => Err(Error::NotImplemented("locomap terrain (issue 4)")),
+        Command::Table { .. } => Err(Error::NotImplemented("locomap table (issue 4)")),
+        Command::Validate { .. } => Err(Error::NotImplemented("locomap validate (issue 5)")),
+        Command::Map { .. } => Err(Error::NotImplemented("locomap map (issue 6)")),
+        Command::Plan { .. } => Err(Error::NotImplemented("locomap plan (issue 6)")),
+        Command::Compare { .. } => Err(Error::NotImplemented("locomap compare (issue 6)")),
+        Command::Run { .. } => Err(Error::NotImplemented("locomap run (issue 7)")),
+    }
+}
+
+/// Loads a config of the kind its name says, so `check` validates it.
+fn check(path: &Path) -> Result<(), Error> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let in_platforms = path
+        .parent()
+        .and_then(|p| p.file_name())
+        .is_some_and(|n| n == "platforms");
+    if name == "site.toml" {
+        config::SiteConfig::load(path).map(|_| ())
+    } else if in_platforms {
+        config::PlatformConfig::load(path).map(|_| ())
+    } else {
+        let run = config::RunConfig::load(path)?;
+        config::SiteConfig::load(&run.resolve(&run.site))?;
+        for p in &run.platforms {
+            config::PlatformConfig::load(&run.resolve(&p.config))?;
+        }
+        Ok(())
+    }
+}
+
+fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
+    let missing: Vec<PathBuf> = simulate::write::expected_files(root)
+        .into_iter()
+        .filter(|p| !p.is_file())
+        .collect();
+    if !missing.is_empty() {
+        if !quiet {
+            println!(
+                "locomap demo: generating the demo world in {} (seed {seed}) ...",
+                root.display()
+            );
+        }
+        let s = simulate::simulate(root, seed, true)?;
+        if !quiet {
+            print_world(root, &s);
+        }
+    } else if !quiet {
+        println!(
+            "locomap demo: the demo world in {} is complete",
+            root.display()
+        );
+    }
+    let run_path = root.join("demo.toml");
+    check(&run_path)?;
+    if !quiet {
+        println!(
+            "locomap demo: {} and every config it names are valid",
+            run_path.display()
+        );
+        println!(
+            "locomap demo: not yet implemented, so not run: features, cleaning, terrain classes, cost tables, \
+             validation, cost maps, planning, comparison, report (issues 3-7)"
+        );
+    }
+    Ok(())
+}
+
+fn print_world(out: &Path, s: &simulate::WorldSummary) {
+    println!("world written to {}", out.display());
+    println!(
+        "  site: {} x {} cells of {} m, EPSG:{}, mean slope {:.1} deg, {:.0} % steeper than 15 deg, max {:.1} deg",
+        s.grid.cols,
+        s.grid.rows,
+        s.grid.cell_m,
+        s.grid.epsg,
+        s.mean_slope_deg,
+        100.0 * s.share_steeper_15,
+        s.max_slope_deg
+    );
+    let shares: Vec<String> = s
+        .land_cover_share
+        .iter()
+        .map(|(a, f)| format!("{a} {:.1}%", 100.0 * f))
+        .collect();
+    println!("  land cover: {}", shares.join(", "));
+    for r in &s.recordings {
+        println!(
+            "  {:<10} {}: {:>6.0} m in {:>5.0} s, {} GNSS / {} IMU rows, {} interventions, {} attempts, {} backtracks{}",
+            r.platform,
+            r.route,
+            r.length_m,
+            r.duration_s,
+            r.gnss_rows,
+            r.imu_rows,
+            r.interventions,
+            r.attempts,
+            r.backtracks,
+            if r.cut_short { ", cut short" } else { "" }
+        );
+    }
+}

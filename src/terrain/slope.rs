@@ -1,0 +1,161 @@
+//! Horn's 3×3 gradient of a DEM and the slope quantities derived from it.
+//!
+//! Horn (1981), "Hill shading and the reflectance map": the gradient at a cell is a weighted
+//! difference of its eight neighbours (weights 1-2-1). Borders replicate the edge cells; a
+//! nodata neighbour is replaced by the centre value; a nodata centre gives NaN.
+
+use rayon::prelude::*;
+
+/// The gradient of a DEM: dz/dx (towards east) and dz/dy (towards north), in metres per metre.
+pub struct Gradient {
+    pub cols: usize,
+    pub rows: usize,
+    pub dz_dx: Vec<f32>,
+    pub dz_dy: Vec<f32>,
+}
+
+/// Horn gradient of a row-major, north-up DEM with square cells of `cell_m` metres.
+/// `nodata` cells (and NaN) give NaN gradients.
+pub fn horn_gradient(
+    z: &[f32],
+    cols: usize,
+    rows: usize,
+    cell_m: f64,
+    nodata: Option<f32>,
+) -> Gradient {
+    let is_nd = |v: f32| v.is_nan() || nodata.is_some_and(|nd| v == nd);
+    let mut dz_dx = vec![0.0f32; cols * rows];
+    let mut dz_dy = vec![0.0f32; cols * rows];
+    let inv = 1.0 / (8.0 * cell_m);
+    dz_dx
+        .par_chunks_mut(cols)
+        .zip(dz_dy.par_chunks_mut(cols))
+        .enumerate()
+        .for_each(|(r, (gx_row, gy_row))| {
+            let rn = r.saturating_sub(1);
+            let rs = (r + 1).min(rows - 1);
+            for c in 0..cols {
+                let centre = z[r * cols + c];
+                if is_nd(centre) {
+                    gx_row[c] = f32::NAN;
+                    gy_row[c] = f32::NAN;
+                    continue;
+                }
+                let cw = c.saturating_sub(1);
+                let ce = (c + 1).min(cols - 1);
+                let at = |rr: usize, cc: usize| {
+                    let v = z[rr * cols + cc];
+                    if is_nd(v) { centre as f64 } else { v as f64 }
+                };
+                let (a, b, cc_, d, f, g, h, i) = (
+                    at(rn, cw),
+                    at(rn, c),
+                    at(rn, ce),
+                    at(r, cw),
+                    at(r, ce),
+                    at(rs, cw),
+                    at(rs, c),
+                    at(rs, ce),
+                );
+                gx_row[c] = (((cc_ + 2.0 * f + i) - (a + 2.0 * d + g)) * inv) as f32;
+                gy_row[c] = (((a + 2.0 * b + cc_) - (g + 2.0 * h + i)) * inv) as f32;
+            }
+        });
+    Gradient {
+        cols,
+        rows,
+        dz_dx,
+        dz_dy,
+    }
+}
+
+impl Gradient {
+    /// Steepest slope of cell `i` in degrees.
+    pub fn slope_deg(&self, i: usize) -> f32 {
+        (self.dz_dx[i].hypot(self.dz_dy[i])).atan().to_degrees()
+    }
+
+    /// Aspect of cell `i`: the compass direction the slope faces (downhill), degrees clockwise from north.
+    pub fn aspect_deg(&self, i: usize) -> f32 {
+        let (gx, gy) = (self.dz_dx[i], self.dz_dy[i]);
+        if gx == 0.0 && gy == 0.0 {
+            return f32::NAN;
+        }
+        // Downhill direction is −∇z.
+        let a = (-gx).atan2(-gy).to_degrees();
+        if a < 0.0 { a + 360.0 } else { a }
+    }
+
+    /// Directional slope of cell `i` for travel towards `heading_deg` (clockwise from north):
+    /// positive uphill, negative downhill, in degrees.
+    pub fn directional_slope_deg(&self, i: usize, heading_deg: f64) -> f64 {
+        directional_slope_deg(self.dz_dx[i] as f64, self.dz_dy[i] as f64, heading_deg)
+    }
+}
+
+/// `atan(∇z · ĥ)` in degrees for the heading ĥ = (sin h, cos h).
+pub fn directional_slope_deg(dz_dx: f64, dz_dy: f64, heading_deg: f64) -> f64 {
+    let h = heading_deg.to_radians();
+    (dz_dx * h.sin() + dz_dy * h.cos()).atan().to_degrees()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plane(cols: usize, rows: usize, cell: f64, ax: f64, ay: f64) -> Vec<f32> {
+        // z = ax·x + ay·y with y growing northwards (row 0 is north).
+        (0..rows)
+            .flat_map(|r| {
+                (0..cols)
+                    .map(move |c| (ax * c as f64 * cell + ay * (rows - 1 - r) as f64 * cell) as f32)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn plane_gradient_is_exact_inside() {
+        let z = plane(7, 6, 2.0, 0.3, -0.2);
+        let g = horn_gradient(&z, 7, 6, 2.0, None);
+        let i = 3 * 7 + 3;
+        assert!((g.dz_dx[i] - 0.3).abs() < 1e-5);
+        assert!((g.dz_dy[i] + 0.2).abs() < 1e-5);
+        let expected = (0.3f64.hypot(0.2)).atan().to_degrees() as f32;
+        assert!((g.slope_deg(i) - expected).abs() < 1e-3);
+    }
+
+    #[test]
+    fn paraboloid_matches_hand_computation() {
+        // z = x², cell 1: Horn at x = 3 gives ((4²+2·4²+4²) − (2²+2·2²+2²)) / 8 = (64 − 16)/8 = 6 = 2x.
+        let z: Vec<f32> = (0..5)
+            .flat_map(|_| (0..7).map(|c| (c * c) as f32))
+            .collect();
+        let g = horn_gradient(&z, 7, 5, 1.0, None);
+        assert!((g.dz_dx[2 * 7 + 3] - 6.0).abs() < 1e-6);
+        assert_eq!(g.dz_dy[2 * 7 + 3], 0.0);
+    }
+
+    #[test]
+    fn directional_slope_sign() {
+        // Terrain rising to the east: driving east is uphill, west downhill, north flat.
+        assert!(directional_slope_deg(0.2, 0.0, 90.0) > 11.0);
+        assert!(directional_slope_deg(0.2, 0.0, 270.0) < -11.0);
+        assert!(directional_slope_deg(0.2, 0.0, 0.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn aspect_faces_downhill() {
+        let z = plane(5, 5, 1.0, 0.5, 0.0); // rising east, so it faces west
+        let g = horn_gradient(&z, 5, 5, 1.0, None);
+        assert!((g.aspect_deg(12) - 270.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn nodata_centre_gives_nan() {
+        let mut z = plane(5, 5, 1.0, 0.5, 0.0);
+        z[12] = -9999.0;
+        let g = horn_gradient(&z, 5, 5, 1.0, Some(-9999.0));
+        assert!(g.dz_dx[12].is_nan());
+        assert!(g.dz_dx[13].is_finite());
+    }
+}
