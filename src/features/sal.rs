@@ -68,7 +68,7 @@ impl SpectralArcLength {
         self.magnitude
             .extend(self.spectrum.iter().map(|c| c.norm()));
         let max = self.magnitude.iter().cloned().fold(0.0, f64::max);
-        if !(max > 0.0) {
+        if max.is_nan() || max <= 0.0 {
             return None;
         }
         self.magnitude.iter_mut().for_each(|m| *m /= max);

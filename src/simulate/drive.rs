@@ -97,6 +97,22 @@ pub fn operator_route(
     to: (f64, f64),
     platform: Option<&Behaviour>,
 ) -> Option<Vec<(f64, f64)>> {
+    // The operator first avoids ground steeper than 34°, and accepts up to 42° if there is no other way.
+    match platform {
+        Some(_) => route_with_limit(site, grad, from, to, platform, 0.0),
+        None => route_with_limit(site, grad, from, to, None, 34.0)
+            .or_else(|| route_with_limit(site, grad, from, to, None, 42.0)),
+    }
+}
+
+fn route_with_limit(
+    site: &Site,
+    grad: &Gradient,
+    from: (f64, f64),
+    to: (f64, f64),
+    platform: Option<&Behaviour>,
+    generic_limit_deg: f64,
+) -> Option<Vec<(f64, f64)>> {
     let (a, b) = (
         cell_index(site, from.0, from.1)?,
         cell_index(site, to.0, to.1)?,
@@ -118,7 +134,7 @@ pub fn operator_route(
             let limit = match platform {
                 Some(p) if p.cannot.contains(&lc[q]) => return None,
                 Some(p) => p.max_uphill_deg.min(p.max_downhill_deg) - 3.0,
-                None => 34.0,
+                None => generic_limit_deg,
             };
             if s > limit {
                 return None;

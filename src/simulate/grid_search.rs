@@ -45,6 +45,7 @@ impl PartialOrd for Entry {
 ///
 /// `step_cost(a, b, dist_m)` returns the cost of moving a → b or `None` when forbidden;
 /// it must be ≥ `min_cost_per_m · dist_m` for the heuristic to stay admissible.
+#[allow(clippy::too_many_arguments)]
 pub fn astar(
     cols: usize,
     rows: usize,

@@ -132,7 +132,7 @@ pub fn planned_routes(s: &site::Site) -> Vec<Vec<(f64, f64)>> {
         near(RO, (vil.0, vil.1 - 200.0)),
     ];
     let route2 = vec![
-        near(DR, (hut.0 + 60.0, hut.1 + 40.0)),
+        near(DR, (alp.0 - 40.0, alp.1 - 10.0)),
         near(HV, (hut.0 + 160.0, hut.1 + 90.0)),
         near(AM, (alp.0 - 120.0, alp.1 - 80.0)),
         near(MV, (alp.0 + 60.0, alp.1 - 160.0)),

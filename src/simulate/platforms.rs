@@ -338,9 +338,10 @@ impl Behaviour {
             && slope_deg >= -self.max_downhill_deg
     }
 
-    /// Vibration amplitude [rad/s] in the 20–35 Hz band at speed `v` on `lc`.
+    /// Vibration amplitude [rad/s] in the 20–35 Hz band at speed `v` on `lc`
+    /// (the roughness table scaled by 0.25: amplitudes of 0.02–0.2 rad/s at 1 m/s).
     pub fn vibration(&self, lc: u8, v: f64) -> f64 {
-        self.roughness[lc as usize] * (0.25 + 0.75 * (v.max(0.0) / 1.0).powf(0.8))
+        0.25 * self.roughness[lc as usize] * (0.25 + 0.75 * (v.max(0.0) / 1.0).powf(0.8))
     }
 }
 

@@ -90,6 +90,7 @@ pub struct ImuSynth {
     phase_gait: f64,
     phase_track: f64,
     phase_motor: f64,
+    phase_body: [f64; 3],
     bias: [f64; 3],
     first: bool,
 }
@@ -126,6 +127,11 @@ impl ImuSynth {
             phase_gait: 0.0,
             phase_track: 0.0,
             phase_motor: 0.0,
+            phase_body: [
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(0.0..1.0),
+            ],
             bias: [0.003 * gauss(rng), 0.003 * gauss(rng), 0.002 * gauss(rng)],
             first: true,
         }
@@ -162,6 +168,13 @@ impl ImuSynth {
             0.6 * sway_amp * bp_gain(1.5) * 0.35 * TAU * 1.1 * self.sway[1].step(gauss(rng));
 
         let mut sig = [0.0; 3];
+        // Body motion while driving: steering corrections and suspension pitching near 1–2 Hz.
+        // It dominates the gyro spectrum, so SAL measures the in-band vibration against it.
+        for (k, ph) in self.phase_body.iter_mut().enumerate() {
+            let f = [1.3, 1.7, 0.9][k] * (1.0 + 0.1 * gauss(rng) * DT.sqrt());
+            *ph = (*ph + f * DT).fract();
+            sig[k] += [0.1, 0.3, 0.3][k] * (0.3 + 0.7 * v.min(1.5)) * (TAU * *ph).sin();
+        }
         // Platform signatures.
         if let Some(gait) = p.gait_hz {
             let f = gait * (0.7 + 0.3 * v);
@@ -179,14 +192,14 @@ impl ImuSynth {
                 0.0
             };
             let hard = 0.3 + p.roughness[x.land_cover as usize];
-            sig[0] += 1.8 * hard * self.impact[0].step(strike * 10.0);
-            sig[1] += 1.8 * hard * self.impact[1].step(strike * 10.0);
+            sig[0] += 0.45 * hard * self.impact[0].step(strike * 10.0);
+            sig[1] += 0.45 * hard * self.impact[1].step(strike * 10.0);
         }
         if let Some(link) = p.track_link_m {
             let f = v / link;
             self.phase_track = (self.phase_track + f * DT).fract();
             let ph = TAU * self.phase_track;
-            let hard = if matches!(x.land_cover, 3 | 4 | 5) {
+            let hard = if matches!(x.land_cover, 3..=5) {
                 1.0
             } else {
                 0.4

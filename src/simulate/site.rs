@@ -419,7 +419,7 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
     // --- soften artificial embankments -------------------------------------------------------
     // Where cut and fill made the ground steeper than 38° but nature did not, relax the DEM
     // towards its neighbours (a few diffusion sweeps), as earthworks settle into the slope.
-    for _ in 0..12 {
+    for _ in 0..60 {
         let zf: Vec<f32> = z.iter().map(|&v| v as f32).collect();
         let g = horn_gradient(&zf, cols, rows, CELL_M, None);
         let mut changed = 0;
@@ -663,7 +663,7 @@ fn grade_way(
     max_grade: f64,
     half_w: f64,
 ) {
-    let outer = half_w + 40.0;
+    let outer = half_w + 9.0;
     let pts = densify(line, 1.0);
     if pts.len() < 2 {
         return;
@@ -718,8 +718,9 @@ fn grade_way(
     let mut cells: Vec<_> = nearest.into_iter().collect();
     cells.sort_unstable_by_key(|e| e.0);
     for (i, (d, target)) in cells {
-        // Embankments no steeper than about 27°: the blend widens with the cut or fill height.
-        let shoulder = (2.0 * (target - z[i]).abs()).max(4.0);
+        // Embankments widen with the cut or fill height (up to 8 m); what stays too steep is
+        // relaxed afterwards.
+        let shoulder = (2.0 * (target - z[i]).abs()).clamp(4.0, 8.0);
         let w = 1.0 - smoothstep(half_w, half_w + shoulder, d);
         z[i] = w * target + (1.0 - w) * z[i];
     }

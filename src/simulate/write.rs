@@ -304,7 +304,7 @@ pub fn write_world(
                 &traversable,
                 &edges,
                 [20.0, 35.0],
-                seed ^ (pi as u64 + 1) * 0x9E37,
+                seed ^ ((pi as u64 + 1) * 0x9E37),
             );
             let mut t = String::from(
                 "land_cover,slope_class,traversable,speed_mps,sal,stability,windows\n",

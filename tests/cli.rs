@@ -1,0 +1,88 @@
+//! The `locomap` binary: exit codes and messages for bad configs and unimplemented stages.
+
+use std::process::Command;
+
+fn locomap() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_locomap"))
+}
+
+#[test]
+fn bad_platform_config_names_file_and_key_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let pdir = dir.path().join("platforms");
+    std::fs::create_dir_all(&pdir).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/platforms/tracked.toml"
+    ))
+    .unwrap();
+    let bad = text.replace(
+        "velocity = 1.0\nsmoothness = 0.5",
+        "velocity = 12.0\nsmoothness = 0.5",
+    );
+    let path = pdir.join("tracked.toml");
+    std::fs::write(&path, bad).unwrap();
+    let out = locomap()
+        .args(["check", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("tracked.toml") && err.contains("cost.profiles.balanced.velocity = 12"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn unknown_key_in_site_config_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("site.toml");
+    std::fs::write(&path, "[site]\nname = \"x\"\ndem = \"d.tif\"\nland_cover = \"l.tif\"\ncrs = \"EPSG:32633\"\nresolution = 2\n").unwrap();
+    let out = locomap()
+        .args(["check", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("site.toml") && err.contains("resolution") && err.contains("line 6"),
+        "{err}"
+    );
+}
+
+#[test]
+fn committed_configs_are_valid() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let out = locomap()
+        .current_dir(root)
+        .args(["check", "demo.toml"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn stages_not_built_yet_say_so_and_exit_3() {
+    let out = locomap()
+        .args(["run", "--config", "demo.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not implemented yet"));
+}
+
+#[test]
+fn missing_config_file_is_an_io_error_naming_it() {
+    let out = locomap()
+        .args(["check", "/nonexistent/platforms/x.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(4));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/platforms/x.toml"));
+}
