@@ -6,6 +6,16 @@ fn locomap() -> Command {
     Command::new(env!("CARGO_BIN_EXE_locomap"))
 }
 
+/// Runs `locomap check PATH`, asserts exit code 1 and returns stderr.
+fn check_exit_1(path: &std::path::Path) -> String {
+    let out = locomap()
+        .args(["check", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 #[test]
 fn bad_platform_config_names_file_and_key_and_exits_1() {
     let dir = tempfile::tempdir().unwrap();
@@ -22,12 +32,7 @@ fn bad_platform_config_names_file_and_key_and_exits_1() {
     );
     let path = pdir.join("tracked.toml");
     std::fs::write(&path, bad).unwrap();
-    let out = locomap()
-        .args(["check", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = check_exit_1(&path);
     assert!(
         err.contains("tracked.toml") && err.contains("cost.profiles.balanced.velocity = 12"),
         "{err}"
@@ -40,12 +45,7 @@ fn unknown_key_in_site_config_is_rejected() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("site.toml");
     std::fs::write(&path, "[site]\nname = \"x\"\ndem = \"d.tif\"\nland_cover = \"l.tif\"\ncrs = \"EPSG:32633\"\nresolution = 2\n").unwrap();
-    let out = locomap()
-        .args(["check", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = check_exit_1(&path);
     assert!(
         err.contains("site.toml") && err.contains("resolution") && err.contains("line 6"),
         "{err}"
