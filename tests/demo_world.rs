@@ -93,15 +93,14 @@ fn site_statistics_match_an_alpine_slope() {
     }
 }
 
-/// Known defect (issue 2 stays open): road grading on the switchback roads leaves embankments
-/// steeper than 60° on about 1 % of the cells; the relaxation pass does not remove them yet.
+/// Graded ways blend into the hillside: 99.5 % of the cells at most 45°, and steeper than 50°
+/// only on cliffs (C) and building walls, apart from a handful of cells (< 0.05 %).
 #[test]
-#[ignore = "known defect: graded switchbacks leave steep embankments (see issue 2 notes)"]
 fn slopes_stay_below_50_degrees_outside_cliffs() {
     let (dir, _) = world();
-    // Steep but not absurd: 99.5 % of the cells at most 50°, only cliffs and building walls beyond.
     let site = SiteConfig::load(&dir.path().join("rasters/seetal/site.toml")).unwrap();
     let dem = read_band::<f32>(&site.dem_path(), 1).unwrap();
+    let lc = read_band::<u8>(&site.land_cover_path(), 1).unwrap();
     let g = locomap::terrain::horn_gradient(
         &dem.values,
         dem.grid.cols,
@@ -109,10 +108,33 @@ fn slopes_stay_below_50_degrees_outside_cliffs() {
         dem.grid.cell_m,
         dem.nodata.map(|v| v as f32),
     );
+    let code = |abbr: &str| site.legend.iter().find(|l| l.abbr == abbr).unwrap().code;
+    let (cliff, building) = (code("C"), code("B"));
     let mut slopes: Vec<f32> = (0..dem.values.len()).map(|i| g.slope_deg(i)).collect();
+    let odd = (0..dem.values.len())
+        .filter(|&i| slopes[i] > 50.0 && lc.values[i] != cliff && lc.values[i] != building)
+        .count();
     slopes.sort_by(f32::total_cmp);
     let p995 = slopes[slopes.len() * 995 / 1000];
-    assert!((35.0..=50.0).contains(&p995), "p99.5 slope {p995}");
+    assert!((35.0..=45.0).contains(&p995), "p99.5 slope {p995}");
+    assert!(
+        (odd as f64) < 0.0005 * slopes.len() as f64,
+        "{odd} non-cliff cells steeper than 50°"
+    );
+}
+
+#[test]
+fn every_platform_drives_both_routes() {
+    let (_, s) = world();
+    for r in &s.recordings {
+        assert!(
+            r.length_m > 1_500.0 && r.length_m < 4_000.0,
+            "{} {}: {:.0} m",
+            r.platform,
+            r.route,
+            r.length_m
+        );
+    }
 }
 
 #[test]

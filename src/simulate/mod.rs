@@ -16,6 +16,7 @@ pub mod write;
 use crate::error::{Error, Result};
 use crate::io::geotiff::GridSpec;
 use crate::terrain::horn_gradient;
+use crate::terrain::slope::Gradient;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
@@ -81,7 +82,7 @@ pub fn simulate(out: &Path, seed: u64, full_recordings: bool) -> Result<WorldSum
     let grid = demo_grid()?;
     let site = site::build(seed, grid);
     let grad = horn_gradient(&site.dem, grid.cols, grid.rows, grid.cell_m, None);
-    let routes = planned_routes(&site);
+    let routes = planned_routes(&site, &grad);
     let behaviours = platforms::all();
     let drives: Vec<Vec<drive::Drive>> = behaviours
         .par_iter()
@@ -114,10 +115,11 @@ pub fn simulate(out: &Path, seed: u64, full_recordings: bool) -> Result<WorldSum
 
 /// The two planned recording routes (local metres), shared by all platforms like the paper's
 /// Route 1 (forest, pasture, roads) and Route 2 (alpine: high vegetation, meadows, shrubs).
-pub fn planned_routes(s: &site::Site) -> Vec<Vec<(f64, f64)>> {
+pub fn planned_routes(s: &site::Site, grad: &Gradient) -> Vec<Vec<(f64, f64)>> {
     use site::code::*;
     let p = s.places;
-    let near = |class: u8, (u, v): (f64, f64)| find_near(s, class, (u, v), 160.0).unwrap_or((u, v));
+    let near =
+        |class: u8, (u, v): (f64, f64)| find_near(s, grad, class, (u, v), 160.0).unwrap_or((u, v));
     let (vil, hut, alp) = (p.village, p.hut, p.alpine_pasture);
     let route1 = vec![
         near(RO, (vil.0, vil.1 - 260.0)),
@@ -146,8 +148,18 @@ pub fn planned_routes(s: &site::Site) -> Vec<Vec<(f64, f64)>> {
     vec![route1, route2]
 }
 
-/// The cell of `class` nearest to `at` within `radius` metres (ties broken by index).
-pub fn find_near(s: &site::Site, class: u8, at: (f64, f64), radius: f64) -> Option<(f64, f64)> {
+/// Steepest ground [deg] a planner puts a waypoint on: never on an embankment or a crag.
+pub const MAX_WAYPOINT_SLOPE_DEG: f32 = 20.0;
+
+/// The cell of `class` nearest to `at` within `radius` metres whose slope is at most
+/// [`MAX_WAYPOINT_SLOPE_DEG`] (ties broken by index).
+pub fn find_near(
+    s: &site::Site,
+    grad: &Gradient,
+    class: u8,
+    at: (f64, f64),
+    radius: f64,
+) -> Option<(f64, f64)> {
     let mut best: Option<(f64, usize)> = None;
     let r = (radius / site::CELL_M) as i64;
     let c0 = drive::cell_index(s, at.0.clamp(1.0, 1999.0), at.1.clamp(1.0, 1999.0))?;
@@ -159,7 +171,7 @@ pub fn find_near(s: &site::Site, class: u8, at: (f64, f64), radius: f64) -> Opti
                 continue;
             }
             let i = rw as usize * s.grid.cols + c as usize;
-            if s.land_cover[i] != class {
+            if s.land_cover[i] != class || grad.slope_deg(i) > MAX_WAYPOINT_SLOPE_DEG {
                 continue;
             }
             let d = (dc * dc + dr * dr) as f64;

@@ -120,7 +120,7 @@ pub fn tracked() -> Behaviour {
         gait_hz: None,
         track_link_m: Some(0.14),
         motor_hz: None,
-        max_failures: 6,
+        max_failures: 14,
         intervention_every_s: 900.0,
     }
 }
@@ -182,7 +182,7 @@ pub fn wheeled() -> Behaviour {
         gait_hz: None,
         track_link_m: None,
         motor_hz: Some(44.0),
-        max_failures: 6,
+        max_failures: 14,
         intervention_every_s: 700.0,
     }
 }
@@ -244,7 +244,7 @@ pub fn legged() -> Behaviour {
         gait_hz: Some(1.7),
         track_link_m: None,
         motor_hz: None,
-        max_failures: 4,
+        max_failures: 12,
         intervention_every_s: 800.0,
     }
 }
@@ -307,7 +307,7 @@ pub fn ackermann() -> Behaviour {
         gait_hz: None,
         track_link_m: None,
         motor_hz: Some(46.0),
-        max_failures: 6,
+        max_failures: 14,
         intervention_every_s: 1000.0,
     }
 }

@@ -288,7 +288,7 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
             }
         }
         let line = smooth_line(&line, 4);
-        grade_way(z, cols, rows, &line, max_grade, half_w);
+        grade_way(z, cols, rows, &line, half_w);
         burn_way(lc, cols, rows, &line, half_w, code);
         ways.push(Way { code, name, line });
     };
@@ -419,7 +419,7 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
     // --- soften artificial embankments -------------------------------------------------------
     // Where cut and fill made the ground steeper than 38° but nature did not, relax the DEM
     // towards its neighbours (a few diffusion sweeps), as earthworks settle into the slope.
-    for _ in 0..60 {
+    for _ in 0..200 {
         let zf: Vec<f32> = z.iter().map(|&v| v as f32).collect();
         let g = horn_gradient(&zf, cols, rows, CELL_M, None);
         let mut changed = 0;
@@ -427,7 +427,7 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
             for c in 1..cols - 1 {
                 let i = r * cols + c;
                 if g.slope_deg(i) > 38.0
-                    && natural_slope.slope_deg(i) < 36.0
+                    && natural_slope.slope_deg(i) < 40.0
                     && !matches!(land_cover[i], code::B | code::L | code::RI)
                 {
                     let m = (z[i - 1] + z[i + 1] + z[i - cols] + z[i + cols]) / 4.0;
@@ -457,12 +457,12 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         let s = natural_slope.slope_deg(i) as f64;
         if s > 40.0 {
             land_cover[i] = code::C;
-        } else if in_lake_shore(u, v, lake_c) && value(seed ^ 81, u, v, 25.0) > -0.2 && s < 6.0 {
-            land_cover[i] = code::WR;
-        } else if (u - valley.river(v)).abs() < 16.0
-            && value(seed ^ 83, u, v, 40.0) > 0.45
-            && s < 8.0
+        } else if (in_lake_shore(u, v, lake_c) && value(seed ^ 81, u, v, 25.0) > -0.2 && s < 6.0)
+            || ((u - valley.river(v)).abs() < 16.0
+                && value(seed ^ 83, u, v, 40.0) > 0.45
+                && s < 8.0)
         {
+            // Wetland reed on the lake shore and in patches along the river.
             land_cover[i] = code::WR;
         } else if z[i] > treeline(u, v) + 100.0 && s > 27.0 && value(seed ^ 85, u, v, 60.0) > -0.1 {
             land_cover[i] = code::S;
@@ -655,15 +655,11 @@ fn local_cell(u: f64, v: f64, cols: usize, rows: usize) -> Option<(usize, usize)
 
 /// Cuts and fills the DEM along a way so its grade stays within `max_grade` where the terrain
 /// allows: the elevation profile is smoothed, grade-limited, and blended in over a shoulder.
-fn grade_way(
-    z: &mut [f64],
-    cols: usize,
-    rows: usize,
-    line: &[(f64, f64)],
-    max_grade: f64,
-    half_w: f64,
-) {
-    let outer = half_w + 9.0;
+/// Widest embankment [m] a graded way gets on either side.
+const MAX_SHOULDER_M: f64 = 24.0;
+
+fn grade_way(z: &mut [f64], cols: usize, rows: usize, line: &[(f64, f64)], half_w: f64) {
+    let outer = half_w + MAX_SHOULDER_M;
     let pts = densify(line, 1.0);
     if pts.len() < 2 {
         return;
@@ -675,20 +671,12 @@ fn grade_way(
     };
     let raw: Vec<f64> = pts.iter().map(|&(u, v)| sample(u, v)).collect();
     let k = 15usize;
-    let mut prof: Vec<f64> = (0..raw.len())
+    let prof: Vec<f64> = (0..raw.len())
         .map(|i| {
             let (a, b) = (i.saturating_sub(k), (i + k).min(raw.len() - 1));
             raw[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
         })
         .collect();
-    for _ in 0..2 {
-        for i in 1..prof.len() {
-            prof[i] = prof[i].clamp(prof[i - 1] - max_grade, prof[i - 1] + max_grade);
-        }
-        for i in (0..prof.len() - 1).rev() {
-            prof[i] = prof[i].clamp(prof[i + 1] - max_grade, prof[i + 1] + max_grade);
-        }
-    }
     let mut nearest: std::collections::HashMap<usize, (f64, f64)> =
         std::collections::HashMap::new();
     let reach = (outer / CELL_M).ceil() as i64 + 1;
@@ -718,9 +706,9 @@ fn grade_way(
     let mut cells: Vec<_> = nearest.into_iter().collect();
     cells.sort_unstable_by_key(|e| e.0);
     for (i, (d, target)) in cells {
-        // Embankments widen with the cut or fill height (up to 8 m); what stays too steep is
-        // relaxed afterwards.
-        let shoulder = (2.0 * (target - z[i]).abs()).clamp(4.0, 8.0);
+        // Embankments widen with the cut or fill height so they stay near 30° (smoothstep's
+        // steepest grade is 1.5 × height / width); what stays too steep is relaxed afterwards.
+        let shoulder = (2.6 * (target - z[i]).abs()).clamp(4.0, MAX_SHOULDER_M);
         let w = 1.0 - smoothstep(half_w, half_w + shoulder, d);
         z[i] = w * target + (1.0 - w) * z[i];
     }

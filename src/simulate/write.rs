@@ -199,9 +199,9 @@ pub fn write_world(
             .map(|i| site.dem[i] as f64)
             .unwrap_or(0.0)
     };
-    let task_from =
-        super::find_near(site, code::RO, site.places.village, 100.0).unwrap_or(site.places.village);
-    let task_to = super::find_near(site, code::DR, site.places.alpine_pasture, 100.0)
+    let task_from = super::find_near(site, grad, code::RO, site.places.village, 100.0)
+        .unwrap_or(site.places.village);
+    let task_to = super::find_near(site, grad, code::DR, site.places.alpine_pasture, 100.0)
         .unwrap_or(site.places.alpine_pasture);
     let per_platform: Vec<Result<(Vec<RecordingSummary>, Vec<TruthRow>)>> = behaviours
         .par_iter()
