@@ -430,6 +430,29 @@ pub struct PlatformConfig {
 }
 
 impl PlatformConfig {
+    /// The paper's defaults for a platform nobody described (used when `--platform` is omitted).
+    pub fn generic() -> Self {
+        Self {
+            platform: PlatformInfo {
+                name: "generic".into(),
+                description: "defaults of the method (no platform config given)".into(),
+                locomotion: Locomotion::Other,
+                mass_kg: 0.0,
+                length_m: 0.0,
+                width_m: 0.0,
+                height_m: None,
+                max_speed_mps: 2.0,
+            },
+            window: WindowConfig::default(),
+            features: FeatureConfig::default(),
+            gmm: GmmConfig::default(),
+            table: TableConfig::default(),
+            cost: CostConfig::default(),
+            map: MapConfig::default(),
+            validation: ValidationConfig::default(),
+        }
+    }
+
     /// Reads and validates a platform config.
     pub fn load(path: &Path) -> Result<Self> {
         let cfg: Self = read_toml(path)?;

@@ -6,12 +6,16 @@
 //! hold-out → bins and cost table → filling → validation → layered cost maps → planning →
 //! comparison with expert paths → report. Each stage is a module taking typed data.
 
+pub mod clean;
 pub mod config;
 pub mod error;
 pub mod features;
 pub mod geo_crs;
 pub mod io;
+pub mod pipeline;
+pub mod recording;
 pub mod report;
+pub mod sample;
 pub mod simulate;
 pub mod terrain;
 

@@ -3,7 +3,8 @@
 
 use clap::{Parser, Subcommand};
 use locomap::error::exit_code;
-use locomap::{Error, config, simulate};
+use locomap::recording::ReadOptions;
+use locomap::{Error, config, pipeline, simulate};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -43,12 +44,39 @@ enum Command {
         #[arg(long, default_value_t = 42)]
         seed: u64,
     },
-    /// Locomotion features from a GNSS + IMU recording.
+    /// Locomotion features from a GNSS + IMU recording: one row per grid time.
+    ///
+    /// Writes t, x, y, heading_deg, speed_mps, sal (or sparc), stability, dropped (empty, or
+    /// gap / intervention / gmm_gnss / gmm_imu).
+    ///
+    /// Example: locomap features --gnss recordings/sample/gnss.csv --imu recordings/sample/imu.csv
+    /// --platform platforms/tracked.toml --site rasters/seetal/site.toml --out /tmp/samples.csv
     Features {
+        /// GNSS file (CSV or Parquet): t, lat, lon, alt.
         #[arg(long)]
         gnss: PathBuf,
+        /// IMU file (CSV or Parquet): t, gx, gy, gz, ax, ay, az [, roll].
         #[arg(long)]
         imu: PathBuf,
+        /// Operator interventions (CSV or Parquet: t_start, t_end [, reason]).
+        #[arg(long)]
+        interventions: Option<PathBuf>,
+        /// Platform config (window, features, GMM); the method's defaults without it.
+        #[arg(long)]
+        platform: Option<PathBuf>,
+        /// Site config: positions in its CRS. Without it: UTM of the first fix's zone.
+        #[arg(long)]
+        site: Option<PathBuf>,
+        /// Unit of the time columns.
+        #[arg(long, value_enum, default_value = "s")]
+        time_unit: TimeUnitArg,
+        /// Unit of the gyro (and roll) columns.
+        #[arg(long, value_enum, default_value = "rad")]
+        gyro_unit: GyroUnitArg,
+        /// A column with another name: CANONICAL=NAME, e.g. --column t=time --column gx=wx.
+        #[arg(long = "column", value_name = "CANONICAL=NAME")]
+        columns: Vec<String>,
+        /// Output samples (.csv or .parquet).
         #[arg(long)]
         out: PathBuf,
     },
@@ -119,6 +147,18 @@ enum Command {
     },
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum TimeUnitArg {
+    S,
+    Ns,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum GyroUnitArg {
+    Rad,
+    Deg,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
@@ -158,7 +198,77 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             Ok(())
         }
-        Command::Features { .. } => Err(Error::NotImplemented("locomap features (issue 3)")),
+        Command::Features {
+            gnss,
+            imu,
+            interventions,
+            platform,
+            site,
+            time_unit,
+            gyro_unit,
+            columns,
+            out,
+        } => {
+            let mut options = ReadOptions {
+                time_unit: match time_unit {
+                    TimeUnitArg::S => config::TimeUnit::S,
+                    TimeUnitArg::Ns => config::TimeUnit::Ns,
+                },
+                gyro_unit: match gyro_unit {
+                    GyroUnitArg::Rad => config::AngleUnit::Rad,
+                    GyroUnitArg::Deg => config::AngleUnit::Deg,
+                },
+                ..Default::default()
+            };
+            for c in &columns {
+                let Some((canonical, name)) = c.split_once('=') else {
+                    return Err(Error::Flag {
+                        flag: "--column".into(),
+                        message: format!("`{c}`: expected CANONICAL=NAME, e.g. t=time"),
+                    });
+                };
+                options
+                    .columns
+                    .insert(canonical.trim().into(), name.trim().into());
+            }
+            let platform = match &platform {
+                Some(p) => config::PlatformConfig::load(p)?,
+                None => config::PlatformConfig::generic(),
+            };
+            let epsg = match &site {
+                Some(s) => {
+                    let site = config::SiteConfig::load(s)?;
+                    locomap::io::geotiff::open_projected(&site.dem_path())?
+                        .1
+                        .epsg
+                }
+                None => pipeline::utm_of_first_fix(&gnss, &options)?,
+            };
+            let files = pipeline::RecordingFiles {
+                gnss: &gnss,
+                imu: &imu,
+                interventions: interventions.as_deref(),
+                options,
+            };
+            let mut rec = pipeline::recording_samples(&files, &platform, epsg, 0)?;
+            pipeline::filter_outliers(&mut rec.samples, &platform)?;
+            pipeline::write_samples(&out, &rec.samples, &platform)?;
+            if !cli.quiet {
+                println!(
+                    "{}: {} (EPSG:{epsg}; GNSS {} rows, {} repeated times, {} gaps; IMU {} rows, {} repeated times, {} gaps; {} interventions)",
+                    out.display(),
+                    pipeline::summary_line(&rec.samples),
+                    rec.gnss.rows,
+                    rec.gnss.duplicate_times,
+                    rec.gnss.gaps.len(),
+                    rec.imu.rows,
+                    rec.imu.duplicate_times,
+                    rec.imu.gaps.len(),
+                    rec.interventions
+                );
+            }
+            Ok(())
+        }
         Command::Terrain { .. } => Err(Error::NotImplemented("locomap terrain (issue 4)")),
         Command::Table { .. } => Err(Error::NotImplemented("locomap table (issue 4)")),
         Command::Validate { .. } => Err(Error::NotImplemented("locomap validate (issue 5)")),

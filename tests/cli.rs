@@ -86,3 +86,84 @@ fn missing_config_file_is_an_io_error_naming_it() {
     assert_eq!(out.status.code(), Some(4));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/platforms/x.toml"));
 }
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+#[test]
+fn features_on_the_sample_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("samples.parquet");
+    let out = locomap()
+        .current_dir(ROOT)
+        .args([
+            "features",
+            "--gnss",
+            "recordings/sample/gnss.csv",
+            "--imu",
+            "recordings/sample/imu.parquet",
+            "--platform",
+            "platforms/tracked.toml",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("kept")
+            && stdout.contains("of 119 samples")
+            && stdout.contains("EPSG:32633"),
+        "{stdout}"
+    );
+    let cols =
+        locomap::recording::read_numeric_columns(&out_path, &["t", "x", "y", "speed_mps"], &[])
+            .unwrap();
+    assert_eq!(cols.required[0].len(), 119);
+    // The sample drives in UTM 33N around 469 km E, 5216 km N.
+    assert!(
+        (cols.required[1][0] - 469_150.0).abs() < 2_000.0
+            && (cols.required[2][0] - 5_215_700.0).abs() < 2_000.0
+    );
+}
+
+#[test]
+fn features_refuses_bad_input_without_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let gnss = std::fs::read_to_string(format!("{ROOT}/recordings/sample/gnss.csv")).unwrap();
+    let mut lines: Vec<String> = gnss.lines().map(String::from).collect();
+    lines[40] = lines[40].replacen(",47.", ",forty-seven.", 1);
+    let bad = dir.path().join("gnss.csv");
+    std::fs::write(&bad, lines.join("\n")).unwrap();
+    let out_path = dir.path().join("samples.csv");
+    let out = locomap()
+        .args([
+            "features",
+            "--gnss",
+            bad.to_str().unwrap(),
+            "--imu",
+            &format!("{ROOT}/recordings/sample/imu.csv"),
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("gnss.csv") && err.contains("row 40 (line 41)") && err.contains("`lat`"),
+        "{err}"
+    );
+    assert!(!out_path.exists());
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no partial files"
+    );
+}

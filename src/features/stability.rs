@@ -1,5 +1,37 @@
 //! Stability: the square root of the roll-angle variance over a window (the hexapod papers'
-//! cost), with the roll angle integrated from the roll rate.
+//! cost), with the roll angle integrated from the roll rate, or taken from a `roll` attitude
+//! column when the IMU file has one. Higher is worse.
+
+use super::{Feature, Sensor, Window};
+use crate::config::FeatureName;
+
+/// sqrt(var(roll angle)) over the window [rad].
+pub struct Stability;
+
+impl Feature for Stability {
+    fn name(&self) -> FeatureName {
+        FeatureName::Stability
+    }
+    fn sensor(&self) -> Sensor {
+        Sensor::Imu
+    }
+    fn compute(&mut self, w: &Window) -> f64 {
+        match w.roll {
+            Some(roll) => standard_deviation(roll),
+            None => roll_stability(w.gyro[0], w.imu_rate_hz),
+        }
+    }
+}
+
+/// Population standard deviation (0 for fewer than two values).
+pub fn standard_deviation(x: &[f64]) -> f64 {
+    if x.len() < 2 {
+        return 0.0;
+    }
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
+}
 
 /// sqrt(var(roll angle)) [rad] of a window of roll rates [rad/s] sampled at `fs_hz`.
 /// The angle is integrated with the trapezoid rule from 0; its mean is removed by the variance.

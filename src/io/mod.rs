@@ -2,6 +2,7 @@
 //! rename) so an interrupted run never leaves half a file where a finished one was expected.
 
 pub mod geotiff;
+pub mod table;
 
 use crate::error::{Error, Result};
 use std::fs;

@@ -275,6 +275,11 @@ pub fn gnss(
     let mut drop_left = 0.0f64;
     let mut dropouts = 0;
     let dt = 0.05;
+    // RTK noise is correlated in time (multipath, atmosphere): AR(1) with τ = 3 s, sd 2 cm,
+    // so it does not inflate the path length the way white noise at 20 Hz would.
+    let rho = (-dt / 3.0f64).exp();
+    let innov = 0.02 * (1.0 - rho * rho).sqrt();
+    let (mut nu, mut nv) = (0.02 * gauss(rng), 0.02 * gauss(rng));
     for s in states.iter().step_by(5) {
         if drop_left > 0.0 {
             drop_left -= dt;
@@ -299,8 +304,10 @@ pub fn gnss(
         } else {
             (0.0, 0.0)
         };
-        let u = s.u + ju + 0.02 * gauss(rng);
-        let v = s.v + jv + 0.02 * gauss(rng);
+        nu = rho * nu + innov * gauss(rng);
+        nv = rho * nv + innov * gauss(rng);
+        let u = s.u + ju + nu;
+        let v = s.v + jv + nv;
         let z = height(s.u, s.v) + 0.8 + 0.03 * gauss(rng);
         out.push([s.t, u, v, z]);
     }

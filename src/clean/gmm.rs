@@ -1,0 +1,134 @@
+//! The Gaussian mixture behind the outlier filter: fitted by linfa-clustering (seeded EM),
+//! density evaluated here from the fitted weights, means and covariances with log-sum-exp
+//! (linfa exposes no per-sample density). With `zscore`, features are standardised first and
+//! the density (and λ) live in z units: for one Gaussian in 1-D, λ = 0.01 drops |z| > 2.715.
+
+use crate::config::GmmConfig;
+use crate::error::{Error, Result};
+use linfa::prelude::*;
+use linfa_clustering::GaussianMixtureModel;
+use nalgebra::{DMatrix, DVector};
+use ndarray::Array2;
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256Plus;
+
+/// One fitted mixture component in the (possibly z-scored) feature space.
+#[derive(Debug, Clone)]
+pub struct Component {
+    pub weight: f64,
+    pub mean: DVector<f64>,
+    /// Lower Cholesky factor of the covariance.
+    chol_l: DMatrix<f64>,
+    /// ln of the Gaussian's normalising constant: −½ (d ln 2π + ln |Σ|).
+    log_norm: f64,
+}
+
+/// A fitted mixture with the standardisation it was fitted under.
+#[derive(Debug, Clone)]
+pub struct GaussianMixture {
+    pub components: Vec<Component>,
+    /// Per-feature (mean, sd) used for z-scoring; (0, 1) when z-scoring is off.
+    pub scaling: Vec<(f64, f64)>,
+}
+
+impl GaussianMixture {
+    /// Mixture density of a raw feature vector (in z units when fitted z-scored).
+    pub fn density(&self, raw: &[f64]) -> f64 {
+        self.log_density(raw).exp()
+    }
+
+    /// ln of the mixture density, by log-sum-exp over the components.
+    pub fn log_density(&self, raw: &[f64]) -> f64 {
+        let d = raw.len();
+        let z = DVector::from_iterator(
+            d,
+            raw.iter().zip(&self.scaling).map(|(v, (m, s))| (v - m) / s),
+        );
+        let logs: Vec<f64> = self
+            .components
+            .iter()
+            .map(|c| {
+                let diff = &z - &c.mean;
+                let sol = c
+                    .chol_l
+                    .solve_lower_triangular(&diff)
+                    .unwrap_or_else(|| DVector::from_element(d, f64::INFINITY));
+                c.weight.ln() + c.log_norm - 0.5 * sol.norm_squared()
+            })
+            .collect();
+        let max = logs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        if !max.is_finite() {
+            return f64::NEG_INFINITY;
+        }
+        max + logs.iter().map(|l| (l - max).exp()).sum::<f64>().ln()
+    }
+}
+
+/// Fits a G-component mixture to `rows` (one feature vector per sample, features `names`).
+/// Degenerate input is an error with advice, never a NaN.
+pub fn fit_mixture(rows: &[Vec<f64>], names: &[&str], cfg: &GmmConfig) -> Result<GaussianMixture> {
+    let (n, d, g) = (rows.len(), names.len(), cfg.components);
+    let need = (10 * g * d).max(20);
+    if n < need {
+        return Err(Error::NoResult(format!(
+            "GMM filter ({}): {n} usable samples, at least {need} needed for {g} component(s) \
+             over {d} feature(s); record more, lower [gmm] components, or set [gmm] enabled = false",
+            names.join(", ")
+        )));
+    }
+    let mut scaling = Vec::with_capacity(d);
+    for (j, name) in names.iter().enumerate() {
+        let col = rows.iter().map(|r| r[j]);
+        let mean = col.clone().sum::<f64>() / n as f64;
+        let var = col.map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
+        if var.is_nan() || var <= 1e-24 {
+            return Err(Error::NoResult(format!(
+                "GMM filter: feature `{name}` is constant ({mean}) over all {n} samples, so no \
+                 mixture can be fitted; check the recording or set [gmm] enabled = false"
+            )));
+        }
+        scaling.push(if cfg.zscore {
+            (mean, var.sqrt())
+        } else {
+            (0.0, 1.0)
+        });
+    }
+    let data = Array2::from_shape_fn((n, d), |(i, j)| (rows[i][j] - scaling[j].0) / scaling[j].1);
+    let dataset = DatasetBase::from(data);
+    let rng = Xoshiro256Plus::seed_from_u64(cfg.seed);
+    let model = GaussianMixtureModel::params_with_rng(g, rng)
+        .n_runs(1)
+        .tolerance(1e-6)
+        .max_n_iterations(500)
+        .reg_covariance(1e-6)
+        .fit(&dataset)
+        .map_err(|e| {
+            Error::NoResult(format!(
+                "GMM filter ({}): the mixture fit failed: {e}; try fewer [gmm] components",
+                names.join(", ")
+            ))
+        })?;
+    let (weights, means, covs) = (model.weights(), model.means(), model.covariances());
+    let mut components = Vec::with_capacity(g);
+    for k in 0..g {
+        let cov = DMatrix::from_fn(d, d, |a, b| covs[[k, a, b]]);
+        let chol = cov.clone().cholesky().ok_or_else(|| {
+            Error::NoResult(format!(
+                "GMM filter ({}): component {k} has a singular covariance; try fewer components",
+                names.join(", ")
+            ))
+        })?;
+        let l = chol.l();
+        let log_det: f64 = 2.0 * (0..d).map(|i| l[(i, i)].ln()).sum::<f64>();
+        components.push(Component {
+            weight: weights[k],
+            mean: DVector::from_fn(d, |a, _| means[[k, a]]),
+            chol_l: l,
+            log_norm: -0.5 * (d as f64 * std::f64::consts::TAU.ln() + log_det),
+        });
+    }
+    Ok(GaussianMixture {
+        components,
+        scaling,
+    })
+}

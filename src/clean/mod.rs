@@ -1,0 +1,102 @@
+//! Cleaning (METHOD.md §3): drop samples whose window overlaps an operator intervention, then
+//! the per-sensor GMM outlier filter. A sample survives only if every sensor's features did;
+//! each dropped sample keeps its reason.
+
+pub mod gmm;
+
+use crate::Result;
+use crate::config::{FeatureName, GmmConfig};
+use crate::features::{Sensor, sensor_of};
+use crate::recording::Intervention;
+use crate::sample::{DropReason, Sample};
+
+pub use gmm::{GaussianMixture, fit_mixture};
+
+/// Marks `intervention` on samples whose window `[t − before_s, t + after_s]` overlaps any
+/// interval of `interventions` (of the sample's recording).
+pub fn mask_interventions(
+    samples: &mut [Sample],
+    recording: usize,
+    interventions: &[Intervention],
+    before_s: f64,
+    after_s: f64,
+) {
+    for s in samples.iter_mut().filter(|s| s.recording == recording) {
+        let (lo, hi) = (s.t - before_s, s.t + after_s);
+        if interventions
+            .iter()
+            .any(|iv| iv.t_start <= hi && iv.t_end >= lo)
+        {
+            s.drop_for(DropReason::Intervention);
+        }
+    }
+}
+
+/// What the GMM filter did for one sensor.
+#[derive(Debug, Clone)]
+pub struct SensorFilter {
+    pub sensor: Sensor,
+    pub features: Vec<FeatureName>,
+    /// Samples the mixture was fitted to.
+    pub fitted: usize,
+    /// Of those, below the density threshold.
+    pub dropped: usize,
+    pub mixture: GaussianMixture,
+}
+
+/// The per-sensor GMM filter over the samples still kept; `features` are the enabled ones.
+/// Returns one report per sensor that has features.
+pub fn gmm_filter(
+    samples: &mut [Sample],
+    features: &[FeatureName],
+    cfg: &GmmConfig,
+) -> Result<Vec<SensorFilter>> {
+    if !cfg.enabled {
+        return Ok(Vec::new());
+    }
+    let candidates: Vec<usize> = (0..samples.len()).filter(|&i| samples[i].kept()).collect();
+    let mut reports = Vec::new();
+    // Each sensor is filtered on the same candidate set (Eq. 5 defines the sets per sensor);
+    // a sample is then dropped if any sensor rejected it.
+    let mut rejected: Vec<(usize, DropReason)> = Vec::new();
+    for (sensor, reason) in [
+        (Sensor::Gnss, DropReason::GmmGnss),
+        (Sensor::Imu, DropReason::GmmImu),
+    ] {
+        let fs: Vec<FeatureName> = features
+            .iter()
+            .copied()
+            .filter(|&f| sensor_of(f) == sensor)
+            .collect();
+        if fs.is_empty() {
+            continue;
+        }
+        let data: Vec<Vec<f64>> = candidates
+            .iter()
+            .map(|&i| fs.iter().map(|&f| samples[i].value(f)).collect())
+            .collect();
+        let names: Vec<&str> = fs.iter().map(|f| f.as_str()).collect();
+        let mixture = fit_mixture(&data, &names, cfg)?;
+        let mut dropped = 0;
+        for (row, &i) in data.iter().zip(&candidates) {
+            if mixture.density(row) < cfg.density_threshold {
+                rejected.push((i, reason));
+                dropped += 1;
+            }
+        }
+        reports.push(SensorFilter {
+            sensor,
+            features: fs,
+            fitted: candidates.len(),
+            dropped,
+            mixture,
+        });
+    }
+    for (i, reason) in rejected {
+        samples[i].drop_for(reason);
+    }
+    Ok(reports)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,160 @@
+//! Writing tables of named columns as CSV (fixed decimals per column, empty cell for a missing
+//! value) or Parquet (zstd, nulls), by file extension, atomically.
+
+use crate::error::{Error, Result};
+use crate::io::{PendingFile, write_atomic};
+use polars::prelude::*;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One column's values.
+#[derive(Debug, Clone)]
+pub enum Values {
+    /// Numbers written with `decimals` places; NaN is a missing value.
+    F64 {
+        values: Vec<f64>,
+        decimals: usize,
+    },
+    Int(Vec<i64>),
+    Text(Vec<String>),
+}
+
+/// A named column.
+#[derive(Debug, Clone)]
+pub struct TableColumn {
+    pub name: String,
+    pub values: Values,
+}
+
+impl TableColumn {
+    pub fn f64(name: &str, values: Vec<f64>, decimals: usize) -> Self {
+        Self {
+            name: name.to_string(),
+            values: Values::F64 { values, decimals },
+        }
+    }
+    pub fn int(name: &str, values: Vec<i64>) -> Self {
+        Self {
+            name: name.to_string(),
+            values: Values::Int(values),
+        }
+    }
+    pub fn text(name: &str, values: Vec<String>) -> Self {
+        Self {
+            name: name.to_string(),
+            values: Values::Text(values),
+        }
+    }
+    fn len(&self) -> usize {
+        match &self.values {
+            Values::F64 { values, .. } => values.len(),
+            Values::Int(v) => v.len(),
+            Values::Text(v) => v.len(),
+        }
+    }
+}
+
+/// Writes `columns` to `path` (`.csv` or `.parquet`).
+pub fn write_table(path: &Path, columns: &[TableColumn]) -> Result<()> {
+    let rows = columns.first().map(TableColumn::len).unwrap_or(0);
+    if columns.iter().any(|c| c.len() != rows) {
+        return Err(Error::Invalid(format!(
+            "{}: internal error: columns of different lengths",
+            path.display()
+        )));
+    }
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("parquet") | Some("pq") => write_parquet(path, columns, rows),
+        Some("csv") => write_atomic(path, csv_text(columns, rows).as_bytes()),
+        _ => Err(Error::Flag {
+            flag: path.display().to_string(),
+            message: "unknown output format: expected a .csv or .parquet file name".into(),
+        }),
+    }
+}
+
+/// The CSV text of a table (also used for Markdown-free previews in tests).
+pub fn csv_text(columns: &[TableColumn], rows: usize) -> String {
+    let mut s = String::with_capacity(rows * columns.len() * 10 + 64);
+    let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+    s.push_str(&names.join(","));
+    s.push('\n');
+    for r in 0..rows {
+        for (k, c) in columns.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            match &c.values {
+                Values::F64 { values, decimals } => {
+                    let v = values[r];
+                    if v.is_finite() {
+                        let _ = write!(s, "{:.*}", decimals, v);
+                    }
+                }
+                Values::Int(v) => {
+                    let _ = write!(s, "{}", v[r]);
+                }
+                Values::Text(v) => {
+                    let t = &v[r];
+                    if t.contains([',', '"', '\n']) {
+                        let _ = write!(s, "\"{}\"", t.replace('"', "\"\""));
+                    } else {
+                        s.push_str(t);
+                    }
+                }
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn write_parquet(path: &Path, columns: &[TableColumn], rows: usize) -> Result<()> {
+    let cols: Vec<Column> = columns
+        .iter()
+        .map(|c| match &c.values {
+            Values::F64 { values, .. } => Column::new(
+                c.name.as_str().into(),
+                values
+                    .iter()
+                    .map(|v| v.is_finite().then_some(*v))
+                    .collect::<Vec<Option<f64>>>(),
+            ),
+            Values::Int(v) => Column::new(c.name.as_str().into(), v.clone()),
+            Values::Text(v) => Column::new(c.name.as_str().into(), v.clone()),
+        })
+        .collect();
+    let mut df = DataFrame::new(rows, cols)
+        .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+    let pending = PendingFile::new(path)?;
+    let f = std::fs::File::create(pending.path()).map_err(|e| Error::io(path, e))?;
+    ParquetWriter::new(f)
+        .with_compression(ParquetCompression::Zstd(None))
+        .finish(&mut df)
+        .map_err(|e| Error::Invalid(format!("{}: writing Parquet: {e}", path.display())))?;
+    pending.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_has_fixed_decimals_and_empty_missing_cells() {
+        let cols = [
+            TableColumn::f64("a", vec![1.0, f64::NAN], 2),
+            TableColumn::text("b", vec!["x".into(), "y,z".into()]),
+            TableColumn::int("c", vec![3, -1]),
+        ];
+        assert_eq!(csv_text(&cols, 2), "a,b,c\n1.00,x,3\n,\"y,z\",-1\n");
+    }
+
+    #[test]
+    fn parquet_round_trips_through_the_reader() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.parquet");
+        write_table(&p, &[TableColumn::f64("t", vec![1.0, 2.5], 3)]).unwrap();
+        let cols = crate::recording::read_numeric_columns(&p, &["t"], &[]).unwrap();
+        assert_eq!(cols.required[0], vec![1.0, 2.5]);
+    }
+}

@@ -1,0 +1,300 @@
+//! Recordings in: GNSS, IMU and operator-intervention files (CSV or Parquet through polars),
+//! checked row by row so bad data never passes silently.
+//!
+//! Rules (documented in `docs/formats.md`): every cell of a used column must be a finite number;
+//! time must not run backwards (an unsorted file is refused, not re-sorted); a row whose time
+//! equals the previous row's is dropped and counted (the first one is kept); latitudes and
+//! longitudes must be in range; GNSS and IMU must share a clock (their time spans overlap).
+//! Gaps are not errors: they are counted here and honoured by the feature windows.
+
+mod table;
+
+use crate::config::{AngleUnit, RecordingEntry, TimeUnit};
+use crate::error::{Error, Result};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+pub use table::read_numeric_columns;
+
+/// How a recording's files are laid out: units and column names.
+#[derive(Debug, Clone, Default)]
+pub struct ReadOptions {
+    pub time_unit: TimeUnit,
+    pub gyro_unit: AngleUnit,
+    /// Canonical column name → the name in the file.
+    pub columns: BTreeMap<String, String>,
+}
+
+impl ReadOptions {
+    /// The options a run config gives one recording.
+    pub fn from_entry(e: &RecordingEntry) -> Self {
+        Self {
+            time_unit: e.time_unit,
+            gyro_unit: e.gyro_unit,
+            columns: e.columns.clone(),
+        }
+    }
+
+    fn file_name<'a>(&'a self, canonical: &'a str) -> &'a str {
+        self.columns
+            .get(canonical)
+            .map(String::as_str)
+            .unwrap_or(canonical)
+    }
+
+    fn seconds(&self) -> f64 {
+        match self.time_unit {
+            TimeUnit::S => 1.0,
+            TimeUnit::Ns => 1e-9,
+        }
+    }
+}
+
+/// A GNSS stream: time [s], WGS84 latitude and longitude [deg], altitude [m].
+#[derive(Debug, Clone)]
+pub struct Gnss {
+    pub path: PathBuf,
+    pub t: Vec<f64>,
+    pub lat: Vec<f64>,
+    pub lon: Vec<f64>,
+    pub alt: Vec<f64>,
+    pub stats: StreamStats,
+}
+
+/// An IMU stream: time [s], angular rates [rad/s] (roll, pitch, yaw), accelerations [m/s²],
+/// and optionally a roll-angle column [rad] from the platform's own attitude estimate.
+#[derive(Debug, Clone)]
+pub struct Imu {
+    pub path: PathBuf,
+    pub t: Vec<f64>,
+    pub gx: Vec<f64>,
+    pub gy: Vec<f64>,
+    pub gz: Vec<f64>,
+    pub ax: Vec<f64>,
+    pub ay: Vec<f64>,
+    pub az: Vec<f64>,
+    pub roll: Option<Vec<f64>>,
+    pub stats: StreamStats,
+}
+
+/// What ingest noticed about one stream.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StreamStats {
+    /// Rows read from the file.
+    pub rows: usize,
+    /// Rows dropped because their time equals the previous row's.
+    pub duplicate_times: usize,
+    /// Median time step [s] (the nominal period).
+    pub period_s: f64,
+    /// Time steps longer than `gap_periods` nominal periods, as (start, end) times.
+    pub gaps: Vec<(f64, f64)>,
+}
+
+/// One operator intervention: samples whose window overlaps it are dropped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Intervention {
+    pub t_start: f64,
+    pub t_end: f64,
+    pub reason: String,
+}
+
+/// Reads a GNSS file (columns `t, lat, lon, alt`, renamable).
+pub fn read_gnss(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Gnss> {
+    let names = ["t", "lat", "lon", "alt"];
+    let file_names: Vec<&str> = names.iter().map(|n| opts.file_name(n)).collect();
+    let mut cols = read_numeric_columns(path, &file_names, &[])?.required;
+    let rows = cols[0].len();
+    scale(&mut cols[0], opts.seconds());
+    for (k, (lo, hi)) in [(1usize, (-90.0, 90.0)), (2, (-180.0, 180.0))] {
+        if let Some(r) = cols[k].iter().position(|v| *v < lo || *v > hi) {
+            return Err(Error::input(
+                path,
+                format!("row {}, column `{}`", r + 1, file_names[k]),
+                format!("{} is outside [{lo}, {hi}] degrees", cols[k][r]),
+            ));
+        }
+    }
+    let keep = check_time(path, file_names[0], &cols[0])?;
+    let duplicate_times = rows - keep.len();
+    let mut cols: Vec<Vec<f64>> = cols.into_iter().map(|c| select(c, &keep)).collect();
+    let alt = cols.pop().unwrap_or_default();
+    let lon = cols.pop().unwrap_or_default();
+    let lat = cols.pop().unwrap_or_default();
+    let t = cols.pop().unwrap_or_default();
+    let stats = stream_stats(&t, rows, duplicate_times, gap_periods);
+    Ok(Gnss {
+        path: path.to_path_buf(),
+        t,
+        lat,
+        lon,
+        alt,
+        stats,
+    })
+}
+
+/// Reads an IMU file (columns `t, gx, gy, gz, ax, ay, az`, optional `roll`, renamable).
+pub fn read_imu(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Imu> {
+    let names = ["t", "gx", "gy", "gz", "ax", "ay", "az"];
+    let file_names: Vec<&str> = names.iter().map(|n| opts.file_name(n)).collect();
+    let read = read_numeric_columns(path, &file_names, &[opts.file_name("roll")])?;
+    let mut cols = read.required;
+    let mut roll = read.optional.into_iter().next().flatten();
+    let rows = cols[0].len();
+    scale(&mut cols[0], opts.seconds());
+    if opts.gyro_unit == AngleUnit::Deg {
+        for c in &mut cols[1..4] {
+            scale(c, std::f64::consts::PI / 180.0);
+        }
+        if let Some(r) = &mut roll {
+            scale(r, std::f64::consts::PI / 180.0);
+        }
+    }
+    let keep = check_time(path, file_names[0], &cols[0])?;
+    let duplicate_times = rows - keep.len();
+    let mut cols: Vec<Vec<f64>> = cols.into_iter().map(|c| select(c, &keep)).collect();
+    let roll = roll.map(|r| select(r, &keep));
+    let mut take = || cols.pop().unwrap_or_default();
+    let (az, ay, ax, gz, gy, gx, t) = (take(), take(), take(), take(), take(), take(), take());
+    let stats = stream_stats(&t, rows, duplicate_times, gap_periods);
+    Ok(Imu {
+        path: path.to_path_buf(),
+        t,
+        gx,
+        gy,
+        gz,
+        ax,
+        ay,
+        az,
+        roll,
+        stats,
+    })
+}
+
+/// Reads operator interventions (CSV or Parquet: `t_start, t_end`, optional `reason`), in the
+/// recording's time unit.
+pub fn read_interventions(path: &Path, opts: &ReadOptions) -> Result<Vec<Intervention>> {
+    let read = table::read_columns_with_text(path, &["t_start", "t_end"], "reason")?;
+    let s = opts.seconds();
+    let mut out = Vec::with_capacity(read.numbers[0].len());
+    for r in 0..read.numbers[0].len() {
+        let (a, b) = (read.numbers[0][r] * s, read.numbers[1][r] * s);
+        if b < a {
+            return Err(Error::input(
+                path,
+                format!("row {}, column `t_end`", r + 1),
+                format!("t_end {b} is before t_start {a}"),
+            ));
+        }
+        out.push(Intervention {
+            t_start: a,
+            t_end: b,
+            reason: read.text[r].clone(),
+        });
+    }
+    Ok(out)
+}
+
+/// Refuses a GNSS and an IMU stream that do not share a clock (no overlap in time).
+pub fn check_overlap(gnss: &Gnss, imu: &Imu) -> Result<(f64, f64)> {
+    let (g0, g1) = span(&gnss.t);
+    let (i0, i1) = span(&imu.t);
+    let (a, b) = (g0.max(i0), g1.min(i1));
+    if b - a <= 0.0 {
+        return Err(Error::Invalid(format!(
+            "{} and {} do not overlap in time: GNSS covers [{g0:.3}, {g1:.3}] s, IMU [{i0:.3}, \
+             {i1:.3}] s. They must be recorded on one clock (check time_unit and the time \
+             columns).",
+            gnss.path.display(),
+            imu.path.display()
+        )));
+    }
+    Ok((a, b))
+}
+
+fn span(t: &[f64]) -> (f64, f64) {
+    (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(0.0),
+    )
+}
+
+fn scale(v: &mut [f64], k: f64) {
+    if k != 1.0 {
+        v.iter_mut().for_each(|x| *x *= k);
+    }
+}
+
+fn select(v: Vec<f64>, keep: &[usize]) -> Vec<f64> {
+    if keep.len() == v.len() {
+        return v;
+    }
+    keep.iter().map(|&i| v[i]).collect()
+}
+
+/// Rows to keep: refuses time running backwards; drops rows repeating the previous time.
+fn check_time(path: &Path, column: &str, t: &[f64]) -> Result<Vec<usize>> {
+    if t.len() < 2 {
+        return Err(Error::input(
+            path,
+            format!("column `{column}`"),
+            format!("{} row(s); a recording needs at least 2", t.len()),
+        ));
+    }
+    let mut keep = Vec::with_capacity(t.len());
+    keep.push(0);
+    for r in 1..t.len() {
+        if t[r] < t[r - 1] {
+            return Err(Error::input(
+                path,
+                format!("row {}, column `{column}`", r + 1),
+                format!(
+                    "time {} is earlier than the previous row's {}; the file must be sorted by time",
+                    t[r],
+                    t[r - 1]
+                ),
+            ));
+        }
+        if t[r] > t[r - 1] {
+            keep.push(r);
+        }
+    }
+    if keep.len() < 2 {
+        return Err(Error::input(
+            path,
+            format!("column `{column}`"),
+            "every row has the same time".to_string(),
+        ));
+    }
+    Ok(keep)
+}
+
+/// Median period and gaps of a sorted, strictly increasing time column.
+pub fn stream_stats(
+    t: &[f64],
+    rows: usize,
+    duplicate_times: usize,
+    gap_periods: f64,
+) -> StreamStats {
+    let mut dt: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let period_s = if dt.is_empty() {
+        0.0
+    } else {
+        let mid = dt.len() / 2;
+        *dt.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    let limit = gap_periods * period_s;
+    let gaps = t
+        .windows(2)
+        .filter(|w| w[1] - w[0] > limit)
+        .map(|w| (w[0], w[1]))
+        .collect();
+    StreamStats {
+        rows,
+        duplicate_times,
+        period_s,
+        gaps,
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,96 @@
+//! The per-time-step sample every stage after feature extraction works on, and why a sample
+//! was dropped (every dropped sample keeps its reason; nothing disappears silently).
+
+use crate::config::FeatureName;
+
+/// Why a sample takes no part in the cost table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum DropReason {
+    /// Its window spans a gap of a sensor (or lacks samples of one).
+    Gap,
+    /// Its window overlaps an operator intervention.
+    Intervention,
+    /// The GNSS features' mixture density is below λ.
+    GmmGnss,
+    /// The IMU features' mixture density is below λ.
+    GmmImu,
+    /// Its position is outside the DEM or the land-cover raster.
+    OffRaster,
+    /// The DEM (or its 3×3 neighbourhood) or the land cover is nodata under it.
+    Nodata,
+}
+
+impl DropReason {
+    /// All reasons in precedence order (a sample keeps the first that applies).
+    pub const ALL: [DropReason; 6] = [
+        DropReason::Gap,
+        DropReason::Intervention,
+        DropReason::GmmGnss,
+        DropReason::GmmImu,
+        DropReason::OffRaster,
+        DropReason::Nodata,
+    ];
+
+    /// The name written in the `dropped` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DropReason::Gap => "gap",
+            DropReason::Intervention => "intervention",
+            DropReason::GmmGnss => "gmm_gnss",
+            DropReason::GmmImu => "gmm_imu",
+            DropReason::OffRaster => "off_raster",
+            DropReason::Nodata => "nodata",
+        }
+    }
+}
+
+/// One grid time of one recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Index of the recording it came from (0 for a single recording).
+    pub recording: usize,
+    /// Grid time [s] (window centre).
+    pub t: f64,
+    /// Position at `t` in the output CRS [m].
+    pub x: f64,
+    pub y: f64,
+    /// Direction of the net displacement over the window [deg clockwise from grid north].
+    pub heading_deg: f64,
+    /// Raw feature values, indexed like [`FeatureName::ALL`]; NaN where not computed.
+    pub values: [f64; 3],
+    pub dropped: Option<DropReason>,
+}
+
+impl Sample {
+    /// The raw value of one feature.
+    pub fn value(&self, f: FeatureName) -> f64 {
+        self.values[f as usize]
+    }
+
+    /// Speed over ground [m/s] (the velocity feature).
+    pub fn speed_mps(&self) -> f64 {
+        self.value(FeatureName::Velocity)
+    }
+
+    /// Marks the sample dropped unless an earlier reason already applies.
+    pub fn drop_for(&mut self, reason: DropReason) {
+        if self.dropped.is_none_or(|r| reason < r) {
+            self.dropped = Some(reason);
+        }
+    }
+
+    pub fn kept(&self) -> bool {
+        self.dropped.is_none()
+    }
+}
+
+/// Kept and dropped counts by reason, for the summary line.
+pub fn drop_counts(samples: &[Sample]) -> (usize, Vec<(DropReason, usize)>) {
+    let kept = samples.iter().filter(|s| s.kept()).count();
+    let by = DropReason::ALL
+        .iter()
+        .map(|&r| (r, samples.iter().filter(|s| s.dropped == Some(r)).count()))
+        .filter(|&(_, n)| n > 0)
+        .collect();
+    (kept, by)
+}
