@@ -156,6 +156,14 @@ pub struct WindowConfig {
     /// A gap is a time step longer than this many nominal sensor periods (default 3).
     #[serde(default = "d_gap")]
     pub gap_periods: f64,
+    /// A sample whose net displacement over its window, divided by the window's duration, is
+    /// below this [m/s] is standing still and dropped as `stationary` (default 0.1).
+    #[serde(default = "d_min_speed")]
+    pub min_speed_mps: f64,
+}
+
+fn d_min_speed() -> f64 {
+    0.1
 }
 
 impl Default for WindowConfig {
@@ -165,6 +173,7 @@ impl Default for WindowConfig {
             before_s: 0.5,
             after_s: 0.5,
             gap_periods: 3.0,
+            min_speed_mps: 0.1,
         }
     }
 }
@@ -283,6 +292,10 @@ pub struct TableConfig {
     /// Cost of a class that stays unknown after filling, default 1.
     #[serde(default = "d_one")]
     pub fallback_cost: f64,
+    /// Drop samples whose window starts or ends on another land cover than its centre
+    /// (boundary windows mix two classes), default true.
+    #[serde(default = "d_true")]
+    pub drop_mixed_land_cover: bool,
 }
 
 impl Default for TableConfig {
@@ -294,6 +307,7 @@ impl Default for TableConfig {
             slope_edges_deg: d_edges(),
             extrapolate: true,
             fallback_cost: 1.0,
+            drop_mixed_land_cover: true,
         }
     }
 }
@@ -441,7 +455,7 @@ impl PlatformConfig {
                 length_m: 0.0,
                 width_m: 0.0,
                 height_m: None,
-                max_speed_mps: 2.0,
+                max_speed_mps: 0.0, // unknown: no implausible-speed check
             },
             window: WindowConfig::default(),
             features: FeatureConfig::default(),
@@ -490,6 +504,7 @@ impl PlatformConfig {
             c.fail("window.before_s + window.after_s must be > 0".into());
         }
         c.range("window.gap_periods", w.gap_periods, 1.0, 1000.0);
+        c.range("window.min_speed_mps", w.min_speed_mps, 0.0, 10.0);
         let f = &self.features;
         if f.enabled.is_empty() {
             c.fail("features.enabled: at least one feature is needed".into());

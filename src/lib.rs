@@ -17,6 +17,7 @@ pub mod recording;
 pub mod report;
 pub mod sample;
 pub mod simulate;
+pub mod table;
 pub mod terrain;
 
 pub use error::{Error, Result};

@@ -80,21 +80,37 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Horn slope, aspect and gradient bands of a DEM.
+    /// Horn slope, aspect and gradient bands of a DEM (for inspection in QGIS).
+    ///
+    /// Writes a tiled GeoTIFF with bands slope_deg, aspect_deg, dz_dx, dz_dy.
+    ///
+    /// Example: locomap terrain --dem rasters/seetal/dem.tif --out /tmp/terrain.tif
     Terrain {
+        /// DEM (any raster GDAL reads) in a projected CRS.
         #[arg(long)]
         dem: PathBuf,
+        /// Warp a DEM in geographic coordinates to its UTM zone first (runs gdalwarp).
+        #[arg(long)]
+        reproject: bool,
         #[arg(long)]
         out: PathBuf,
     },
-    /// Build a platform's cost table from its recordings.
+    /// Build a platform's cost table from its recordings (or fill a hand-edited one).
+    ///
+    /// Example: locomap table --config demo.toml --platform tracked --out cost_tables/tracked
+    #[command(args_conflicts_with_subcommands = true)]
     Table {
+        #[command(subcommand)]
+        action: Option<TableAction>,
+        /// Run config naming the site, the platform config and its recordings.
         #[arg(long)]
-        config: PathBuf,
+        config: Option<PathBuf>,
+        /// Platform name in the run config.
         #[arg(long)]
-        platform: String,
+        platform: Option<String>,
+        /// Output folder (default: the run config's cost_tables/<platform>).
         #[arg(long)]
-        out: PathBuf,
+        out: Option<PathBuf>,
     },
     /// Validate a cost table on held-out path segments.
     Validate {
@@ -144,6 +160,31 @@ enum Command {
         /// Config files to check; the kind is told by the file name (site.toml, platforms/*.toml, else run).
         #[arg(required = true)]
         files: Vec<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
+enum TableAction {
+    /// Fill the unknown cells of a hand-edited table by the same rules and provenance.
+    ///
+    /// Input: long CSV with land_cover (abbreviation or code), slope_class, cost (empty =
+    /// unknown) and optionally provenance.
+    ///
+    /// Example: locomap table fill --in partial.csv --out filled.csv --site rasters/seetal/site.toml
+    Fill {
+        #[arg(long = "in")]
+        input: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Site config: its legend names the land covers, blocked ones become 1.
+        #[arg(long)]
+        site: Option<PathBuf>,
+        /// Never extrapolate; classes past the last known one get the fallback cost.
+        #[arg(long)]
+        no_extrapolate: bool,
+        /// Cost of classes nothing else fills.
+        #[arg(long, default_value_t = 1.0)]
+        fallback: f64,
     },
 }
 
@@ -269,14 +310,160 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             Ok(())
         }
-        Command::Terrain { .. } => Err(Error::NotImplemented("locomap terrain (issue 4)")),
-        Command::Table { .. } => Err(Error::NotImplemented("locomap table (issue 4)")),
+        Command::Terrain {
+            dem,
+            reproject,
+            out,
+        } => terrain(&dem, reproject, &out, cli.quiet),
+        Command::Table {
+            action:
+                Some(TableAction::Fill {
+                    input,
+                    out,
+                    site,
+                    no_extrapolate,
+                    fallback,
+                }),
+            ..
+        } => table_fill(
+            &input,
+            &out,
+            site.as_deref(),
+            !no_extrapolate,
+            fallback,
+            cli.quiet,
+        ),
+        Command::Table {
+            action: None,
+            config,
+            platform,
+            out,
+        } => {
+            let (Some(config), Some(platform)) = (config, platform) else {
+                return Err(Error::Flag {
+                    flag: "--config/--platform".into(),
+                    message: "`locomap table` needs --config RUN.toml and --platform NAME (or the `fill` subcommand)".into(),
+                });
+            };
+            table(&config, &platform, out.as_deref(), cli.quiet)
+        }
         Command::Validate { .. } => Err(Error::NotImplemented("locomap validate (issue 5)")),
         Command::Map { .. } => Err(Error::NotImplemented("locomap map (issue 6)")),
         Command::Plan { .. } => Err(Error::NotImplemented("locomap plan (issue 6)")),
         Command::Compare { .. } => Err(Error::NotImplemented("locomap compare (issue 6)")),
         Command::Run { .. } => Err(Error::NotImplemented("locomap run (issue 7)")),
     }
+}
+
+fn terrain(dem: &Path, reproject: bool, out: &Path, quiet: bool) -> Result<(), Error> {
+    let warped;
+    let src = if reproject {
+        warped = locomap::terrain::raster::warp_to_utm(dem)?;
+        warped.path()
+    } else {
+        dem
+    };
+    let grid = locomap::terrain::raster::write_terrain(src, out)?;
+    if !quiet {
+        println!(
+            "{}: slope_deg, aspect_deg, dz_dx, dz_dy of {} ({} x {} cells of {} m, EPSG:{})",
+            out.display(),
+            dem.display(),
+            grid.cols,
+            grid.rows,
+            grid.cell_m,
+            grid.epsg
+        );
+    }
+    Ok(())
+}
+
+fn table(config_path: &Path, platform: &str, out: Option<&Path>, quiet: bool) -> Result<(), Error> {
+    let run = config::RunConfig::load(config_path)?;
+    let site = config::SiteConfig::load(&run.resolve(&run.site))?;
+    let mut rasters = locomap::terrain::raster::SiteRasters::open(&site)?;
+    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
+    let t = pipeline::platform_table(data, &site)?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => run.resolve(&run.cost_tables).join(platform),
+    };
+    pipeline::write_table_files(&dir, &t)?;
+    if !quiet {
+        let c = &t.data.classify;
+        println!(
+            "{platform}: {}; classified {}, off the rasters {}, on nodata {}",
+            pipeline::summary_line(&t.data.samples),
+            c.classified,
+            c.off_raster,
+            c.nodata
+        );
+        let counts: Vec<String> = t
+            .table
+            .provenance_counts()
+            .iter()
+            .filter(|(_, n)| *n > 0)
+            .map(|(p, n)| format!("{} {n}", p.as_str()))
+            .collect();
+        println!(
+            "{platform}: cost table written to {} ({})",
+            dir.display(),
+            counts.join(", ")
+        );
+    }
+    Ok(())
+}
+
+fn table_fill(
+    input: &Path,
+    out: &Path,
+    site: Option<&Path>,
+    extrapolate: bool,
+    fallback: f64,
+    quiet: bool,
+) -> Result<(), Error> {
+    use locomap::table::{self, FillRules, LandCover};
+    if !(0.0..=1.0).contains(&fallback) {
+        return Err(Error::Flag {
+            flag: "--fallback".into(),
+            message: format!("{fallback} is outside [0, 1]"),
+        });
+    }
+    let legend: Option<Vec<LandCover>> = match site {
+        Some(s) => Some(
+            config::SiteConfig::load(s)?
+                .legend
+                .iter()
+                .map(LandCover::from)
+                .collect(),
+        ),
+        None => None,
+    };
+    let edges = config::d_edges();
+    let classes = locomap::terrain::slope_classes(&edges);
+    let partial = table::io::read_partial(input, legend.as_deref(), &classes)?;
+    let land_covers = legend.unwrap_or_else(|| partial.land_covers.clone());
+    let filled = table::fill_partial(
+        &land_covers,
+        &edges,
+        &partial.known,
+        &partial.attempted,
+        FillRules {
+            extrapolate,
+            fallback_cost: fallback,
+        },
+    );
+    table::io::write_cost_table_csv(out, &filled)?;
+    if !quiet {
+        let counts: Vec<String> = filled
+            .provenance_counts()
+            .iter()
+            .filter(|(_, n)| *n > 0)
+            .map(|(p, n)| format!("{} {n}", p.as_str()))
+            .collect();
+        println!("{}: {}", out.display(), counts.join(", "));
+    }
+    Ok(())
 }
 
 /// Loads a config of the kind its name says, so `check` validates it.
@@ -332,9 +519,15 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
             "locomap demo: {} and every config it names are valid",
             run_path.display()
         );
+    }
+    let run = config::RunConfig::load(&run_path)?;
+    for p in &run.platforms {
+        table(&run_path, &p.name, None, quiet)?;
+    }
+    if !quiet {
         println!(
-            "locomap demo: not yet implemented, so not run: features, cleaning, terrain classes, cost tables, \
-             validation, cost maps, planning, comparison, report (issues 3-7)"
+            "locomap demo: not yet implemented, so not run: validation, cost maps, planning, \
+             comparison, report (issues 5-7)"
         );
     }
     Ok(())

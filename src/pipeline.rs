@@ -58,6 +58,9 @@ pub fn recording_samples(
         platform.window.before_s,
         platform.window.after_s,
     );
+    if platform.platform.max_speed_mps > 0.0 {
+        clean::mask_implausible_speed(&mut samples, platform.platform.max_speed_mps);
+    }
     Ok(RecordingSamples {
         samples,
         gnss: gnss.stats,
@@ -148,4 +151,172 @@ pub fn summary_line(samples: &[Sample]) -> String {
             dropped.join(", ")
         }
     )
+}
+
+/// A platform's pooled samples after cleaning and terrain classification.
+pub struct PlatformSamples {
+    pub platform: PlatformConfig,
+    pub samples: Vec<Sample>,
+    pub recordings: Vec<(String, RecordingSamples)>,
+    pub filters: Vec<SensorFilter>,
+    pub classify: crate::terrain::raster::ClassifyReport,
+    /// Classes marked "attempted but not traversable" (land-cover code, slope class).
+    pub attempted: std::collections::BTreeSet<(u8, i32)>,
+    pub config_hash: String,
+}
+
+/// Reads, cleans and classifies every recording of `name` in a run config.
+pub fn platform_samples(
+    run: &crate::config::RunConfig,
+    site: &crate::config::SiteConfig,
+    rasters: &mut crate::terrain::raster::SiteRasters,
+    name: &str,
+) -> Result<PlatformSamples> {
+    use sha2::Digest;
+    let entry = run
+        .platforms
+        .iter()
+        .find(|p| p.name == name)
+        .ok_or_else(|| crate::Error::Flag {
+            flag: "--platform".into(),
+            message: format!(
+                "`{name}` is not in the run config (have: {})",
+                run.platforms
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        })?;
+    let config_path = run.resolve(&entry.config);
+    let platform = PlatformConfig::load(&config_path)?;
+    let epsg = rasters.dem.grid.epsg;
+    let edges = platform.table.slope_edges_deg.clone();
+    let mut hasher = sha2::Sha256::new();
+    for p in [&config_path, &run.resolve(&run.site)] {
+        hasher.update(std::fs::read(p).map_err(|e| crate::Error::io(p, e))?);
+    }
+    let mut samples = Vec::new();
+    let mut recordings = Vec::new();
+    let mut attempted = std::collections::BTreeSet::new();
+    for (i, rec) in entry.recordings.iter().enumerate() {
+        hasher.update(rec.name.as_bytes());
+        let (gnss, imu) = (run.resolve(&rec.gnss), run.resolve(&rec.imu));
+        let interventions = rec.interventions.as_ref().map(|p| run.resolve(p));
+        let files = RecordingFiles {
+            gnss: &gnss,
+            imu: &imu,
+            interventions: interventions.as_deref(),
+            options: ReadOptions::from_entry(rec),
+        };
+        let r = recording_samples(&files, &platform, epsg, i)?;
+        samples.extend(r.samples.iter().cloned());
+        if let Some(a) = &rec.attempts {
+            let path = run.resolve(a);
+            for (lc, class) in attempted_classes(&path, epsg, rasters, &edges, site)? {
+                attempted.insert((lc, class));
+            }
+        }
+        recordings.push((rec.name.clone(), r));
+    }
+    let filters = filter_outliers(&mut samples, &platform)?;
+    let classify = crate::terrain::raster::classify_samples(
+        &mut samples,
+        site,
+        rasters,
+        &edges,
+        platform.table.drop_mixed_land_cover,
+    )?;
+    Ok(PlatformSamples {
+        platform,
+        samples,
+        recordings,
+        filters,
+        classify,
+        attempted,
+        config_hash: hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect(),
+    })
+}
+
+/// Terrain classes of "attempted but not traversable" marks (CSV: t, lat, lon, heading_deg
+/// [, note]); marks off the rasters are skipped.
+pub fn attempted_classes(
+    path: &Path,
+    epsg: u32,
+    rasters: &mut crate::terrain::raster::SiteRasters,
+    edges: &[f64],
+    site: &crate::config::SiteConfig,
+) -> Result<Vec<(u8, i32)>> {
+    let cols = recording::read_numeric_columns(path, &["lat", "lon", "heading_deg"], &[])?.required;
+    let lon_lat: Vec<(f64, f64)> = cols[1]
+        .iter()
+        .copied()
+        .zip(cols[0].iter().copied())
+        .collect();
+    let xy = crate::geo_crs::wgs84_to(epsg, &lon_lat).map_err(|e| crate::Error::gdal(path, e))?;
+    let mut out = Vec::new();
+    for (k, &(x, y)) in xy.iter().enumerate() {
+        if let Ok(t) = rasters.class_at(x, y, cols[2][k], edges, site)? {
+            out.push((t.land_cover, t.slope_class));
+        }
+    }
+    Ok(out)
+}
+
+/// A platform's cost table and what it was built from.
+pub struct PlatformTable {
+    pub data: PlatformSamples,
+    pub bins: crate::table::Bins,
+    pub table: crate::table::CostTable,
+}
+
+/// Samples → scaling → bins → cost → filled table.
+pub fn platform_table(
+    data: PlatformSamples,
+    site: &crate::config::SiteConfig,
+) -> Result<PlatformTable> {
+    use crate::table::*;
+    let p = &data.platform;
+    let features = p.features.enabled.clone();
+    let scaling = Scaling::fit(&data.samples, &features)?;
+    let model = CostModel::from_config(&p.cost, &features)?;
+    let bins = bin_samples(&data.samples, &scaling, p.table.aggregate);
+    let land_covers: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
+    let table = build_table(
+        &bins,
+        &scaling,
+        &model,
+        &TableInputs {
+            platform: &p.platform.name,
+            land_covers: &land_covers,
+            slope_edges_deg: &p.table.slope_edges_deg,
+            min_samples: p.table.min_samples,
+            aggregate: p.table.aggregate,
+            rules: FillRules {
+                extrapolate: p.table.extrapolate,
+                fallback_cost: p.table.fallback_cost,
+            },
+            attempted: &data.attempted,
+            config_hash: data.config_hash.clone(),
+        },
+    );
+    Ok(PlatformTable { data, bins, table })
+}
+
+/// Writes a platform's table files into `dir`.
+pub fn write_table_files(dir: &Path, t: &PlatformTable) -> Result<()> {
+    use crate::table::io::*;
+    write_features_csv(&dir.join("features.csv"), &t.table, &t.bins)?;
+    write_cost_table_csv(&dir.join("cost_table.csv"), &t.table)?;
+    write_cost_table_json(&dir.join("cost_table.json"), &t.table)?;
+    crate::io::write_atomic(
+        &dir.join("cost_table.md"),
+        cost_table_markdown(&t.table).as_bytes(),
+    )?;
+    crate::report::table_png::write_cost_table_png(&dir.join("cost_table.png"), &t.table)?;
+    Ok(())
 }

@@ -10,6 +10,11 @@ pub enum DropReason {
     Gap,
     /// Its window overlaps an operator intervention.
     Intervention,
+    /// Faster than the platform can go (1.25 × its `max_speed_mps`): a GNSS jump, not driving.
+    ImplausibleSpeed,
+    /// The platform stood still (net speed over the window below `window.min_speed_mps`): its
+    /// heading is GNSS noise and its features say nothing about the terrain.
+    Stationary,
     /// The GNSS features' mixture density is below λ.
     GmmGnss,
     /// The IMU features' mixture density is below λ.
@@ -18,17 +23,22 @@ pub enum DropReason {
     OffRaster,
     /// The DEM (or its 3×3 neighbourhood) or the land cover is nodata under it.
     Nodata,
+    /// Its window starts or ends on another land cover than its centre (a boundary sample).
+    MixedLandCover,
 }
 
 impl DropReason {
     /// All reasons in precedence order (a sample keeps the first that applies).
-    pub const ALL: [DropReason; 6] = [
+    pub const ALL: [DropReason; 9] = [
         DropReason::Gap,
         DropReason::Intervention,
+        DropReason::ImplausibleSpeed,
+        DropReason::Stationary,
         DropReason::GmmGnss,
         DropReason::GmmImu,
         DropReason::OffRaster,
         DropReason::Nodata,
+        DropReason::MixedLandCover,
     ];
 
     /// The name written in the `dropped` column.
@@ -36,10 +46,13 @@ impl DropReason {
         match self {
             DropReason::Gap => "gap",
             DropReason::Intervention => "intervention",
+            DropReason::ImplausibleSpeed => "implausible_speed",
             DropReason::GmmGnss => "gmm_gnss",
             DropReason::GmmImu => "gmm_imu",
             DropReason::OffRaster => "off_raster",
             DropReason::Nodata => "nodata",
+            DropReason::Stationary => "stationary",
+            DropReason::MixedLandCover => "mixed_land_cover",
         }
     }
 }
@@ -59,6 +72,21 @@ pub struct Sample {
     /// Raw feature values, indexed like [`FeatureName::ALL`]; NaN where not computed.
     pub values: [f64; 3],
     pub dropped: Option<DropReason>,
+    /// Terrain class under the sample, once classified.
+    pub terrain: Option<TerrainClass>,
+    /// Positions at the window's start and end (t − a, t + b).
+    pub ends: [(f64, f64); 2],
+}
+
+/// The terrain class of a sample: land cover under it and directional slope along its heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TerrainClass {
+    /// Land-cover code (legend).
+    pub land_cover: u8,
+    /// Directional slope `atan(∇z · ĥ)` [deg], positive uphill.
+    pub slope_deg: f64,
+    /// Slope class (−3…3 with the paper's edges).
+    pub slope_class: i32,
 }
 
 impl Sample {

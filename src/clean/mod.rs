@@ -32,6 +32,23 @@ pub fn mask_interventions(
     }
 }
 
+/// Margin over the platform's speed limit before a sample's speed is implausible.
+pub const SPEED_MARGIN: f64 = 1.25;
+
+/// Marks `implausible_speed` on samples faster than `SPEED_MARGIN × max_speed_mps` (GNSS jumps:
+/// a platform limited to 2 m/s did not drive 3 m/s). Returns how many were marked.
+pub fn mask_implausible_speed(samples: &mut [Sample], max_speed_mps: f64) -> usize {
+    let limit = SPEED_MARGIN * max_speed_mps;
+    let mut n = 0;
+    for s in samples.iter_mut().filter(|s| s.kept()) {
+        if s.value(FeatureName::Velocity) > limit {
+            s.drop_for(DropReason::ImplausibleSpeed);
+            n += 1;
+        }
+    }
+    n
+}
+
 /// What the GMM filter did for one sensor.
 #[derive(Debug, Clone)]
 pub struct SensorFilter {

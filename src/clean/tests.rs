@@ -13,6 +13,8 @@ fn sample(t: f64, v: f64, sal: f64, stab: f64) -> Sample {
         heading_deg: 0.0,
         values: [v, sal, stab],
         dropped: None,
+        terrain: None,
+        ends: [(0.0, 0.0); 2],
     }
 }
 

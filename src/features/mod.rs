@@ -140,13 +140,14 @@ pub fn extract(
     let gnss_index = StreamIndex::new(&track.t, track.stats.period_s, window.gap_periods);
     let imu_index = StreamIndex::new(&imu.t, imu.stats.period_s, window.gap_periods);
     let imu_rate_hz = 1.0 / imu.stats.period_s;
-    let mut samples: Vec<Sample> = (k0..=k1)
+    let samples: Vec<Sample> = (k0..=k1)
         .into_par_iter()
         .map_init(
             || make_features(cfg),
             |features, k| {
                 let t = k as f64 * period;
                 let (x, y) = position_at(track, t);
+                let ends = [position_at(track, t - a), position_at(track, t + b)];
                 let mut s = Sample {
                     recording,
                     t,
@@ -155,6 +156,8 @@ pub fn extract(
                     heading_deg: f64::NAN,
                     values: [f64::NAN; 3],
                     dropped: None,
+                    terrain: None,
+                    ends,
                 };
                 let (Some((g0, g1)), Some((i0, i1))) = (
                     gnss_index.window(t - a, t + b),
@@ -173,8 +176,11 @@ pub fn extract(
                     imu_rate_hz,
                 };
                 let (dx, dy) = (track.x[g1 - 1] - track.x[g0], track.y[g1 - 1] - track.y[g0]);
-                if dx.hypot(dy) > 1e-6 {
+                let duration = track.t[g1 - 1] - track.t[g0];
+                if dx.hypot(dy) >= window.min_speed_mps * duration && dx.hypot(dy) > 0.0 {
                     s.heading_deg = dx.atan2(dy).to_degrees().rem_euclid(360.0);
+                } else {
+                    s.dropped = Some(DropReason::Stationary);
                 }
                 for f in features.iter_mut() {
                     s.values[f.name() as usize] = f.compute(&w);
@@ -183,15 +189,6 @@ pub fn extract(
             },
         )
         .collect();
-    // A platform standing still has no heading of its own: it keeps the last one it had.
-    let mut last = f64::NAN;
-    for s in &mut samples {
-        if s.heading_deg.is_nan() && s.dropped.is_none() {
-            s.heading_deg = last;
-        } else if !s.heading_deg.is_nan() {
-            last = s.heading_deg;
-        }
-    }
     samples
 }
 

@@ -165,3 +165,29 @@ fn windows_never_span_a_gap() {
         }
     }
 }
+
+#[test]
+fn standing_still_is_stationary() {
+    // 10 s still (2 cm of GNSS jitter), then 10 s at 1 m/s north.
+    let t: Vec<f64> = (0..400).map(|k| k as f64 * 0.05).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            if t < 10.0 {
+                0.02 * ((k % 2) as f64)
+            } else {
+                t - 10.0
+            }
+        })
+        .collect();
+    let samples = run(&track(t, vec![0.0; 400], y), &quiet_imu(0.0, 20.0));
+    for s in &samples {
+        if s.t <= 9.0 {
+            assert_eq!(s.dropped, Some(DropReason::Stationary), "t = {}", s.t);
+            assert!(s.heading_deg.is_nan());
+        } else if s.t >= 11.0 {
+            assert!(s.kept() && s.heading_deg.abs() < 1e-6, "t = {}", s.t);
+        }
+    }
+}

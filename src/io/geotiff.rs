@@ -91,36 +91,60 @@ pub fn write_bands<T: GdalType + Copy>(
             )));
         }
     }
-    let pending = PendingFile::new(path)?;
-    let g = |e| Error::gdal(path, e);
-    let driver = DriverManager::get_driver_by_name("GTiff").map_err(g)?;
-    let is_float = matches!(
-        T::datatype(),
-        gdal::raster::GdalDataType::Float32 | gdal::raster::GdalDataType::Float64
-    );
-    let predictor = if is_float { "3" } else { "2" };
-    let creation: RasterCreationOptions = [
-        "TILED=YES",
-        "BLOCKXSIZE=256",
-        "BLOCKYSIZE=256",
-        "COMPRESS=DEFLATE",
-        "ZLEVEL=6",
-        &format!("PREDICTOR={predictor}"),
-        if bands.len() > 1 {
-            "INTERLEAVE=BAND"
-        } else {
-            "INTERLEAVE=PIXEL"
-        },
-    ]
-    .into_iter()
-    .collect();
-    {
+    let descriptions: Vec<&str> = bands.iter().map(|b| b.description).collect();
+    let mut w = TiledWriter::<T>::create(path, grid, &descriptions, options)?;
+    for (i, b) in bands.iter().enumerate() {
+        w.write_window(i, 0, 0, grid.cols, grid.rows, b.values.to_vec())?;
+    }
+    w.finish()
+}
+
+/// A tiled GeoTIFF written window by window (so a large raster never sits in memory whole),
+/// committed atomically by [`TiledWriter::finish`].
+pub struct TiledWriter<T: GdalType + Copy> {
+    pending: PendingFile,
+    target: std::path::PathBuf,
+    ds: Option<Dataset>,
+    _values: std::marker::PhantomData<T>,
+}
+
+impl<T: GdalType + Copy> TiledWriter<T> {
+    /// Creates the file (bands named by `descriptions`) in a temporary sibling of `path`.
+    pub fn create(
+        path: &Path,
+        grid: &GridSpec,
+        descriptions: &[&str],
+        options: &WriteOptions<'_>,
+    ) -> Result<Self> {
+        let pending = PendingFile::new(path)?;
+        let g = |e| Error::gdal(path, e);
+        let driver = DriverManager::get_driver_by_name("GTiff").map_err(g)?;
+        let is_float = matches!(
+            T::datatype(),
+            gdal::raster::GdalDataType::Float32 | gdal::raster::GdalDataType::Float64
+        );
+        let predictor = if is_float { "3" } else { "2" };
+        let creation: RasterCreationOptions = [
+            "TILED=YES",
+            "BLOCKXSIZE=256",
+            "BLOCKYSIZE=256",
+            "COMPRESS=DEFLATE",
+            "ZLEVEL=6",
+            &format!("PREDICTOR={predictor}"),
+            if descriptions.len() > 1 {
+                "INTERLEAVE=BAND"
+            } else {
+                "INTERLEAVE=PIXEL"
+            },
+        ]
+        .into_iter()
+        .collect();
         let mut ds = driver
             .create_with_band_type_with_options::<T, _>(
                 pending.path(),
                 grid.cols,
                 grid.rows,
-                bands.len(),
+                descriptions.len(),
                 &creation,
             )
             .map_err(g)?;
@@ -130,9 +154,9 @@ pub fn write_bands<T: GdalType + Copy>(
         for (k, v) in options.metadata {
             ds.set_metadata_item(k, v, "").map_err(g)?;
         }
-        for (i, b) in bands.iter().enumerate() {
+        for (i, d) in descriptions.iter().enumerate() {
             let mut band = ds.rasterband(i + 1).map_err(g)?;
-            band.set_description(b.description).map_err(g)?;
+            band.set_description(d).map_err(g)?;
             if let Some(nd) = options.nodata {
                 band.set_no_data_value(Some(nd)).map_err(g)?;
             }
@@ -146,13 +170,71 @@ pub fn write_bands<T: GdalType + Copy>(
                 }
                 band.set_color_table(&table);
             }
-            let mut buf = Buffer::new((grid.cols, grid.rows), b.values.to_vec());
-            band.write((0, 0), (grid.cols, grid.rows), &mut buf)
-                .map_err(g)?;
         }
-        ds.close().map_err(g)?;
+        Ok(Self {
+            pending,
+            target: path.to_path_buf(),
+            ds: Some(ds),
+            _values: std::marker::PhantomData,
+        })
     }
-    pending.commit()
+
+    /// Writes a `w × h` window of band `band` (0-based) at (`col`, `row`), row-major values.
+    pub fn write_window(
+        &mut self,
+        band: usize,
+        col: usize,
+        row: usize,
+        w: usize,
+        h: usize,
+        values: Vec<T>,
+    ) -> Result<()> {
+        let path = self.target.clone();
+        let g = |e| Error::gdal(&path, e);
+        let ds = self
+            .ds
+            .as_ref()
+            .ok_or_else(|| Error::Invalid("GeoTIFF writer already finished".into()))?;
+        let mut b = ds.rasterband(band + 1).map_err(g)?;
+        let mut buf = Buffer::new((w, h), values);
+        b.write((col as isize, row as isize), (w, h), &mut buf)
+            .map_err(g)
+    }
+
+    /// Flushes, closes and moves the file into place.
+    pub fn finish(mut self) -> Result<()> {
+        if let Some(ds) = self.ds.take() {
+            ds.close().map_err(|e| Error::gdal(&self.target, e))?;
+        }
+        let Self { pending, .. } = self;
+        pending.commit()
+    }
+}
+
+/// Reads a `w × h` window of band `index` (1-based) at (`col`, `row`).
+pub fn read_window<T: GdalType + Copy>(
+    ds: &Dataset,
+    path: &Path,
+    index: usize,
+    col: usize,
+    row: usize,
+    w: usize,
+    h: usize,
+) -> Result<Vec<T>> {
+    let g = |e| Error::gdal(path, e);
+    let band = ds.rasterband(index).map_err(g)?;
+    let buf = band
+        .read_as::<T>((col as isize, row as isize), (w, h), (w, h), None)
+        .map_err(g)?;
+    Ok(buf.into_shape_and_vec().1)
+}
+
+/// Nodata value of band `index` (1-based).
+pub fn nodata_of(ds: &Dataset, path: &Path, index: usize) -> Result<Option<f64>> {
+    Ok(ds
+        .rasterband(index)
+        .map_err(|e| Error::gdal(path, e))?
+        .no_data_value())
 }
 
 /// A raster band read whole into memory, with its grid and nodata value.

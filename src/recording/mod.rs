@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub use table::read_numeric_columns;
+pub use table::{read_numeric_columns, read_text_columns};
 
 /// How a recording's files are laid out: units and column names.
 #[derive(Debug, Clone, Default)]

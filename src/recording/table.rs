@@ -194,3 +194,36 @@ pub fn read_columns_with_text(path: &Path, numbers: &[&str], text: &str) -> Resu
     };
     Ok(MixedColumns { numbers, text })
 }
+
+/// Required text columns, and optional ones (`None` when absent).
+pub type TextColumns = (Vec<Vec<String>>, Vec<Option<Vec<String>>>);
+
+/// Text columns of a CSV or Parquet file: `required` (error if absent) and `optional` (`None`
+/// when absent); missing cells are empty strings.
+pub fn read_text_columns(path: &Path, required: &[&str], optional: &[&str]) -> Result<TextColumns> {
+    let (df, _) = read_frame(path)?;
+    let text = |name: &str| -> Result<Vec<String>> {
+        let c = df.column(name).map_err(|_| missing(path, &df, name))?;
+        let c = c.cast(&DataType::String).map_err(|e| {
+            Error::input(path, format!("column `{name}`"), format!("not text: {e}"))
+        })?;
+        let s = c
+            .str()
+            .map_err(|e| Error::input(path, format!("column `{name}`"), e.to_string()))?;
+        Ok(s.iter()
+            .map(|v| v.unwrap_or("").trim().to_string())
+            .collect())
+    };
+    let req = required
+        .iter()
+        .map(|n| text(n))
+        .collect::<Result<Vec<_>>>()?;
+    let opt = optional
+        .iter()
+        .map(|n| match df.column(n) {
+            Ok(_) => text(n).map(Some),
+            Err(_) => Ok(None),
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((req, opt))
+}

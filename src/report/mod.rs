@@ -2,6 +2,7 @@
 //! with its licence) makes figures identical on every machine, with no system fonts needed.
 
 pub mod preview;
+pub mod table_png;
 
 use std::sync::Once;
 

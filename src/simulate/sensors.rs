@@ -83,8 +83,12 @@ pub struct ImuSynth {
     impact: [Biquad; 2],
     sway: [Biquad; 2],
     vib_mod: f64,
-    pitch: Lag,
-    roll: Lag,
+    /// Chassis attitude follows the terrain through two cascaded lags (a smooth, second-order
+    /// response: the terrain's cell-to-cell steps must not put broadband energy into the rates).
+    pitch: [Lag; 2],
+    roll: [Lag; 2],
+    /// Turning rate through the same smooth response (τ = 0.3 s): steering is not a step.
+    yaw: [Lag; 2],
     prev_pitch: f64,
     prev_roll: f64,
     phase_gait: f64,
@@ -120,8 +124,9 @@ impl ImuSynth {
                 Biquad::bandpass(1.1, 1.5, fs),
             ],
             vib_mod: 0.0,
-            pitch: Lag::default(),
-            roll: Lag::default(),
+            pitch: [Lag::default(), Lag::default()],
+            roll: [Lag::default(), Lag::default()],
+            yaw: [Lag::default(), Lag::default()],
             prev_pitch: 0.0,
             prev_roll: 0.0,
             phase_gait: 0.0,
@@ -141,8 +146,17 @@ impl ImuSynth {
     pub fn step(&mut self, p: &Behaviour, x: &ImuInput, rng: &mut Xoshiro256PlusPlus) -> [f64; 6] {
         let v = x.speed_mps.max(0.0);
         let tau = (p.length_m / v.max(0.2)).clamp(0.2, 3.0);
-        let pitch = self.pitch.step(x.pitch, tau);
-        let roll = self.roll.step(x.roll, tau);
+        if self.first {
+            self.pitch = [Lag(x.pitch), Lag(x.pitch)];
+            self.roll = [Lag(x.roll), Lag(x.roll)];
+            self.yaw = [Lag(x.yaw_rate), Lag(x.yaw_rate)];
+        }
+        let y1 = self.yaw[0].step(x.yaw_rate, 0.15);
+        let yaw_rate = self.yaw[1].step(y1, 0.15);
+        let p1 = self.pitch[0].step(x.pitch, tau / 2.0);
+        let pitch = self.pitch[1].step(p1, tau / 2.0);
+        let r1 = self.roll[0].step(x.roll, tau / 2.0);
+        let roll = self.roll[1].step(r1, tau / 2.0);
         if self.first {
             self.prev_pitch = pitch;
             self.prev_roll = roll;
@@ -227,14 +241,14 @@ impl ImuSynth {
             + handling * gauss(rng)
             + noise * gauss(rng)
             + self.bias[1];
-        let gz = x.yaw_rate
+        let gz = yaw_rate
             + 0.5 * vib[2]
             + sig[2]
             + handling * gauss(rng)
             + noise * gauss(rng)
             + self.bias[2];
         let ax = x.accel_mps2 + G * pitch.sin() + 2.0 * vib[1] + 0.02 * gauss(rng);
-        let ay = v * x.yaw_rate - G * roll.sin() * pitch.cos() + 2.0 * vib[0] + 0.02 * gauss(rng);
+        let ay = v * yaw_rate - G * roll.sin() * pitch.cos() + 2.0 * vib[0] + 0.02 * gauss(rng);
         let az = G * roll.cos() * pitch.cos() + 4.0 * (vib[0] + vib[1]) + 0.03 * gauss(rng);
         [gx, gy, gz, ax, ay, az]
     }

@@ -1,0 +1,52 @@
+//! The cost function (Eq. 6–7): `F = Σ w_l L_l`; `C = 1` if any `L_l ≥ ρ_l`, else `min(F, 1)`.
+
+use crate::config::{CostConfig, FeatureName};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Weights and safety limits of one cost profile, over the table's features.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CostModel {
+    pub profile: String,
+    pub features: Vec<FeatureName>,
+    pub weights: Vec<f64>,
+    /// ρ per feature (`None` where none is set).
+    pub limits: Vec<Option<f64>>,
+}
+
+impl CostModel {
+    /// The selected profile of a platform config, over `features`.
+    pub fn from_config(cfg: &CostConfig, features: &[FeatureName]) -> Result<Self> {
+        let Some(profile) = cfg.profiles.get(&cfg.profile) else {
+            return Err(Error::Invalid(format!(
+                "cost profile `{}` is not defined (have: {})",
+                cfg.profile,
+                cfg.profiles.keys().cloned().collect::<Vec<_>>().join(", ")
+            )));
+        };
+        Ok(Self {
+            profile: cfg.profile.clone(),
+            features: features.to_vec(),
+            weights: features
+                .iter()
+                .map(|f| profile.get(f).copied().unwrap_or(0.0))
+                .collect(),
+            limits: features
+                .iter()
+                .map(|f| cfg.limits.get(f).copied())
+                .collect(),
+        })
+    }
+
+    /// Cost of normalised feature values `l` (in `self.features` order).
+    pub fn cost(&self, l: &[f64]) -> f64 {
+        if l.iter()
+            .zip(&self.limits)
+            .any(|(v, rho)| rho.is_some_and(|r| *v >= r))
+        {
+            return 1.0;
+        }
+        let f: f64 = l.iter().zip(&self.weights).map(|(v, w)| v * w).sum();
+        f.clamp(0.0, 1.0)
+    }
+}

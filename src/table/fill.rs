@@ -1,0 +1,237 @@
+//! Filling the table along the ordinal slope axis of each land-cover column (METHOD.md §7).
+//!
+//! Rules, in order, for one column (classes lowest first):
+//! 1. a blocked land cover costs 1 in every class (`blocked`), measured or not;
+//! 2. measured classes keep their cost (`measured`);
+//! 3. an unmeasured class marked "attempted but not traversable" costs 1, and so does every
+//!    unmeasured class beyond it on the same side of 0° (steeper) (`not_traversable`);
+//! 4. an unknown class between two known ones (measured or not-traversable) is interpolated
+//!    linearly in class index (`interpolated`);
+//! 5. past the last known class, if extrapolation is on, the line through the two nearest known
+//!    classes on that side is extended and clamped to [0, 1] (`extrapolated`);
+//! 6. whatever is still unknown gets the fallback cost (`fallback`).
+
+use serde::{Deserialize, Serialize};
+
+/// Where a cell's cost came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Provenance {
+    Measured,
+    Interpolated,
+    Extrapolated,
+    Blocked,
+    NotTraversable,
+    Fallback,
+}
+
+impl Provenance {
+    pub const ALL: [Provenance; 6] = [
+        Provenance::Measured,
+        Provenance::Interpolated,
+        Provenance::Extrapolated,
+        Provenance::Blocked,
+        Provenance::NotTraversable,
+        Provenance::Fallback,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Provenance::Measured => "measured",
+            Provenance::Interpolated => "interpolated",
+            Provenance::Extrapolated => "extrapolated",
+            Provenance::Blocked => "blocked",
+            Provenance::NotTraversable => "not_traversable",
+            Provenance::Fallback => "fallback",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.as_str() == s)
+    }
+
+    /// Whether the cost was filled in rather than measured or given by a rule of the site.
+    pub fn is_filled(self) -> bool {
+        matches!(
+            self,
+            Provenance::Interpolated | Provenance::Extrapolated | Provenance::Fallback
+        )
+    }
+}
+
+/// Filling settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FillRules {
+    pub extrapolate: bool,
+    pub fallback_cost: f64,
+}
+
+/// Fills one land-cover column. `classes` are the slope classes lowest first (0 = flat);
+/// `known` the measured costs; `attempted` the classes marked "attempted but not traversable".
+pub fn fill_column(
+    classes: &[i32],
+    known: &[Option<f64>],
+    attempted: &[bool],
+    blocked: bool,
+    rules: FillRules,
+) -> Vec<(f64, Provenance)> {
+    let n = classes.len();
+    if blocked {
+        return vec![(1.0, Provenance::Blocked); n];
+    }
+    let mut out: Vec<Option<(f64, Provenance)>> = known
+        .iter()
+        .map(|k| k.map(|c| (c, Provenance::Measured)))
+        .collect();
+    // Rule 3: not traversable, and everything steeper on the same side.
+    for k in 0..n {
+        if attempted[k] && out[k].is_none() {
+            let side = classes[k].signum();
+            for j in 0..n {
+                let beyond = classes[j].signum() == side
+                    && classes[j].abs() >= classes[k].abs()
+                    && (side != 0 || j == k);
+                if beyond && out[j].is_none() {
+                    out[j] = Some((1.0, Provenance::NotTraversable));
+                }
+            }
+        }
+    }
+    let anchors: Vec<(usize, f64)> = out
+        .iter()
+        .enumerate()
+        .filter_map(|(k, v)| v.map(|(c, _)| (k, c)))
+        .collect();
+    let mut filled = out.clone();
+    for k in 0..n {
+        if out[k].is_some() {
+            continue;
+        }
+        let left: Vec<&(usize, f64)> = anchors.iter().filter(|a| a.0 < k).collect();
+        let right: Vec<&(usize, f64)> = anchors.iter().filter(|a| a.0 > k).collect();
+        filled[k] = match (left.last(), right.first()) {
+            (Some(&&(i, a)), Some(&&(j, b))) => {
+                let u = (k - i) as f64 / (j - i) as f64;
+                Some((a + u * (b - a), Provenance::Interpolated))
+            }
+            _ if rules.extrapolate => {
+                // The two nearest known classes on the side towards the column's data.
+                let two: Option<((usize, f64), (usize, f64))> = if left.len() >= 2 {
+                    Some((*left[left.len() - 2], *left[left.len() - 1]))
+                } else if right.len() >= 2 {
+                    Some((*right[1], *right[0]))
+                } else {
+                    None
+                };
+                two.map(|((i, a), (j, b))| {
+                    let slope = (b - a) / (j as f64 - i as f64);
+                    let v = b + slope * (k as f64 - j as f64);
+                    (v.clamp(0.0, 1.0), Provenance::Extrapolated)
+                })
+            }
+            _ => None,
+        };
+    }
+    filled
+        .into_iter()
+        .map(|v| v.unwrap_or((rules.fallback_cost, Provenance::Fallback)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const CLASSES: [i32; 7] = [-3, -2, -1, 0, 1, 2, 3];
+    const RULES: FillRules = FillRules {
+        extrapolate: true,
+        fallback_cost: 1.0,
+    };
+
+    fn col(known: [Option<f64>; 7]) -> Vec<(f64, Provenance)> {
+        fill_column(&CLASSES, &known, &[false; 7], false, RULES)
+    }
+
+    #[test]
+    fn paper_table_6_lv_column() {
+        let f = col([None, None, Some(0.28), Some(0.42), None, None, None]);
+        assert!((f[1].0 - 0.14).abs() < 1e-12 && f[1].1 == Provenance::Extrapolated);
+        assert!(f[0].0.abs() < 1e-12 && f[0].1 == Provenance::Extrapolated);
+        assert!((f[4].0 - 0.56).abs() < 1e-12);
+        assert_eq!(f[2], (0.28, Provenance::Measured));
+    }
+
+    #[test]
+    fn interpolates_between_and_falls_back_alone() {
+        let f = col([None, Some(0.2), None, None, Some(0.5), None, None]);
+        assert!((f[2].0 - 0.3).abs() < 1e-12 && f[2].1 == Provenance::Interpolated);
+        assert!((f[3].0 - 0.4).abs() < 1e-12);
+        let single = col([None, None, None, Some(0.3), None, None, None]);
+        assert_eq!(single[0], (1.0, Provenance::Fallback));
+        assert_eq!(single[3], (0.3, Provenance::Measured));
+        let off = fill_column(
+            &CLASSES,
+            &[None, None, Some(0.28), Some(0.42), None, None, None],
+            &[false; 7],
+            false,
+            FillRules {
+                extrapolate: false,
+                fallback_cost: 0.9,
+            },
+        );
+        assert_eq!(off[0], (0.9, Provenance::Fallback));
+    }
+
+    #[test]
+    fn attempted_classes_and_everything_steeper_are_not_traversable() {
+        let mut attempted = [false; 7];
+        attempted[5] = true; // class 2 failed
+        let f = fill_column(
+            &CLASSES,
+            &[None, Some(0.3), Some(0.3), Some(0.3), None, None, None],
+            &attempted,
+            false,
+            RULES,
+        );
+        assert_eq!(f[5], (1.0, Provenance::NotTraversable));
+        assert_eq!(f[6], (1.0, Provenance::NotTraversable));
+        // Class 1 lies between measured 0 (0.3) and not-traversable 2 (1.0).
+        assert!((f[4].0 - 0.65).abs() < 1e-12 && f[4].1 == Provenance::Interpolated);
+        // Downhill −3 extrapolates from −2 and −1 (flat line).
+        assert!((f[0].0 - 0.3).abs() < 1e-12);
+    }
+
+    proptest! {
+        #[test]
+        fn linear_columns_are_reproduced(a in 0.0f64..0.3, b in -0.04f64..0.04,
+                                          mask in proptest::collection::vec(any::<bool>(), 7)) {
+            let truth: Vec<f64> = (0..7).map(|k| a + b * k as f64 + 0.25).collect();
+            let mut known: Vec<Option<f64>> = truth.iter().zip(&mask).map(|(v, m)| m.then_some(*v)).collect();
+            known[1] = Some(truth[1]);
+            known[4] = Some(truth[4]);
+            let f = fill_column(&CLASSES, &known, &[false; 7], false, RULES);
+            for k in 0..7 {
+                prop_assert!((f[k].0 - truth[k].clamp(0.0, 1.0)).abs() < 1e-9);
+            }
+        }
+
+        #[test]
+        fn measured_stay_blocked_are_one_all_in_unit_interval(
+            known in proptest::collection::vec(proptest::option::of(0.0f64..=1.0), 7),
+            attempted in proptest::collection::vec(any::<bool>(), 7),
+            blocked in any::<bool>()) {
+            let f = fill_column(&CLASSES, &known, &attempted, blocked, RULES);
+            for k in 0..7 {
+                prop_assert!((0.0..=1.0).contains(&f[k].0));
+                if blocked {
+                    prop_assert_eq!(f[k], (1.0, Provenance::Blocked));
+                } else if let Some(v) = known[k] {
+                    prop_assert_eq!(f[k], (v, Provenance::Measured));
+                } else if attempted[k] {
+                    prop_assert_eq!(f[k], (1.0, Provenance::NotTraversable));
+                }
+            }
+        }
+    }
+}

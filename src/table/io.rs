@@ -1,0 +1,323 @@
+//! Cost-table files: `features.csv` (the paper's Table 5), `cost_table.csv` (long format),
+//! `cost_table.json` (everything, for reuse), `cost_table.md` (Table 6 for reading), and the
+//! reader of hand-edited partial tables for `locomap table fill`.
+
+use super::{Bin, Bins, CostTable, LandCover, Provenance};
+use crate::error::{Error, Result};
+use crate::io::table::{TableColumn, write_table};
+use crate::io::write_atomic;
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn abbr_of(lcs: &[LandCover], code: u8) -> String {
+    lcs.iter()
+        .find(|l| l.code == code)
+        .map(|l| l.abbr.clone())
+        .unwrap_or_else(|| code.to_string())
+}
+
+/// `features.csv`: per class and marginal, the count and for every feature the aggregated L,
+/// its σ and the mean raw value.
+pub fn write_features_csv(path: &Path, table: &CostTable, bins: &Bins) -> Result<()> {
+    let mut rows: Vec<(String, String, &Bin)> = Vec::new();
+    for lc in &table.land_covers {
+        for &c in &table.slope_classes {
+            if let Some(b) = bins.cells.get(&(lc.code, c)) {
+                rows.push((lc.abbr.clone(), c.to_string(), b));
+            }
+        }
+        if let Some(b) = bins.by_land_cover.get(&lc.code) {
+            rows.push((lc.abbr.clone(), "all".into(), b));
+        }
+    }
+    for &c in &table.slope_classes {
+        if let Some(b) = bins.by_slope_class.get(&c) {
+            rows.push(("all".into(), c.to_string(), b));
+        }
+    }
+    rows.push(("all".into(), "all".into(), &bins.overall));
+    let mut cols = vec![
+        TableColumn::text("land_cover", rows.iter().map(|r| r.0.clone()).collect()),
+        TableColumn::text("slope_class", rows.iter().map(|r| r.1.clone()).collect()),
+        TableColumn::int("n", rows.iter().map(|r| r.2.n as i64).collect()),
+    ];
+    for (j, f) in table.features.iter().enumerate() {
+        let name = f.as_str();
+        cols.push(TableColumn::f64(
+            &format!("{name}_L"),
+            rows.iter().map(|r| r.2.l[j]).collect(),
+            4,
+        ));
+        cols.push(TableColumn::f64(
+            &format!("{name}_sd"),
+            rows.iter().map(|r| r.2.sd[j]).collect(),
+            4,
+        ));
+        cols.push(TableColumn::f64(
+            &format!("{name}_raw"),
+            rows.iter().map(|r| r.2.raw[j]).collect(),
+            5,
+        ));
+    }
+    write_table(path, &cols)
+}
+
+/// `cost_table.csv`: one row per class.
+pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
+    let edges = &table.slope_edges_deg;
+    let k_of = |c: i32| {
+        table
+            .slope_classes
+            .iter()
+            .position(|&x| x == c)
+            .unwrap_or(0)
+    };
+    let cells = &table.cells;
+    let mut cols = vec![
+        TableColumn::text(
+            "land_cover",
+            cells
+                .iter()
+                .map(|c| abbr_of(&table.land_covers, c.land_cover))
+                .collect(),
+        ),
+        TableColumn::int("code", cells.iter().map(|c| c.land_cover as i64).collect()),
+        TableColumn::int(
+            "slope_class",
+            cells.iter().map(|c| c.slope_class as i64).collect(),
+        ),
+        TableColumn::f64(
+            "slope_min_deg",
+            cells.iter().map(|c| edges[k_of(c.slope_class)]).collect(),
+            1,
+        ),
+        TableColumn::f64(
+            "slope_max_deg",
+            cells
+                .iter()
+                .map(|c| edges[k_of(c.slope_class) + 1])
+                .collect(),
+            1,
+        ),
+        TableColumn::f64("cost", cells.iter().map(|c| c.cost).collect(), 4),
+        TableColumn::text(
+            "provenance",
+            cells
+                .iter()
+                .map(|c| c.provenance.as_str().to_string())
+                .collect(),
+        ),
+        TableColumn::int("n", cells.iter().map(|c| c.n as i64).collect()),
+    ];
+    for (j, f) in table.features.iter().enumerate() {
+        cols.push(TableColumn::f64(
+            &format!("{}_L", f.as_str()),
+            cells
+                .iter()
+                .map(|c| c.l.as_ref().map(|l| l[j]).unwrap_or(f64::NAN))
+                .collect(),
+            4,
+        ));
+    }
+    write_table(path, &cols)
+}
+
+/// `cost_table.json`: the whole table with weights, limits, scaling and config hash.
+pub fn write_cost_table_json(path: &Path, table: &CostTable) -> Result<()> {
+    let text = serde_json::to_string_pretty(table)
+        .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+    write_atomic(path, format!("{text}\n").as_bytes())
+}
+
+/// Reads a `cost_table.json`.
+pub fn read_cost_table_json(path: &Path) -> Result<CostTable> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    serde_json::from_str(&text).map_err(|e| {
+        Error::input(
+            path,
+            format!("line {}, column {}", e.line(), e.column()),
+            e.to_string(),
+        )
+    })
+}
+
+/// The marker a filled or ruled cell carries in the Markdown and PNG renderings.
+pub fn marker(p: Provenance) -> &'static str {
+    match p {
+        Provenance::Measured => "",
+        Provenance::Interpolated => "i",
+        Provenance::Extrapolated => "e",
+        Provenance::Fallback => "f",
+        Provenance::Blocked => "B",
+        Provenance::NotTraversable => "NT",
+    }
+}
+
+/// `cost_table.md`: slope classes as rows (steepest uphill first), land covers as columns.
+pub fn cost_table_markdown(table: &CostTable) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Cost table: {}\n", table.platform);
+    if let Some(m) = &table.model {
+        let w: Vec<String> = m
+            .features
+            .iter()
+            .zip(&m.weights)
+            .map(|(f, w)| format!("{} {w}", f.as_str()))
+            .collect();
+        let _ = writeln!(
+            s,
+            "Profile `{}` (weights: {}); ε = {} samples.\n",
+            m.profile,
+            w.join(", "),
+            table.min_samples
+        );
+    }
+    s.push_str("| slope class | range [deg] |");
+    for lc in &table.land_covers {
+        let _ = write!(s, " {} |", lc.abbr);
+    }
+    s.push_str("\n|---|---|");
+    for _ in &table.land_covers {
+        s.push_str("---:|");
+    }
+    s.push('\n');
+    for (k, &c) in table.slope_classes.iter().enumerate().rev() {
+        let _ = write!(
+            s,
+            "| {c} | [{}, {}) |",
+            table.slope_edges_deg[k],
+            table.slope_edges_deg[k + 1]
+        );
+        for lc in &table.land_covers {
+            let cell = table.cell(lc.code, c);
+            let text = match cell {
+                Some(cell) => match cell.provenance {
+                    Provenance::Blocked => "B".to_string(),
+                    Provenance::NotTraversable => "NT".to_string(),
+                    Provenance::Measured => format!("{:.2}", cell.cost),
+                    p => format!("{:.2} {}", cell.cost, marker(p)),
+                },
+                None => String::new(),
+            };
+            let _ = write!(s, " {text} |");
+        }
+        s.push('\n');
+    }
+    s.push_str(
+        "\nPlain: measured (≥ ε samples). i: interpolated, e: extrapolated, f: fallback, \
+         B: blocked land cover (1), NT: attempted but not traversable (1).\n",
+    );
+    s
+}
+
+/// A partial table read for filling: known costs and "not traversable" marks.
+#[derive(Debug, Clone, Default)]
+pub struct PartialTable {
+    pub known: BTreeMap<(u8, i32), f64>,
+    pub attempted: BTreeSet<(u8, i32)>,
+    /// Land covers named in the file (codes), in first-seen order.
+    pub land_covers: Vec<LandCover>,
+}
+
+/// Reads a long-format table (`land_cover`, `slope_class`, `cost`, optional `provenance`).
+/// `land_cover` is a legend abbreviation or code; an empty `cost` is unknown. Cells whose
+/// provenance says they were filled are read as unknown and filled again; `not_traversable`
+/// with an empty cost marks the class as attempted.
+pub fn read_partial(
+    path: &Path,
+    legend: Option<&[LandCover]>,
+    classes: &[i32],
+) -> Result<PartialTable> {
+    let (req, opt) = crate::recording::read_text_columns(
+        path,
+        &["land_cover", "slope_class", "cost"],
+        &["provenance"],
+    )?;
+    let (lcs, scs, costs) = (&req[0], &req[1], &req[2]);
+    let prov = &opt[0];
+    let mut out = PartialTable::default();
+    for r in 0..lcs.len() {
+        let place = |col: &str| format!("row {} (line {}), column `{col}`", r + 1, r + 2);
+        let name = &lcs[r];
+        let lc = match legend {
+            Some(legend) => legend
+                .iter()
+                .find(|l| &l.abbr == name || l.code.to_string() == *name)
+                .cloned()
+                .ok_or_else(|| {
+                    Error::input(
+                        path,
+                        place("land_cover"),
+                        format!("`{name}` is not in the site legend"),
+                    )
+                })?,
+            None => {
+                let code = match name.parse::<u8>() {
+                    Ok(c) => c,
+                    Err(_) => match out.land_covers.iter().find(|l| &l.abbr == name) {
+                        Some(l) => l.code,
+                        None => (1..=254u8)
+                            .find(|c| !out.land_covers.iter().any(|l| l.code == *c))
+                            .ok_or_else(|| {
+                                Error::input(path, place("land_cover"), "more than 254 land covers")
+                            })?,
+                    },
+                };
+                LandCover {
+                    code,
+                    abbr: name.clone(),
+                    name: name.clone(),
+                    blocked: false,
+                }
+            }
+        };
+        if !out.land_covers.iter().any(|l| l.code == lc.code) {
+            out.land_covers.push(lc.clone());
+        }
+        let sc: i32 = scs[r].parse().map_err(|_| {
+            Error::input(
+                path,
+                place("slope_class"),
+                format!("`{}` is not an integer slope class", scs[r]),
+            )
+        })?;
+        if !classes.contains(&sc) {
+            return Err(Error::input(
+                path,
+                place("slope_class"),
+                format!("{sc} is not a slope class (have {:?})", classes),
+            ));
+        }
+        let p = prov.as_ref().map(|p| p[r].as_str()).unwrap_or("");
+        let filled_before = Provenance::parse(p).is_some_and(|p| p.is_filled());
+        if costs[r].is_empty() || filled_before {
+            if p == Provenance::NotTraversable.as_str() {
+                out.attempted.insert((lc.code, sc));
+            }
+            continue;
+        }
+        let c: f64 = costs[r].parse().map_err(|_| {
+            Error::input(
+                path,
+                place("cost"),
+                format!("`{}` is not a number", costs[r]),
+            )
+        })?;
+        if !(0.0..=1.0).contains(&c) {
+            return Err(Error::input(
+                path,
+                place("cost"),
+                format!("{c} is outside [0, 1]"),
+            ));
+        }
+        if out.known.insert((lc.code, sc), c).is_some() {
+            return Err(Error::input(
+                path,
+                place("slope_class"),
+                format!("class ({name}, {sc}) appears twice"),
+            ));
+        }
+    }
+    Ok(out)
+}

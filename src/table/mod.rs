@@ -1,0 +1,219 @@
+//! The per-platform cost table (METHOD.md §5–7): normalise the samples' features, bin them by
+//! terrain class, cost every measured bin, fill the rest along the slope axis, with provenance.
+
+pub mod bins;
+pub mod cost;
+pub mod fill;
+pub mod io;
+pub mod normalise;
+pub mod truth;
+
+pub use bins::{Bin, Bins, bin_samples};
+pub use cost::CostModel;
+pub use fill::{FillRules, Provenance, fill_column};
+pub use normalise::{FeatureScale, Scaling};
+
+use crate::config::{Aggregate, FeatureName, LegendEntry};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+
+/// A land cover as the table knows it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LandCover {
+    pub code: u8,
+    pub abbr: String,
+    pub name: String,
+    pub blocked: bool,
+}
+
+impl From<&LegendEntry> for LandCover {
+    fn from(l: &LegendEntry) -> Self {
+        Self {
+            code: l.code,
+            abbr: l.abbr.clone(),
+            name: l.name.clone(),
+            blocked: l.blocked,
+        }
+    }
+}
+
+/// One class of the table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TableCell {
+    pub land_cover: u8,
+    pub slope_class: i32,
+    pub cost: f64,
+    pub provenance: Provenance,
+    /// Training samples in the class (also when too few to be measured).
+    pub n: usize,
+    /// Aggregated normalised features (NaN-free: absent when there were no samples).
+    pub l: Option<Vec<f64>>,
+    pub sd: Option<Vec<f64>>,
+}
+
+/// A platform's cost table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CostTable {
+    pub platform: String,
+    /// Slope classes, lowest first, and their edges [deg].
+    pub slope_classes: Vec<i32>,
+    pub slope_edges_deg: Vec<f64>,
+    pub land_covers: Vec<LandCover>,
+    pub features: Vec<FeatureName>,
+    /// Land-cover major, slope classes in order.
+    pub cells: Vec<TableCell>,
+    pub scaling: Option<Scaling>,
+    pub model: Option<CostModel>,
+    pub min_samples: usize,
+    pub aggregate: Aggregate,
+    pub extrapolate: bool,
+    pub fallback_cost: f64,
+    /// SHA-256 of the platform config, the site legend and the recordings' names.
+    pub config_hash: String,
+}
+
+impl CostTable {
+    /// The cell of a class.
+    pub fn cell(&self, land_cover: u8, slope_class: i32) -> Option<&TableCell> {
+        let lc = self.land_covers.iter().position(|l| l.code == land_cover)?;
+        let k = self.slope_classes.iter().position(|&c| c == slope_class)?;
+        self.cells.get(lc * self.slope_classes.len() + k)
+    }
+
+    /// Cost of a class; 1 for a land cover the table does not know.
+    pub fn cost(&self, land_cover: u8, slope_class: i32) -> f64 {
+        self.cell(land_cover, slope_class)
+            .map(|c| c.cost)
+            .unwrap_or(1.0)
+    }
+
+    /// Cells per provenance, in [`Provenance::ALL`] order.
+    pub fn provenance_counts(&self) -> Vec<(Provenance, usize)> {
+        Provenance::ALL
+            .iter()
+            .map(|&p| (p, self.cells.iter().filter(|c| c.provenance == p).count()))
+            .collect()
+    }
+}
+
+/// Everything a table is built from besides the bins.
+pub struct TableInputs<'a> {
+    pub platform: &'a str,
+    pub land_covers: &'a [LandCover],
+    pub slope_edges_deg: &'a [f64],
+    pub min_samples: usize,
+    pub aggregate: Aggregate,
+    pub rules: FillRules,
+    /// Classes marked "attempted but not traversable".
+    pub attempted: &'a BTreeSet<(u8, i32)>,
+    pub config_hash: String,
+}
+
+/// Costs the bins with at least ε samples and fills the rest.
+pub fn build_table(
+    bins: &Bins,
+    scaling: &Scaling,
+    model: &CostModel,
+    inputs: &TableInputs,
+) -> CostTable {
+    let classes = crate::terrain::slope_classes(inputs.slope_edges_deg);
+    let mut cells = Vec::with_capacity(inputs.land_covers.len() * classes.len());
+    for lc in inputs.land_covers {
+        let bins_here: Vec<Option<&Bin>> = classes
+            .iter()
+            .map(|&c| bins.cells.get(&(lc.code, c)))
+            .collect();
+        let known: Vec<Option<f64>> = bins_here
+            .iter()
+            .map(|b| {
+                b.filter(|b| b.n >= inputs.min_samples)
+                    .map(|b| model.cost(&b.l))
+            })
+            .collect();
+        let attempted: Vec<bool> = classes
+            .iter()
+            .map(|&c| inputs.attempted.contains(&(lc.code, c)))
+            .collect();
+        let filled = fill_column(&classes, &known, &attempted, lc.blocked, inputs.rules);
+        for (k, &c) in classes.iter().enumerate() {
+            let b = bins_here[k];
+            cells.push(TableCell {
+                land_cover: lc.code,
+                slope_class: c,
+                cost: filled[k].0,
+                provenance: filled[k].1,
+                n: b.map(|b| b.n).unwrap_or(0),
+                l: b.map(|b| b.l.clone()),
+                sd: b.map(|b| b.sd.clone()),
+            });
+        }
+    }
+    CostTable {
+        platform: inputs.platform.to_string(),
+        slope_classes: classes,
+        slope_edges_deg: inputs.slope_edges_deg.to_vec(),
+        land_covers: inputs.land_covers.to_vec(),
+        features: scaling.features.iter().map(|f| f.feature).collect(),
+        cells,
+        scaling: Some(scaling.clone()),
+        model: Some(model.clone()),
+        min_samples: inputs.min_samples,
+        aggregate: inputs.aggregate,
+        extrapolate: inputs.rules.extrapolate,
+        fallback_cost: inputs.rules.fallback_cost,
+        config_hash: inputs.config_hash.clone(),
+    }
+}
+
+/// Fills a hand-edited table: `known` costs per (land cover, class), everything else unknown.
+/// Measured cells keep their cost; the same rules fill the rest.
+pub fn fill_partial(
+    land_covers: &[LandCover],
+    slope_edges_deg: &[f64],
+    known: &std::collections::BTreeMap<(u8, i32), f64>,
+    attempted: &BTreeSet<(u8, i32)>,
+    rules: FillRules,
+) -> CostTable {
+    let classes = crate::terrain::slope_classes(slope_edges_deg);
+    let mut cells = Vec::new();
+    for lc in land_covers {
+        let k: Vec<Option<f64>> = classes
+            .iter()
+            .map(|&c| known.get(&(lc.code, c)).copied())
+            .collect();
+        let a: Vec<bool> = classes
+            .iter()
+            .map(|&c| attempted.contains(&(lc.code, c)))
+            .collect();
+        let filled = fill_column(&classes, &k, &a, lc.blocked, rules);
+        for (i, &c) in classes.iter().enumerate() {
+            cells.push(TableCell {
+                land_cover: lc.code,
+                slope_class: c,
+                cost: filled[i].0,
+                provenance: filled[i].1,
+                n: 0,
+                l: None,
+                sd: None,
+            });
+        }
+    }
+    CostTable {
+        platform: String::new(),
+        slope_classes: classes,
+        slope_edges_deg: slope_edges_deg.to_vec(),
+        land_covers: land_covers.to_vec(),
+        features: Vec::new(),
+        cells,
+        scaling: None,
+        model: None,
+        min_samples: 0,
+        aggregate: Aggregate::Mean,
+        extrapolate: rules.extrapolate,
+        fallback_cost: rules.fallback_cost,
+        config_hash: String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests;

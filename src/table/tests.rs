@@ -1,0 +1,178 @@
+use super::*;
+use crate::config::{CostConfig, FeatureName};
+use crate::sample::{Sample, TerrainClass};
+use proptest::prelude::*;
+
+const F: [FeatureName; 3] = FeatureName::ALL;
+
+fn model(w: [f64; 3], rho: f64) -> CostModel {
+    CostModel {
+        profile: "test".into(),
+        features: F.to_vec(),
+        weights: w.to_vec(),
+        limits: vec![Some(rho); 3],
+    }
+}
+
+fn sample(lc: u8, sc: i32, v: [f64; 3]) -> Sample {
+    Sample {
+        recording: 0,
+        t: 0.0,
+        x: 0.0,
+        y: 0.0,
+        heading_deg: 0.0,
+        values: v,
+        dropped: None,
+        terrain: Some(TerrainClass {
+            land_cover: lc,
+            slope_deg: 0.0,
+            slope_class: sc,
+        }),
+        ends: [(0.0, 0.0); 2],
+    }
+}
+
+#[test]
+fn paper_weights_and_limits() {
+    let m = CostModel::from_config(&CostConfig::default(), &F).unwrap();
+    assert_eq!(m.weights, vec![1.0, 0.5, 0.0]);
+    assert!((m.cost(&[0.3, 0.2, 0.9]) - 0.4).abs() < 1e-12);
+    assert_eq!(
+        m.cost(&[0.3, 0.2, 0.95]),
+        1.0,
+        "any L at its limit makes the class 1"
+    );
+    assert_eq!(m.cost(&[0.8, 0.9, 0.0]), 1.0, "F is capped at 1");
+}
+
+#[test]
+fn scaling_inverts_where_lower_is_worse() {
+    let s = vec![
+        sample(1, 0, [0.5, -3.0, 0.01]),
+        sample(1, 0, [1.5, -1.0, 0.03]),
+    ];
+    let sc = Scaling::fit(&s, &F).unwrap();
+    assert_eq!(
+        sc.normalise(FeatureName::Velocity, 1.5),
+        0.0,
+        "fast is good"
+    );
+    assert_eq!(sc.normalise(FeatureName::Velocity, 0.5), 1.0);
+    assert_eq!(
+        sc.normalise(FeatureName::Smoothness, -3.0),
+        1.0,
+        "jagged is bad"
+    );
+    assert_eq!(
+        sc.normalise(FeatureName::Stability, 0.03),
+        1.0,
+        "rolling is bad"
+    );
+    assert_eq!(
+        sc.normalise(FeatureName::Velocity, 9.0),
+        0.0,
+        "clamped outside the range"
+    );
+    let flat = vec![sample(1, 0, [1.0, -2.0, 0.01]); 3];
+    let e = Scaling::fit(&flat, &F).unwrap_err().to_string();
+    assert!(e.contains("`velocity`") && e.contains("no spread"), "{e}");
+}
+
+#[test]
+fn bins_count_aggregate_and_marginals() {
+    let mut s = Vec::new();
+    for k in 0..10 {
+        s.push(sample(1, 0, [1.0 + 0.1 * k as f64, -2.0, 0.01]));
+    }
+    s.push(sample(2, 1, [0.2, -2.5, 0.02]));
+    s.push(sample(2, 1, [2.0, -1.5, 0.04]));
+    let sc = Scaling::fit(&s, &F).unwrap();
+    let b = bin_samples(&s, &sc, crate::config::Aggregate::Mean);
+    assert_eq!(b.cells[&(1, 0)].n, 10);
+    assert!((b.cells[&(1, 0)].raw[0] - 1.45).abs() < 1e-12);
+    assert_eq!(b.by_land_cover[&2].n, 2);
+    assert_eq!(b.by_slope_class[&0].n, 10);
+    assert_eq!(b.overall.n, 12);
+    let med = bin_samples(&s, &sc, crate::config::Aggregate::Median);
+    let l = med.cells[&(1, 0)].l[0];
+    assert!((l - sc.normalise(FeatureName::Velocity, 1.45)).abs() < 1e-12);
+}
+
+#[test]
+fn build_table_costs_sufficient_bins_and_fills_the_rest() {
+    let mut s = Vec::new();
+    for k in 0..20 {
+        s.push(sample(
+            1,
+            0,
+            [1.0 + 0.01 * k as f64, -2.0 - 0.01 * k as f64, 0.01],
+        ));
+        s.push(sample(1, -1, [1.5, -1.5, 0.01]));
+    }
+    s.push(sample(1, 1, [0.2, -4.0, 0.05]));
+    let sc = Scaling::fit(&s, &F).unwrap();
+    let b = bin_samples(&s, &sc, crate::config::Aggregate::Mean);
+    let lcs = vec![
+        LandCover {
+            code: 1,
+            abbr: "NF".into(),
+            name: "forest".into(),
+            blocked: false,
+        },
+        LandCover {
+            code: 9,
+            abbr: "L".into(),
+            name: "lake".into(),
+            blocked: true,
+        },
+    ];
+    let m = model([1.0, 0.5, 0.0], 0.95);
+    let t = build_table(
+        &b,
+        &sc,
+        &m,
+        &TableInputs {
+            platform: "p",
+            land_covers: &lcs,
+            slope_edges_deg: &crate::config::d_edges(),
+            min_samples: 6,
+            aggregate: crate::config::Aggregate::Mean,
+            rules: FillRules {
+                extrapolate: true,
+                fallback_cost: 1.0,
+            },
+            attempted: &Default::default(),
+            config_hash: String::new(),
+        },
+    );
+    let c0 = t.cell(1, 0).unwrap();
+    assert_eq!(c0.provenance, Provenance::Measured);
+    assert!((c0.cost - m.cost(&b.cells[&(1, 0)].l)).abs() < 1e-12);
+    let c1 = t.cell(1, 1).unwrap();
+    assert_eq!(
+        (c1.n, c1.provenance),
+        (1, Provenance::Extrapolated),
+        "one sample is not enough"
+    );
+    assert!(
+        t.cells
+            .iter()
+            .filter(|c| c.land_cover == 9)
+            .all(|c| c.cost == 1.0 && c.provenance == Provenance::Blocked)
+    );
+    assert_eq!(t.cost(42, 0), 1.0, "unknown land covers cost 1");
+}
+
+proptest! {
+    #[test]
+    fn cost_in_unit_interval_and_monotone(l in proptest::collection::vec(0.0f64..=1.0, 3),
+                                          w in proptest::collection::vec(0.0f64..=2.0, 3),
+                                          k in 0usize..3, bump in 0.0f64..0.5) {
+        let m = model([w[0], w[1], w[2]], 0.95);
+        let c = m.cost(&l);
+        prop_assert!((0.0..=1.0).contains(&c));
+        let mut up = l.clone();
+        up[k] = (up[k] + bump).min(1.0);
+        prop_assert!(m.cost(&up) >= c - 1e-12);
+    }
+}

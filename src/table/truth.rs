@@ -1,0 +1,119 @@
+//! Comparing a recovered table with a simulator's ground truth (`truth.csv`: expected raw
+//! features per class): the truth is normalised with the table's own scaling and costed with its
+//! own model, so the difference is the estimation error alone.
+
+use super::{CostTable, Provenance};
+use crate::config::FeatureName;
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// One class: recovered and true cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthCell {
+    pub land_cover: u8,
+    pub slope_class: i32,
+    pub provenance: Provenance,
+    pub cost: f64,
+    /// True cost (1 where the platform cannot traverse the class).
+    pub true_cost: f64,
+    pub traversable: bool,
+}
+
+/// Mean absolute errors by kind of cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthComparison {
+    pub cells: Vec<TruthCell>,
+    /// Over measured classes the platform can traverse.
+    pub measured_mae: f64,
+    pub measured_n: usize,
+    /// Over interpolated and extrapolated classes it can traverse.
+    pub filled_mae: f64,
+    pub filled_n: usize,
+}
+
+/// Reads `truth.csv` and compares it with `table`.
+pub fn compare_with_truth(table: &CostTable, truth: &Path) -> Result<TruthComparison> {
+    let (scaling, model) = match (&table.scaling, &table.model) {
+        (Some(s), Some(m)) => (s, m),
+        _ => {
+            return Err(Error::Invalid(
+                "a filled hand-made table has no scaling to compare with truth".into(),
+            ));
+        }
+    };
+    let (text, _) = crate::recording::read_text_columns(
+        truth,
+        &["land_cover", "slope_class", "traversable"],
+        &[],
+    )?;
+    let nums = crate::recording::read_numeric_columns(truth, &["slope_class"], &[])?;
+    let raw_cols: Vec<&str> = table
+        .features
+        .iter()
+        .map(|f| match f {
+            FeatureName::Velocity => "speed_mps",
+            FeatureName::Smoothness => "sal",
+            FeatureName::Stability => "stability",
+        })
+        .collect();
+    let (raw_text, _) = crate::recording::read_text_columns(truth, &raw_cols, &[])?;
+    let mut cells = Vec::new();
+    for r in 0..text[0].len() {
+        let Some(lc) = table.land_covers.iter().find(|l| l.abbr == text[0][r]) else {
+            continue;
+        };
+        let class = nums.required[0][r] as i32;
+        let Some(cell) = table.cell(lc.code, class) else {
+            continue;
+        };
+        let traversable = text[2][r] == "true";
+        let true_cost = if traversable {
+            let l: Vec<f64> = table
+                .features
+                .iter()
+                .zip(&raw_text)
+                .map(|(f, col)| scaling.normalise(*f, col[r].parse().unwrap_or(f64::NAN)))
+                .collect();
+            model.cost(&l)
+        } else {
+            1.0
+        };
+        cells.push(TruthCell {
+            land_cover: lc.code,
+            slope_class: class,
+            provenance: cell.provenance,
+            cost: cell.cost,
+            true_cost,
+            traversable,
+        });
+    }
+    let mae = |pred: &dyn Fn(&TruthCell) -> bool| {
+        let e: Vec<f64> = cells
+            .iter()
+            .filter(|c| c.traversable && pred(c))
+            .map(|c| (c.cost - c.true_cost).abs())
+            .collect();
+        (
+            if e.is_empty() {
+                f64::NAN
+            } else {
+                e.iter().sum::<f64>() / e.len() as f64
+            },
+            e.len(),
+        )
+    };
+    let (measured_mae, measured_n) = mae(&|c| c.provenance == Provenance::Measured);
+    let (filled_mae, filled_n) = mae(&|c| {
+        matches!(
+            c.provenance,
+            Provenance::Interpolated | Provenance::Extrapolated
+        )
+    });
+    Ok(TruthComparison {
+        cells,
+        measured_mae,
+        measured_n,
+        filled_mae,
+        filled_n,
+    })
+}

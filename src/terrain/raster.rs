@@ -1,0 +1,490 @@
+//! The site's rasters read block by block (memory grows with the area a track covers, not with
+//! the raster), sample classification (land cover + directional slope class), and the tiled
+//! `locomap terrain` export of slope, aspect and gradient bands.
+
+use crate::config::SiteConfig;
+use crate::error::{Error, Result};
+use crate::io::geotiff::{
+    GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
+};
+use crate::sample::{DropReason, Sample, TerrainClass};
+use crate::terrain::{directional_slope_deg, horn_gradient, slope_class};
+use gdal::Dataset;
+use gdal::raster::GdalType;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Side of the blocks read from a raster (cells).
+pub const BLOCK: usize = 256;
+
+/// Lazily read blocks of one raster band.
+pub struct BlockCache<T: GdalType + Copy> {
+    ds: Dataset,
+    pub path: PathBuf,
+    pub grid: GridSpec,
+    pub nodata: Option<f64>,
+    blocks: HashMap<(usize, usize), Vec<T>>,
+}
+
+impl<T: GdalType + Copy + Into<f64>> BlockCache<T> {
+    /// Opens band 1 of a projected raster.
+    pub fn open(path: &Path) -> Result<Self> {
+        let (ds, grid) = open_projected(path)?;
+        let nodata = nodata_of(&ds, path, 1)?;
+        Ok(Self {
+            ds,
+            path: path.to_path_buf(),
+            grid,
+            nodata,
+            blocks: HashMap::new(),
+        })
+    }
+
+    /// The value of cell (col, row), `None` where it is nodata (or NaN).
+    pub fn get(&mut self, col: usize, row: usize) -> Result<Option<T>> {
+        let key = (col / BLOCK, row / BLOCK);
+        if !self.blocks.contains_key(&key) {
+            let (c0, r0) = (key.0 * BLOCK, key.1 * BLOCK);
+            let w = BLOCK.min(self.grid.cols - c0);
+            let h = BLOCK.min(self.grid.rows - r0);
+            let v = read_window::<T>(&self.ds, &self.path, 1, c0, r0, w, h)?;
+            self.blocks.insert(key, v);
+        }
+        let (c0, r0) = (key.0 * BLOCK, key.1 * BLOCK);
+        let w = BLOCK.min(self.grid.cols - c0);
+        let v = self.blocks[&key][(row - r0) * w + (col - c0)];
+        let f: f64 = v.into();
+        Ok((!(f.is_nan() || self.nodata.is_some_and(|nd| f == nd))).then_some(v))
+    }
+}
+
+/// DEM and land cover of a site, opened for sample lookups.
+pub struct SiteRasters {
+    pub dem: BlockCache<f32>,
+    pub land_cover: BlockCache<u8>,
+}
+
+impl SiteRasters {
+    /// Opens both rasters and checks they share a CRS.
+    pub fn open(site: &SiteConfig) -> Result<Self> {
+        let dem = BlockCache::open(&site.dem_path())?;
+        let land_cover = BlockCache::open(&site.land_cover_path())?;
+        if dem.grid.epsg != land_cover.grid.epsg {
+            return Err(Error::Invalid(format!(
+                "CRS mismatch: {} is in EPSG:{}, {} in EPSG:{}; warp one onto the other \
+                 (gdalwarp -t_srs EPSG:{})",
+                dem.path.display(),
+                dem.grid.epsg,
+                land_cover.path.display(),
+                land_cover.grid.epsg,
+                dem.grid.epsg
+            )));
+        }
+        if let Some(epsg) = site.epsg().filter(|&e| e != dem.grid.epsg) {
+            return Err(Error::Invalid(format!(
+                "CRS mismatch: site.toml says EPSG:{epsg} but {} is in EPSG:{}",
+                dem.path.display(),
+                dem.grid.epsg
+            )));
+        }
+        Ok(Self { dem, land_cover })
+    }
+
+    /// Horn gradient (dz/dx east, dz/dy north) at DEM cell (col, row); `None` if any cell of the
+    /// 3×3 neighbourhood is nodata. Borders replicate the edge cells, as in [`horn_gradient`].
+    pub fn gradient_at(&mut self, col: usize, row: usize) -> Result<Option<(f64, f64)>> {
+        let g = self.dem.grid;
+        let mut z = [0.0f64; 9];
+        for (k, (dr, dc)) in [
+            (-1i64, -1i64),
+            (-1, 0),
+            (-1, 1),
+            (0, -1),
+            (0, 0),
+            (0, 1),
+            (1, -1),
+            (1, 0),
+            (1, 1),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let r = (row as i64 + dr).clamp(0, g.rows as i64 - 1) as usize;
+            let c = (col as i64 + dc).clamp(0, g.cols as i64 - 1) as usize;
+            match self.dem.get(c, r)? {
+                Some(v) => z[k] = v as f64,
+                None => return Ok(None),
+            }
+        }
+        let inv = 1.0 / (8.0 * g.cell_m);
+        let [a, b, c, d, _, f, gg, h, i] = z;
+        let dz_dx = ((c + 2.0 * f + i) - (a + 2.0 * d + gg)) * inv;
+        let dz_dy = ((a + 2.0 * b + c) - (gg + 2.0 * h + i)) * inv;
+        Ok(Some((dz_dx, dz_dy)))
+    }
+
+    /// Land-cover code and directional slope at a position for a heading; `Err(reason)` when it
+    /// is off a raster or on nodata.
+    pub fn class_at(
+        &mut self,
+        x: f64,
+        y: f64,
+        heading_deg: f64,
+        edges: &[f64],
+        site: &SiteConfig,
+    ) -> Result<std::result::Result<TerrainClass, DropReason>> {
+        let (Some((dc, dr)), Some((lc_c, lc_r))) = (
+            self.dem.grid.cell_of(x, y),
+            self.land_cover.grid.cell_of(x, y),
+        ) else {
+            return Ok(Err(DropReason::OffRaster));
+        };
+        let Some((gx, gy)) = self.gradient_at(dc, dr)? else {
+            return Ok(Err(DropReason::Nodata));
+        };
+        let Some(code) = self.land_cover.get(lc_c, lc_r)? else {
+            return Ok(Err(DropReason::Nodata));
+        };
+        if site.by_code(code).is_none() {
+            return Err(Error::input(
+                &self.land_cover.path,
+                format!("cell (col {lc_c}, row {lc_r}) at x = {x:.1}, y = {y:.1}"),
+                format!("land-cover code {code} is not in the legend of the site config"),
+            ));
+        }
+        if heading_deg.is_nan() {
+            return Ok(Err(DropReason::Stationary));
+        }
+        let s = directional_slope_deg(gx, gy, heading_deg);
+        Ok(Ok(TerrainClass {
+            land_cover: code,
+            slope_deg: s,
+            slope_class: slope_class(s, edges),
+        }))
+    }
+}
+
+/// What classification did.
+#[derive(Debug, Clone, Default)]
+pub struct ClassifyReport {
+    pub classified: usize,
+    pub off_raster: usize,
+    pub nodata: usize,
+    pub stationary: usize,
+    /// Windows that start or end on another land cover.
+    pub mixed: usize,
+}
+
+/// Classifies every kept sample; samples off a raster or on nodata (and, with `drop_mixed`,
+/// boundary windows) are dropped and counted.
+/// If no sample at all lies on the rasters, that is an error (wrong site or CRS, not bad luck).
+pub fn classify_samples(
+    samples: &mut [Sample],
+    site: &SiteConfig,
+    rasters: &mut SiteRasters,
+    edges: &[f64],
+    drop_mixed: bool,
+) -> Result<ClassifyReport> {
+    let mut rep = ClassifyReport::default();
+    let candidates = samples.iter().filter(|s| s.kept()).count();
+    for s in samples.iter_mut().filter(|s| s.kept()) {
+        match rasters.class_at(s.x, s.y, s.heading_deg, edges, site)? {
+            Ok(t) => {
+                let mut mixed = false;
+                for &(x, y) in s.ends.iter().filter(|_| drop_mixed) {
+                    let end_lc = match rasters.land_cover.grid.cell_of(x, y) {
+                        Some((c, r)) => rasters.land_cover.get(c, r)?,
+                        None => None,
+                    };
+                    mixed |= end_lc != Some(t.land_cover);
+                }
+                if mixed {
+                    rep.mixed += 1;
+                    s.drop_for(DropReason::MixedLandCover);
+                    continue;
+                }
+                s.terrain = Some(t);
+                rep.classified += 1;
+            }
+            Err(reason) => {
+                match reason {
+                    DropReason::OffRaster => rep.off_raster += 1,
+                    DropReason::Stationary => rep.stationary += 1,
+                    _ => rep.nodata += 1,
+                }
+                s.drop_for(reason);
+            }
+        }
+    }
+    if candidates > 0 && rep.off_raster == candidates {
+        let g = rasters.dem.grid;
+        let first = samples
+            .iter()
+            .find(|s| s.dropped == Some(DropReason::OffRaster));
+        return Err(Error::Invalid(format!(
+            "none of the {candidates} samples lies on {} (x {:.0}…{:.0}, y {:.0}…{:.0}, EPSG:{}); \
+             the first is at x = {:.0}, y = {:.0}. Is this the right site, and are the recording \
+             and the site in the same area?",
+            rasters.dem.path.display(),
+            g.min_x,
+            g.min_x + g.cols as f64 * g.cell_m,
+            g.max_y - g.rows as f64 * g.cell_m,
+            g.max_y,
+            g.epsg,
+            first.map(|s| s.x).unwrap_or(f64::NAN),
+            first.map(|s| s.y).unwrap_or(f64::NAN),
+        )));
+    }
+    Ok(rep)
+}
+
+/// Writes slope_deg, aspect_deg, dz_dx, dz_dy of a DEM as a tiled GeoTIFF, block by block
+/// (each block read with a one-cell halo so the result equals the whole-raster computation).
+pub fn write_terrain(dem_path: &Path, out: &Path) -> Result<GridSpec> {
+    let (ds, grid) = open_projected(dem_path)?;
+    let nodata = nodata_of(&ds, dem_path, 1)?;
+    let names = ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"];
+    let nd_out = -9999.0f32;
+    let mut w = TiledWriter::<f32>::create(
+        out,
+        &grid,
+        &names,
+        &WriteOptions {
+            nodata: Some(nd_out as f64),
+            metadata: &[
+                ("SOURCE_DEM", dem_path.display().to_string()),
+                ("METHOD", "Horn (1981) 3x3".into()),
+            ],
+            ..Default::default()
+        },
+    )?;
+    for r0 in (0..grid.rows).step_by(BLOCK) {
+        for c0 in (0..grid.cols).step_by(BLOCK) {
+            let (bw, bh) = (BLOCK.min(grid.cols - c0), BLOCK.min(grid.rows - r0));
+            let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
+            let (hc1, hr1) = ((c0 + bw + 1).min(grid.cols), (r0 + bh + 1).min(grid.rows));
+            let (hw, hh) = (hc1 - hc0, hr1 - hr0);
+            let z = read_window::<f32>(&ds, dem_path, 1, hc0, hr0, hw, hh)?;
+            let g = horn_gradient(&z, hw, hh, grid.cell_m, nodata.map(|v| v as f32));
+            let mut bands: Vec<Vec<f32>> = (0..4).map(|_| Vec::with_capacity(bw * bh)).collect();
+            for r in 0..bh {
+                for c in 0..bw {
+                    let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
+                    let v = [g.slope_deg(i), g.aspect_deg(i), g.dz_dx[i], g.dz_dy[i]];
+                    for (b, x) in bands.iter_mut().zip(v) {
+                        // Like gdaldem: a flat cell has no aspect, so its aspect is nodata too.
+                        b.push(if x.is_nan() { nd_out } else { x });
+                    }
+                }
+            }
+            for (k, b) in bands.into_iter().enumerate() {
+                w.write_window(k, c0, r0, bw, bh, b)?;
+            }
+        }
+    }
+    w.finish()?;
+    Ok(grid)
+}
+
+/// A DEM warped into its UTM zone (a temporary file, removed when dropped).
+pub struct WarpedDem {
+    _dir: tempfile::TempDir,
+    path: PathBuf,
+}
+
+impl WarpedDem {
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// Warps a DEM in geographic coordinates to the UTM zone of its centre with `gdalwarp`
+/// (bilinear), so the Horn slope is computed in metres.
+pub fn warp_to_utm(dem: &Path) -> Result<WarpedDem> {
+    let ds = Dataset::open(dem).map_err(|e| Error::gdal(dem, e))?;
+    let gt = ds
+        .geo_transform()
+        .map_err(|_| Error::input(dem, "georeferencing", "the raster has no geotransform"))?;
+    let (cols, rows) = ds.raster_size();
+    let lon = gt[0] + gt[1] * cols as f64 / 2.0;
+    let lat = gt[3] + gt[5] * rows as f64 / 2.0;
+    let epsg = crate::geo_crs::utm_epsg(lon, lat);
+    let dir = tempfile::tempdir().map_err(|e| Error::io(dem, e))?;
+    let path = dir.path().join("dem_utm.tif");
+    let status = std::process::Command::new("gdalwarp")
+        .args(["-q", "-r", "bilinear", "-t_srs", &format!("EPSG:{epsg}")])
+        .arg(dem)
+        .arg(&path)
+        .status()
+        .map_err(|e| Error::io(Path::new("gdalwarp"), e))?;
+    if !status.success() {
+        return Err(Error::input(
+            dem,
+            "reprojection",
+            format!("gdalwarp to EPSG:{epsg} failed"),
+        ));
+    }
+    Ok(WarpedDem { _dir: dir, path })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::geotiff::{Band, read_band, write_bands};
+
+    fn grid(epsg: u32, cols: usize, rows: usize) -> GridSpec {
+        GridSpec {
+            min_x: 500_000.0,
+            max_y: 5_200_000.0,
+            cell_m: 2.0,
+            cols,
+            rows,
+            epsg,
+        }
+    }
+
+    /// A bumpy DEM with a nodata hole, and a two-class land cover.
+    fn site(dir: &Path, lc_epsg: u32) -> SiteConfig {
+        let g = grid(32633, 600, 300);
+        let dem: Vec<f32> = (0..g.cols * g.rows)
+            .map(|i| {
+                let (c, r) = ((i % g.cols) as f32, (i / g.cols) as f32);
+                if (c - 400.0).abs() < 3.0 && (r - 100.0).abs() < 3.0 {
+                    -9999.0
+                } else {
+                    0.2 * c + 0.001 * r * r + (0.05 * c).sin() * 3.0
+                }
+            })
+            .collect();
+        let lc: Vec<u8> = (0..g.cols * g.rows)
+            .map(|i| if i % g.cols < 300 { 1 } else { 2 })
+            .collect();
+        let nd = crate::io::geotiff::WriteOptions {
+            nodata: Some(-9999.0),
+            ..Default::default()
+        };
+        write_bands(
+            &dir.join("dem.tif"),
+            &g,
+            &[Band {
+                description: "elevation_m",
+                values: &dem,
+            }],
+            &nd,
+        )
+        .unwrap();
+        write_bands(
+            &dir.join("lc.tif"),
+            &grid(lc_epsg, 600, 300),
+            &[Band {
+                description: "land_cover",
+                values: &lc,
+            }],
+            &Default::default(),
+        )
+        .unwrap();
+        let text = "[site]\nname = \"t\"\ndem = \"dem.tif\"\nland_cover = \"lc.tif\"\ncrs = \"EPSG:32633\"\n\n\
+                    [[legend]]\ncode = 1\nabbr = \"NF\"\nname = \"forest\"\ncolor = \"#00ff00\"\n\n\
+                    [[legend]]\ncode = 2\nabbr = \"RO\"\nname = \"road\"\ncolor = \"#888888\"\n";
+        std::fs::write(dir.join("site.toml"), text).unwrap();
+        SiteConfig::load(&dir.join("site.toml")).unwrap()
+    }
+
+    #[test]
+    fn tiled_terrain_equals_the_whole_raster_computation() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = site(dir.path(), 32633);
+        let out = dir.path().join("terrain.tif");
+        write_terrain(&s.dem_path(), &out).unwrap();
+        let dem = read_band::<f32>(&s.dem_path(), 1).unwrap();
+        let g = horn_gradient(&dem.values, 600, 300, 2.0, Some(-9999.0));
+        let slope = read_band::<f32>(&out, 1).unwrap();
+        let dzdx = read_band::<f32>(&out, 3).unwrap();
+        for i in 0..600 * 300 {
+            if g.dz_dx[i].is_nan() {
+                assert_eq!(slope.values[i], -9999.0);
+            } else {
+                assert!((slope.values[i] - g.slope_deg(i)).abs() < 1e-4, "cell {i}");
+                assert_eq!(dzdx.values[i], g.dz_dx[i]);
+            }
+        }
+        assert_eq!(
+            crate::io::geotiff::band_descriptions(&out).unwrap(),
+            ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"]
+        );
+        // Point lookups agree with the raster computation too (block edges included).
+        let mut r = SiteRasters::open(&s).unwrap();
+        for (c, row) in [
+            (10usize, 10usize),
+            (255, 255),
+            (256, 256),
+            (599, 0),
+            (0, 299),
+        ] {
+            let (gx, gy) = r.gradient_at(c, row).unwrap().unwrap();
+            let i = row * 600 + c;
+            assert!((gx - g.dz_dx[i] as f64).abs() < 1e-5 && (gy - g.dz_dy[i] as f64).abs() < 1e-5);
+        }
+        assert_eq!(
+            r.gradient_at(402, 100).unwrap(),
+            None,
+            "nodata inside the 3×3 window"
+        );
+    }
+
+    #[test]
+    fn samples_off_the_raster_or_on_nodata_are_dropped_and_counted() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = site(dir.path(), 32633);
+        let mut r = SiteRasters::open(&s).unwrap();
+        let at = |x: f64, y: f64| Sample {
+            recording: 0,
+            t: 0.0,
+            x,
+            y,
+            heading_deg: 90.0,
+            values: [1.0, -2.0, 0.01],
+            dropped: None,
+            terrain: None,
+            ends: [(x, y); 2],
+        };
+        let (x0, y0) = (500_000.0, 5_200_000.0);
+        let mut samples = vec![
+            at(x0 + 100.0, y0 - 100.0),  // forest, class by the east-facing gradient
+            at(x0 + 801.0, y0 - 201.0),  // in the nodata hole
+            at(x0 - 50.0, y0 - 100.0),   // west of the raster
+            at(x0 + 1000.0, y0 - 100.0), // road
+        ];
+        let rep =
+            classify_samples(&mut samples, &s, &mut r, &crate::config::d_edges(), true).unwrap();
+        assert_eq!((rep.classified, rep.nodata, rep.off_raster), (2, 1, 1));
+        let t = samples[0].terrain.unwrap();
+        assert_eq!(t.land_cover, 1);
+        assert!(
+            t.slope_deg > 1.0 && t.slope_class == 0,
+            "driving east climbs gently: {}",
+            t.slope_deg
+        );
+        assert_eq!(samples[3].terrain.unwrap().land_cover, 2);
+        assert_eq!(samples[1].dropped, Some(DropReason::Nodata));
+        assert_eq!(samples[2].dropped, Some(DropReason::OffRaster));
+        let mut far = vec![at(0.0, 0.0); 3];
+        let e =
+            classify_samples(&mut far, &s, &mut r, &crate::config::d_edges(), true).unwrap_err();
+        assert!(
+            e.to_string().contains("none of the 3 samples lies on"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn rasters_in_different_crs_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = site(dir.path(), 32632);
+        let e = SiteRasters::open(&s).err().unwrap().to_string();
+        assert!(
+            e.contains("CRS mismatch") && e.contains("EPSG:32632"),
+            "{e}"
+        );
+    }
+}
