@@ -163,6 +163,8 @@ pub struct PlatformSamples {
     /// Classes marked "attempted but not traversable" (land-cover code, slope class).
     pub attempted: std::collections::BTreeSet<(u8, i32)>,
     pub config_hash: String,
+    /// CRS of the sample positions (the site's).
+    pub epsg: u32,
 }
 
 /// Reads, cleans and classifies every recording of `name` in a run config.
@@ -234,6 +236,7 @@ pub fn platform_samples(
         filters,
         classify,
         attempted,
+        epsg,
         config_hash: hasher
             .finalize()
             .iter()
@@ -318,5 +321,11 @@ pub fn write_table_files(dir: &Path, t: &PlatformTable) -> Result<()> {
         cost_table_markdown(&t.table).as_bytes(),
     )?;
     crate::report::table_png::write_cost_table_png(&dir.join("cost_table.png"), &t.table)?;
+    crate::report::velocity_png::write_velocity_png(
+        &dir.join("velocity.png"),
+        &t.data.samples,
+        &format!("{}: velocity", t.table.platform),
+        t.data.epsg,
+    )?;
     Ok(())
 }
