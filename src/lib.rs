@@ -19,5 +19,6 @@ pub mod sample;
 pub mod simulate;
 pub mod table;
 pub mod terrain;
+pub mod validate;
 
 pub use error::{Error, Result};

@@ -112,12 +112,22 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Validate a cost table on held-out path segments.
+    /// Validate a platform's cost table on held-out path segments (paper Table 7), with
+    /// repeated hold-outs.
+    ///
+    /// Writes validation.csv, validation_repeats.csv and validation_<k>.png.
+    ///
+    /// Example: locomap validate --config demo.toml --platform tracked
     Validate {
+        /// Run config naming the site, the platform config and its recordings.
         #[arg(long)]
         config: PathBuf,
+        /// Platform name in the run config.
         #[arg(long)]
         platform: String,
+        /// Output folder (default: the run config's cost_tables/<platform>).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Layered, direction-dependent cost map (GeoTIFF).
     Map {
@@ -347,7 +357,11 @@ fn run(cli: Cli) -> Result<(), Error> {
             };
             table(&config, &platform, out.as_deref(), cli.quiet)
         }
-        Command::Validate { .. } => Err(Error::NotImplemented("locomap validate (issue 5)")),
+        Command::Validate {
+            config,
+            platform,
+            out,
+        } => validate(&config, &platform, out.as_deref(), cli.quiet),
         Command::Map { .. } => Err(Error::NotImplemented("locomap map (issue 6)")),
         Command::Plan { .. } => Err(Error::NotImplemented("locomap plan (issue 6)")),
         Command::Compare { .. } => Err(Error::NotImplemented("locomap compare (issue 6)")),
@@ -410,6 +424,44 @@ fn table(config_path: &Path, platform: &str, out: Option<&Path>, quiet: bool) ->
             dir.display(),
             counts.join(", ")
         );
+    }
+    Ok(())
+}
+
+fn validate(
+    config_path: &Path,
+    platform: &str,
+    out: Option<&Path>,
+    quiet: bool,
+) -> Result<(), Error> {
+    let run = config::RunConfig::load(config_path)?;
+    let site = config::SiteConfig::load(&run.resolve(&run.site))?;
+    let mut rasters = locomap::terrain::raster::SiteRasters::open(&site)?;
+    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
+    let t = pipeline::platform_table(data, &site)?;
+    let v = pipeline::validate_platform(&t, &site)?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => run.resolve(&run.cost_tables).join(platform),
+    };
+    pipeline::write_validation_files(&dir, &t, &v)?;
+    if !quiet {
+        let (ea, ep) = locomap::validate::combined(&v.scores);
+        let (m, sd) = pipeline::mean_sd(v.repeats.iter().map(|r| r.3));
+        println!(
+            "{platform}: {} held-out segments, combined error {:.1} % of C_p ({:.1} % of C_a); \
+             over {} hold-outs {:.1} ± {:.1} % of C_p; written to {}",
+            v.scores.len(),
+            100.0 * ep,
+            100.0 * ea,
+            v.repeats.len(),
+            100.0 * m,
+            100.0 * sd,
+            dir.display()
+        );
+        for u in &v.unmatched {
+            println!("{platform}: no stretch of the drive matches \"{u}\"");
+        }
     }
     Ok(())
 }
@@ -523,11 +575,12 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
     let run = config::RunConfig::load(&run_path)?;
     for p in &run.platforms {
         table(&run_path, &p.name, None, quiet)?;
+        validate(&run_path, &p.name, None, quiet)?;
     }
     if !quiet {
         println!(
-            "locomap demo: not yet implemented, so not run: validation, cost maps, planning, \
-             comparison, report (issues 5-7)"
+            "locomap demo: not yet implemented, so not run: cost maps, planning, comparison, \
+             report (issues 6-7)"
         );
     }
     Ok(())

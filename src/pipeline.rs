@@ -273,21 +273,26 @@ pub fn attempted_classes(
 /// A platform's cost table and what it was built from.
 pub struct PlatformTable {
     pub data: PlatformSamples,
+    /// The samples with the primary hold-out marked (`held_out`): what the table saw.
+    pub samples: Vec<Sample>,
+    /// The primary hold-out (seed `validation.seed`), scored by `locomap validate`.
+    pub holdout: crate::validate::HoldOut,
     pub bins: crate::table::Bins,
     pub table: crate::table::CostTable,
 }
 
-/// Samples → scaling → bins → cost → filled table.
-pub fn platform_table(
-    data: PlatformSamples,
+/// Scaling → bins → cost → filled table from samples whose held-out ones are already marked.
+pub fn table_from_samples(
+    samples: &[Sample],
+    data: &PlatformSamples,
     site: &crate::config::SiteConfig,
-) -> Result<PlatformTable> {
+) -> Result<(crate::table::Bins, crate::table::CostTable)> {
     use crate::table::*;
     let p = &data.platform;
     let features = p.features.enabled.clone();
-    let scaling = Scaling::fit(&data.samples, &features)?;
+    let scaling = Scaling::fit(samples, &features)?;
     let model = CostModel::from_config(&p.cost, &features)?;
-    let bins = bin_samples(&data.samples, &scaling, p.table.aggregate);
+    let bins = bin_samples(samples, &scaling, p.table.aggregate);
     let land_covers: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
     let table = build_table(
         &bins,
@@ -307,7 +312,185 @@ pub fn platform_table(
             config_hash: data.config_hash.clone(),
         },
     );
-    Ok(PlatformTable { data, bins, table })
+    Ok((bins, table))
+}
+
+/// Holds out the primary validation segments, then builds the table from the rest.
+pub fn platform_table(
+    data: PlatformSamples,
+    site: &crate::config::SiteConfig,
+) -> Result<PlatformTable> {
+    let p = &data.platform;
+    let holdout = crate::validate::select_segments(
+        &data.samples,
+        &p.validation,
+        site,
+        p.window.period_s,
+        p.validation.seed,
+    );
+    let mut samples = data.samples.clone();
+    crate::validate::hold_out(&mut samples, &holdout);
+    let (bins, table) = table_from_samples(&samples, &data, site)?;
+    Ok(PlatformTable {
+        data,
+        samples,
+        holdout,
+        bins,
+        table,
+    })
+}
+
+/// The primary split's segment scores and the repeated hold-outs.
+pub struct Validation {
+    pub scores: Vec<crate::validate::SegmentScore>,
+    /// Descriptions no stretch of the drive satisfied (primary split).
+    pub unmatched: Vec<String>,
+    /// Per repeat: seed, segments found, combined error vs actual and vs predicted.
+    pub repeats: Vec<(u64, usize, f64, f64)>,
+}
+
+/// Scores the published table on its hold-out, then repeats the hold-out with R seeds.
+pub fn validate_platform(
+    t: &PlatformTable,
+    site: &crate::config::SiteConfig,
+) -> Result<Validation> {
+    use crate::validate::*;
+    use rayon::prelude::*;
+    let cfg = &t.data.platform.validation;
+    let scores = score(&t.samples, &t.holdout, &t.table, cfg);
+    let (ea, ep) = combined(&scores);
+    let mut repeats = vec![(cfg.seed, scores.len(), ea, ep)];
+    let more: Vec<Result<(u64, usize, f64, f64)>> = (1..cfg.repeats.max(1) as u64)
+        .into_par_iter()
+        .map(|r| {
+            let seed = cfg.seed.wrapping_add(r);
+            let h = select_segments(
+                &t.data.samples,
+                cfg,
+                site,
+                t.data.platform.window.period_s,
+                seed,
+            );
+            let mut samples = t.data.samples.clone();
+            hold_out(&mut samples, &h);
+            let (_, table) = table_from_samples(&samples, &t.data, site)?;
+            let s = score(&samples, &h, &table, cfg);
+            let (a, p) = combined(&s);
+            Ok((seed, s.len(), a, p))
+        })
+        .collect();
+    for r in more {
+        repeats.push(r?);
+    }
+    Ok(Validation {
+        scores,
+        unmatched: t
+            .holdout
+            .unmatched
+            .iter()
+            .map(|&k| cfg.segments[k].description.clone())
+            .collect(),
+        repeats,
+    })
+}
+
+/// Mean and sample standard deviation of the finite values.
+pub fn mean_sd(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let sd = if v.len() > 1 {
+        (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
+    (m, sd)
+}
+
+/// Writes `validation.csv`, `validation_repeats.csv` and one `validation_<k>.png` per segment.
+pub fn write_validation_files(dir: &Path, t: &PlatformTable, v: &Validation) -> Result<()> {
+    let pct = |x: f64| 100.0 * x;
+    let mut rows: Vec<(String, i64, f64, f64, f64, f64, f64)> = v
+        .scores
+        .iter()
+        .map(|s| {
+            (
+                s.description.clone(),
+                s.n as i64,
+                s.length_m,
+                s.actual,
+                s.predicted,
+                pct(s.error_vs_actual()),
+                pct(s.error_vs_predicted()),
+            )
+        })
+        .collect();
+    let (ea, ep) = crate::validate::combined(&v.scores);
+    rows.push((
+        "all segments".into(),
+        v.scores.iter().map(|s| s.n as i64).sum(),
+        v.scores.iter().map(|s| s.length_m).sum(),
+        v.scores.iter().map(|s| s.actual).sum(),
+        v.scores.iter().map(|s| s.predicted).sum(),
+        pct(ea),
+        pct(ep),
+    ));
+    for u in &v.unmatched {
+        rows.push((
+            format!("{u} (no stretch matched)"),
+            0,
+            f64::NAN,
+            f64::NAN,
+            f64::NAN,
+            f64::NAN,
+            f64::NAN,
+        ));
+    }
+    write_table(
+        &dir.join("validation.csv"),
+        &[
+            TableColumn::text("description", rows.iter().map(|r| r.0.clone()).collect()),
+            TableColumn::int("samples", rows.iter().map(|r| r.1).collect()),
+            TableColumn::f64("length_m", rows.iter().map(|r| r.2).collect(), 1),
+            TableColumn::f64("cost_actual", rows.iter().map(|r| r.3).collect(), 3),
+            TableColumn::f64("cost_predicted", rows.iter().map(|r| r.4).collect(), 3),
+            TableColumn::f64("error_vs_actual_pct", rows.iter().map(|r| r.5).collect(), 2),
+            TableColumn::f64(
+                "error_vs_predicted_pct",
+                rows.iter().map(|r| r.6).collect(),
+                2,
+            ),
+        ],
+    )?;
+    let r = &v.repeats;
+    write_table(
+        &dir.join("validation_repeats.csv"),
+        &[
+            TableColumn::int("repeat", (0..r.len() as i64).collect()),
+            TableColumn::int("seed", r.iter().map(|x| x.0 as i64).collect()),
+            TableColumn::int("segments", r.iter().map(|x| x.1 as i64).collect()),
+            TableColumn::f64(
+                "error_vs_actual_pct",
+                r.iter().map(|x| pct(x.2)).collect(),
+                2,
+            ),
+            TableColumn::f64(
+                "error_vs_predicted_pct",
+                r.iter().map(|x| pct(x.3)).collect(),
+                2,
+            ),
+        ],
+    )?;
+    for (k, s) in v.scores.iter().enumerate() {
+        crate::report::validation_png::write_segment_png(
+            &dir.join(format!("validation_{}.png", k + 1)),
+            &t.table.platform,
+            s,
+        )?;
+    }
+    Ok(())
 }
 
 /// Writes a platform's table files into `dir`.

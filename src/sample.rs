@@ -25,11 +25,13 @@ pub enum DropReason {
     Nodata,
     /// Its window starts or ends on another land cover than its centre (a boundary sample).
     MixedLandCover,
+    /// Kept out of the table to validate it (a held-out segment); still scored.
+    HeldOut,
 }
 
 impl DropReason {
     /// All reasons in precedence order (a sample keeps the first that applies).
-    pub const ALL: [DropReason; 9] = [
+    pub const ALL: [DropReason; 10] = [
         DropReason::Gap,
         DropReason::Intervention,
         DropReason::ImplausibleSpeed,
@@ -39,6 +41,7 @@ impl DropReason {
         DropReason::OffRaster,
         DropReason::Nodata,
         DropReason::MixedLandCover,
+        DropReason::HeldOut,
     ];
 
     /// The name written in the `dropped` column.
@@ -53,6 +56,7 @@ impl DropReason {
             DropReason::Nodata => "nodata",
             DropReason::Stationary => "stationary",
             DropReason::MixedLandCover => "mixed_land_cover",
+            DropReason::HeldOut => "held_out",
         }
     }
 }

@@ -287,3 +287,52 @@ fn table_names_the_platforms_it_knows() {
         "{err}"
     );
 }
+
+#[test]
+fn terrain_refuses_a_geographic_dem_unless_asked_to_reproject() {
+    let dir = tempfile::tempdir().unwrap();
+    let geo = dir.path().join("dem_wgs84.tif");
+    let warp = Command::new("gdalwarp")
+        .args([
+            "-q",
+            "-t_srs",
+            "EPSG:4326",
+            &format!("{ROOT}/rasters/seetal/dem.tif"),
+        ])
+        .arg(&geo)
+        .status()
+        .expect("gdalwarp (gdal-bin) is installed by scripts/setup.sh");
+    assert!(warp.success());
+    let out_path = dir.path().join("terrain.tif");
+    let run = |extra: &[&str]| {
+        let mut c = locomap();
+        c.args([
+            "terrain",
+            "--dem",
+            geo.to_str().unwrap(),
+            "--out",
+            out_path.to_str().unwrap(),
+        ]);
+        c.args(extra);
+        c.output().unwrap()
+    };
+    let refused = run(&[]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("dem_wgs84.tif") && err.contains("not in a projected CRS"),
+        "{err}"
+    );
+    assert!(!out_path.exists());
+    let warped = run(&["--reproject"]);
+    assert!(
+        warped.status.success(),
+        "{}",
+        String::from_utf8_lossy(&warped.stderr)
+    );
+    let slope = locomap::io::geotiff::read_band::<f32>(&out_path, 1).unwrap();
+    assert_eq!(
+        slope.grid.epsg, 32633,
+        "warped into the UTM zone of the DEM's centre"
+    );
+}

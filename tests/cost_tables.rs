@@ -184,3 +184,96 @@ fn table_files_are_written_and_deterministic() {
         "land_cover,code,slope_class,slope_min_deg,slope_max_deg,cost,provenance,n,velocity_L"
     ));
 }
+
+#[test]
+fn held_out_segments_obey_their_descriptions_and_never_reach_a_bin() {
+    use locomap::config::SlopeSign;
+    use locomap::sample::DropReason;
+    let d = demo();
+    let mut segments = 0;
+    for (t, _) in &d.tables {
+        let cfg = &t.data.platform.validation;
+        for seg in &t.holdout.segments {
+            segments += 1;
+            let desc = &cfg.segments[seg.description];
+            assert!(
+                seg.length_m <= cfg.max_length_m + 1e-9,
+                "{}: {} m",
+                desc.description,
+                seg.length_m
+            );
+            let mut lcs = Vec::new();
+            for w in seg.samples.windows(2) {
+                let (a, b) = (&t.samples[w[0]], &t.samples[w[1]]);
+                assert_eq!(w[1], w[0] + 1);
+                assert_eq!(a.recording, b.recording);
+                assert!((b.t - a.t - 1.0).abs() < 1e-9, "consecutive grid times");
+            }
+            for &j in &seg.samples {
+                let s = &t.samples[j];
+                assert!(matches!(
+                    s.dropped,
+                    Some(DropReason::HeldOut) | Some(DropReason::MixedLandCover)
+                ));
+                let tc = s.terrain.unwrap();
+                let abbr = &d.site.by_code(tc.land_cover).unwrap().abbr;
+                assert!(
+                    desc.land_covers.contains(abbr),
+                    "{}: {abbr}",
+                    desc.description
+                );
+                match desc.slope {
+                    SlopeSign::Positive => assert!(tc.slope_class > 0),
+                    SlopeSign::Negative => assert!(tc.slope_class < 0),
+                    SlopeSign::None => assert_eq!(tc.slope_class, 0),
+                    SlopeSign::Any => {}
+                }
+                lcs.push(tc.land_cover);
+            }
+            lcs.sort_unstable();
+            lcs.dedup();
+            assert!(lcs.len() >= desc.min_classes);
+        }
+        // The bins saw exactly the kept samples, none of the held-out ones.
+        let binned: usize = t.bins.cells.values().map(|b| b.n).sum();
+        assert_eq!(binned, t.samples.iter().filter(|s| s.kept()).count());
+        // Same seed, same segments; another seed, other segments.
+        let again =
+            locomap::validate::select_segments(&t.data.samples, cfg, &d.site, 1.0, cfg.seed);
+        assert_eq!(again, t.holdout);
+        let other =
+            locomap::validate::select_segments(&t.data.samples, cfg, &d.site, 1.0, cfg.seed + 1);
+        assert_ne!(other.segments, t.holdout.segments);
+    }
+    assert!(
+        segments >= 15,
+        "{segments} segments over the four platforms"
+    );
+}
+
+#[test]
+fn validation_scores_every_segment_and_repeats() {
+    let d = demo();
+    for (t, _) in &d.tables {
+        let v = pipeline::validate_platform(t, &d.site).unwrap();
+        assert_eq!(v.scores.len(), t.holdout.segments.len());
+        assert_eq!(v.repeats.len(), t.data.platform.validation.repeats);
+        let (m, sd) = pipeline::mean_sd(v.repeats.iter().map(|r| r.3));
+        println!(
+            "{:<10} {} segments, combined error {:.1} % of C_p; {} repeats {:.1} ± {:.1} %",
+            t.table.platform,
+            v.scores.len(),
+            100.0 * locomap::validate::combined(&v.scores).1,
+            v.repeats.len(),
+            100.0 * m,
+            100.0 * sd
+        );
+        for s in &v.scores {
+            assert!(s.actual > 0.0 && s.predicted > 0.0);
+            let last = s.profile.last().unwrap();
+            assert!((last.0 - s.length_m).abs() < 1e-9);
+        }
+        // A cost table is useful here: combined errors stay well below the paper's 20–25 %.
+        assert!(m < 0.25, "{}: mean combined error {m}", t.table.platform);
+    }
+}

@@ -3,6 +3,7 @@
 
 pub mod preview;
 pub mod table_png;
+pub mod validation_png;
 pub mod velocity_png;
 
 use std::sync::Once;

@@ -198,12 +198,14 @@ pub fn classify_samples(
                     };
                     mixed |= end_lc != Some(t.land_cover);
                 }
+                // A boundary sample keeps its (centre) class so validation segments can run
+                // across land covers, but it never reaches a bin.
+                s.terrain = Some(t);
                 if mixed {
                     rep.mixed += 1;
                     s.drop_for(DropReason::MixedLandCover);
                     continue;
                 }
-                s.terrain = Some(t);
                 rep.classified += 1;
             }
             Err(reason) => {

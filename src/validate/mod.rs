@@ -1,0 +1,264 @@
+//! Validation on held-out path segments (METHOD.md §8, the paper's §4.4 and Table 7).
+//!
+//! Before binning, up to K segments of consecutive kept samples (each at most `max_length_m`,
+//! each matching one configured description) are held out: their samples never reach a bin or
+//! the scaling. Each segment is then scored: the actual cost of a sample is the cost function
+//! applied to its own normalised features, the predicted cost is the table's cost of its class,
+//! and `C_x = Σ C_x(t_i) · d_i` with `d_i` the distance to the previous sample. Errors are
+//! reported both ways: `e_actual = |C_a − C_p| / C_a` (Eq. 10) and `e_pred = |C_a − C_p| / C_p`
+//! (what every number of the paper's Table 7 uses).
+
+use crate::config::{SegmentDescription, SiteConfig, SlopeSign, ValidationConfig};
+use crate::sample::{DropReason, Sample};
+use crate::table::CostTable;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// One held-out segment: indices of consecutive samples of one recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Index into the configured descriptions.
+    pub description: usize,
+    pub samples: Vec<usize>,
+    pub length_m: f64,
+}
+
+/// Held-out segments of one split, and the descriptions no stretch of the drive satisfied.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HoldOut {
+    pub segments: Vec<Segment>,
+    pub unmatched: Vec<usize>,
+}
+
+/// Fewest samples a segment may have.
+pub const MIN_SEGMENT_SAMPLES: usize = 5;
+/// Draws tried per description before it is reported as unmatched.
+const ATTEMPTS: usize = 400;
+
+fn matches(s: &Sample, d: &SegmentDescription, codes: &[u8]) -> bool {
+    let Some(t) = s.terrain else { return false };
+    // Boundary samples (dropped from the bins as mixed) may lie inside a segment: real
+    // stretches of a drive cross land covers.
+    let usable = s.kept() || s.dropped == Some(DropReason::MixedLandCover);
+    if !usable || !codes.contains(&t.land_cover) {
+        return false;
+    }
+    match d.slope {
+        SlopeSign::Positive => t.slope_class > 0,
+        SlopeSign::Negative => t.slope_class < 0,
+        SlopeSign::None => t.slope_class == 0,
+        SlopeSign::Any => true,
+    }
+}
+
+fn step_m(a: &Sample, b: &Sample) -> f64 {
+    (b.x - a.x).hypot(b.y - a.y)
+}
+
+/// Whether samples `i` and `i + 1` are consecutive grid times of one recording.
+fn consecutive(samples: &[Sample], i: usize, period_s: f64) -> bool {
+    let (a, b) = (&samples[i], &samples[i + 1]);
+    a.recording == b.recording && (b.t - a.t - period_s).abs() < 1e-6
+}
+
+/// Picks the hold-out segments (seeded). `samples` must be cleaned and classified, in time order
+/// per recording. For each description: the maximal runs of consecutive samples that match it
+/// are found, one is drawn with probability proportional to its usable length, and inside it a
+/// window of at most `max_length_m` starting at a random sample. Segments never overlap or touch.
+pub fn select_segments(
+    samples: &[Sample],
+    cfg: &ValidationConfig,
+    site: &SiteConfig,
+    period_s: f64,
+    seed: u64,
+) -> HoldOut {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut taken = vec![false; samples.len()];
+    let mut out = HoldOut {
+        segments: Vec::new(),
+        unmatched: Vec::new(),
+    };
+    for (k, d) in cfg.segments.iter().enumerate().take(cfg.max_segments) {
+        let codes: Vec<u8> = d
+            .land_covers
+            .iter()
+            .filter_map(|a| site.by_abbr(a).map(|l| l.code))
+            .collect();
+        // A sample is free if it matches and neither it nor a neighbour is held out already.
+        let free = |i: usize, taken: &[bool]| {
+            let near_taken =
+                taken[i] || (i > 0 && taken[i - 1]) || (i + 1 < taken.len() && taken[i + 1]);
+            !near_taken && matches(&samples[i], d, &codes)
+        };
+        let mut runs: Vec<(usize, usize, f64)> = Vec::new(); // first, last, length
+        let mut i = 0;
+        while i < samples.len() {
+            if !free(i, &taken) {
+                i += 1;
+                continue;
+            }
+            let (start, mut len) = (i, 0.0);
+            while i + 1 < samples.len() && consecutive(samples, i, period_s) && free(i + 1, &taken)
+            {
+                len += step_m(&samples[i], &samples[i + 1]);
+                i += 1;
+            }
+            if i + 1 - start >= MIN_SEGMENT_SAMPLES {
+                runs.push((start, i, len));
+            }
+            i += 1;
+        }
+        let mut found = None;
+        let total: f64 = runs.iter().map(|r| r.2.min(cfg.max_length_m) + 1e-3).sum();
+        for _ in 0..ATTEMPTS.min(runs.len() * 20) {
+            // A run, by its usable length.
+            let mut pick = rng.gen_range(0.0..total);
+            let run = runs
+                .iter()
+                .find(|r| {
+                    pick -= r.2.min(cfg.max_length_m) + 1e-3;
+                    pick < 0.0
+                })
+                .unwrap_or(&runs[runs.len() - 1]);
+            // A start inside it from which a full-length window still fits, when it is long.
+            let mut last_start = run.0;
+            let mut tail = 0.0;
+            for j in (run.0..run.1).rev() {
+                tail += step_m(&samples[j], &samples[j + 1]);
+                if tail >= cfg.max_length_m {
+                    last_start = j;
+                    break;
+                }
+            }
+            let start = rng.gen_range(run.0..=last_start);
+            let (mut idx, mut length, mut j) = (vec![start], 0.0, start);
+            while j < run.1 {
+                let step = step_m(&samples[j], &samples[j + 1]);
+                if length + step > cfg.max_length_m {
+                    break;
+                }
+                length += step;
+                j += 1;
+                idx.push(j);
+            }
+            let mut distinct: Vec<u8> = idx
+                .iter()
+                .filter_map(|&j| samples[j].terrain.map(|t| t.land_cover))
+                .collect();
+            distinct.sort_unstable();
+            distinct.dedup();
+            if idx.len() >= MIN_SEGMENT_SAMPLES && distinct.len() >= d.min_classes {
+                found = Some(Segment {
+                    description: k,
+                    samples: idx,
+                    length_m: length,
+                });
+                break;
+            }
+        }
+        match found {
+            Some(seg) => {
+                for &j in &seg.samples {
+                    taken[j] = true;
+                }
+                out.segments.push(seg);
+            }
+            None => out.unmatched.push(k),
+        }
+    }
+    out
+}
+
+/// Marks the held-out samples so scaling and binning skip them.
+pub fn hold_out(samples: &mut [Sample], h: &HoldOut) {
+    for seg in &h.segments {
+        for &j in &seg.samples {
+            samples[j].drop_for(DropReason::HeldOut);
+        }
+    }
+}
+
+/// One scored segment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentScore {
+    pub description: String,
+    pub n: usize,
+    pub length_m: f64,
+    /// Σ C_a(t_i) d_i and Σ C_p(t_i) d_i.
+    pub actual: f64,
+    pub predicted: f64,
+    /// Per sample: distance along the segment [m], actual and predicted cost.
+    pub profile: Vec<(f64, f64, f64)>,
+}
+
+impl SegmentScore {
+    /// |C_a − C_p| / C_a (the paper's Eq. 10).
+    pub fn error_vs_actual(&self) -> f64 {
+        relative(self.actual, self.predicted, self.actual)
+    }
+    /// |C_a − C_p| / C_p (the paper's Table 7 numbers).
+    pub fn error_vs_predicted(&self) -> f64 {
+        relative(self.actual, self.predicted, self.predicted)
+    }
+}
+
+/// |a − p| / base (NaN when the base is 0).
+pub fn relative(actual: f64, predicted: f64, base: f64) -> f64 {
+    if base == 0.0 {
+        f64::NAN
+    } else {
+        (actual - predicted).abs() / base
+    }
+}
+
+/// Scores the segments against a table (whose scaling normalises the held-out samples).
+pub fn score(
+    samples: &[Sample],
+    h: &HoldOut,
+    table: &CostTable,
+    cfg: &ValidationConfig,
+) -> Vec<SegmentScore> {
+    let (Some(scaling), Some(model)) = (&table.scaling, &table.model) else {
+        return Vec::new();
+    };
+    h.segments
+        .iter()
+        .map(|seg| {
+            let mut profile = Vec::with_capacity(seg.samples.len());
+            let (mut along, mut actual, mut predicted) = (0.0, 0.0, 0.0);
+            for (k, &j) in seg.samples.iter().enumerate() {
+                let s = &samples[j];
+                let d = if k == 0 {
+                    0.0
+                } else {
+                    step_m(&samples[seg.samples[k - 1]], s)
+                };
+                along += d;
+                let ca = model.cost(&scaling.normalise_sample(s));
+                let t = s.terrain.expect("held-out samples are classified");
+                let cp = table.cost(t.land_cover, t.slope_class);
+                actual += ca * d;
+                predicted += cp * d;
+                profile.push((along, ca, cp));
+            }
+            SegmentScore {
+                description: cfg.segments[seg.description].description.clone(),
+                n: seg.samples.len(),
+                length_m: seg.length_m,
+                actual,
+                predicted,
+                profile,
+            }
+        })
+        .collect()
+}
+
+/// Combined error over all segments of a split: (vs actual, vs predicted).
+pub fn combined(scores: &[SegmentScore]) -> (f64, f64) {
+    let a: f64 = scores.iter().map(|s| s.actual).sum();
+    let p: f64 = scores.iter().map(|s| s.predicted).sum();
+    (relative(a, p, a), relative(a, p, p))
+}
+
+#[cfg(test)]
+mod tests;
