@@ -277,3 +277,20 @@ fn validation_scores_every_segment_and_repeats() {
         assert!(m < 0.25, "{}: mean combined error {m}", t.table.platform);
     }
 }
+
+#[test]
+fn committed_cost_tables_are_what_the_pipeline_makes() {
+    // Golden files: `locomap demo` rewrites cost_tables/; after a change to any stage, run it
+    // and commit the result (the diff shows what the change did to every table).
+    let d = demo();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cost_tables");
+    for (t, _) in &d.tables {
+        let out = tempfile::tempdir().unwrap();
+        pipeline::write_table_files(out.path(), t).unwrap();
+        for f in ["features.csv", "cost_table.csv", "cost_table.json", "cost_table.md"] {
+            let fresh = std::fs::read_to_string(out.path().join(f)).unwrap();
+            let committed = std::fs::read_to_string(root.join(&t.table.platform).join(f)).unwrap();
+            assert!(fresh == committed, "cost_tables/{}/{f} differs from a fresh run: run `locomap demo` and commit", t.table.platform);
+        }
+    }
+}
