@@ -8,6 +8,7 @@
 
 pub mod clean;
 pub mod config;
+pub mod costmap;
 pub mod error;
 pub mod features;
 pub mod geo_crs;

@@ -129,14 +129,29 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Layered, direction-dependent cost map (GeoTIFF).
+    /// Layered, direction-dependent cost map: one Float32 band per heading plus max_uphill.
+    ///
+    /// Example: locomap map --site rasters/seetal/site.toml --table cost_tables/tracked/cost_table.json
+    /// --out /tmp/tracked_layers.tif
     Map {
+        /// Site config (DEM and land cover on one grid).
         #[arg(long)]
         site: PathBuf,
+        /// Cost table: cost_table.json, or a long CSV (land_cover, slope_class, cost).
         #[arg(long)]
         table: PathBuf,
+        /// Output GeoTIFF.
         #[arg(long)]
         out: PathBuf,
+        /// Heading layers: 4, 8 or 16.
+        #[arg(long, default_value_t = 8)]
+        headings: usize,
+        /// Also write a UInt8 copy (cost × 254, 255 = nodata) for costmap-style consumers.
+        #[arg(long)]
+        uint8: Option<PathBuf>,
+        /// Preview PNG (default: the output name with .png).
+        #[arg(long)]
+        preview: Option<PathBuf>,
     },
     /// A* route on a layered cost map.
     Plan {
@@ -362,7 +377,22 @@ fn run(cli: Cli) -> Result<(), Error> {
             platform,
             out,
         } => validate(&config, &platform, out.as_deref(), cli.quiet),
-        Command::Map { .. } => Err(Error::NotImplemented("locomap map (issue 6)")),
+        Command::Map {
+            site,
+            table,
+            out,
+            headings,
+            uint8,
+            preview,
+        } => map(
+            &site,
+            &table,
+            &out,
+            headings,
+            uint8.as_deref(),
+            preview.as_deref(),
+            cli.quiet,
+        ),
         Command::Plan { .. } => Err(Error::NotImplemented("locomap plan (issue 6)")),
         Command::Compare { .. } => Err(Error::NotImplemented("locomap compare (issue 6)")),
         Command::Run { .. } => Err(Error::NotImplemented("locomap run (issue 7)")),
@@ -462,6 +492,78 @@ fn validate(
         for u in &v.unmatched {
             println!("{platform}: no stretch of the drive matches \"{u}\"");
         }
+    }
+    Ok(())
+}
+
+/// Reads a cost table from cost_table.json or a long CSV (costs by land cover and slope class).
+fn load_table(path: &Path, site: &config::SiteConfig) -> Result<locomap::table::CostTable, Error> {
+    use locomap::table::{self, FillRules, LandCover};
+    if path.extension().is_some_and(|e| e == "json") {
+        return table::io::read_cost_table_json(path);
+    }
+    let legend: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
+    let edges = config::d_edges();
+    let classes = locomap::terrain::slope_classes(&edges);
+    let partial = table::io::read_partial(path, Some(&legend), &classes)?;
+    let rules = FillRules {
+        extrapolate: true,
+        fallback_cost: 1.0,
+    };
+    let mut t = table::fill_partial(&legend, &edges, &partial.known, &partial.attempted, rules);
+    t.platform = path
+        .parent()
+        .and_then(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    Ok(t)
+}
+
+fn map(
+    site_path: &Path,
+    table_path: &Path,
+    out: &Path,
+    headings: usize,
+    uint8: Option<&Path>,
+    preview: Option<&Path>,
+    quiet: bool,
+) -> Result<(), Error> {
+    let site = config::SiteConfig::load(site_path)?;
+    let table = load_table(table_path, &site)?;
+    let blocked: Vec<u8> = site
+        .legend
+        .iter()
+        .filter(|l| l.blocked)
+        .map(|l| l.code)
+        .collect();
+    let preview = preview
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| out.with_extension("png"));
+    let s = locomap::costmap::write_layers(
+        &site.dem_path(),
+        &site.land_cover_path(),
+        &blocked,
+        &table,
+        out,
+        &locomap::costmap::MapOptions {
+            headings,
+            uint8,
+            preview: Some(&preview),
+        },
+    )?;
+    if !quiet {
+        println!(
+            "{}: {} heading layers + max_uphill, {} x {} cells of {} m (EPSG:{}), {} nodata cells, mean max_uphill cost {:.3}; preview {}",
+            out.display(),
+            s.headings,
+            s.grid.cols,
+            s.grid.rows,
+            s.grid.cell_m,
+            s.grid.epsg,
+            s.nodata_cells,
+            s.mean_max_uphill,
+            preview.display()
+        );
     }
     Ok(())
 }
@@ -576,11 +678,22 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
     for p in &run.platforms {
         table(&run_path, &p.name, None, quiet)?;
         validate(&run_path, &p.name, None, quiet)?;
+        let platform = config::PlatformConfig::load(&run.resolve(&p.config))?;
+        map(
+            &run.resolve(&run.site),
+            &run.resolve(&run.cost_tables)
+                .join(&p.name)
+                .join("cost_table.json"),
+            &run.resolve(&run.output).join(&p.name).join("layers.tif"),
+            platform.map.headings,
+            None,
+            None,
+            quiet,
+        )?;
     }
     if !quiet {
         println!(
-            "locomap demo: not yet implemented, so not run: cost maps, planning, comparison, \
-             report (issues 6-7)"
+            "locomap demo: not yet implemented, so not run: planning, comparison, report (issues 6-7)"
         );
     }
     Ok(())

@@ -336,3 +336,51 @@ fn terrain_refuses_a_geographic_dem_unless_asked_to_reproject() {
         "warped into the UTM zone of the DEM's centre"
     );
 }
+
+#[test]
+fn map_writes_heading_layers_and_a_preview() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("layers.tif");
+    let out = locomap()
+        .current_dir(ROOT)
+        .args([
+            "map",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--table",
+            "cost_tables/legged/cost_table.csv",
+            "--headings",
+            "4",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        locomap::io::geotiff::band_descriptions(&out_path).unwrap(),
+        ["N", "E", "S", "W", "max_uphill"]
+    );
+    assert!(dir.path().join("layers.png").is_file());
+    let bad = locomap()
+        .current_dir(ROOT)
+        .args([
+            "map",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--table",
+            "cost_tables/legged/cost_table.json",
+            "--headings",
+            "6",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--headings: 6: expected 4, 8 or 16"));
+}

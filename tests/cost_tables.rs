@@ -287,10 +287,19 @@ fn committed_cost_tables_are_what_the_pipeline_makes() {
     for (t, _) in &d.tables {
         let out = tempfile::tempdir().unwrap();
         pipeline::write_table_files(out.path(), t).unwrap();
-        for f in ["features.csv", "cost_table.csv", "cost_table.json", "cost_table.md"] {
+        for f in [
+            "features.csv",
+            "cost_table.csv",
+            "cost_table.json",
+            "cost_table.md",
+        ] {
             let fresh = std::fs::read_to_string(out.path().join(f)).unwrap();
             let committed = std::fs::read_to_string(root.join(&t.table.platform).join(f)).unwrap();
-            assert!(fresh == committed, "cost_tables/{}/{f} differs from a fresh run: run `locomap demo` and commit", t.table.platform);
+            assert!(
+                fresh == committed,
+                "cost_tables/{}/{f} differs from a fresh run: run `locomap demo` and commit",
+                t.table.platform
+            );
         }
     }
 }

@@ -1,0 +1,288 @@
+//! Layered, direction-dependent cost maps (METHOD.md §9, the paper's §4.3 and Fig. 6).
+//!
+//! One Float32 band per heading (N, NE, … for 8): per cell the directional slope of the Horn
+//! gradient along that heading gives the slope class, the table gives the cost; blocked land
+//! cover costs 1; nodata stays nodata. A last band, `max_uphill`, is the largest cost over the
+//! headings that climb (all headings on flat cells): the paper's display layer. The map is
+//! computed and written block by block (256 × 256 with a one-cell halo), so memory stays flat in
+//! the raster size. Classes are found by comparing the directional *tangent* with the tangents
+//! of the class edges (precomputed), so no cell-heading needs an `atan`.
+
+use crate::error::{Error, Result};
+use crate::io::geotiff::{
+    GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
+};
+use crate::table::CostTable;
+use crate::terrain::horn_gradient;
+use std::path::Path;
+
+/// Nodata of the Float32 layers.
+pub const NODATA: f32 = -9999.0;
+/// Nodata of the optional UInt8 copy (costs scale to 0–254).
+pub const NODATA_U8: u8 = 255;
+const BLOCK: usize = 256;
+
+/// Compass name of heading `k` of `n` (N, NNE, NE, … for 16).
+pub fn heading_name(k: usize, n: usize) -> String {
+    const SIXTEEN: [&str; 16] = [
+        "N", "NNE", "NE", "ENE", "E", "ESE", "SE", "SSE", "S", "SSW", "SW", "WSW", "W", "WNW",
+        "NW", "NNW",
+    ];
+    SIXTEEN[(k * 16 / n) % 16].to_string()
+}
+
+/// Cost lookup for one cell: land cover × slope class → cost, by tangent thresholds.
+pub struct CostLookup {
+    /// tan of the inner class edges, increasing.
+    edge_tangents: Vec<f64>,
+    /// Slope class of each interval between the edges (lowest first).
+    classes: Vec<i32>,
+    /// costs[code][interval]; NaN for codes the table does not know (then 1).
+    costs: Vec<Vec<f32>>,
+}
+
+impl CostLookup {
+    pub fn new(table: &CostTable) -> Self {
+        let e = &table.slope_edges_deg;
+        let edge_tangents = e[1..e.len() - 1]
+            .iter()
+            .map(|d| d.to_radians().tan())
+            .collect();
+        let classes = crate::terrain::slope_classes(e);
+        let mut costs = vec![vec![1.0f32; classes.len()]; 256];
+        for lc in &table.land_covers {
+            for (k, &c) in classes.iter().enumerate() {
+                costs[lc.code as usize][k] = table.cost(lc.code, c) as f32;
+            }
+        }
+        Self {
+            edge_tangents,
+            classes,
+            costs,
+        }
+    }
+
+    /// Cost of travelling with directional tangent `tan` over land cover `code`.
+    #[inline]
+    pub fn cost(&self, code: u8, tan: f64) -> f32 {
+        let k = self.edge_tangents.partition_point(|&e| e <= tan);
+        self.costs[code as usize][k]
+    }
+
+    /// The slope classes, lowest first.
+    pub fn classes(&self) -> &[i32] {
+        &self.classes
+    }
+}
+
+/// What `write_layers` produced.
+#[derive(Debug, Clone)]
+pub struct MapSummary {
+    pub grid: GridSpec,
+    pub headings: usize,
+    pub cells: usize,
+    pub nodata_cells: usize,
+    /// Mean of the display band over data cells.
+    pub mean_max_uphill: f64,
+}
+
+/// Options of [`write_layers`].
+pub struct MapOptions<'a> {
+    pub headings: usize,
+    /// Also write a UInt8 copy (0–254, 255 = nodata) here.
+    pub uint8: Option<&'a Path>,
+    /// Also write a PNG preview (display band over a hillshade) here.
+    pub preview: Option<&'a Path>,
+}
+
+/// Computes the layers of `table` on the site's DEM and land cover and writes them to `out`.
+pub fn write_layers(
+    dem_path: &Path,
+    land_cover_path: &Path,
+    blocked: &[u8],
+    table: &CostTable,
+    out: &Path,
+    opts: &MapOptions,
+) -> Result<MapSummary> {
+    let n = opts.headings;
+    if ![4, 8, 16].contains(&n) {
+        return Err(Error::Flag {
+            flag: "--headings".into(),
+            message: format!("{n}: expected 4, 8 or 16"),
+        });
+    }
+    let (dem, grid) = open_projected(dem_path)?;
+    let (lc, lc_grid) = open_projected(land_cover_path)?;
+    if lc_grid != grid {
+        return Err(Error::Invalid(format!(
+            "{} and {} are on different grids ({}×{} cells of {} m at ({}, {}) EPSG:{} vs {}×{} of {} m \
+             at ({}, {}) EPSG:{}); resample the land cover onto the DEM grid first, e.g. gdalwarp \
+             -r near -te … -tr {} {}",
+            land_cover_path.display(),
+            dem_path.display(),
+            lc_grid.cols,
+            lc_grid.rows,
+            lc_grid.cell_m,
+            lc_grid.min_x,
+            lc_grid.max_y,
+            lc_grid.epsg,
+            grid.cols,
+            grid.rows,
+            grid.cell_m,
+            grid.min_x,
+            grid.max_y,
+            grid.epsg,
+            grid.cell_m,
+            grid.cell_m
+        )));
+    }
+    let dem_nd = nodata_of(&dem, dem_path, 1)?.map(|v| v as f32);
+    let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
+    let lookup = CostLookup::new(table);
+    let dirs: Vec<(f64, f64)> = (0..n)
+        .map(|k| {
+            let h = (360.0 * k as f64 / n as f64).to_radians();
+            (h.sin(), h.cos())
+        })
+        .collect();
+    let mut names: Vec<String> = (0..n).map(|k| heading_name(k, n)).collect();
+    names.push("max_uphill".into());
+    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let meta = [
+        ("PLATFORM", table.platform.clone()),
+        ("CONFIG_HASH", table.config_hash.clone()),
+        (
+            "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
+            (0..n)
+                .map(|k| format!("{}", 360.0 * k as f64 / n as f64))
+                .collect::<Vec<_>>()
+                .join(","),
+        ),
+    ];
+    let mut w = TiledWriter::<f32>::create(
+        out,
+        &grid,
+        &name_refs,
+        &WriteOptions {
+            nodata: Some(NODATA as f64),
+            metadata: &meta,
+            ..Default::default()
+        },
+    )?;
+    let mut w8 = match opts.uint8 {
+        Some(p) => Some(TiledWriter::<u8>::create(
+            p,
+            &grid,
+            &name_refs,
+            &WriteOptions {
+                nodata: Some(NODATA_U8 as f64),
+                metadata: &meta,
+                ..Default::default()
+            },
+        )?),
+        None => None,
+    };
+    // Preview: every `stride`-th cell, at most ~1000 px on the long side.
+    let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
+    let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
+    let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview.is_some() { pw * ph } else { 0 }];
+    let (mut nodata_cells, mut sum, mut data_cells) = (0usize, 0.0f64, 0usize);
+    for r0 in (0..grid.rows).step_by(BLOCK) {
+        for c0 in (0..grid.cols).step_by(BLOCK) {
+            let (bw, bh) = (BLOCK.min(grid.cols - c0), BLOCK.min(grid.rows - r0));
+            let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
+            let (hc1, hr1) = ((c0 + bw + 1).min(grid.cols), (r0 + bh + 1).min(grid.rows));
+            let (hw, hh) = (hc1 - hc0, hr1 - hr0);
+            let z = read_window::<f32>(&dem, dem_path, 1, hc0, hr0, hw, hh)?;
+            let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
+            let g = horn_gradient(&z, hw, hh, grid.cell_m, dem_nd);
+            let mut bands: Vec<Vec<f32>> = (0..=n).map(|_| vec![NODATA; bw * bh]).collect();
+            for r in 0..bh {
+                for c in 0..bw {
+                    let o = r * bw + c;
+                    let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
+                    let code = codes[o];
+                    let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
+                    if gx.is_nan() || lc_nd == Some(code) {
+                        nodata_cells += 1;
+                        continue;
+                    }
+                    let is_blocked = blocked.contains(&code);
+                    let (mut max_up, mut max_all) = (f32::NAN, 0.0f32);
+                    for (k, &(sx, cy)) in dirs.iter().enumerate() {
+                        let tan = gx * sx + gy * cy;
+                        let cost = if is_blocked {
+                            1.0
+                        } else {
+                            lookup.cost(code, tan)
+                        };
+                        bands[k][o] = cost;
+                        max_all = max_all.max(cost);
+                        if tan > 1e-9 {
+                            max_up = if max_up.is_nan() {
+                                cost
+                            } else {
+                                max_up.max(cost)
+                            };
+                        }
+                    }
+                    let display = if max_up.is_nan() { max_all } else { max_up };
+                    bands[n][o] = display;
+                    sum += display as f64;
+                    data_cells += 1;
+                    let (gr, gc) = (r0 + r, c0 + c);
+                    if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
+                        preview[(gr / stride) * pw + gc / stride] =
+                            (display, crate::report::preview::hillshade(&g, i) as f32);
+                    }
+                }
+            }
+            if let Some(w8) = w8.as_mut() {
+                for (k, b) in bands.iter().enumerate() {
+                    let v: Vec<u8> = b
+                        .iter()
+                        .map(|&x| {
+                            if x == NODATA {
+                                NODATA_U8
+                            } else {
+                                (x.clamp(0.0, 1.0) * 254.0).round() as u8
+                            }
+                        })
+                        .collect();
+                    w8.write_window(k, c0, r0, bw, bh, v)?;
+                }
+            }
+            for (k, b) in bands.into_iter().enumerate() {
+                w.write_window(k, c0, r0, bw, bh, b)?;
+            }
+        }
+    }
+    w.finish()?;
+    if let Some(w8) = w8 {
+        w8.finish()?;
+    }
+    if let Some(p) = opts.preview {
+        crate::report::costmap_png::write_costmap_png(
+            p,
+            &preview,
+            pw,
+            ph,
+            stride as f64 * grid.cell_m,
+            &table.platform,
+        )?;
+    }
+    Ok(MapSummary {
+        grid,
+        headings: n,
+        cells: grid.cols * grid.rows,
+        nodata_cells,
+        mean_max_uphill: if data_cells > 0 {
+            sum / data_cells as f64
+        } else {
+            f64::NAN
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests;

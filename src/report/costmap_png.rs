@@ -1,0 +1,91 @@
+//! The cost map preview: the `max_uphill` display band in green → red over a hillshade, nodata
+//! white, with a colour bar and a scale bar (the paper's Fig. 6).
+
+use crate::error::{Error, Result};
+use crate::io::PendingFile;
+use crate::report::table_png::cost_colour;
+use plotters::prelude::*;
+use std::path::Path;
+
+fn err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+}
+
+/// `cells`: (display cost or NaN for nodata, hillshade 0–1) on a `w × h` preview grid whose
+/// pixels are `px_m` metres.
+pub fn write_costmap_png(
+    path: &Path,
+    cells: &[(f32, f32)],
+    w: usize,
+    h: usize,
+    px_m: f64,
+    platform: &str,
+) -> Result<()> {
+    super::register_fonts();
+    let panel = 240;
+    let pending = PendingFile::new(path)?;
+    {
+        let root = BitMapBackend::new(pending.path(), ((w + panel) as u32, h.max(360) as u32))
+            .into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(path, e))?;
+        for r in 0..h {
+            for c in 0..w {
+                let (cost, shade) = cells[r * w + c];
+                if cost.is_nan() {
+                    continue;
+                }
+                let base = cost_colour(cost as f64);
+                let s = 0.55 + 0.6 * shade as f64;
+                let m = |v: u8| ((v as f64 * s).clamp(0.0, 255.0)) as u8;
+                root.draw_pixel(
+                    (c as i32, r as i32),
+                    &RGBColor(m(base.0), m(base.1), m(base.2)),
+                )
+                .map_err(|e| err(path, e))?;
+            }
+        }
+        let x = w as i32 + 20;
+        let title = ("sans-serif", 20).into_font();
+        let body = ("sans-serif", 14).into_font();
+        root.draw_text(
+            &format!("Cost map: {platform}"),
+            &title.color(&BLACK),
+            (x, 16),
+        )
+        .map_err(|e| err(path, e))?;
+        root.draw_text(
+            "max cost over uphill headings",
+            &body.color(&BLACK),
+            (x, 46),
+        )
+        .map_err(|e| err(path, e))?;
+        for k in 0..200 {
+            let t = 1.0 - k as f64 / 199.0;
+            root.draw(&Rectangle::new(
+                [(x, 74 + k), (x + 24, 75 + k)],
+                cost_colour(t).filled(),
+            ))
+            .map_err(|e| err(path, e))?;
+        }
+        for k in 0..=4 {
+            root.draw_text(
+                &format!("{:.2}", 1.0 - k as f64 / 4.0),
+                &body.color(&BLACK),
+                (x + 32, 68 + k * 50),
+            )
+            .map_err(|e| err(path, e))?;
+        }
+        let bar_m = [100.0, 200.0, 500.0, 1000.0, 2000.0, 5000.0]
+            .into_iter()
+            .rev()
+            .find(|m| m / px_m <= 180.0)
+            .unwrap_or(100.0);
+        let len = (bar_m / px_m) as i32;
+        root.draw(&Rectangle::new([(x, 300), (x + len, 306)], BLACK.filled()))
+            .map_err(|e| err(path, e))?;
+        root.draw_text(&format!("{bar_m:.0} m"), &body.color(&BLACK), (x, 314))
+            .map_err(|e| err(path, e))?;
+        root.present().map_err(|e| err(path, e))?;
+    }
+    pending.commit()
+}
