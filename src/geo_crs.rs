@@ -10,7 +10,8 @@ fn srs(epsg: u32) -> Result<SpatialRef, gdal::errors::GdalError> {
     Ok(s)
 }
 
-fn transform(
+/// Points from EPSG `from` to EPSG `to` (traditional GIS axis order on both sides).
+pub fn transform(
     from: u32,
     to: u32,
     pts: &[(f64, f64)],

@@ -14,6 +14,7 @@ pub mod features;
 pub mod geo_crs;
 pub mod io;
 pub mod pipeline;
+pub mod plan;
 pub mod recording;
 pub mod report;
 pub mod sample;

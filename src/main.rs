@@ -154,24 +154,59 @@ enum Command {
         preview: Option<PathBuf>,
     },
     /// A* route on a layered cost map.
+    ///
+    /// Example: locomap plan --map out/demo/tracked/layers.tif --from 469163,5215971
+    /// --to 470105,5216601 --out /tmp/route.geojson
     Plan {
+        /// Layered map from `locomap map` (or any single-band cost raster).
         #[arg(long)]
         map: PathBuf,
-        #[arg(long)]
+        /// Start X,Y (in the map's CRS, or in --crs).
+        #[arg(long, allow_hyphen_values = true)]
         from: String,
-        #[arg(long)]
+        /// Goal X,Y.
+        #[arg(long, allow_hyphen_values = true)]
         to: String,
+        /// CRS of --from/--to, e.g. EPSG:4326 (then X = lon, Y = lat).
+        #[arg(long)]
+        crs: Option<String>,
+        /// 8 or 16 neighbours (16 adds knight moves).
+        #[arg(long, default_value_t = 8)]
+        neighbours: usize,
+        /// Cells at or above this cost are never entered.
+        #[arg(long, default_value_t = 1.0)]
+        impassable: f64,
+        /// Extra cost per metre, preferring shorter routes.
+        #[arg(long, default_value_t = 0.0)]
+        distance_weight: f64,
+        /// Move a start or goal on an impassable cell to the nearest passable one (and say so).
+        #[arg(long)]
+        snap: bool,
+        /// Also write the route in WGS84 lon/lat here.
+        #[arg(long)]
+        wgs84: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Output GeoJSON (LineString in the map's CRS).
         #[arg(long)]
         out: PathBuf,
     },
-    /// Compare a planned route with expert paths (Fréchet distance, cost APE).
+    /// Compare a planned route with expert paths: lengths, costs, Fréchet distance, cost APE.
+    ///
+    /// Example: locomap compare --map out/demo/tracked/layers.tif --planned /tmp/route.geojson
+    /// --experts recordings/tracked/experts/expert_1.geojson --out /tmp/routes.csv
     Compare {
         #[arg(long)]
         map: PathBuf,
         #[arg(long)]
         planned: PathBuf,
-        #[arg(long, num_args = 1..)]
+        #[arg(long, num_args = 1.., required = true)]
         experts: Vec<PathBuf>,
+        /// Resampling spacing for the Fréchet distance [m].
+        #[arg(long, default_value_t = 1.0)]
+        spacing: f64,
+        /// Output CSV (the paper's Tables 8–9).
         #[arg(long)]
         out: PathBuf,
     },
@@ -393,8 +428,44 @@ fn run(cli: Cli) -> Result<(), Error> {
             preview.as_deref(),
             cli.quiet,
         ),
-        Command::Plan { .. } => Err(Error::NotImplemented("locomap plan (issue 6)")),
-        Command::Compare { .. } => Err(Error::NotImplemented("locomap compare (issue 6)")),
+        Command::Plan {
+            map,
+            from,
+            to,
+            crs,
+            neighbours,
+            impassable,
+            distance_weight,
+            snap,
+            wgs84,
+            json,
+            out,
+        } => {
+            let opts = locomap::plan::PlanOptions {
+                neighbours,
+                impassable,
+                distance_weight,
+            };
+            plan_cmd(
+                &map,
+                &from,
+                &to,
+                crs.as_deref(),
+                opts,
+                snap,
+                wgs84.as_deref(),
+                json,
+                &out,
+                cli.quiet,
+            )
+        }
+        Command::Compare {
+            map,
+            planned,
+            experts,
+            spacing,
+            out,
+        } => compare_cmd(&map, &planned, &experts, spacing, &out, cli.quiet),
         Command::Run { .. } => Err(Error::NotImplemented("locomap run (issue 7)")),
     }
 }
@@ -564,6 +635,224 @@ fn map(
             s.mean_max_uphill,
             preview.display()
         );
+    }
+    Ok(())
+}
+
+fn parse_xy(flag: &str, s: &str) -> Result<(f64, f64), Error> {
+    let bad = || Error::Flag {
+        flag: flag.into(),
+        message: format!("`{s}`: expected X,Y (two numbers separated by a comma)"),
+    };
+    let (x, y) = s.split_once(',').ok_or_else(bad)?;
+    let (x, y): (f64, f64) = (
+        x.trim().parse().map_err(|_| bad())?,
+        y.trim().parse().map_err(|_| bad())?,
+    );
+    if !x.is_finite() || !y.is_finite() {
+        return Err(bad());
+    }
+    Ok((x, y))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plan_cmd(
+    map_path: &Path,
+    from: &str,
+    to: &str,
+    crs: Option<&str>,
+    opts: locomap::plan::PlanOptions,
+    snap: bool,
+    wgs84: Option<&Path>,
+    json: bool,
+    out: &Path,
+    quiet: bool,
+) -> Result<(), Error> {
+    use locomap::plan::{self, LayeredMap};
+    if ![8, 16].contains(&opts.neighbours) {
+        return Err(Error::Flag {
+            flag: "--neighbours".into(),
+            message: format!("{}: expected 8 or 16", opts.neighbours),
+        });
+    }
+    let map = LayeredMap::read(map_path)?;
+    let g = map.grid;
+    let mut pts = [parse_xy("--from", from)?, parse_xy("--to", to)?];
+    if let Some(c) = crs {
+        let epsg: u32 = c
+            .trim()
+            .to_ascii_uppercase()
+            .strip_prefix("EPSG:")
+            .and_then(|n| n.parse().ok())
+            .ok_or_else(|| Error::Flag {
+                flag: "--crs".into(),
+                message: format!("`{c}`: expected EPSG:<code>"),
+            })?;
+        let t = locomap::geo_crs::transform(epsg, g.epsg, &pts).map_err(|e| Error::Flag {
+            flag: "--crs".into(),
+            message: e.to_string(),
+        })?;
+        pts = [t[0], t[1]];
+    }
+    let mut cells = [0usize; 2];
+    for (k, (flag, p)) in [("--from", pts[0]), ("--to", pts[1])]
+        .into_iter()
+        .enumerate()
+    {
+        let Some((c, r)) = g.cell_of(p.0, p.1) else {
+            return Err(Error::Flag {
+                flag: flag.into(),
+                message: format!(
+                    "({:.1}, {:.1}) is outside the map (x {:.0}…{:.0}, y {:.0}…{:.0}, EPSG:{})",
+                    p.0,
+                    p.1,
+                    g.min_x,
+                    g.min_x + g.cols as f64 * g.cell_m,
+                    g.max_y - g.rows as f64 * g.cell_m,
+                    g.max_y,
+                    g.epsg
+                ),
+            });
+        };
+        let i = r * g.cols + c;
+        cells[k] = i;
+        if !plan::passable(&map, i, opts.impassable) {
+            let near = plan::nearest_passable(&map, i, opts.impassable, 500);
+            let where_ = near.map(|j| {
+                let (x, y) = g.cell_centre(j % g.cols, j / g.cols);
+                format!("the nearest passable cell is at ({x:.1}, {y:.1})")
+            });
+            match (snap, near) {
+                (true, Some(j)) => {
+                    if !quiet {
+                        eprintln!(
+                            "locomap plan: {flag} is on an impassable cell; snapped: {}",
+                            where_.unwrap_or_default()
+                        );
+                    }
+                    cells[k] = j;
+                }
+                _ => {
+                    return Err(Error::Flag {
+                        flag: flag.into(),
+                        message: format!(
+                            "({:.1}, {:.1}) is on an impassable or nodata cell; {} (or pass --snap)",
+                            p.0,
+                            p.1,
+                            where_.unwrap_or_else(|| "no passable cell within 500 cells".into())
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    let route = plan::astar(&map, cells[0], cells[1], &opts).ok_or_else(|| {
+        Error::NoResult(format!(
+            "no route from {from} to {to} on {}: every way is blocked by cells at or above cost {} or nodata",
+            map_path.display(),
+            opts.impassable
+        ))
+    })?;
+    let line: Vec<(f64, f64)> = route
+        .cells
+        .iter()
+        .map(|&i| g.cell_centre(i % g.cols, i / g.cols))
+        .collect();
+    let props = [
+        (
+            "length_m",
+            serde_json::json!((route.length_m * 100.0).round() / 100.0),
+        ),
+        (
+            "cost",
+            serde_json::json!((route.cost * 1000.0).round() / 1000.0),
+        ),
+        ("expanded_nodes", serde_json::json!(route.expanded)),
+        ("neighbours", serde_json::json!(opts.neighbours)),
+        ("map", serde_json::json!(map_path.display().to_string())),
+    ];
+    plan::geojson_io::write_line(out, g.epsg, &line, &props)?;
+    if let Some(w) = wgs84 {
+        let ll = locomap::geo_crs::to_wgs84(g.epsg, &line).map_err(|e| Error::gdal(w, e))?;
+        let ll: Vec<(f64, f64)> = ll
+            .iter()
+            .map(|p| ((p.0 * 1e7).round() / 1e7, (p.1 * 1e7).round() / 1e7))
+            .collect();
+        let text = locomap::simulate::write::geojson_line(4326, &ll, &[]);
+        locomap::io::write_atomic(w, text.as_bytes())?;
+    }
+    if json {
+        let summary: serde_json::Map<String, serde_json::Value> = props
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.clone()))
+            .collect();
+        println!("{}", serde_json::Value::Object(summary));
+    } else if !quiet {
+        println!(
+            "{}: route of {:.0} m, cost {:.2}, {} nodes expanded ({} neighbours)",
+            out.display(),
+            route.length_m,
+            route.cost,
+            route.expanded,
+            opts.neighbours
+        );
+    }
+    Ok(())
+}
+
+fn compare_cmd(
+    map_path: &Path,
+    planned: &Path,
+    experts: &[PathBuf],
+    spacing: f64,
+    out: &Path,
+    quiet: bool,
+) -> Result<(), Error> {
+    use locomap::io::table::{TableColumn, write_table};
+    use locomap::plan::{LayeredMap, compare, geojson_io};
+    if !(spacing > 0.0) {
+        return Err(Error::Flag {
+            flag: "--spacing".into(),
+            message: format!("{spacing}: must be > 0"),
+        });
+    }
+    let map = LayeredMap::read(map_path)?;
+    let p = geojson_io::read_line(planned)?;
+    let (pc, _) = compare::path_cost(&map, &p);
+    let mut rows = vec![("planned".to_string(), compare::length_m(&p), pc, 0.0, 0.0)];
+    for e in experts {
+        let line = geojson_io::read_line(e)?;
+        let (c, _) = compare::path_cost(&map, &line);
+        let name = e
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        rows.push((
+            name,
+            compare::length_m(&line),
+            c,
+            compare::frechet_m(&p, &line, spacing),
+            compare::ape_pct(c, pc),
+        ));
+    }
+    write_table(
+        out,
+        &[
+            TableColumn::text("path", rows.iter().map(|r| r.0.clone()).collect()),
+            TableColumn::f64("length_m", rows.iter().map(|r| r.1).collect(), 1),
+            TableColumn::f64("cost", rows.iter().map(|r| r.2).collect(), 2),
+            TableColumn::f64("frechet_m", rows.iter().map(|r| r.3).collect(), 1),
+            TableColumn::f64("ape_pct", rows.iter().map(|r| r.4).collect(), 2),
+        ],
+    )?;
+    if !quiet {
+        for r in &rows {
+            println!(
+                "{:<12} {:>7.0} m  cost {:>8.2}  Fréchet {:>6.1} m  APE {:>6.2} %",
+                r.0, r.1, r.2, r.3, r.4
+            );
+        }
+        println!("{}: written", out.display());
     }
     Ok(())
 }

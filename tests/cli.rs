@@ -384,3 +384,93 @@ fn map_writes_heading_layers_and_a_preview() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--headings: 6: expected 4, 8 or 16"));
 }
+
+#[test]
+fn plan_and_compare_on_a_demo_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let layers = dir.path().join("layers.tif");
+    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
+    let out = run(&[
+        "map",
+        "--site",
+        "rasters/seetal/site.toml",
+        "--table",
+        "cost_tables/wheeled/cost_table.json",
+        "--out",
+        layers.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let route = dir.path().join("route.geojson");
+    let ll = dir.path().join("route_wgs84.geojson");
+    let out = run(&[
+        "plan",
+        "--map",
+        layers.to_str().unwrap(),
+        "--from",
+        "469163,5215971",
+        "--to",
+        "469600,5216300",
+        "--wgs84",
+        ll.to_str().unwrap(),
+        "--json",
+        "--out",
+        route.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert!(
+        summary["length_m"].as_f64().unwrap() > 500.0 && summary["cost"].as_f64().unwrap() > 0.0
+    );
+    let line = locomap::plan::geojson_io::read_line(&route).unwrap();
+    assert!((line[0].0 - 469163.0).abs() < 2.0 && (line[0].1 - 5215971.0).abs() < 2.0);
+    let lon_lat = locomap::plan::geojson_io::read_line(&ll).unwrap();
+    assert!((lon_lat[0].0 - 14.6).abs() < 0.05 && (lon_lat[0].1 - 47.1).abs() < 0.05);
+    // Compare the route with itself and an expert: zero Fréchet and APE for itself.
+    let table = dir.path().join("routes.csv");
+    let out = run(&[
+        "compare",
+        "--map",
+        layers.to_str().unwrap(),
+        "--planned",
+        route.to_str().unwrap(),
+        "--experts",
+        route.to_str().unwrap(),
+        "recordings/wheeled/experts/expert_1.geojson",
+        "--out",
+        table.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&table).unwrap();
+    let self_row = text.lines().nth(2).unwrap();
+    assert!(
+        self_row.starts_with("route,") && self_row.ends_with(",0.0,0.00"),
+        "{self_row}"
+    );
+    // A goal outside the map is a flag error; a start in the lake says where to go instead.
+    let out = run(&[
+        "plan",
+        "--map",
+        layers.to_str().unwrap(),
+        "--from",
+        "469163,5215971",
+        "--to",
+        "0,0",
+        "--out",
+        route.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--to: (0.0, 0.0) is outside the map"));
+}

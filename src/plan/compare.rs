@@ -1,0 +1,95 @@
+//! Comparing routes on a layered map (METHOD.md §10, the paper's Tables 8–9): the cost of any
+//! polyline (`Σ C(t_i) d_i`, heading-aware, sampled at half-cell spacing), the discrete Fréchet
+//! distance after resampling both paths to equal spacing, lengths, and the cost APE.
+
+use super::LayeredMap;
+use geo::line_measures::FrechetDistance;
+use geo::{Euclidean, LineString};
+
+/// Points at exactly `spacing` metres of arc length along `line` (and its last point).
+pub fn resample(line: &[(f64, f64)], spacing: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let Some(&first) = line.first() else {
+        return out;
+    };
+    out.push(first);
+    let mut next = spacing;
+    let mut walked = 0.0;
+    for w in line.windows(2) {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        let seg = (x1 - x0).hypot(y1 - y0);
+        while seg > 0.0 && next <= walked + seg {
+            let u = (next - walked) / seg;
+            out.push((x0 + u * (x1 - x0), y0 + u * (y1 - y0)));
+            next += spacing;
+        }
+        walked += seg;
+    }
+    let last = line[line.len() - 1];
+    if out
+        .last()
+        .is_some_and(|p| (p.0 - last.0).hypot(p.1 - last.1) > 1e-9)
+    {
+        out.push(last);
+    }
+    out
+}
+
+/// Polyline length [m].
+pub fn length_m(line: &[(f64, f64)]) -> f64 {
+    line.windows(2)
+        .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+        .sum()
+}
+
+/// Cost of a polyline on the map and how many of its samples fell on nodata or off the map
+/// (those count as cost 1).
+pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> (f64, usize) {
+    let pts = resample(line, map.grid.cell_m / 2.0);
+    let n = map.layers.len();
+    let mut bad = 0;
+    let mut cost_at = |k: usize, (x, y): (f64, f64)| -> f64 {
+        match map.grid.cell_of(x, y) {
+            Some((c, r)) => {
+                let v = map.cost(k, r * map.grid.cols + c) as f64;
+                if v.is_finite() {
+                    v
+                } else {
+                    bad += 1;
+                    1.0
+                }
+            }
+            None => {
+                bad += 1;
+                1.0
+            }
+        }
+    };
+    let mut total = 0.0;
+    for w in pts.windows(2) {
+        let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+        let d = dx.hypot(dy);
+        if d == 0.0 {
+            continue;
+        }
+        let k = if n == 1 {
+            0
+        } else {
+            ((dx.atan2(dy).to_degrees().rem_euclid(360.0) / (360.0 / n as f64)).round() as usize)
+                % n
+        };
+        total += d * (cost_at(k, w[0]) + cost_at(k, w[1])) / 2.0;
+    }
+    (total, bad)
+}
+
+/// Discrete Fréchet distance between two paths after resampling both to `spacing` metres.
+pub fn frechet_m(a: &[(f64, f64)], b: &[(f64, f64)], spacing: f64) -> f64 {
+    let ls = |p: &[(f64, f64)]| LineString::from(resample(p, spacing));
+    Euclidean.frechet_distance(&ls(a), &ls(b))
+}
+
+/// |C_expert − C_planned| / C_planned · 100.
+pub fn ape_pct(expert: f64, planned: f64) -> f64 {
+    (expert - planned).abs() / planned * 100.0
+}

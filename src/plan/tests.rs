@@ -1,0 +1,196 @@
+use super::compare::*;
+use super::*;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+fn grid(cols: usize, rows: usize) -> GridSpec {
+    GridSpec {
+        min_x: 0.0,
+        max_y: rows as f64 * 2.0,
+        cell_m: 2.0,
+        cols,
+        rows,
+        epsg: 32633,
+    }
+}
+
+fn random_map(rng: &mut Xoshiro256PlusPlus, layers: usize) -> LayeredMap {
+    let (cols, rows) = (rng.gen_range(4..14), rng.gen_range(4..12));
+    let layers = (0..layers)
+        .map(|_| {
+            (0..cols * rows)
+                .map(|_| {
+                    let u: f64 = rng.gen_range(0.0..1.0);
+                    if u < 0.08 {
+                        f32::NAN
+                    } else if u < 0.2 {
+                        1.0
+                    } else {
+                        rng.gen_range(0.0..0.99) as f32
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    LayeredMap {
+        grid: grid(cols, rows),
+        layers,
+    }
+}
+
+#[test]
+fn astar_cost_equals_a_dijkstra_oracle() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(17);
+    let mut solved = 0;
+    for case in 0..300 {
+        let layers = [1, 8, 16][case % 3];
+        let map = random_map(&mut rng, layers);
+        let n = map.grid.cols * map.grid.rows;
+        let (s, g) = (rng.gen_range(0..n), rng.gen_range(0..n));
+        let opts = PlanOptions {
+            neighbours: if case % 2 == 0 { 8 } else { 16 },
+            distance_weight: [0.0, 0.3][case % 2],
+            ..Default::default()
+        };
+        let moves: Vec<(i32, i32)> = MOVES16[..opts.neighbours].to_vec();
+        let cols = map.grid.cols;
+        let oracle = pathfinding::prelude::dijkstra(
+            &s,
+            |&a| {
+                moves
+                    .iter()
+                    .filter_map(|&(dc, dr)| {
+                        let c = step_cost(&map, a, dc, dr, &opts)?;
+                        let b = ((a / cols) as i32 + dr) as usize * cols
+                            + ((a % cols) as i32 + dc) as usize;
+                        Some((b, (c * 1e9).round() as u64))
+                    })
+                    .collect::<Vec<_>>()
+            },
+            |&a| a == g,
+        );
+        let route = astar(&map, s, g, &opts);
+        match (oracle, route) {
+            (None, None) => {}
+            (Some((_, c)), Some(r)) => {
+                assert!(
+                    (r.cost - c as f64 / 1e9).abs() < 1e-6,
+                    "case {case}: A* {} vs Dijkstra {}",
+                    r.cost,
+                    c as f64 / 1e9
+                );
+                assert_eq!((r.cells[0], *r.cells.last().unwrap()), (s, g));
+                solved += 1;
+            }
+            (o, r) => panic!(
+                "case {case}: oracle {:?} vs A* {:?}",
+                o.map(|x| x.1),
+                r.map(|x| x.cost)
+            ),
+        }
+    }
+    assert!(solved > 100, "{solved} solvable cases");
+}
+
+#[test]
+fn never_enters_impassable_or_nodata_cells() {
+    // A wall of cost-1 cells with one nodata gap: the route goes around the end.
+    let (cols, rows) = (10, 8);
+    let mut cost = vec![0.2f32; cols * rows];
+    for r in 0..7 {
+        cost[r * cols + 5] = if r == 3 { f32::NAN } else { 1.0 };
+    }
+    let map = LayeredMap {
+        grid: grid(cols, rows),
+        layers: vec![cost.clone()],
+    };
+    let route = astar(&map, 3 * cols + 1, 3 * cols + 8, &PlanOptions::default()).unwrap();
+    assert!(
+        route
+            .cells
+            .iter()
+            .all(|&i| cost[i].is_finite() && cost[i] < 1.0)
+    );
+    assert!(
+        route.cells.iter().any(|&i| i / cols == 7),
+        "around the end of the wall"
+    );
+    // A knight move may not cut the wall's corner either.
+    let r16 = astar(
+        &map,
+        3 * cols + 1,
+        3 * cols + 8,
+        &PlanOptions {
+            neighbours: 16,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(r16.cost <= route.cost + 1e-9);
+    for w in r16.cells.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (dc, dr) = (
+            (b % cols) as i32 - (a % cols) as i32,
+            (b / cols) as i32 - (a / cols) as i32,
+        );
+        assert!(step_cost(&map, a, dc, dr, &PlanOptions::default()).is_some());
+    }
+}
+
+#[test]
+fn uphill_and_downhill_cost_differently() {
+    // 8 layers; heading north (rows decreasing) climbs: 0.8, south descends: 0.1, others 0.4.
+    let (cols, rows) = (5, 30);
+    let layers: Vec<Vec<f32>> = (0..8)
+        .map(|k| {
+            vec![
+                match k {
+                    0 => 0.8,
+                    4 => 0.1,
+                    _ => 0.4,
+                };
+                cols * rows
+            ]
+        })
+        .collect();
+    let map = LayeredMap {
+        grid: grid(cols, rows),
+        layers,
+    };
+    let (south, north) = (29 * cols + 2, 2);
+    let up = astar(&map, south, north, &PlanOptions::default()).unwrap();
+    let down = astar(&map, north, south, &PlanOptions::default()).unwrap();
+    assert!(
+        (down.cost - 29.0 * 2.0 * 0.1).abs() < 1e-5,
+        "straight down: {}",
+        down.cost
+    );
+    assert!(
+        up.cost > 2.0 * down.cost,
+        "up {} down {}",
+        up.cost,
+        down.cost
+    );
+    let (c_up, _) = path_cost(&map, &[(5.0, 1.0), (5.0, 59.0)]);
+    assert!(
+        (c_up - 58.0 * 0.8).abs() < 1e-4,
+        "polyline cost uses the heading's layer: {c_up}"
+    );
+}
+
+#[test]
+fn frechet_and_ape_known_answers() {
+    let a = vec![(0.0, 0.0), (50.0, 0.0), (50.0, 40.0)];
+    assert!(frechet_m(&a, &a, 1.0) < 1e-12);
+    let b: Vec<(f64, f64)> = vec![(0.0, 3.0), (100.0, 3.0)];
+    let c: Vec<(f64, f64)> = vec![(0.0, 0.0), (100.0, 0.0)];
+    assert!(
+        (frechet_m(&b, &c, 1.0) - 3.0).abs() < 1e-9,
+        "parallel lines 3 m apart"
+    );
+    let r = resample(&c, 1.0);
+    assert_eq!(r.len(), 101);
+    assert!((length_m(&a) - 90.0).abs() < 1e-12);
+    // The paper's Table 9, Rovo3, Expert 1: 545.08 against the planned 516.76.
+    assert!((ape_pct(545.08, 516.76) - 5.48).abs() < 0.005);
+}
