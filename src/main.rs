@@ -808,9 +808,8 @@ fn compare_cmd(
     out: &Path,
     quiet: bool,
 ) -> Result<(), Error> {
-    use locomap::io::table::{TableColumn, write_table};
     use locomap::plan::{LayeredMap, compare, geojson_io};
-    if !(spacing > 0.0) {
+    if spacing.is_nan() || spacing <= 0.0 {
         return Err(Error::Flag {
             flag: "--spacing".into(),
             message: format!("{spacing}: must be > 0"),
@@ -818,41 +817,114 @@ fn compare_cmd(
     }
     let map = LayeredMap::read(map_path)?;
     let p = geojson_io::read_line(planned)?;
-    let (pc, _) = compare::path_cost(&map, &p);
-    let mut rows = vec![("planned".to_string(), compare::length_m(&p), pc, 0.0, 0.0)];
+    let mut lines = Vec::new();
     for e in experts {
-        let line = geojson_io::read_line(e)?;
-        let (c, _) = compare::path_cost(&map, &line);
         let name = e
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        rows.push((
-            name,
-            compare::length_m(&line),
-            c,
-            compare::frechet_m(&p, &line, spacing),
-            compare::ape_pct(c, pc),
-        ));
+        lines.push((name, geojson_io::read_line(e)?));
     }
-    write_table(
-        out,
-        &[
-            TableColumn::text("path", rows.iter().map(|r| r.0.clone()).collect()),
-            TableColumn::f64("length_m", rows.iter().map(|r| r.1).collect(), 1),
-            TableColumn::f64("cost", rows.iter().map(|r| r.2).collect(), 2),
-            TableColumn::f64("frechet_m", rows.iter().map(|r| r.3).collect(), 1),
-            TableColumn::f64("ape_pct", rows.iter().map(|r| r.4).collect(), 2),
-        ],
-    )?;
+    let rows = compare::compare_paths(&map, &p, &lines, spacing);
+    compare::write_rows(out, &rows)?;
     if !quiet {
-        for r in &rows {
-            println!(
-                "{:<12} {:>7.0} m  cost {:>8.2}  Fréchet {:>6.1} m  APE {:>6.2} %",
-                r.0, r.1, r.2, r.3, r.4
-            );
-        }
+        print_rows(&rows);
         println!("{}: written", out.display());
+    }
+    Ok(())
+}
+
+fn print_rows(rows: &[locomap::plan::compare::PathRow]) {
+    for r in rows {
+        println!(
+            "  {:<12} {:>7.0} m  cost {:>8.2}  Fréchet {:>6.1} m  APE {:>6.2} %",
+            r.name, r.length_m, r.cost, r.frechet_m, r.ape_pct
+        );
+    }
+}
+
+/// The demo's planning step: each route of a platform planned on its map, compared with the
+/// experts, drawn (paper Figs. 9–10). A platform that cannot reach the goal is reported.
+fn demo_routes(run: &config::RunConfig, p: &config::RunPlatform, quiet: bool) -> Result<(), Error> {
+    use locomap::plan::{self, LayeredMap, PlanOptions, compare, geojson_io};
+    let dir = run.resolve(&run.output).join(&p.name);
+    let map = LayeredMap::read(&dir.join("layers.tif"))?;
+    let g = map.grid;
+    let opts = PlanOptions::default();
+    for r in &p.routes {
+        let cell = |xy: [f64; 2]| {
+            g.cell_of(xy[0], xy[1])
+                .map(|(c, rr)| rr * g.cols + c)
+                .and_then(|i| {
+                    if plan::passable(&map, i, opts.impassable) {
+                        Some(i)
+                    } else {
+                        plan::nearest_passable(&map, i, opts.impassable, 50)
+                    }
+                })
+        };
+        let (Some(a), Some(b)) = (cell(r.from), cell(r.to)) else {
+            println!(
+                "{}: route {}: start or goal not on passable ground",
+                p.name, r.name
+            );
+            continue;
+        };
+        let Some(route) = plan::astar(&map, a, b, &opts) else {
+            if !quiet {
+                println!(
+                    "{}: route {}: no route: the platform's table makes every way cost 1 somewhere",
+                    p.name, r.name
+                );
+            }
+            continue;
+        };
+        let line: Vec<(f64, f64)> = route
+            .cells
+            .iter()
+            .map(|&i| g.cell_centre(i % g.cols, i / g.cols))
+            .collect();
+        geojson_io::write_line(
+            &dir.join(format!("route_{}.geojson", r.name)),
+            g.epsg,
+            &line,
+            &[
+                (
+                    "length_m",
+                    serde_json::json!((route.length_m * 100.0).round() / 100.0),
+                ),
+                (
+                    "cost",
+                    serde_json::json!((route.cost * 1000.0).round() / 1000.0),
+                ),
+            ],
+        )?;
+        let mut experts = Vec::new();
+        for e in &r.experts {
+            let path = run.resolve(e);
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            experts.push((name, geojson_io::read_line(&path)?));
+        }
+        let rows = compare::compare_paths(&map, &line, &experts, 1.0);
+        compare::write_rows(&dir.join(format!("routes_{}.csv", r.name)), &rows)?;
+        let mut drawn = vec![("planned".to_string(), line)];
+        drawn.extend(experts);
+        locomap::report::routes_png::write_routes_png(
+            &dir.join(format!("routes_{}.png", r.name)),
+            &map,
+            &format!("{}: {}", p.name, r.name),
+            &drawn,
+        )?;
+        if !quiet {
+            println!(
+                "{}: route {} ({} nodes expanded):",
+                p.name, r.name, route.expanded
+            );
+            print_rows(&rows);
+        }
     }
     Ok(())
 }
@@ -979,10 +1051,11 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
             None,
             quiet,
         )?;
+        demo_routes(&run, p, quiet)?;
     }
     if !quiet {
         println!(
-            "locomap demo: not yet implemented, so not run: planning, comparison, report (issues 6-7)"
+            "locomap demo: not yet implemented, so not run: the HTML report across platforms (issue 7)"
         );
     }
     Ok(())

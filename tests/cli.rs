@@ -456,7 +456,7 @@ fn plan_and_compare_on_a_demo_map() {
     let text = std::fs::read_to_string(&table).unwrap();
     let self_row = text.lines().nth(2).unwrap();
     assert!(
-        self_row.starts_with("route,") && self_row.ends_with(",0.0,0.00"),
+        self_row.starts_with("route,") && self_row.ends_with(",0.0,0.00,0"),
         "{self_row}"
     );
     // A goal outside the map is a flag error; a start in the lake says where to go instead.

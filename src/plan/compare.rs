@@ -93,3 +93,66 @@ pub fn frechet_m(a: &[(f64, f64)], b: &[(f64, f64)], spacing: f64) -> f64 {
 pub fn ape_pct(expert: f64, planned: f64) -> f64 {
     (expert - planned).abs() / planned * 100.0
 }
+
+/// One row of the paper's Tables 8–9.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathRow {
+    pub name: String,
+    pub length_m: f64,
+    pub cost: f64,
+    /// Fréchet distance to the planned route [m] (0 for the planned route itself).
+    pub frechet_m: f64,
+    /// |C − C_planned| / C_planned · 100.
+    pub ape_pct: f64,
+    /// Samples of the path on nodata or off the map (counted as cost 1).
+    pub off_map_samples: usize,
+}
+
+/// The planned route (first row) and every expert path, on the same map.
+pub fn compare_paths(
+    map: &LayeredMap,
+    planned: &[(f64, f64)],
+    experts: &[(String, Vec<(f64, f64)>)],
+    spacing: f64,
+) -> Vec<PathRow> {
+    let (pc, pbad) = path_cost(map, planned);
+    let mut rows = vec![PathRow {
+        name: "planned".into(),
+        length_m: length_m(planned),
+        cost: pc,
+        frechet_m: 0.0,
+        ape_pct: 0.0,
+        off_map_samples: pbad,
+    }];
+    for (name, line) in experts {
+        let (c, bad) = path_cost(map, line);
+        rows.push(PathRow {
+            name: name.clone(),
+            length_m: length_m(line),
+            cost: c,
+            frechet_m: frechet_m(planned, line, spacing),
+            ape_pct: ape_pct(c, pc),
+            off_map_samples: bad,
+        });
+    }
+    rows
+}
+
+/// Writes the rows as CSV (`path, length_m, cost, frechet_m, ape_pct, off_map_samples`).
+pub fn write_rows(path: &std::path::Path, rows: &[PathRow]) -> crate::Result<()> {
+    use crate::io::table::{TableColumn, write_table};
+    write_table(
+        path,
+        &[
+            TableColumn::text("path", rows.iter().map(|r| r.name.clone()).collect()),
+            TableColumn::f64("length_m", rows.iter().map(|r| r.length_m).collect(), 1),
+            TableColumn::f64("cost", rows.iter().map(|r| r.cost).collect(), 2),
+            TableColumn::f64("frechet_m", rows.iter().map(|r| r.frechet_m).collect(), 1),
+            TableColumn::f64("ape_pct", rows.iter().map(|r| r.ape_pct).collect(), 2),
+            TableColumn::int(
+                "off_map_samples",
+                rows.iter().map(|r| r.off_map_samples as i64).collect(),
+            ),
+        ],
+    )
+}

@@ -3,6 +3,7 @@
 
 pub mod costmap_png;
 pub mod preview;
+pub mod routes_png;
 pub mod table_png;
 pub mod validation_png;
 pub mod velocity_png;
