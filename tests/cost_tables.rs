@@ -303,3 +303,74 @@ fn committed_cost_tables_are_what_the_pipeline_makes() {
         }
     }
 }
+
+#[test]
+fn planned_routes_differ_between_platforms_the_way_their_tables_say() {
+    use locomap::costmap::{MapOptions, write_layers};
+    use locomap::plan::{LayeredMap, PlanOptions, astar, compare::frechet_m};
+    let d = demo();
+    let dir = tempfile::tempdir().unwrap();
+    let blocked: Vec<u8> = d
+        .site
+        .legend
+        .iter()
+        .filter(|l| l.blocked)
+        .map(|l| l.code)
+        .collect();
+    let lc = locomap::io::geotiff::read_band::<u8>(&d.site.land_cover_path(), 1).unwrap();
+    let hv = d.site.by_abbr("HV").unwrap().code;
+    let mut routes = Vec::new();
+    for (t, _) in d
+        .tables
+        .iter()
+        .filter(|(t, _)| t.table.platform != "ackermann")
+    {
+        let out = dir.path().join(format!("{}.tif", t.table.platform));
+        write_layers(
+            &d.site.dem_path(),
+            &d.site.land_cover_path(),
+            &blocked,
+            &t.table,
+            &out,
+            &MapOptions {
+                headings: 8,
+                uint8: None,
+                preview: None,
+            },
+        )
+        .unwrap();
+        let map = LayeredMap::read(&out).unwrap();
+        let r = &d.run.platforms[0].routes[0];
+        let cell = |xy: [f64; 2]| {
+            let (c, row) = map.grid.cell_of(xy[0], xy[1]).unwrap();
+            locomap::plan::nearest_passable(&map, row * map.grid.cols + c, 1.0, 50).unwrap()
+        };
+        let route =
+            astar(&map, cell(r.from), cell(r.to), &PlanOptions::default()).expect("a route");
+        let on_hv = route.cells.iter().filter(|&&i| lc.values[i] == hv).count();
+        let hv_cost = t.table.cost(hv, 0);
+        if t.table.platform == "legged" {
+            // The legged platform cannot enter high vegetation: its table says 1, its route avoids it.
+            assert_eq!(hv_cost, 1.0);
+            assert_eq!(on_hv, 0);
+        }
+        let line: Vec<(f64, f64)> = route
+            .cells
+            .iter()
+            .map(|&i| map.grid.cell_centre(i % map.grid.cols, i / map.grid.cols))
+            .collect();
+        routes.push((t.table.platform.clone(), line));
+    }
+    for i in 0..routes.len() {
+        for j in i + 1..routes.len() {
+            let f = frechet_m(&routes[i].1, &routes[j].1, 1.0);
+            println!("Fréchet {} vs {}: {f:.0} m", routes[i].0, routes[j].0);
+            assert!(
+                f > 10.0,
+                "{} and {} plan (almost) the same route",
+                routes[i].0,
+                routes[j].0
+            );
+        }
+    }
+}

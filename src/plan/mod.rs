@@ -154,18 +154,34 @@ impl PartialOrd for Open {
 /// The cost of the step a → b (cells offset by (dc, dr)), or `None` if it is not allowed.
 /// A knight move is charged, and must be passable, over the two cells it crosses as well.
 pub fn step_cost(map: &LayeredMap, a: usize, dc: i32, dr: i32, opts: &PlanOptions) -> Option<f64> {
+    let dist = ((dc * dc + dr * dr) as f64).sqrt() * map.grid.cell_m;
+    step_cost_in(map, a, dc, dr, map.layer_of(dc, dr), dist, opts)
+}
+
+/// [`step_cost`] with the step's layer and length already known (the search precomputes them
+/// per move, so no `atan2` or `sqrt` runs per expansion).
+#[inline]
+fn step_cost_in(
+    map: &LayeredMap,
+    a: usize,
+    dc: i32,
+    dr: i32,
+    k: usize,
+    dist: f64,
+    opts: &PlanOptions,
+) -> Option<f64> {
     let cols = map.grid.cols as i32;
     let (ac, ar) = ((a % map.grid.cols) as i32, (a / map.grid.cols) as i32);
     let (bc, br) = (ac + dc, ar + dr);
     if bc < 0 || br < 0 || bc >= cols || br >= map.grid.rows as i32 {
         return None;
     }
-    let k = map.layer_of(dc, dr);
+    let layer = &map.layers[k];
     let at = |c: i32, r: i32| -> Option<f64> {
-        let v = map.cost(k, (r * cols + c) as usize) as f64;
-        (v.is_finite() && v < opts.impassable).then_some(v)
+        let v = layer[(r * cols + c) as usize] as f64;
+        // NaN (nodata) fails the comparison too.
+        (v < opts.impassable).then_some(v)
     };
-    let dist = ((dc * dc + dr * dr) as f64).sqrt() * map.grid.cell_m;
     let mean = if dc.abs() + dr.abs() == 3 {
         // Knight move: it crosses the orthogonal and the diagonal neighbour towards b.
         let (sc, sr) = (dc.signum(), dr.signum());
