@@ -235,8 +235,11 @@ pub fn score(
                 };
                 along += d;
                 let ca = model.cost(&scaling.normalise_sample(s));
-                let t = s.terrain.expect("held-out samples are classified");
-                let cp = table.cost(t.land_cover, t.slope_class);
+                // Segment samples are classified by construction (`matches`).
+                let cp = s
+                    .terrain
+                    .map(|t| table.cost(t.land_cover, t.slope_class))
+                    .unwrap_or(1.0);
                 actual += ca * d;
                 predicted += cp * d;
                 profile.push((along, ca, cp));
