@@ -28,8 +28,8 @@ fn bench(c: &mut Criterion) {
                 .collect()
         })
         .collect();
-    let map = LayeredMap {
-        grid: GridSpec {
+    let map = LayeredMap::from_layers(
+        GridSpec {
             min_x: 0.0,
             max_y: 8000.0,
             cell_m: 2.0,
@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
             epsg: 32633,
         },
         layers,
-    };
+    );
     let (start, goal) = (cols + 1, (rows - 2) * cols + cols - 2);
     let opts = PlanOptions::default();
     let r = astar(&map, start, goal, &opts).unwrap();

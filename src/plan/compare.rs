@@ -46,7 +46,7 @@ pub fn length_m(line: &[(f64, f64)]) -> f64 {
 /// (those count as cost 1).
 pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> (f64, usize) {
     let pts = resample(line, map.grid.cell_m / 2.0);
-    let n = map.layers.len();
+    let n = map.headings;
     let mut bad = 0;
     let mut cost_at = |k: usize, (x, y): (f64, f64)| -> f64 {
         match map.grid.cell_of(x, y) {

@@ -13,19 +13,40 @@ pub mod geojson_io;
 
 use crate::error::{Error, Result};
 use crate::io::geotiff::{GridSpec, band_descriptions, read_band};
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::path::Path;
 
 /// A map loaded for planning: one layer per heading (or one for every heading).
+///
+/// Costs are stored interleaved, `costs[cell · headings + k]`, so a cell's costs for every
+/// heading share a cache line: the search touches one line per neighbour instead of one per
+/// layer array.
 #[derive(Debug, Clone)]
 pub struct LayeredMap {
     pub grid: GridSpec,
-    /// Row-major costs per heading layer; NaN for nodata.
-    pub layers: Vec<Vec<f32>>,
+    /// Number of heading layers (1: the same cost in every direction).
+    pub headings: usize,
+    /// Costs, cell-major and heading-minor; NaN for nodata.
+    pub costs: Vec<f32>,
 }
 
 impl LayeredMap {
+    /// A map from row-major layers (one per heading, all of the grid's size).
+    pub fn from_layers(grid: GridSpec, layers: Vec<Vec<f32>>) -> Self {
+        let (n, h) = (grid.cols * grid.rows, layers.len());
+        let mut costs = vec![f32::NAN; n * h];
+        for (k, l) in layers.iter().enumerate() {
+            for (i, &v) in l.iter().enumerate().take(n) {
+                costs[i * h + k] = v;
+            }
+        }
+        Self {
+            grid,
+            headings: h,
+            costs,
+        }
+    }
+
     /// Reads a `locomap map` GeoTIFF (its `max_uphill` band is skipped) or any single-band cost
     /// raster (used for every heading).
     pub fn read(path: &Path) -> Result<Self> {
@@ -53,13 +74,13 @@ impl LayeredMap {
             );
         }
         let grid = grid.ok_or_else(|| Error::input(path, "bands", "no cost band"))?;
-        Ok(Self { grid, layers })
+        Ok(Self::from_layers(grid, layers))
     }
 
     /// The layer index for a step (dc, dr) in grid units (row grows southwards).
     #[inline]
     pub fn layer_of(&self, dc: i32, dr: i32) -> usize {
-        let n = self.layers.len();
+        let n = self.headings;
         if n == 1 {
             return 0;
         }
@@ -70,14 +91,13 @@ impl LayeredMap {
     /// Cost of cell `i` in layer `k` (NaN for nodata).
     #[inline]
     pub fn cost(&self, k: usize, i: usize) -> f32 {
-        self.layers[k][i]
+        self.costs[i * self.headings + k]
     }
 
     /// Smallest cost over all layers and cells with data.
     pub fn min_cost(&self) -> f64 {
-        self.layers
+        self.costs
             .iter()
-            .flat_map(|l| l.iter())
             .filter(|v| v.is_finite())
             .fold(f32::INFINITY, |a, &b| a.min(b))
             .max(0.0) as f64
@@ -134,21 +154,13 @@ const MOVES16: [(i32, i32); 16] = [
     (-1, -2),
 ];
 
-#[derive(PartialEq)]
-struct Open {
-    f: f64,
-    cell: u32,
-}
-impl Eq for Open {}
-impl Ord for Open {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f.total_cmp(&self.f).then_with(|| o.cell.cmp(&self.cell))
-    }
-}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
+/// An open-list entry packed into one integer: the f-value's f32 bits (non-negative floats
+/// order like their bits) above the cell index, so the heap compares plain integers and an
+/// entry takes 8 bytes. The f32 key only orders the search; g-values stay f64, and a key
+/// rounded by at most 6e-8 relative can make the route at most that much costlier than optimal.
+#[inline]
+fn open_key(f: f64, cell: usize) -> std::cmp::Reverse<u64> {
+    std::cmp::Reverse(((f as f32).to_bits() as u64) << 32 | cell as u64)
 }
 
 /// The cost of the step a → b (cells offset by (dc, dr)), or `None` if it is not allowed.
@@ -176,9 +188,9 @@ fn step_cost_in(
     if bc < 0 || br < 0 || bc >= cols || br >= map.grid.rows as i32 {
         return None;
     }
-    let layer = &map.layers[k];
+    let h = map.headings;
     let at = |c: i32, r: i32| -> Option<f64> {
-        let v = layer[(r * cols + c) as usize] as f64;
+        let v = map.costs[(r * cols + c) as usize * h + k] as f64;
         // NaN (nodata) fails the comparison too.
         (v < opts.impassable).then_some(v)
     };
@@ -204,20 +216,17 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
     let mut g = vec![f64::INFINITY; n];
     let mut parent = vec![u32::MAX; n];
     let mut closed = vec![false; n];
-    let mut heap = BinaryHeap::new();
+    let mut heap: BinaryHeap<std::cmp::Reverse<u64>> = BinaryHeap::new();
     let moves = if opts.neighbours == 16 {
         &MOVES16[..]
     } else {
         &MOVES16[..8]
     };
     g[start] = 0.0;
-    heap.push(Open {
-        f: h(start),
-        cell: start as u32,
-    });
+    heap.push(open_key(h(start), start));
     let mut expanded = 0;
-    while let Some(Open { cell, .. }) = heap.pop() {
-        let a = cell as usize;
+    while let Some(std::cmp::Reverse(key)) = heap.pop() {
+        let a = (key & 0xffff_ffff) as usize;
         if closed[a] {
             continue;
         }
@@ -260,10 +269,7 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
             if ng < g[b] {
                 g[b] = ng;
                 parent[b] = a as u32;
-                heap.push(Open {
-                    f: ng + h(b),
-                    cell: b as u32,
-                });
+                heap.push(open_key(ng + h(b), b));
             }
         }
     }
@@ -272,9 +278,9 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
 
 /// Whether a cell can be entered from some direction.
 pub fn passable(map: &LayeredMap, i: usize, impassable: f64) -> bool {
-    map.layers
+    map.costs[i * map.headings..(i + 1) * map.headings]
         .iter()
-        .any(|l| l[i].is_finite() && (l[i] as f64) < impassable)
+        .any(|&v| v.is_finite() && (v as f64) < impassable)
 }
 
 /// The passable cell nearest to `i` (by distance, ties by index), within `radius` cells.

@@ -32,10 +32,7 @@ fn random_map(rng: &mut Xoshiro256PlusPlus, layers: usize) -> LayeredMap {
                 .collect()
         })
         .collect();
-    LayeredMap {
-        grid: grid(cols, rows),
-        layers,
-    }
+    LayeredMap::from_layers(grid(cols, rows), layers)
 }
 
 #[test]
@@ -100,10 +97,7 @@ fn never_enters_impassable_or_nodata_cells() {
     for r in 0..7 {
         cost[r * cols + 5] = if r == 3 { f32::NAN } else { 1.0 };
     }
-    let map = LayeredMap {
-        grid: grid(cols, rows),
-        layers: vec![cost.clone()],
-    };
+    let map = LayeredMap::from_layers(grid(cols, rows), vec![cost.clone()]);
     let route = astar(&map, 3 * cols + 1, 3 * cols + 8, &PlanOptions::default()).unwrap();
     assert!(
         route
@@ -153,10 +147,7 @@ fn uphill_and_downhill_cost_differently() {
             ]
         })
         .collect();
-    let map = LayeredMap {
-        grid: grid(cols, rows),
-        layers,
-    };
+    let map = LayeredMap::from_layers(grid(cols, rows), layers);
     let (south, north) = (29 * cols + 2, 2);
     let up = astar(&map, south, north, &PlanOptions::default()).unwrap();
     let down = astar(&map, north, south, &PlanOptions::default()).unwrap();

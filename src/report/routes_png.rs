@@ -59,10 +59,8 @@ pub fn write_routes_png(
                     continue;
                 };
                 let i = r * g.cols + c;
-                let vals: Vec<f32> = map
-                    .layers
-                    .iter()
-                    .map(|l| l[i])
+                let vals: Vec<f32> = (0..map.headings)
+                    .map(|k| map.cost(k, i))
                     .filter(|v| v.is_finite())
                     .collect();
                 if vals.is_empty() {
