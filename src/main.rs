@@ -493,40 +493,16 @@ fn terrain(dem: &Path, reproject: bool, out: &Path, quiet: bool) -> Result<(), E
     Ok(())
 }
 
+/// What `table` and `validate` write.
+#[derive(Clone, Copy, PartialEq)]
+enum TableOutputs {
+    Table,
+    Validation,
+    Both,
+}
+
 fn table(config_path: &Path, platform: &str, out: Option<&Path>, quiet: bool) -> Result<(), Error> {
-    let run = config::RunConfig::load(config_path)?;
-    let site = config::SiteConfig::load(&run.resolve(&run.site))?;
-    let mut rasters = locomap::terrain::raster::SiteRasters::open(&site)?;
-    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
-    let t = pipeline::platform_table(data, &site)?;
-    let dir = match out {
-        Some(d) => d.to_path_buf(),
-        None => run.resolve(&run.cost_tables).join(platform),
-    };
-    pipeline::write_table_files(&dir, &t)?;
-    if !quiet {
-        let c = &t.data.classify;
-        println!(
-            "{platform}: {}; classified {}, off the rasters {}, on nodata {}",
-            pipeline::summary_line(&t.data.samples),
-            c.classified,
-            c.off_raster,
-            c.nodata
-        );
-        let counts: Vec<String> = t
-            .table
-            .provenance_counts()
-            .iter()
-            .filter(|(_, n)| *n > 0)
-            .map(|(p, n)| format!("{} {n}", p.as_str()))
-            .collect();
-        println!(
-            "{platform}: cost table written to {} ({})",
-            dir.display(),
-            counts.join(", ")
-        );
-    }
-    Ok(())
+    table_and_validation(config_path, platform, out, TableOutputs::Table, quiet)
 }
 
 fn validate(
@@ -535,33 +511,72 @@ fn validate(
     out: Option<&Path>,
     quiet: bool,
 ) -> Result<(), Error> {
+    table_and_validation(config_path, platform, out, TableOutputs::Validation, quiet)
+}
+
+/// Reads, cleans and classifies a platform's recordings once, builds its table, and writes the
+/// table files, the validation files or both.
+fn table_and_validation(
+    config_path: &Path,
+    platform: &str,
+    out: Option<&Path>,
+    what: TableOutputs,
+    quiet: bool,
+) -> Result<(), Error> {
     let run = config::RunConfig::load(config_path)?;
     let site = config::SiteConfig::load(&run.resolve(&run.site))?;
     let mut rasters = locomap::terrain::raster::SiteRasters::open(&site)?;
     let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
     let t = pipeline::platform_table(data, &site)?;
-    let v = pipeline::validate_platform(&t, &site)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => run.resolve(&run.cost_tables).join(platform),
     };
-    pipeline::write_validation_files(&dir, &t, &v)?;
-    if !quiet {
-        let (ea, ep) = locomap::validate::combined(&v.scores);
-        let (m, sd) = pipeline::mean_sd(v.repeats.iter().map(|r| r.3));
-        println!(
-            "{platform}: {} held-out segments, combined error {:.1} % of C_p ({:.1} % of C_a); \
-             over {} hold-outs {:.1} ± {:.1} % of C_p; written to {}",
-            v.scores.len(),
-            100.0 * ep,
-            100.0 * ea,
-            v.repeats.len(),
-            100.0 * m,
-            100.0 * sd,
-            dir.display()
-        );
-        for u in &v.unmatched {
-            println!("{platform}: no stretch of the drive matches \"{u}\"");
+    if what != TableOutputs::Validation {
+        pipeline::write_table_files(&dir, &t)?;
+        if !quiet {
+            let c = &t.data.classify;
+            println!(
+                "{platform}: {}; classified {}, off the rasters {}, on nodata {}",
+                pipeline::summary_line(&t.data.samples),
+                c.classified,
+                c.off_raster,
+                c.nodata
+            );
+            let counts: Vec<String> = t
+                .table
+                .provenance_counts()
+                .iter()
+                .filter(|(_, n)| *n > 0)
+                .map(|(p, n)| format!("{} {n}", p.as_str()))
+                .collect();
+            println!(
+                "{platform}: cost table written to {} ({})",
+                dir.display(),
+                counts.join(", ")
+            );
+        }
+    }
+    if what != TableOutputs::Table {
+        let v = pipeline::validate_platform(&t, &site)?;
+        pipeline::write_validation_files(&dir, &t, &v)?;
+        if !quiet {
+            let (ea, ep) = locomap::validate::combined(&v.scores);
+            let (m, sd) = pipeline::mean_sd(v.repeats.iter().map(|r| r.3));
+            println!(
+                "{platform}: {} held-out segments, combined error {:.1} % of C_p ({:.1} % of C_a); \
+                 over {} hold-outs {:.1} ± {:.1} % of C_p; written to {}",
+                v.scores.len(),
+                100.0 * ep,
+                100.0 * ea,
+                v.repeats.len(),
+                100.0 * m,
+                100.0 * sd,
+                dir.display()
+            );
+            for u in &v.unmatched {
+                println!("{platform}: no stretch of the drive matches \"{u}\"");
+            }
         }
     }
     Ok(())
@@ -1037,8 +1052,7 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
     }
     let run = config::RunConfig::load(&run_path)?;
     for p in &run.platforms {
-        table(&run_path, &p.name, None, quiet)?;
-        validate(&run_path, &p.name, None, quiet)?;
+        table_and_validation(&run_path, &p.name, None, TableOutputs::Both, quiet)?;
         let platform = config::PlatformConfig::load(&run.resolve(&p.config))?;
         map(
             &run.resolve(&run.site),
