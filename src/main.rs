@@ -210,8 +210,12 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Run every platform of a run config through every stage.
+    /// Run every platform of a run config through every stage: cost table, validation, layered
+    /// map, planned routes and expert comparison (the HTML report is still to come).
+    ///
+    /// Example: locomap run --config demo.toml
     Run {
+        /// Run config (see docs/formats.md).
         #[arg(long)]
         config: PathBuf,
     },
@@ -466,7 +470,10 @@ fn run(cli: Cli) -> Result<(), Error> {
             spacing,
             out,
         } => compare_cmd(&map, &planned, &experts, spacing, &out, cli.quiet),
-        Command::Run { .. } => Err(Error::NotImplemented("locomap run (issue 7)")),
+        Command::Run { config } => {
+            check(&config)?;
+            run_all(&config, cli.quiet)
+        }
     }
 }
 
@@ -858,9 +865,9 @@ fn print_rows(rows: &[locomap::plan::compare::PathRow]) {
     }
 }
 
-/// The demo's planning step: each route of a platform planned on its map, compared with the
+/// The planning step: each route of a platform planned on its map, compared with the
 /// experts, drawn (paper Figs. 9–10). A platform that cannot reach the goal is reported.
-fn demo_routes(run: &config::RunConfig, p: &config::RunPlatform, quiet: bool) -> Result<(), Error> {
+fn plan_routes(run: &config::RunConfig, p: &config::RunPlatform, quiet: bool) -> Result<(), Error> {
     use locomap::plan::{self, LayeredMap, PlanOptions, compare, geojson_io};
     let dir = run.resolve(&run.output).join(&p.name);
     let map = LayeredMap::read(&dir.join("layers.tif"))?;
@@ -1050,9 +1057,23 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
             run_path.display()
         );
     }
-    let run = config::RunConfig::load(&run_path)?;
+    run_all(&run_path, quiet)?;
+    if !quiet {
+        println!(
+            "locomap demo: not yet implemented, so not run: the HTML report across platforms (issue 7)"
+        );
+    }
+    Ok(())
+}
+
+/// Every platform of a run config through every stage: table and validation into
+/// `cost_tables/<platform>/`, layered map, planned routes and the expert comparison into
+/// `<output>/<platform>/`.
+fn run_all(run_path: &Path, quiet: bool) -> Result<(), Error> {
+    let run = config::RunConfig::load(run_path)?;
+    config::SiteConfig::load(&run.resolve(&run.site))?;
     for p in &run.platforms {
-        table_and_validation(&run_path, &p.name, None, TableOutputs::Both, quiet)?;
+        table_and_validation(run_path, &p.name, None, TableOutputs::Both, quiet)?;
         let platform = config::PlatformConfig::load(&run.resolve(&p.config))?;
         map(
             &run.resolve(&run.site),
@@ -1065,12 +1086,7 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
             None,
             quiet,
         )?;
-        demo_routes(&run, p, quiet)?;
-    }
-    if !quiet {
-        println!(
-            "locomap demo: not yet implemented, so not run: the HTML report across platforms (issue 7)"
-        );
+        plan_routes(&run, p, quiet)?;
     }
     Ok(())
 }

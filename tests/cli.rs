@@ -68,13 +68,27 @@ fn committed_configs_are_valid() {
 }
 
 #[test]
-fn stages_not_built_yet_say_so_and_exit_3() {
+fn run_refuses_a_config_whose_recording_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/demo.toml"))
+        .unwrap()
+        .replace("route1_gnss.parquet", "route1_gnss_missing.parquet");
+    // Paths in a run config are relative to it: point them back at the repository.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = text
+        .replace("\"rasters/", &format!("\"{root}/rasters/"))
+        .replace("\"recordings/", &format!("\"{root}/recordings/"))
+        .replace("\"platforms/", &format!("\"{root}/platforms/"));
+    let cfg = dir.path().join("run.toml");
+    std::fs::write(&cfg, text).unwrap();
     let out = locomap()
-        .args(["run", "--config", "demo.toml"])
+        .args(["run", "--config", cfg.to_str().unwrap()])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(3));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not implemented yet"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("route1_gnss_missing.parquet"), "{err}");
+    assert!(!dir.path().join("out").exists(), "nothing written");
 }
 
 #[test]
