@@ -206,6 +206,9 @@ enum Command {
         /// Resampling spacing for the Fréchet distance [m].
         #[arg(long, default_value_t = 1.0)]
         spacing: f64,
+        /// Also draw the routes on the map (the paper's Figs. 9–10) into this PNG.
+        #[arg(long)]
+        png: Option<PathBuf>,
         /// Output CSV (the paper's Tables 8–9).
         #[arg(long)]
         out: PathBuf,
@@ -468,8 +471,17 @@ fn run(cli: Cli) -> Result<(), Error> {
             planned,
             experts,
             spacing,
+            png,
             out,
-        } => compare_cmd(&map, &planned, &experts, spacing, &out, cli.quiet),
+        } => compare_cmd(
+            &map,
+            &planned,
+            &experts,
+            spacing,
+            png.as_deref(),
+            &out,
+            cli.quiet,
+        ),
         Command::Run { config } => {
             check(&config)?;
             run_all(&config, cli.quiet)
@@ -827,6 +839,7 @@ fn compare_cmd(
     planned: &Path,
     experts: &[PathBuf],
     spacing: f64,
+    png: Option<&Path>,
     out: &Path,
     quiet: bool,
 ) -> Result<(), Error> {
@@ -849,6 +862,15 @@ fn compare_cmd(
     }
     let rows = compare::compare_paths(&map, &p, &lines, spacing);
     compare::write_rows(out, &rows)?;
+    if let Some(png) = png {
+        let title = map_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mut drawn = vec![("planned".to_string(), p.clone())];
+        drawn.extend(lines);
+        locomap::report::routes_png::write_routes_png(png, &map, &title, &drawn)?;
+    }
     if !quiet {
         print_rows(&rows);
         println!("{}: written", out.display());

@@ -459,6 +459,8 @@ fn plan_and_compare_on_a_demo_map() {
         "--experts",
         route.to_str().unwrap(),
         "recordings/wheeled/experts/expert_1.geojson",
+        "--png",
+        dir.path().join("routes.png").to_str().unwrap(),
         "--out",
         table.to_str().unwrap(),
     ]);
@@ -467,6 +469,7 @@ fn plan_and_compare_on_a_demo_map() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    assert!(dir.path().join("routes.png").is_file());
     let text = std::fs::read_to_string(&table).unwrap();
     let self_row = text.lines().nth(2).unwrap();
     assert!(
