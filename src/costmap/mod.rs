@@ -14,13 +14,13 @@ use crate::io::geotiff::{
 };
 use crate::table::CostTable;
 use crate::terrain::horn_gradient;
+use crate::terrain::raster::{HaloBlock, halo_blocks};
 use std::path::Path;
 
 /// Nodata of the Float32 layers.
 pub const NODATA: f32 = -9999.0;
 /// Nodata of the optional UInt8 copy (costs scale to 0–254).
 pub const NODATA_U8: u8 = 255;
-const BLOCK: usize = 256;
 
 /// Compass name of heading `k` of `n` (N, NNE, NE, … for 16).
 pub fn heading_name(k: usize, n: usize) -> String {
@@ -187,74 +187,78 @@ pub fn write_layers(
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
     let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview.is_some() { pw * ph } else { 0 }];
     let (mut nodata_cells, mut sum, mut data_cells) = (0usize, 0.0f64, 0usize);
-    for r0 in (0..grid.rows).step_by(BLOCK) {
-        for c0 in (0..grid.cols).step_by(BLOCK) {
-            let (bw, bh) = (BLOCK.min(grid.cols - c0), BLOCK.min(grid.rows - r0));
-            let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
-            let (hc1, hr1) = ((c0 + bw + 1).min(grid.cols), (r0 + bh + 1).min(grid.rows));
-            let (hw, hh) = (hc1 - hc0, hr1 - hr0);
-            let z = read_window::<f32>(&dem, dem_path, 1, hc0, hr0, hw, hh)?;
-            let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
-            let g = horn_gradient(&z, hw, hh, grid.cell_m, dem_nd);
-            let mut bands: Vec<Vec<f32>> = (0..=n).map(|_| vec![NODATA; bw * bh]).collect();
-            for r in 0..bh {
-                for c in 0..bw {
-                    let o = r * bw + c;
-                    let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
-                    let code = codes[o];
-                    let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
-                    if gx.is_nan() || lc_nd == Some(code) {
-                        nodata_cells += 1;
-                        continue;
-                    }
-                    let is_blocked = blocked.contains(&code);
-                    let (mut max_up, mut max_all) = (f32::NAN, 0.0f32);
-                    for (k, &(sx, cy)) in dirs.iter().enumerate() {
-                        let tan = gx * sx + gy * cy;
-                        let cost = if is_blocked {
-                            1.0
+    for block in halo_blocks(&grid) {
+        let HaloBlock {
+            c0,
+            r0,
+            w: bw,
+            h: bh,
+            hc0,
+            hr0,
+            hw,
+            hh,
+        } = block;
+        let z = read_window::<f32>(&dem, dem_path, 1, hc0, hr0, hw, hh)?;
+        let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
+        let g = horn_gradient(&z, hw, hh, grid.cell_m, dem_nd);
+        let mut bands: Vec<Vec<f32>> = (0..=n).map(|_| vec![NODATA; bw * bh]).collect();
+        for r in 0..bh {
+            for c in 0..bw {
+                let o = r * bw + c;
+                let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
+                let code = codes[o];
+                let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
+                if gx.is_nan() || lc_nd == Some(code) {
+                    nodata_cells += 1;
+                    continue;
+                }
+                let is_blocked = blocked.contains(&code);
+                let (mut max_up, mut max_all) = (f32::NAN, 0.0f32);
+                for (k, &(sx, cy)) in dirs.iter().enumerate() {
+                    let tan = gx * sx + gy * cy;
+                    let cost = if is_blocked {
+                        1.0
+                    } else {
+                        lookup.cost(code, tan)
+                    };
+                    bands[k][o] = cost;
+                    max_all = max_all.max(cost);
+                    if tan > 1e-9 {
+                        max_up = if max_up.is_nan() {
+                            cost
                         } else {
-                            lookup.cost(code, tan)
+                            max_up.max(cost)
                         };
-                        bands[k][o] = cost;
-                        max_all = max_all.max(cost);
-                        if tan > 1e-9 {
-                            max_up = if max_up.is_nan() {
-                                cost
-                            } else {
-                                max_up.max(cost)
-                            };
+                    }
+                }
+                let display = if max_up.is_nan() { max_all } else { max_up };
+                bands[n][o] = display;
+                sum += display as f64;
+                data_cells += 1;
+                let (gr, gc) = (r0 + r, c0 + c);
+                if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
+                    preview[(gr / stride) * pw + gc / stride] =
+                        (display, crate::report::preview::hillshade(&g, i) as f32);
+                }
+            }
+        }
+        if let Some(w8) = w8.as_mut() {
+            for (k, b) in bands.iter().enumerate() {
+                let v: Vec<u8> = b
+                    .iter()
+                    .map(|&x| {
+                        if x == NODATA {
+                            NODATA_U8
+                        } else {
+                            (x.clamp(0.0, 1.0) * 254.0).round() as u8
                         }
-                    }
-                    let display = if max_up.is_nan() { max_all } else { max_up };
-                    bands[n][o] = display;
-                    sum += display as f64;
-                    data_cells += 1;
-                    let (gr, gc) = (r0 + r, c0 + c);
-                    if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
-                        preview[(gr / stride) * pw + gc / stride] =
-                            (display, crate::report::preview::hillshade(&g, i) as f32);
-                    }
-                }
+                    })
+                    .collect();
+                w8.write_window(k, c0, r0, bw, bh, v)?;
             }
-            if let Some(w8) = w8.as_mut() {
-                for (k, b) in bands.iter().enumerate() {
-                    let v: Vec<u8> = b
-                        .iter()
-                        .map(|&x| {
-                            if x == NODATA {
-                                NODATA_U8
-                            } else {
-                                (x.clamp(0.0, 1.0) * 254.0).round() as u8
-                            }
-                        })
-                        .collect();
-                    w8.write_window(k, c0, r0, bw, bh, v)?;
-                }
-            }
-            for (k, b) in bands.into_iter().enumerate() {
-                w.write_window(k, c0, r0, bw, bh, b)?;
-            }
+        }
+        for (k, b) in bands.into_iter().enumerate() {
+            w.write_window(k, c0, r0, bw, bh, b)?;
         }
     }
     w.finish()?;

@@ -240,6 +240,44 @@ pub fn classify_samples(
     Ok(rep)
 }
 
+/// A block of a raster and the window around it with a one-cell halo (clipped at the raster's
+/// edges), for 3×3 operators computed block by block: the result equals the whole-raster one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HaloBlock {
+    /// The block: first column and row, width and height.
+    pub c0: usize,
+    pub r0: usize,
+    pub w: usize,
+    pub h: usize,
+    /// The window to read: first column and row, width and height.
+    pub hc0: usize,
+    pub hr0: usize,
+    pub hw: usize,
+    pub hh: usize,
+}
+
+/// The [`BLOCK`]-sized blocks of a grid, row by row, with their halo windows.
+pub fn halo_blocks(grid: &GridSpec) -> impl Iterator<Item = HaloBlock> + use<> {
+    let (cols, rows) = (grid.cols, grid.rows);
+    (0..rows).step_by(BLOCK).flat_map(move |r0| {
+        (0..cols).step_by(BLOCK).map(move |c0| {
+            let (w, h) = (BLOCK.min(cols - c0), BLOCK.min(rows - r0));
+            let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
+            let (hc1, hr1) = ((c0 + w + 1).min(cols), (r0 + h + 1).min(rows));
+            HaloBlock {
+                c0,
+                r0,
+                w,
+                h,
+                hc0,
+                hr0,
+                hw: hc1 - hc0,
+                hh: hr1 - hr0,
+            }
+        })
+    })
+}
+
 /// Writes slope_deg, aspect_deg, dz_dx, dz_dy of a DEM as a tiled GeoTIFF, block by block
 /// (each block read with a one-cell halo so the result equals the whole-raster computation).
 pub fn write_terrain(dem_path: &Path, out: &Path) -> Result<GridSpec> {
@@ -260,28 +298,32 @@ pub fn write_terrain(dem_path: &Path, out: &Path) -> Result<GridSpec> {
             ..Default::default()
         },
     )?;
-    for r0 in (0..grid.rows).step_by(BLOCK) {
-        for c0 in (0..grid.cols).step_by(BLOCK) {
-            let (bw, bh) = (BLOCK.min(grid.cols - c0), BLOCK.min(grid.rows - r0));
-            let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
-            let (hc1, hr1) = ((c0 + bw + 1).min(grid.cols), (r0 + bh + 1).min(grid.rows));
-            let (hw, hh) = (hc1 - hc0, hr1 - hr0);
-            let z = read_window::<f32>(&ds, dem_path, 1, hc0, hr0, hw, hh)?;
-            let g = horn_gradient(&z, hw, hh, grid.cell_m, nodata.map(|v| v as f32));
-            let mut bands: Vec<Vec<f32>> = (0..4).map(|_| Vec::with_capacity(bw * bh)).collect();
-            for r in 0..bh {
-                for c in 0..bw {
-                    let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
-                    let v = [g.slope_deg(i), g.aspect_deg(i), g.dz_dx[i], g.dz_dy[i]];
-                    for (b, x) in bands.iter_mut().zip(v) {
-                        // Like gdaldem: a flat cell has no aspect, so its aspect is nodata too.
-                        b.push(if x.is_nan() { nd_out } else { x });
-                    }
+    for block in halo_blocks(&grid) {
+        let HaloBlock {
+            c0,
+            r0,
+            w: bw,
+            h: bh,
+            hc0,
+            hr0,
+            hw,
+            hh,
+        } = block;
+        let z = read_window::<f32>(&ds, dem_path, 1, hc0, hr0, hw, hh)?;
+        let g = horn_gradient(&z, hw, hh, grid.cell_m, nodata.map(|v| v as f32));
+        let mut bands: Vec<Vec<f32>> = (0..4).map(|_| Vec::with_capacity(bw * bh)).collect();
+        for r in 0..bh {
+            for c in 0..bw {
+                let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
+                let v = [g.slope_deg(i), g.aspect_deg(i), g.dz_dx[i], g.dz_dy[i]];
+                for (b, x) in bands.iter_mut().zip(v) {
+                    // Like gdaldem: a flat cell has no aspect, so its aspect is nodata too.
+                    b.push(if x.is_nan() { nd_out } else { x });
                 }
             }
-            for (k, b) in bands.into_iter().enumerate() {
-                w.write_window(k, c0, r0, bw, bh, b)?;
-            }
+        }
+        for (k, b) in bands.into_iter().enumerate() {
+            w.write_window(k, c0, r0, bw, bh, b)?;
         }
     }
     w.finish()?;
