@@ -42,12 +42,7 @@ fn bench(c: &mut Criterion) {
         })
     });
     let site = locomap::config::SiteConfig::load(&root.join("rasters/seetal/site.toml")).unwrap();
-    let blocked: Vec<u8> = site
-        .legend
-        .iter()
-        .filter(|l| l.blocked)
-        .map(|l| l.code)
-        .collect();
+    let blocked = site.blocked_codes();
     let dir = tempfile::tempdir().unwrap();
     g.throughput(Throughput::Elements(1_000_000));
     g.bench_function("write_layers, demo site (1000 × 1000, 8 headings)", |b| {

@@ -757,6 +757,15 @@ impl SiteConfig {
         self.legend.iter().find(|l| l.abbr == abbr)
     }
 
+    /// Codes of the blocked land covers.
+    pub fn blocked_codes(&self) -> Vec<u8> {
+        self.legend
+            .iter()
+            .filter(|l| l.blocked)
+            .map(|l| l.code)
+            .collect()
+    }
+
     /// The legend entry of a code.
     pub fn by_code(&self, code: u8) -> Option<&LegendEntry> {
         self.legend.iter().find(|l| l.code == code)

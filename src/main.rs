@@ -346,11 +346,13 @@ fn run(cli: Cli) -> Result<(), Error> {
             let epsg = match &site {
                 Some(s) => {
                     let site = config::SiteConfig::load(s)?;
-                    locomap::io::geotiff::open_projected(&site.dem_path())?
-                        .1
-                        .epsg
+                    Some(
+                        locomap::io::geotiff::open_projected(&site.dem_path())?
+                            .1
+                            .epsg,
+                    )
                 }
-                None => pipeline::utm_of_first_fix(&gnss, &options)?,
+                None => None,
             };
             let files = pipeline::RecordingFiles {
                 gnss: &gnss,
@@ -359,6 +361,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 options,
             };
             let mut rec = pipeline::recording_samples(&files, &platform, epsg, 0)?;
+            let epsg = rec.epsg;
             pipeline::filter_outliers(&mut rec.samples, &platform)?;
             pipeline::write_samples(&out, &rec.samples, &platform)?;
             if !cli.quiet {
@@ -635,12 +638,7 @@ fn map(
 ) -> Result<(), Error> {
     let site = config::SiteConfig::load(site_path)?;
     let table = load_table(table_path, &site)?;
-    let blocked: Vec<u8> = site
-        .legend
-        .iter()
-        .filter(|l| l.blocked)
-        .map(|l| l.code)
-        .collect();
+    let blocked = site.blocked_codes();
     let preview = preview
         .map(Path::to_path_buf)
         .unwrap_or_else(|| out.with_extension("png"));

@@ -26,19 +26,23 @@ pub struct RecordingSamples {
     pub gnss: StreamStats,
     pub imu: StreamStats,
     pub interventions: usize,
+    /// CRS of the sample positions.
+    pub epsg: u32,
 }
 
-/// Reads one recording, projects it into `epsg`, extracts features and masks interventions.
+/// Reads one recording, projects it into `epsg` (without one: the UTM zone of its first fix),
+/// extracts features and masks interventions.
 pub fn recording_samples(
     files: &RecordingFiles,
     platform: &PlatformConfig,
-    epsg: u32,
+    epsg: Option<u32>,
     recording: usize,
 ) -> Result<RecordingSamples> {
     let gap = platform.window.gap_periods;
     let gnss = recording::read_gnss(files.gnss, &files.options, gap)?;
     let imu = recording::read_imu(files.imu, &files.options, gap)?;
     recording::check_overlap(&gnss, &imu)?;
+    let epsg = epsg.unwrap_or_else(|| crate::geo_crs::utm_epsg(gnss.lon[0], gnss.lat[0]));
     let track = Track::from_gnss(&gnss, epsg)?;
     let mut samples = features::extract(
         &track,
@@ -66,31 +70,8 @@ pub fn recording_samples(
         gnss: gnss.stats,
         imu: imu.stats,
         interventions: interventions.len(),
+        epsg,
     })
-}
-
-/// The EPSG code of the UTM zone of a GNSS file's first fix.
-pub fn utm_of_first_fix(gnss: &Path, options: &ReadOptions) -> Result<u32> {
-    let cols = recording::read_numeric_columns(
-        gnss,
-        &[
-            options
-                .columns
-                .get("lat")
-                .map(String::as_str)
-                .unwrap_or("lat"),
-            options
-                .columns
-                .get("lon")
-                .map(String::as_str)
-                .unwrap_or("lon"),
-        ],
-        &[],
-    )?;
-    Ok(crate::geo_crs::utm_epsg(
-        cols.required[1][0],
-        cols.required[0][0],
-    ))
 }
 
 /// The GMM filter over pooled samples (all recordings of a platform).
@@ -211,7 +192,7 @@ pub fn platform_samples(
             interventions: interventions.as_deref(),
             options: ReadOptions::from_entry(rec),
         };
-        let r = recording_samples(&files, &platform, epsg, i)?;
+        let r = recording_samples(&files, &platform, Some(epsg), i)?;
         samples.extend(r.samples.iter().cloned());
         if let Some(a) = &rec.attempts {
             let path = run.resolve(a);

@@ -310,13 +310,7 @@ fn planned_routes_differ_between_platforms_the_way_their_tables_say() {
     use locomap::plan::{LayeredMap, PlanOptions, astar, compare::frechet_m};
     let d = demo();
     let dir = tempfile::tempdir().unwrap();
-    let blocked: Vec<u8> = d
-        .site
-        .legend
-        .iter()
-        .filter(|l| l.blocked)
-        .map(|l| l.code)
-        .collect();
+    let blocked = d.site.blocked_codes();
     let lc = locomap::io::geotiff::read_band::<u8>(&d.site.land_cover_path(), 1).unwrap();
     let hv = d.site.by_abbr("HV").unwrap().code;
     let mut routes = Vec::new();

@@ -41,28 +41,30 @@ pub fn compare_with_truth(table: &CostTable, truth: &Path) -> Result<TruthCompar
             ));
         }
     };
-    let (text, _) = crate::recording::read_text_columns(
-        truth,
-        &["land_cover", "slope_class", "traversable"],
-        &[],
-    )?;
-    let nums = crate::recording::read_numeric_columns(truth, &["slope_class"], &[])?;
-    let raw_cols: Vec<&str> = table
-        .features
-        .iter()
-        .map(|f| match f {
-            FeatureName::Velocity => "speed_mps",
-            FeatureName::Smoothness => "sal",
-            FeatureName::Stability => "stability",
-        })
+    let raw_cols = table.features.iter().map(|f| match f {
+        FeatureName::Velocity => "speed_mps",
+        FeatureName::Smoothness => "sal",
+        FeatureName::Stability => "stability",
+    });
+    let names: Vec<&str> = ["land_cover", "slope_class", "traversable"]
+        .into_iter()
+        .chain(raw_cols)
         .collect();
-    let (raw_text, _) = crate::recording::read_text_columns(truth, &raw_cols, &[])?;
+    // One read: the raw feature columns follow the three key columns.
+    let (text, _) = crate::recording::read_text_columns(truth, &names, &[])?;
+    let raw_text = &text[3..];
     let mut cells = Vec::new();
     for r in 0..text[0].len() {
         let Some(lc) = table.land_covers.iter().find(|l| l.abbr == text[0][r]) else {
             continue;
         };
-        let class = nums.required[0][r] as i32;
+        let Ok(class) = text[1][r].parse::<i32>() else {
+            return Err(Error::input(
+                truth,
+                format!("row {} (line {}), column `slope_class`", r + 1, r + 2),
+                format!("`{}` is not an integer slope class", text[1][r]),
+            ));
+        };
         let Some(cell) = table.cell(lc.code, class) else {
             continue;
         };
@@ -71,7 +73,7 @@ pub fn compare_with_truth(table: &CostTable, truth: &Path) -> Result<TruthCompar
             let l: Vec<f64> = table
                 .features
                 .iter()
-                .zip(&raw_text)
+                .zip(raw_text)
                 .map(|(f, col)| scaling.normalise(*f, col[r].parse().unwrap_or(f64::NAN)))
                 .collect();
             model.cost(&l)
