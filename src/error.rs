@@ -13,8 +13,6 @@ pub mod exit_code {
     pub const BAD_INPUT: i32 = 1;
     /// Nothing to do or no result: no route exists, nothing matched.
     pub const NO_RESULT: i32 = 2;
-    /// The requested stage is not implemented yet.
-    pub const NOT_IMPLEMENTED: i32 = 3;
     /// Reading or writing failed for a reason outside the input (disk, permissions, GDAL).
     pub const IO: i32 = 4;
 }
@@ -49,9 +47,6 @@ pub enum Error {
         #[source]
         source: gdal::errors::GdalError,
     },
-    /// A stage of the pipeline that does not exist yet was asked for.
-    #[error("`{0}` is not implemented yet in this version of locomap")]
-    NotImplemented(&'static str),
     /// A computation had no result (no route, no data to work on).
     #[error("{0}")]
     NoResult(String),
@@ -68,7 +63,6 @@ impl Error {
                 exit_code::BAD_INPUT
             }
             Error::NoResult(_) => exit_code::NO_RESULT,
-            Error::NotImplemented(_) => exit_code::NOT_IMPLEMENTED,
             Error::Io { .. } | Error::Gdal { .. } => exit_code::IO,
         }
     }

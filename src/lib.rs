@@ -17,6 +17,7 @@ pub mod pipeline;
 pub mod plan;
 pub mod recording;
 pub mod report;
+pub mod run;
 pub mod sample;
 pub mod simulate;
 pub mod table;

@@ -1,5 +1,5 @@
 //! The `locomap` command line: parse, call the library, print the error chain once, exit with
-//! a documented code (0 ok, 1 bad input, 2 no result, 3 not implemented yet, 4 I/O).
+//! a documented code (0 ok, 1 bad input, 2 no result, 4 I/O).
 
 use clap::{Parser, Subcommand};
 use locomap::error::exit_code;
@@ -12,9 +12,12 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(name = "locomap", version, about, long_about = None)]
 struct Cli {
-    /// Print less (errors only).
-    #[arg(short, long, global = true)]
+    /// Print less (errors only), no progress bars.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
     quiet: bool,
+    /// Print more: a line per stage and platform as it finishes (run, demo).
+    #[arg(short, long, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -43,6 +46,13 @@ enum Command {
         /// Seed of the world if it has to be generated.
         #[arg(long, default_value_t = 42)]
         seed: u64,
+        /// Write every output under this folder (default: the demo config's out/demo and
+        /// cost_tables/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the run summary as JSON on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
     },
     /// Locomotion features from a GNSS + IMU recording: one row per grid time.
     ///
@@ -213,14 +223,24 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Run every platform of a run config through every stage: cost table, validation, layered
-    /// map, planned routes and expert comparison (the HTML report is still to come).
+    /// Run every platform of a run config through every stage (cost table, validation, layered
+    /// map, planned routes, expert comparison), platforms in parallel, and write the report.
     ///
-    /// Example: locomap run --config demo.toml
+    /// Outputs appear only when every platform succeeded: <output>/<platform>/,
+    /// <cost_tables>/<platform>/, <output>/report.html, report.md and summary.json.
+    ///
+    /// Example: locomap run --config demo.toml --out /tmp/run
     Run {
         /// Run config (see docs/formats.md).
         #[arg(long)]
         config: PathBuf,
+        /// Write every output under this folder (<out>/<platform>/, <out>/cost_tables/)
+        /// instead of the config's output and cost_tables.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the run summary as JSON on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
     },
     /// Check configs without running anything (platform, site or run config).
     Check {
@@ -296,7 +316,15 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             Ok(())
         }
-        Command::Demo { root, seed } => demo(&root, seed, cli.quiet),
+        Command::Demo {
+            root,
+            seed,
+            out,
+            json,
+        } => {
+            let opts = run_options(cli.quiet, cli.verbose, out);
+            demo(&root, seed, &opts, json, cli.quiet || json)
+        }
         Command::Check { files } => {
             for f in &files {
                 check(f)?;
@@ -485,9 +513,11 @@ fn run(cli: Cli) -> Result<(), Error> {
             &out,
             cli.quiet,
         ),
-        Command::Run { config } => {
-            check(&config)?;
-            run_all(&config, cli.quiet)
+        Command::Run { config, out, json } => {
+            let opts = run_options(cli.quiet, cli.verbose, out);
+            let s = locomap::run::run(&config, &opts)?;
+            print_summary(&s, json, cli.quiet);
+            Ok(())
         }
     }
 }
@@ -520,7 +550,6 @@ fn terrain(dem: &Path, reproject: bool, out: &Path, quiet: bool) -> Result<(), E
 enum TableOutputs {
     Table,
     Validation,
-    Both,
 }
 
 fn table(config_path: &Path, platform: &str, out: Option<&Path>, quiet: bool) -> Result<(), Error> {
@@ -580,7 +609,7 @@ fn table_and_validation(
         }
     }
     if what != TableOutputs::Table {
-        let v = pipeline::validate_platform(&t, &site)?;
+        let v = pipeline::validate_platform(&t, &site, &|| {})?;
         pipeline::write_validation_files(&dir, &t, &v)?;
         if !quiet {
             let (ea, ep) = locomap::validate::combined(&v.scores);
@@ -885,92 +914,6 @@ fn print_rows(rows: &[locomap::plan::compare::PathRow]) {
     }
 }
 
-/// The planning step: each route of a platform planned on its map, compared with the
-/// experts, drawn (paper Figs. 9–10). A platform that cannot reach the goal is reported.
-fn plan_routes(run: &config::RunConfig, p: &config::RunPlatform, quiet: bool) -> Result<(), Error> {
-    use locomap::plan::{self, LayeredMap, PlanOptions, compare, geojson_io};
-    let dir = run.resolve(&run.output).join(&p.name);
-    let map = LayeredMap::read(&dir.join("layers.tif"))?;
-    let g = map.grid;
-    let opts = PlanOptions::default();
-    for r in &p.routes {
-        let cell = |xy: [f64; 2]| {
-            g.cell_of(xy[0], xy[1])
-                .map(|(c, rr)| rr * g.cols + c)
-                .and_then(|i| {
-                    if plan::passable(&map, i, opts.impassable) {
-                        Some(i)
-                    } else {
-                        plan::nearest_passable(&map, i, opts.impassable, 50)
-                    }
-                })
-        };
-        let (Some(a), Some(b)) = (cell(r.from), cell(r.to)) else {
-            println!(
-                "{}: route {}: start or goal not on passable ground",
-                p.name, r.name
-            );
-            continue;
-        };
-        let Some(route) = plan::astar(&map, a, b, &opts) else {
-            if !quiet {
-                println!(
-                    "{}: route {}: no route: the platform's table makes every way cost 1 somewhere",
-                    p.name, r.name
-                );
-            }
-            continue;
-        };
-        let line: Vec<(f64, f64)> = route
-            .cells
-            .iter()
-            .map(|&i| g.cell_centre(i % g.cols, i / g.cols))
-            .collect();
-        geojson_io::write_line(
-            &dir.join(format!("route_{}.geojson", r.name)),
-            g.epsg,
-            &line,
-            &[
-                (
-                    "length_m",
-                    serde_json::json!((route.length_m * 100.0).round() / 100.0),
-                ),
-                (
-                    "cost",
-                    serde_json::json!((route.cost * 1000.0).round() / 1000.0),
-                ),
-            ],
-        )?;
-        let mut experts = Vec::new();
-        for e in &r.experts {
-            let path = run.resolve(e);
-            let name = path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            experts.push((name, geojson_io::read_line(&path)?));
-        }
-        let rows = compare::compare_paths(&map, &line, &experts, 1.0);
-        compare::write_rows(&dir.join(format!("routes_{}.csv", r.name)), &rows)?;
-        let mut drawn = vec![("planned".to_string(), line)];
-        drawn.extend(experts);
-        locomap::report::routes_png::write_routes_png(
-            &dir.join(format!("routes_{}.png", r.name)),
-            &map,
-            &format!("{}: {}", p.name, r.name),
-            &drawn,
-        )?;
-        if !quiet {
-            println!(
-                "{}: route {} ({} nodes expanded):",
-                p.name, r.name, route.expanded
-            );
-            print_rows(&rows);
-        }
-    }
-    Ok(())
-}
-
 fn table_fill(
     input: &Path,
     out: &Path,
@@ -1047,7 +990,32 @@ fn check(path: &Path) -> Result<(), Error> {
     }
 }
 
-fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
+fn run_options(quiet: bool, verbose: bool, out: Option<PathBuf>) -> locomap::run::RunOptions {
+    locomap::run::RunOptions {
+        out,
+        progress: !quiet,
+        verbose,
+    }
+}
+
+fn print_summary(s: &locomap::run::RunSummary, json: bool, quiet: bool) {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+        );
+    } else if !quiet {
+        print!("{}", locomap::run::summary_table(s));
+    }
+}
+
+fn demo(
+    root: &Path,
+    seed: u64,
+    opts: &locomap::run::RunOptions,
+    json: bool,
+    quiet: bool,
+) -> Result<(), Error> {
     let missing: Vec<PathBuf> = simulate::write::expected_files(root)
         .into_iter()
         .filter(|p| !p.is_file())
@@ -1070,44 +1038,11 @@ fn demo(root: &Path, seed: u64, quiet: bool) -> Result<(), Error> {
         );
     }
     let run_path = root.join("demo.toml");
-    check(&run_path)?;
     if !quiet {
-        println!(
-            "locomap demo: {} and every config it names are valid",
-            run_path.display()
-        );
+        println!("locomap demo: running {} ...", run_path.display());
     }
-    run_all(&run_path, quiet)?;
-    if !quiet {
-        println!(
-            "locomap demo: not yet implemented, so not run: the HTML report across platforms (issue 7)"
-        );
-    }
-    Ok(())
-}
-
-/// Every platform of a run config through every stage: table and validation into
-/// `cost_tables/<platform>/`, layered map, planned routes and the expert comparison into
-/// `<output>/<platform>/`.
-fn run_all(run_path: &Path, quiet: bool) -> Result<(), Error> {
-    let run = config::RunConfig::load(run_path)?;
-    config::SiteConfig::load(&run.resolve(&run.site))?;
-    for p in &run.platforms {
-        table_and_validation(run_path, &p.name, None, TableOutputs::Both, quiet)?;
-        let platform = config::PlatformConfig::load(&run.resolve(&p.config))?;
-        map(
-            &run.resolve(&run.site),
-            &run.resolve(&run.cost_tables)
-                .join(&p.name)
-                .join("cost_table.json"),
-            &run.resolve(&run.output).join(&p.name).join("layers.tif"),
-            platform.map.headings,
-            None,
-            None,
-            quiet,
-        )?;
-        plan_routes(&run, p, quiet)?;
-    }
+    let s = locomap::run::run(&run_path, opts)?;
+    print_summary(&s, json, quiet && !json);
     Ok(())
 }
 

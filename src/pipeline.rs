@@ -330,10 +330,12 @@ pub struct Validation {
     pub repeats: Vec<(u64, usize, f64, f64)>,
 }
 
-/// Scores the published table on its hold-out, then repeats the hold-out with R seeds.
+/// Scores the published table on its hold-out, then repeats the hold-out with R seeds;
+/// `tick` is called once per hold-out scored (for progress bars).
 pub fn validate_platform(
     t: &PlatformTable,
     site: &crate::config::SiteConfig,
+    tick: &(dyn Fn() + Sync),
 ) -> Result<Validation> {
     use crate::validate::*;
     use rayon::prelude::*;
@@ -341,6 +343,7 @@ pub fn validate_platform(
     let scores = score(&t.samples, &t.holdout, &t.table, cfg);
     let (ea, ep) = combined(&scores);
     let mut repeats = vec![(cfg.seed, scores.len(), ea, ep)];
+    tick();
     let more: Vec<Result<(u64, usize, f64, f64)>> = (1..cfg.repeats.max(1) as u64)
         .into_par_iter()
         .map(|r| {
@@ -357,6 +360,7 @@ pub fn validate_platform(
             let (_, table) = table_from_samples(&samples, &t.data, site)?;
             let s = score(&samples, &h, &table, cfg);
             let (a, p) = combined(&s);
+            tick();
             Ok((seed, s.len(), a, p))
         })
         .collect();

@@ -1,4 +1,4 @@
-//! The `locomap` binary: exit codes and messages for bad configs and unimplemented stages.
+//! The `locomap` binary: exit codes and messages for bad configs and inputs, and each subcommand on the demo.
 
 use std::process::Command;
 

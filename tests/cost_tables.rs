@@ -255,7 +255,7 @@ fn held_out_segments_obey_their_descriptions_and_never_reach_a_bin() {
 fn validation_scores_every_segment_and_repeats() {
     let d = demo();
     for (t, _) in &d.tables {
-        let v = pipeline::validate_platform(t, &d.site).unwrap();
+        let v = pipeline::validate_platform(t, &d.site, &|| {}).unwrap();
         assert_eq!(v.scores.len(), t.holdout.segments.len());
         assert_eq!(v.repeats.len(), t.data.platform.validation.repeats);
         let (m, sd) = pipeline::mean_sd(v.repeats.iter().map(|r| r.3));

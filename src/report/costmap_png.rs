@@ -87,5 +87,6 @@ pub fn write_costmap_png(
             .map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }
+    super::compress_png(pending.path(), path)?;
     pending.commit()
 }

@@ -2,6 +2,7 @@
 //! with its licence) makes figures identical on every machine, with no system fonts needed.
 
 pub mod costmap_png;
+pub mod html;
 pub mod preview;
 pub mod routes_png;
 pub mod table_png;
@@ -19,4 +20,33 @@ pub fn register_fonts() {
         let _ =
             plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes);
     });
+}
+
+/// Re-encodes a PNG that plotters wrote (fast deflate, one filter) with the best compression and
+/// adaptive filters, before it is moved into place: figures shrink 3–6×, the report with them.
+pub(crate) fn compress_png(
+    path: &std::path::Path,
+    shown_as: &std::path::Path,
+) -> crate::Result<()> {
+    use crate::Error;
+    let bad =
+        |e: &dyn std::fmt::Display| Error::Invalid(format!("{}: PNG: {e}", shown_as.display()));
+    let file = std::fs::File::open(path).map_err(|e| Error::io(shown_as, e))?;
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .map_err(|e| bad(&e))?;
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut pixels).map_err(|e| bad(&e))?;
+    let mut out = Vec::with_capacity(pixels.len() / 4);
+    {
+        let mut enc = png::Encoder::new(&mut out, info.width, info.height);
+        enc.set_color(info.color_type);
+        enc.set_depth(info.bit_depth);
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut w = enc.write_header().map_err(|e| bad(&e))?;
+        w.write_image_data(&pixels[..info.buffer_size()])
+            .map_err(|e| bad(&e))?;
+    }
+    std::fs::write(path, out).map_err(|e| Error::io(shown_as, e))
 }

@@ -117,5 +117,6 @@ pub fn write_cost_table_png(path: &Path, table: &CostTable) -> Result<()> {
             .map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }
+    super::compress_png(pending.path(), path)?;
     pending.commit()
 }

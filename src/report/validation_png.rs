@@ -70,5 +70,6 @@ pub fn write_segment_png(path: &Path, platform: &str, s: &SegmentScore) -> Resul
             .map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }
+    super::compress_png(pending.path(), path)?;
     pending.commit()
 }

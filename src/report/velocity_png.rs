@@ -126,5 +126,6 @@ pub fn write_velocity_png(path: &Path, samples: &[Sample], title: &str, epsg: u3
         .map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }
+    super::compress_png(pending.path(), path)?;
     pending.commit()
 }
