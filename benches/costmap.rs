@@ -57,6 +57,7 @@ fn bench(c: &mut Criterion) {
                     headings: 8,
                     uint8: None,
                     preview: None,
+                    progress: None,
                 },
             )
             .unwrap()

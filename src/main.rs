@@ -522,6 +522,21 @@ fn run(cli: Cli) -> Result<(), Error> {
     }
 }
 
+/// A progress bar over raster blocks on stderr (drawn only on a terminal, never with -q).
+fn block_bar(quiet: bool, what: &str) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{prefix} [{bar:40}] {pos}/{len} blocks, {eta} left",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(what.to_string());
+    bar
+}
+
 fn terrain(dem: &Path, reproject: bool, out: &Path, quiet: bool) -> Result<(), Error> {
     let warped;
     let src = if reproject {
@@ -530,7 +545,9 @@ fn terrain(dem: &Path, reproject: bool, out: &Path, quiet: bool) -> Result<(), E
     } else {
         dem
     };
-    let grid = locomap::terrain::raster::write_terrain(src, out)?;
+    let bar = block_bar(quiet, "terrain");
+    let grid = locomap::terrain::raster::write_terrain(src, out, Some(&bar))?;
+    bar.finish_and_clear();
     if !quiet {
         println!(
             "{}: slope_deg, aspect_deg, dz_dx, dz_dy of {} ({} x {} cells of {} m, EPSG:{})",
@@ -671,6 +688,7 @@ fn map(
     let preview = preview
         .map(Path::to_path_buf)
         .unwrap_or_else(|| out.with_extension("png"));
+    let bar = block_bar(quiet, "map");
     let s = locomap::costmap::write_layers(
         &site.dem_path(),
         &site.land_cover_path(),
@@ -681,8 +699,10 @@ fn map(
             headings,
             uint8,
             preview: Some(&preview),
+            progress: Some(&bar),
         },
     )?;
+    bar.finish_and_clear();
     if !quiet {
         println!(
             "{}: {} heading layers + max_uphill, {} x {} cells of {} m (EPSG:{}), {} nodata cells, mean max_uphill cost {:.3}; preview {}",

@@ -321,6 +321,18 @@ fn counts<T: AsRef<str>>(v: impl IntoIterator<Item = (T, usize)>) -> Vec<Count> 
         .collect()
 }
 
+/// Wall time since the last lap (stage timings for `-v`; never written into a file).
+struct Lap(std::time::Instant);
+
+impl Lap {
+    fn take(&mut self) -> f64 {
+        let now = std::time::Instant::now();
+        let s = (now - self.0).as_secs_f64();
+        self.0 = now;
+        s
+    }
+}
+
 /// One platform through every stage, files into its staging folders.
 pub fn run_platform(
     run: &RunConfig,
@@ -330,6 +342,7 @@ pub fn run_platform(
     bar: &ProgressBar,
     log: &(dyn Fn(String) + Sync),
 ) -> Result<PlatformRun> {
+    let mut lap = Lap(std::time::Instant::now());
     bar.set_message("reading recordings");
     let mut rasters = crate::terrain::raster::SiteRasters::open(site)?;
     let data = pipeline::platform_samples(run, site, &mut rasters, &p.name)?;
@@ -338,11 +351,12 @@ pub fn run_platform(
     let total = data.samples.len();
     let c = &data.classify;
     log(format!(
-        "{}; classified {}, off the rasters {}, on nodata {}",
+        "recordings: {}; classified {}, off the rasters {}, on nodata {} [{:.2} s]",
         pipeline::summary_line(&data.samples),
         c.classified,
         c.off_raster,
-        c.nodata
+        c.nodata,
+        lap.take()
     ));
     let dropped = counts(dropped.iter().map(|(r, n)| (r.as_str(), *n)));
 
@@ -356,12 +370,13 @@ pub fn run_platform(
             .map(|(p, n)| (p.as_str(), n)),
     );
     log(format!(
-        "cost table: {}",
+        "cost table: {} [{:.2} s]",
         classes
             .iter()
             .map(|c| format!("{} {}", c.what, c.n))
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        lap.take()
     ));
     bar.inc(1);
 
@@ -380,12 +395,13 @@ pub fn run_platform(
         unmatched: v.unmatched.clone(),
     };
     log(format!(
-        "validation: {} held-out segments, combined error {:.1} % of C_p; over {} hold-outs {:.1} ± {:.1} %",
+        "validation: {} held-out segments, combined error {:.1} % of C_p; over {} hold-outs {:.1} ± {:.1} % [{:.2} s]",
         validation.segments,
         validation.error_vs_predicted_pct,
         validation.repeats,
         validation.repeat_mean_pct,
-        validation.repeat_sd_pct
+        validation.repeat_sd_pct,
+        lap.take()
     ));
 
     let truth = match &p.truth {
@@ -413,6 +429,7 @@ pub fn run_platform(
             headings: t.data.platform.map.headings,
             uint8: None,
             preview: Some(&dirs.out_stage.join("layers.png")),
+            progress: None,
         },
     )?;
     let map = MapSummary {
@@ -423,13 +440,16 @@ pub fn run_platform(
         mean_max_uphill: m.mean_max_uphill,
     };
     log(format!(
-        "layered map: {} headings, mean max_uphill cost {:.3}",
-        map.headings, map.mean_max_uphill
+        "layered map: {} headings, mean max_uphill cost {:.3} [{:.2} s]",
+        map.headings,
+        map.mean_max_uphill,
+        lap.take()
     ));
     bar.inc(1);
 
     bar.set_message("planning");
     let routes = plan_routes(run, p, &dirs.out_stage, &layers, bar, log)?;
+    log(format!("planning and comparison [{:.2} s]", lap.take()));
     bar.inc(1);
     Ok(PlatformRun {
         summary: PlatformSummary {

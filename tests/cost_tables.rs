@@ -330,6 +330,7 @@ fn planned_routes_differ_between_platforms_the_way_their_tables_say() {
                 headings: 8,
                 uint8: None,
                 preview: None,
+                progress: None,
             },
         )
         .unwrap();

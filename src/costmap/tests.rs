@@ -96,6 +96,7 @@ fn layers_follow_the_heading_and_the_rules() {
             headings: 8,
             uint8: Some(&u8_out),
             preview: Some(&dir.path().join("p.png")),
+            progress: None,
         },
     )
     .unwrap();

@@ -280,7 +280,11 @@ pub fn halo_blocks(grid: &GridSpec) -> impl Iterator<Item = HaloBlock> + use<> {
 
 /// Writes slope_deg, aspect_deg, dz_dx, dz_dy of a DEM as a tiled GeoTIFF, block by block
 /// (each block read with a one-cell halo so the result equals the whole-raster computation).
-pub fn write_terrain(dem_path: &Path, out: &Path) -> Result<GridSpec> {
+pub fn write_terrain(
+    dem_path: &Path,
+    out: &Path,
+    progress: Option<&indicatif::ProgressBar>,
+) -> Result<GridSpec> {
     let (ds, grid) = open_projected(dem_path)?;
     let nodata = nodata_of(&ds, dem_path, 1)?;
     let names = ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"];
@@ -298,7 +302,13 @@ pub fn write_terrain(dem_path: &Path, out: &Path) -> Result<GridSpec> {
             ..Default::default()
         },
     )?;
+    if let Some(b) = progress {
+        b.set_length(halo_blocks(&grid).count() as u64);
+    }
     for block in halo_blocks(&grid) {
+        if let Some(b) = progress {
+            b.inc(1);
+        }
         let HaloBlock {
             c0,
             r0,
@@ -439,7 +449,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let s = site(dir.path(), 32633);
         let out = dir.path().join("terrain.tif");
-        write_terrain(&s.dem_path(), &out).unwrap();
+        write_terrain(&s.dem_path(), &out, None).unwrap();
         let dem = read_band::<f32>(&s.dem_path(), 1).unwrap();
         let g = horn_gradient(&dem.values, 600, 300, 2.0, Some(-9999.0));
         let slope = read_band::<f32>(&out, 1).unwrap();
