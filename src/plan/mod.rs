@@ -2,18 +2,19 @@
 //! step a → b with heading d costing `dist · (C_d(a) + C_d(b)) / 2` (+ a distance weight), cells at
 //! or above the impassable threshold in that heading, or nodata, never entered.
 //!
-//! The heuristic is the straight-line distance times the cheapest cost per metre any step can
-//! have (the map's minimum cost plus the distance weight). Every step costs at least that per
-//! metre and no path is shorter than the straight line, so it never overestimates: A* returns an
-//! optimal route. When the cheapest cost is 0 and there is no distance weight the heuristic is 0
-//! and the search is Dijkstra's: still optimal, only slower.
+//! The heuristic is a lower bound on the path length to the goal (octile distance with 8
+//! neighbours, the straight line with 16) times the cheapest cost per metre any step can have
+//! (the map's minimum cost plus the distance weight). Every step costs at least that per metre and
+//! no path is shorter than that bound, so it never overestimates: A* returns an optimal route. It
+//! is also consistent (the bound obeys the triangle inequality for every move), so f never
+//! decreases along the search. When the cheapest cost is 0 and there is no distance weight the
+//! heuristic is 0 and the search is Dijkstra's: still optimal, only slower.
 
 pub mod compare;
 pub mod geojson_io;
 
 use crate::error::{Error, Result};
 use crate::io::geotiff::{GridSpec, band_descriptions, read_band};
-use std::collections::BinaryHeap;
 use std::path::Path;
 
 /// A map loaded for planning: one layer per heading (or one for every heading).
@@ -154,15 +155,6 @@ const MOVES16: [(i32, i32); 16] = [
     (-1, -2),
 ];
 
-/// An open-list entry packed into one integer: the f-value's f32 bits (non-negative floats
-/// order like their bits) above the cell index, so the heap compares plain integers and an
-/// entry takes 8 bytes. The f32 key only orders the search; g-values stay f64, and a key
-/// rounded by at most 6e-8 relative can make the route at most that much costlier than optimal.
-#[inline]
-fn open_key(f: f64, cell: usize) -> std::cmp::Reverse<u64> {
-    std::cmp::Reverse(((f as f32).to_bits() as u64) << 32 | cell as u64)
-}
-
 /// The cost of the step a → b (cells offset by (dc, dr)), or `None` if it is not allowed.
 /// A knight move is charged, and must be passable, over the two cells it crosses as well.
 pub fn step_cost(map: &LayeredMap, a: usize, dc: i32, dr: i32, opts: &PlanOptions) -> Option<f64> {
@@ -205,75 +197,183 @@ fn step_cost_in(
     Some(dist * (mean + opts.distance_weight))
 }
 
+/// A move of the search, precomputed once per search: the index offset of the target cell,
+/// the heading layer, the length, and for a knight move the offsets of the two cells it crosses.
+#[derive(Clone, Copy)]
+struct Move {
+    dc: i32,
+    dr: i32,
+    off: isize,
+    k: usize,
+    dist: f64,
+    crossed: Option<(isize, isize)>,
+}
+
+/// Search state of one cell: best cost so far and the parent, whose top bit marks the cell
+/// closed (cell indices stay below 2^31).
+#[derive(Clone, Copy)]
+struct Node {
+    g: f64,
+    parent: u32,
+}
+
+const CLOSED: u32 = 1 << 31;
+
 /// A* from `start` to `goal` (cell indices). `None` when no route exists.
+///
+/// The open list is a radix heap (`radix-heap`) keyed by the f-value's f32 bits (non-negative
+/// floats order like their bits): pushes are O(1) and pops touch few buckets, where a binary heap
+/// of 16 M entries missed the cache at every level. A* with a consistent heuristic pops f-values
+/// in non-decreasing order, which a radix heap needs; a key rounded below the last popped one is
+/// raised to it. The f32 key only orders the search (g stays f64): a route can be at most the
+/// key's rounding (6e-8 relative) costlier than optimal.
 pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) -> Option<Route> {
-    let (cols, n) = (map.grid.cols, map.grid.cols * map.grid.rows);
+    use radix_heap::RadixHeapMap;
+    use std::cmp::Reverse;
+    let (cols, rows) = (map.grid.cols, map.grid.rows);
+    let n = cols * rows;
+    if start >= n || goal >= n || n >= CLOSED as usize {
+        return None;
+    }
     let per_m = map.min_cost() + opts.distance_weight;
     let (gc, gr) = ((goal % cols) as f64, (goal / cols) as f64);
     let cell_m = map.grid.cell_m;
-    let h = |i: usize| ((i % cols) as f64 - gc).hypot((i / cols) as f64 - gr) * cell_m * per_m;
-    // Search state: 8 (g) + 4 (parent) + 1 (closed) bytes per cell, plus the open heap.
-    let mut g = vec![f64::INFINITY; n];
-    let mut parent = vec![u32::MAX; n];
-    let mut closed = vec![false; n];
-    let mut heap: BinaryHeap<std::cmp::Reverse<u64>> = BinaryHeap::new();
-    let moves = if opts.neighbours == 16 {
-        &MOVES16[..]
-    } else {
-        &MOVES16[..8]
+    let sixteen = opts.neighbours == 16;
+    // Lower bound on the path length to the goal: octile distance for 8 neighbours (the
+    // shortest 8-connected path), the straight line with knight moves (they beat octile).
+    let h = |c: usize, r: usize| {
+        let (dx, dy) = ((c as f64 - gc).abs(), (r as f64 - gr).abs());
+        let len = if sixteen {
+            dx.hypot(dy)
+        } else {
+            dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
+        };
+        len * cell_m * per_m
     };
-    g[start] = 0.0;
-    heap.push(open_key(h(start), start));
+    let moves: Vec<Move> = MOVES16[..if sixteen { 16 } else { 8 }]
+        .iter()
+        .map(|&(dc, dr)| {
+            let at = |c: i32, r: i32| r as isize * cols as isize + c as isize;
+            let crossed = (dc.abs() + dr.abs() == 3).then(|| {
+                let (sc, sr) = (dc.signum(), dr.signum());
+                let (oc, or) = if dc.abs() == 2 { (sc, 0) } else { (0, sr) };
+                (at(oc, or), at(sc, sr))
+            });
+            Move {
+                dc,
+                dr,
+                off: at(dc, dr),
+                k: map.layer_of(dc, dr),
+                dist: ((dc * dc + dr * dr) as f64).sqrt() * cell_m,
+                crossed,
+            }
+        })
+        .collect();
+    let hl = map.headings;
+    let costs = &map.costs[..];
+    let impassable = opts.impassable;
+    // Cost of cell i in layer k if it can be entered (NaN, nodata, fails the comparison too).
+    let enter = |i: usize, k: usize| -> Option<f64> {
+        let v = costs[i * hl + k] as f64;
+        (v < impassable).then_some(v)
+    };
+    // Search state: 16 bytes per cell, plus 8 bytes per open-list entry.
+    let mut node = vec![
+        Node {
+            g: f64::INFINITY,
+            parent: !CLOSED,
+        };
+        n
+    ];
+    let mut open: RadixHeapMap<Reverse<u32>, u32> = RadixHeapMap::new();
+    let key = |f: f64| (f as f32).to_bits();
+    node[start].g = 0.0;
+    open.push(Reverse(key(h(start % cols, start / cols))), start as u32);
     let mut expanded = 0;
-    while let Some(std::cmp::Reverse(key)) = heap.pop() {
-        let a = (key & 0xffff_ffff) as usize;
-        if closed[a] {
+    while let Some((_, a)) = open.pop() {
+        let a = a as usize;
+        if node[a].parent & CLOSED != 0 {
             continue;
         }
-        closed[a] = true;
+        node[a].parent |= CLOSED;
         expanded += 1;
         if a == goal {
-            let mut cells = vec![goal];
-            let mut c = goal;
-            while c != start {
-                c = parent[c] as usize;
-                cells.push(c);
-            }
-            cells.reverse();
-            let length_m = cells
-                .windows(2)
-                .map(|w| {
-                    let (dc, dr) = (
-                        (w[1] % cols) as f64 - (w[0] % cols) as f64,
-                        (w[1] / cols) as f64 - (w[0] / cols) as f64,
-                    );
-                    dc.hypot(dr) * cell_m
-                })
-                .sum();
-            return Some(Route {
-                cells,
-                cost: g[goal],
-                length_m,
-                expanded,
-            });
+            return Some(trace(&node, start, goal, cols, cell_m, expanded));
         }
-        for &(dc, dr) in moves {
-            let Some(sc) = step_cost(map, a, dc, dr, opts) else {
-                continue;
-            };
-            let b = ((a / cols) as i32 + dr) as usize * cols + ((a % cols) as i32 + dc) as usize;
-            if closed[b] {
+        let (ac, ar) = (a % cols, a / cols);
+        let ga = node[a].g;
+        // Two cells from every edge, no move can leave the grid.
+        let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
+        for m in &moves {
+            let (bc, br) = (ac as i32 + m.dc, ar as i32 + m.dr);
+            if !interior && (bc < 0 || br < 0 || bc >= cols as i32 || br >= rows as i32) {
                 continue;
             }
-            let ng = g[a] + sc;
-            if ng < g[b] {
-                g[b] = ng;
-                parent[b] = a as u32;
-                heap.push(open_key(ng + h(b), b));
+            let b = (a as isize + m.off) as usize;
+            if node[b].parent & CLOSED != 0 {
+                continue;
+            }
+            let Some(ca) = enter(a, m.k) else { continue };
+            let Some(cb) = enter(b, m.k) else { continue };
+            let mean = match m.crossed {
+                None => (ca + cb) / 2.0,
+                Some((o1, o2)) => {
+                    let Some(c1) = enter((a as isize + o1) as usize, m.k) else {
+                        continue;
+                    };
+                    let Some(c2) = enter((a as isize + o2) as usize, m.k) else {
+                        continue;
+                    };
+                    (ca + c1 + c2 + cb) / 4.0
+                }
+            };
+            let ng = ga + m.dist * (mean + opts.distance_weight);
+            if ng < node[b].g {
+                node[b] = Node {
+                    g: ng,
+                    parent: a as u32,
+                };
+                let top = open.top().map_or(0, |t| t.0);
+                let f = key(ng + h(bc as usize, br as usize)).max(top);
+                open.push(Reverse(f), b as u32);
             }
         }
     }
     None
+}
+
+/// The route from the parents, with its cost and length.
+fn trace(
+    node: &[Node],
+    start: usize,
+    goal: usize,
+    cols: usize,
+    cell_m: f64,
+    expanded: usize,
+) -> Route {
+    let mut cells = vec![goal];
+    let mut c = goal;
+    while c != start {
+        c = (node[c].parent & !CLOSED) as usize;
+        cells.push(c);
+    }
+    cells.reverse();
+    let length_m = cells
+        .windows(2)
+        .map(|w| {
+            let (dc, dr) = (
+                (w[1] % cols) as f64 - (w[0] % cols) as f64,
+                (w[1] / cols) as f64 - (w[0] / cols) as f64,
+            );
+            dc.hypot(dr) * cell_m
+        })
+        .sum();
+    Route {
+        cells,
+        cost: node[goal].g,
+        length_m,
+        expanded,
+    }
 }
 
 /// Whether a cell can be entered from some direction.
