@@ -288,7 +288,19 @@ enum GyroUnitArg {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // Usage errors exit 1 like every other bad input (clap's own code, 2, is "no result" here);
+    // --help and --version print and exit 0.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                exit_code::BAD_INPUT as u8
+            } else {
+                exit_code::OK as u8
+            });
+        }
+    };
     match run(cli) {
         Ok(()) => ExitCode::from(exit_code::OK as u8),
         Err(e) => {
@@ -592,6 +604,7 @@ fn table_and_validation(
     quiet: bool,
 ) -> Result<(), Error> {
     let run = config::RunConfig::load(config_path)?;
+    pipeline::find_platform(&run, platform)?;
     let site = config::SiteConfig::load(&run.resolve(&run.site))?;
     let mut rasters = locomap::terrain::raster::SiteRasters::open(&site)?;
     let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
@@ -855,12 +868,7 @@ fn plan_cmd(
     plan::geojson_io::write_line(out, g.epsg, &line, &props)?;
     if let Some(w) = wgs84 {
         let ll = locomap::geo_crs::to_wgs84(g.epsg, &line).map_err(|e| Error::gdal(w, e))?;
-        let ll: Vec<(f64, f64)> = ll
-            .iter()
-            .map(|p| ((p.0 * 1e7).round() / 1e7, (p.1 * 1e7).round() / 1e7))
-            .collect();
-        let text = locomap::simulate::write::geojson_line(4326, &ll, &[]);
-        locomap::io::write_atomic(w, text.as_bytes())?;
+        plan::geojson_io::write_line(w, 4326, &ll, &props)?;
     }
     if json {
         let summary: serde_json::Map<String, serde_json::Value> = props
@@ -898,14 +906,25 @@ fn compare_cmd(
         });
     }
     let map = LayeredMap::read(map_path)?;
-    let p = geojson_io::read_line(planned)?;
+    let read = |path: &Path| -> Result<Vec<(f64, f64)>, Error> {
+        let line = geojson_io::read_line_on(path, &map.grid)?;
+        if let (Some(from), false) = (line.reprojected_from, quiet) {
+            println!(
+                "{}: reprojected from EPSG:{from} to the map's EPSG:{}",
+                path.display(),
+                map.grid.epsg
+            );
+        }
+        Ok(line.points)
+    };
+    let p = read(planned)?;
     let mut lines = Vec::new();
     for e in experts {
         let name = e
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        lines.push((name, geojson_io::read_line(e)?));
+        lines.push((name, read(e)?));
     }
     let rows = compare::compare_paths(&map, &p, &lines, spacing);
     compare::write_rows(out, &rows)?;

@@ -148,16 +148,12 @@ pub struct PlatformSamples {
     pub epsg: u32,
 }
 
-/// Reads, cleans and classifies every recording of `name` in a run config.
-pub fn platform_samples(
-    run: &crate::config::RunConfig,
-    site: &crate::config::SiteConfig,
-    rasters: &mut crate::terrain::raster::SiteRasters,
+/// The platform `name` of a run config, or an error listing the ones it has.
+pub fn find_platform<'a>(
+    run: &'a crate::config::RunConfig,
     name: &str,
-) -> Result<PlatformSamples> {
-    use sha2::Digest;
-    let entry = run
-        .platforms
+) -> Result<&'a crate::config::RunPlatform> {
+    run.platforms
         .iter()
         .find(|p| p.name == name)
         .ok_or_else(|| crate::Error::Flag {
@@ -170,7 +166,18 @@ pub fn platform_samples(
                     .collect::<Vec<_>>()
                     .join(", ")
             ),
-        })?;
+        })
+}
+
+/// Reads, cleans and classifies every recording of `name` in a run config.
+pub fn platform_samples(
+    run: &crate::config::RunConfig,
+    site: &crate::config::SiteConfig,
+    rasters: &mut crate::terrain::raster::SiteRasters,
+    name: &str,
+) -> Result<PlatformSamples> {
+    use sha2::Digest;
+    let entry = find_platform(run, name)?;
     let config_path = run.resolve(&entry.config);
     let platform = PlatformConfig::load(&config_path)?;
     let epsg = rasters.dem.grid.epsg;

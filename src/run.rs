@@ -492,7 +492,15 @@ fn plan_routes(
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            experts.push((name, geojson_io::read_line(&path)?));
+            let line = geojson_io::read_line_on(&path, &g)?;
+            if let Some(from) = line.reprojected_from {
+                log(format!(
+                    "{}: reprojected from EPSG:{from} to EPSG:{}",
+                    path.display(),
+                    g.epsg
+                ));
+            }
+            experts.push((name, line.points));
         }
         let cell = |xy: [f64; 2]| {
             g.cell_of(xy[0], xy[1])

@@ -444,10 +444,23 @@ fn plan_and_compare_on_a_demo_map() {
     assert!(
         summary["length_m"].as_f64().unwrap() > 500.0 && summary["cost"].as_f64().unwrap() > 0.0
     );
-    let line = locomap::plan::geojson_io::read_line(&route).unwrap();
+    use locomap::plan::geojson_io::read_line_on;
+    let grid = locomap::plan::LayeredMap::read(&layers).unwrap().grid;
+    let line = read_line_on(&route, &grid).unwrap();
+    assert_eq!(line.reprojected_from, None);
+    let line = line.points;
     assert!((line[0].0 - 469163.0).abs() < 2.0 && (line[0].1 - 5215971.0).abs() < 2.0);
-    let lon_lat = locomap::plan::geojson_io::read_line(&ll).unwrap();
-    assert!((lon_lat[0].0 - 14.6).abs() < 0.05 && (lon_lat[0].1 - 47.1).abs() < 0.05);
+    let raw: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ll).unwrap()).unwrap();
+    let first = &raw["features"][0]["geometry"]["coordinates"][0];
+    assert!((first[0].as_f64().unwrap() - 14.6).abs() < 0.05);
+    assert!((first[1].as_f64().unwrap() - 47.1).abs() < 0.05);
+    // The lon/lat copy read onto the map comes back to the same place.
+    let back = read_line_on(&ll, &grid).unwrap();
+    assert_eq!(back.reprojected_from, Some(4326));
+    assert!(
+        (back.points[0].0 - line[0].0).abs() < 0.5 && (back.points[0].1 - line[0].1).abs() < 0.5
+    );
     // Compare the route with itself and an expert: zero Fréchet and APE for itself.
     let table = dir.path().join("routes.csv");
     let out = run(&[

@@ -37,8 +37,10 @@ pub struct CostLookup {
     edge_tangents: Vec<f64>,
     /// Slope class of each interval between the edges (lowest first).
     classes: Vec<i32>,
-    /// costs[code][interval]; NaN for codes the table does not know (then 1).
+    /// costs[code][interval]; 1 for codes the table does not know.
     costs: Vec<Vec<f32>>,
+    /// Whether the table has a column for the code.
+    known: Vec<bool>,
 }
 
 impl CostLookup {
@@ -50,7 +52,9 @@ impl CostLookup {
             .collect();
         let classes = crate::terrain::slope_classes(e);
         let mut costs = vec![vec![1.0f32; classes.len()]; 256];
+        let mut known = vec![false; 256];
         for lc in &table.land_covers {
+            known[lc.code as usize] = true;
             for (k, &c) in classes.iter().enumerate() {
                 costs[lc.code as usize][k] = table.cost(lc.code, c) as f32;
             }
@@ -59,7 +63,14 @@ impl CostLookup {
             edge_tangents,
             classes,
             costs,
+            known,
         }
+    }
+
+    /// Whether the table knows land cover `code`.
+    #[inline]
+    pub fn knows(&self, code: u8) -> bool {
+        self.known[code as usize]
     }
 
     /// Cost of travelling with directional tangent `tan` over land cover `code`.
@@ -221,6 +232,16 @@ pub fn write_layers(
                     continue;
                 }
                 let is_blocked = blocked.contains(&code);
+                if !is_blocked && !lookup.knows(code) {
+                    return Err(Error::input(
+                        land_cover_path,
+                        format!("cell (col {}, row {})", c0 + c, r0 + r),
+                        format!(
+                            "land-cover code {code} is not in the legend of the site config \
+                             (nor in the cost table)"
+                        ),
+                    ));
+                }
                 let (mut max_up, mut max_all) = (f32::NAN, 0.0f32);
                 for (k, &(sx, cy)) in dirs.iter().enumerate() {
                     let tan = gx * sx + gy * cy;

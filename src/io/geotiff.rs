@@ -244,10 +244,23 @@ pub struct RasterData<T> {
     pub nodata: Option<f64>,
 }
 
+/// Opens a raster with GDAL; a missing file is an I/O error naming it (GDAL's own message for
+/// that is empty), a file GDAL cannot read says so.
+pub fn open_raster(path: &Path) -> Result<Dataset> {
+    std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    Dataset::open(path).map_err(|e| match e {
+        gdal::errors::GdalError::NullPointer { .. } => Error::input(
+            path,
+            "file",
+            "GDAL cannot read it as a raster (not a GeoTIFF or another format GDAL knows, or truncated)",
+        ),
+        e => Error::gdal(path, e),
+    })
+}
+
 /// Opens `path` and checks it is a north-up raster in a projected CRS with square cells.
 pub fn open_projected(path: &Path) -> Result<(Dataset, GridSpec)> {
-    let g = |e| Error::gdal(path, e);
-    let ds = Dataset::open(path).map_err(g)?;
+    let ds = open_raster(path)?;
     let gt = ds
         .geo_transform()
         .map_err(|_| Error::input(path, "georeferencing", "the raster has no geotransform"))?;
@@ -258,13 +271,6 @@ pub fn open_projected(path: &Path) -> Result<(Dataset, GridSpec)> {
             "rotated rasters are not supported; warp it north-up first (gdalwarp)",
         ));
     }
-    if (gt[1] + gt[5]).abs() > 1e-9 * gt[1].abs() {
-        return Err(Error::input(
-            path,
-            "georeferencing",
-            format!("cells must be square, got {} × {}", gt[1], -gt[5]),
-        ));
-    }
     let srs = ds
         .spatial_ref()
         .map_err(|_| Error::input(path, "CRS", "the raster declares no CRS"))?;
@@ -272,7 +278,14 @@ pub fn open_projected(path: &Path) -> Result<(Dataset, GridSpec)> {
         return Err(Error::input(
             path,
             "CRS",
-            "the raster is not in a projected CRS (metres); warp it first, e.g. gdalwarp -t_srs EPSG:32633",
+            "the raster is in geographic coordinates (degrees), not in a projected CRS (metres); warp it first (`locomap terrain --reproject`, or gdalwarp -t_srs EPSG:<UTM zone>)",
+        ));
+    }
+    if (gt[1] + gt[5]).abs() > 1e-9 * gt[1].abs() {
+        return Err(Error::input(
+            path,
+            "georeferencing",
+            format!("cells must be square, got {} × {}", gt[1], -gt[5]),
         ));
     }
     let epsg = srs
@@ -308,7 +321,7 @@ pub fn read_band<T: GdalType + Copy>(path: &Path, index: usize) -> Result<Raster
 
 /// Band descriptions of `path`, in order.
 pub fn band_descriptions(path: &Path) -> Result<Vec<String>> {
-    let ds = Dataset::open(path).map_err(|e| Error::gdal(path, e))?;
+    let ds = open_raster(path)?;
     ds.rasterbands()
         .map(|b| {
             b.map(|b| b.description().unwrap_or_default())

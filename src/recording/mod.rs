@@ -109,7 +109,7 @@ pub fn read_gnss(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Gn
         if let Some(r) = cols[k].iter().position(|v| *v < lo || *v > hi) {
             return Err(Error::input(
                 path,
-                format!("row {}, column `{}`", r + 1, file_names[k]),
+                format!("{}, column `{}`", table::row_place(path, r), file_names[k]),
                 format!("{} is outside [{lo}, {hi}] degrees", cols[k][r]),
             ));
         }
@@ -181,7 +181,7 @@ pub fn read_interventions(path: &Path, opts: &ReadOptions) -> Result<Vec<Interve
         if b < a {
             return Err(Error::input(
                 path,
-                format!("row {}, column `t_end`", r + 1),
+                format!("{}, column `t_end`", table::row_place(path, r)),
                 format!("t_end {b} is before t_start {a}"),
             ));
         }
@@ -246,7 +246,7 @@ fn check_time(path: &Path, column: &str, t: &[f64]) -> Result<Vec<usize>> {
         if t[r] < t[r - 1] {
             return Err(Error::input(
                 path,
-                format!("row {}, column `{column}`", r + 1),
+                format!("{}, column `{column}`", table::row_place(path, r)),
                 format!(
                     "time {} is earlier than the previous row's {}; the file must be sorted by time",
                     t[r],

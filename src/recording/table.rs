@@ -67,6 +67,15 @@ fn read_frame(path: &Path) -> Result<(DataFrame, Format)> {
     Ok((df, fmt))
 }
 
+/// Where data row `row` (0-based) of `path` is, for messages: "row N (line N+1)" in a CSV file
+/// (the header is line 1), "row N" in Parquet.
+pub fn row_place(path: &Path, row: usize) -> String {
+    match format_of(path) {
+        Ok(Format::Parquet) => line_of(&Format::Parquet, row),
+        _ => line_of(&Format::Csv, row),
+    }
+}
+
 fn line_of(fmt: &Format, row: usize) -> String {
     match fmt {
         Format::Csv => format!("row {} (line {})", row + 1, row + 2),

@@ -237,6 +237,17 @@ pub fn classify_samples(
             first.map(|s| s.y).unwrap_or(f64::NAN),
         )));
     }
+    if candidates > 0 && rep.classified + rep.mixed == 0 && rep.nodata > 0 {
+        return Err(Error::Invalid(format!(
+            "none of the {candidates} samples lies on data: {} on nodata cells of {} or {}, {} off \
+             the rasters, {} stationary",
+            rep.nodata,
+            rasters.dem.path.display(),
+            rasters.land_cover.path.display(),
+            rep.off_raster,
+            rep.stationary
+        )));
+    }
     Ok(rep)
 }
 
@@ -355,7 +366,7 @@ impl WarpedDem {
 /// Warps a DEM in geographic coordinates to the UTM zone of its centre with `gdalwarp`
 /// (bilinear), so the Horn slope is computed in metres.
 pub fn warp_to_utm(dem: &Path) -> Result<WarpedDem> {
-    let ds = Dataset::open(dem).map_err(|e| Error::gdal(dem, e))?;
+    let ds = crate::io::geotiff::open_raster(dem)?;
     let gt = ds
         .geo_transform()
         .map_err(|_| Error::input(dem, "georeferencing", "the raster has no geotransform"))?;
