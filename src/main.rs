@@ -288,6 +288,11 @@ enum GyroUnitArg {
 }
 
 fn main() -> ExitCode {
+    // GDAL caches up to 5 % of RAM of raster blocks by default; locomap reads and writes block
+    // by block, so a small cache keeps memory flat on large rasters (GDAL_CACHEMAX overrides).
+    if std::env::var_os("GDAL_CACHEMAX").is_none() {
+        let _ = gdal::config::set_config_option("GDAL_CACHEMAX", "256");
+    }
     // Usage errors exit 1 like every other bad input (clap's own code, 2, is "no result" here);
     // --help and --version print and exit 0.
     let cli = match Cli::try_parse() {

@@ -133,13 +133,17 @@ pub fn write_cost_table_json(path: &Path, table: &CostTable) -> Result<()> {
 /// Reads a `cost_table.json`.
 pub fn read_cost_table_json(path: &Path) -> Result<CostTable> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    serde_json::from_str(&text).map_err(|e| {
+    let table: CostTable = serde_json::from_str(&text).map_err(|e| {
         Error::input(
             path,
             format!("line {}, column {}", e.line(), e.column()),
             e.to_string(),
         )
-    })
+    })?;
+    table
+        .check()
+        .map_err(|(place, message)| Error::input(path, place, message))?;
+    Ok(table)
 }
 
 /// The marker a filled or ruled cell carries in the Markdown and PNG renderings.

@@ -87,6 +87,58 @@ impl CostTable {
             .unwrap_or(1.0)
     }
 
+    /// Checks a table read from a file (a hand-edited `cost_table.json`): slope edges increasing
+    /// with one class per interval, one cell per land cover and class in order, every cost a
+    /// number in [0, 1]. The error names the cell.
+    pub fn check(&self) -> std::result::Result<(), (String, String)> {
+        let e = &self.slope_edges_deg;
+        // All finite first, so `w[0] >= w[1]` catches every non-increasing pair.
+        if e.len() < 2 || e.iter().any(|v| !v.is_finite()) || e.windows(2).any(|w| w[0] >= w[1]) {
+            return Err((
+                "slope_edges_deg".into(),
+                format!("{e:?}: must be at least two finite, strictly increasing edges"),
+            ));
+        }
+        if self.slope_classes != crate::terrain::slope_classes(e) {
+            return Err((
+                "slope_classes".into(),
+                format!(
+                    "{:?} do not match the edges (expected {:?})",
+                    self.slope_classes,
+                    crate::terrain::slope_classes(e)
+                ),
+            ));
+        }
+        let n = self.slope_classes.len();
+        if self.cells.len() != self.land_covers.len() * n {
+            return Err((
+                "cells".into(),
+                format!(
+                    "{} cells for {} land covers × {n} slope classes",
+                    self.cells.len(),
+                    self.land_covers.len()
+                ),
+            ));
+        }
+        for (k, c) in self.cells.iter().enumerate() {
+            let (lc, class) = (&self.land_covers[k / n], self.slope_classes[k % n]);
+            let place = format!("cells[{k}] ({} {class:+})", lc.abbr);
+            if c.land_cover != lc.code || c.slope_class != class {
+                return Err((
+                    place,
+                    format!(
+                        "is land cover {} class {}: cells must run land cover by land cover, classes in order",
+                        c.land_cover, c.slope_class
+                    ),
+                ));
+            }
+            if !(0.0..=1.0).contains(&c.cost) {
+                return Err((place, format!("cost {} is outside [0, 1]", c.cost)));
+            }
+        }
+        Ok(())
+    }
+
     /// Cells per provenance, in [`Provenance::ALL`] order.
     pub fn provenance_counts(&self) -> Vec<(Provenance, usize)> {
         Provenance::ALL
