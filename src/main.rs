@@ -405,10 +405,13 @@ fn run(cli: Cli) -> Result<(), Error> {
                 interventions: interventions.as_deref(),
                 options,
             };
+            let spinner = spinner(cli.quiet, "features: reading the recording");
             let mut rec = pipeline::recording_samples(&files, &platform, epsg, 0)?;
             let epsg = rec.epsg;
+            spinner.set_message("features: cleaning");
             pipeline::filter_outliers(&mut rec.samples, &platform)?;
             pipeline::write_samples(&out, &rec.samples, &platform)?;
+            spinner.finish_and_clear();
             if !cli.quiet {
                 println!(
                     "{}: {} (EPSG:{epsg}; GNSS {} rows, {} repeated times, {} gaps; IMU {} rows, {} repeated times, {} gaps; {} interventions)",
@@ -537,6 +540,17 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+/// A spinner with a message on stderr for a step of unknown length (hidden like the bars).
+fn spinner(quiet: bool, message: &str) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let s = indicatif::ProgressBar::new_spinner();
+    s.set_message(message.to_string());
+    s.enable_steady_tick(std::time::Duration::from_millis(120));
+    s
 }
 
 /// A progress bar over raster blocks on stderr (drawn only on a terminal, never with -q).

@@ -68,6 +68,17 @@ pub fn read_line_on(path: &Path, map: &crate::io::geotiff::GridSpec) -> Result<R
     };
     let points: Vec<(f64, f64)> = match geometry.map(|g| g.value) {
         Some(GeometryValue::LineString { coordinates }) if coordinates.len() >= 2 => {
+            if let Some(k) = coordinates.iter().position(|p| p.len() < 2) {
+                return Err(Error::input(
+                    path,
+                    format!("position {}", k + 1),
+                    format!(
+                        "{:?} has {} number(s); a position needs x and y",
+                        coordinates[k],
+                        coordinates[k].len()
+                    ),
+                ));
+            }
             coordinates.iter().map(|p| (p[0], p[1])).collect()
         }
         Some(other) => {

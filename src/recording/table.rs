@@ -149,7 +149,10 @@ fn numeric(path: &Path, df: &DataFrame, fmt: &Format, name: &str) -> Result<Vec<
                 return Err(Error::input(
                     path,
                     place(row),
-                    "missing value; expected a number",
+                    match fmt {
+                        Format::Csv => "empty cell; expected a number",
+                        Format::Parquet => "missing value (null); expected a number",
+                    },
                 ));
             }
             Some(v) if !v.is_finite() => {
@@ -161,13 +164,45 @@ fn numeric(path: &Path, df: &DataFrame, fmt: &Format, name: &str) -> Result<Vec<
     Ok(out)
 }
 
+/// A CSV file read with `columns` typed as f64 by polars (other columns as text): a third of the
+/// memory of all-text cells on long recordings. `None` if polars cannot parse a cell (or
+/// anything else fails): the caller then reads the file as text to name the bad cell.
+fn read_csv_typed(path: &Path, columns: &[&str]) -> Option<DataFrame> {
+    let schema: Schema = columns
+        .iter()
+        .map(|c| Field::new((*c).into(), DataType::Float64))
+        .collect();
+    let df = CsvReadOptions::default()
+        .with_has_header(true)
+        .with_infer_schema_length(Some(0))
+        .with_schema_overwrite(Some(Arc::new(schema)))
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))
+        .and_then(|r| r.finish())
+        .ok()?;
+    let typed = columns.iter().all(|c| {
+        df.column(c)
+            .map_or(true, |col| col.dtype() == &DataType::Float64)
+    });
+    (typed && df.height() > 0).then_some(df)
+}
+
 /// Reads `required` (error if absent) and `optional` numeric columns from a CSV or Parquet file.
 pub fn read_numeric_columns(
     path: &Path,
     required: &[&str],
     optional: &[&str],
 ) -> Result<NumericColumns> {
-    let (df, fmt) = read_frame(path)?;
+    let typed = match format_of(path) {
+        Ok(Format::Csv) => {
+            let all: Vec<&str> = required.iter().chain(optional).copied().collect();
+            read_csv_typed(path, &all)
+        }
+        _ => None,
+    };
+    let (df, fmt) = match typed {
+        Some(df) => (df, Format::Csv),
+        None => read_frame(path)?,
+    };
     let required = required
         .iter()
         .map(|n| numeric(path, &df, &fmt, n))
