@@ -620,11 +620,23 @@ pub fn summary_table(s: &RunSummary) -> String {
             .collect();
         let _ = writeln!(o, "  classes      {}", classes.join(", "));
         let v = &p.validation;
-        let _ = writeln!(
-            o,
-            "  validation   {:.1} % of C_p on {} segments; {} hold-outs {:.1} ± {:.1} %",
-            v.error_vs_predicted_pct, v.segments, v.repeats, v.repeat_mean_pct, v.repeat_sd_pct
-        );
+        if v.segments == 0 {
+            let _ = writeln!(
+                o,
+                "  validation   no stretch of the drive matched a segment description"
+            );
+        } else {
+            let _ = writeln!(
+                o,
+                "  validation   {:.1} % of C_p on {} segment{}; {} hold-outs {:.1} ± {:.1} %",
+                v.error_vs_predicted_pct,
+                v.segments,
+                if v.segments == 1 { "" } else { "s" },
+                v.repeats,
+                v.repeat_mean_pct,
+                v.repeat_sd_pct
+            );
+        }
         if let Some(t) = &p.truth {
             let _ = writeln!(
                 o,

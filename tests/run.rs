@@ -4,20 +4,32 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+use std::sync::OnceLock;
 
 fn locomap() -> Command {
     Command::new(env!("CARGO_BIN_EXE_locomap"))
 }
 
-/// The demo run config in `dir`, its paths pointed back at the repository, edited by `edit`.
+/// The seed-42 world with its full recordings (a fresh clone has only the committed samples),
+/// generated once for both tests.
+fn world() -> &'static Path {
+    static W: OnceLock<tempfile::TempDir> = OnceLock::new();
+    W.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        locomap::simulate::simulate(dir.path(), 42, true).unwrap();
+        dir
+    })
+    .path()
+}
+
+/// The demo run config in `dir`, its paths pointed at the generated world, edited by `edit`.
 fn run_config(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
-    let text = std::fs::read_to_string(Path::new(ROOT).join("demo.toml")).unwrap();
+    let w = world().display().to_string();
+    let text = std::fs::read_to_string(world().join("demo.toml")).unwrap();
     let text = text
-        .replace("\"rasters/", &format!("\"{ROOT}/rasters/"))
-        .replace("\"recordings/", &format!("\"{ROOT}/recordings/"))
-        .replace("\"platforms/", &format!("\"{ROOT}/platforms/"));
+        .replace("\"rasters/", &format!("\"{w}/rasters/"))
+        .replace("\"recordings/", &format!("\"{w}/recordings/"))
+        .replace("\"platforms/", &format!("\"{w}/platforms/"));
     let cfg = dir.join("run.toml");
     std::fs::write(&cfg, edit(text)).unwrap();
     cfg
