@@ -65,6 +65,18 @@ pub struct Count {
     pub n: usize,
 }
 
+/// "gap 142, intervention 229", or "none".
+pub fn join_counts(counts: &[Count]) -> String {
+    if counts.is_empty() {
+        return "none".into();
+    }
+    counts
+        .iter()
+        .map(|c| format!("{} {}", c.what, c.n))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct ValidationSummary {
     pub segments: usize,
@@ -249,8 +261,8 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         .platforms
         .iter()
         .map(|p| {
-            let steps = p.recordings.len() + 3 + validation_repeats(&run, p) + p.routes.len();
-            let b = multi.add(ProgressBar::new(steps as u64));
+            // The length is set once the platform config is read (run_platform).
+            let b = multi.add(ProgressBar::new(0));
             b.set_style(style.clone());
             b.set_prefix(p.name.clone());
             b
@@ -305,12 +317,6 @@ pub struct PlatformDirs {
     pub out_dir: PathBuf,
 }
 
-fn validation_repeats(run: &RunConfig, p: &RunPlatform) -> usize {
-    PlatformConfig::load(&run.resolve(&p.config))
-        .map(|c| c.validation.repeats.max(1))
-        .unwrap_or(1)
-}
-
 fn counts<T: AsRef<str>>(v: impl IntoIterator<Item = (T, usize)>) -> Vec<Count> {
     v.into_iter()
         .filter(|(_, n)| *n > 0)
@@ -346,6 +352,9 @@ pub fn run_platform(
     bar.set_message("reading recordings");
     let mut rasters = crate::terrain::raster::SiteRasters::open(site)?;
     let data = pipeline::platform_samples(run, site, &mut rasters, &p.name)?;
+    // Steps: each recording, the table, each hold-out, the map, each route, the figures.
+    let repeats = data.platform.validation.repeats.max(1);
+    bar.set_length((p.recordings.len() + 1 + repeats + 1 + p.routes.len() + 1) as u64);
     bar.inc(p.recordings.len() as u64);
     let (kept, dropped) = crate::sample::drop_counts(&data.samples);
     let total = data.samples.len();
@@ -371,11 +380,7 @@ pub fn run_platform(
     );
     log(format!(
         "cost table: {} [{:.2} s]",
-        classes
-            .iter()
-            .map(|c| format!("{} {}", c.what, c.n))
-            .collect::<Vec<_>>()
-            .join(", "),
+        join_counts(&classes),
         lap.take()
     ));
     bar.inc(1);
@@ -597,28 +602,14 @@ pub fn summary_table(s: &RunSummary) -> String {
     let mut o = String::new();
     for p in &s.platforms {
         let _ = writeln!(o, "{}", p.name);
-        let dropped: Vec<String> = p
-            .dropped
-            .iter()
-            .map(|c| format!("{} {}", c.what, c.n))
-            .collect();
         let _ = writeln!(
             o,
             "  samples      {} kept of {} (dropped: {})",
             p.kept,
             p.samples,
-            if dropped.is_empty() {
-                "none".into()
-            } else {
-                dropped.join(", ")
-            }
+            join_counts(&p.dropped)
         );
-        let classes: Vec<String> = p
-            .classes
-            .iter()
-            .map(|c| format!("{} {}", c.what, c.n))
-            .collect();
-        let _ = writeln!(o, "  classes      {}", classes.join(", "));
+        let _ = writeln!(o, "  classes      {}", join_counts(&p.classes));
         let v = &p.validation;
         if v.segments == 0 {
             let _ = writeln!(

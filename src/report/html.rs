@@ -498,20 +498,11 @@ pub fn write_report(
             &format!("Platform: {}", p.name),
             &format!("p-{}", p.name),
         );
-        let dropped: Vec<String> = p
-            .dropped
-            .iter()
-            .map(|c| format!("{} {}", c.what, c.n))
-            .collect();
         doc.para(&format!(
             "{} samples, {} kept; dropped: {}. Files: {} and {}.",
             p.samples,
             p.kept,
-            if dropped.is_empty() {
-                "none".into()
-            } else {
-                dropped.join(", ")
-            },
+            crate::run::join_counts(&p.dropped),
             p.table_dir.display(),
             p.output_dir.display()
         ));
