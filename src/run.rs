@@ -453,7 +453,22 @@ pub fn run_platform(
     bar.inc(1);
 
     bar.set_message("planning");
-    let routes = plan_routes(run, p, &dirs.out_stage, &layers, bar, log)?;
+    let unsampled = t
+        .table
+        .cells
+        .iter()
+        .filter(|c| c.provenance == crate::table::Provenance::Fallback && c.cost >= 1.0)
+        .count();
+    let no_route = format!(
+        "no route: every way crosses cells of cost ≥ {} (impassable) for this platform; {unsampled} of its \
+         classes were never driven and have the fallback cost 1",
+        t.data.platform.map.impassable_threshold
+    );
+    let plan = PlanOptions {
+        impassable: t.data.platform.map.impassable_threshold,
+        ..PlanOptions::default()
+    };
+    let routes = plan_routes(run, p, &dirs.out_stage, &layers, &plan, &no_route, bar, log)?;
     log(format!("planning and comparison [{:.2} s]", lap.take()));
     bar.inc(1);
     Ok(PlatformRun {
@@ -477,17 +492,19 @@ pub fn run_platform(
 /// Each route of a platform planned on its map, compared with the experts and drawn (paper
 /// Figs. 9–10). A start or goal on impassable ground moves to the nearest passable cell within
 /// 50 cells; a platform that cannot reach the goal is reported, not failed.
+#[allow(clippy::too_many_arguments)]
 fn plan_routes(
     run: &RunConfig,
     p: &RunPlatform,
     dir: &Path,
     layers: &Path,
+    opts: &PlanOptions,
+    no_route: &str,
     bar: &ProgressBar,
     log: &(dyn Fn(String) + Sync),
 ) -> Result<Vec<RouteSummary>> {
     let map = LayeredMap::read(layers)?;
     let g = map.grid;
-    let opts = PlanOptions::default();
     let mut out = Vec::new();
     for r in &p.routes {
         let mut experts = Vec::new();
@@ -519,10 +536,7 @@ fn plan_routes(
                 })
         };
         let route = match (cell(r.from), cell(r.to)) {
-            (Some(a), Some(b)) => plan::astar(&map, a, b, &opts).ok_or_else(|| {
-                "no route: every way crosses cells of cost 1 (impassable) for this platform"
-                    .to_string()
-            }),
+            (Some(a), Some(b)) => plan::astar(&map, a, b, opts).ok_or_else(|| no_route.to_string()),
             _ => Err("start or goal not within 50 cells of passable ground".to_string()),
         };
         bar.inc(1);
