@@ -138,9 +138,26 @@ fn run_writes_report_summary_and_every_platform_and_reruns_byte_identical() {
     }
     assert!(links >= 4 * 5, "{links} figures linked");
 
-    // The same run again: the same bytes, file for file.
-    let second = run(&cfg, &out_dir);
+    // The same run again, verbose: a line per stage, then the summary table (not JSON), and the
+    // same bytes, file for file.
+    let second = locomap()
+        .args(["-v", "run", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
     assert!(second.status.success());
+    let text = String::from_utf8_lossy(&second.stdout);
+    for p in platforms {
+        let name = p["name"].as_str().unwrap();
+        assert!(text.contains(&format!("{name}: cost table:")), "{text}");
+        assert!(text.contains(&format!("{name}: layered map:")), "{text}");
+    }
+    assert!(
+        text.contains("report: ") && text.contains("validation   "),
+        "{text}"
+    );
     let again = tree(&out_dir);
     assert_eq!(
         files.keys().collect::<Vec<_>>(),
