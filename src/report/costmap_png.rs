@@ -59,22 +59,7 @@ pub fn write_costmap_png(
             (x, 46),
         )
         .map_err(|e| err(path, e))?;
-        for k in 0..200 {
-            let t = 1.0 - k as f64 / 199.0;
-            root.draw(&Rectangle::new(
-                [(x, 74 + k), (x + 24, 75 + k)],
-                cost_colour(t).filled(),
-            ))
-            .map_err(|e| err(path, e))?;
-        }
-        for k in 0..=4 {
-            root.draw_text(
-                &format!("{:.2}", 1.0 - k as f64 / 4.0),
-                &body.color(&BLACK),
-                (x + 32, 68 + k * 50),
-            )
-            .map_err(|e| err(path, e))?;
-        }
+        super::draw_cost_bar(&root, (x, 74), 200, false, path)?;
         let bar_m = [100.0, 200.0, 500.0, 1000.0, 2000.0, 5000.0]
             .into_iter()
             .rev()

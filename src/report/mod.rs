@@ -50,3 +50,46 @@ pub(crate) fn compress_png(
     }
     std::fs::write(path, out).map_err(|e| Error::io(shown_as, e))
 }
+
+/// A vertical colour bar of costs 1 (top) to 0 (bottom) at (x, y), `len` pixels tall, labelled
+/// every quarter; `pale` mixes the colours with white as the route figures do.
+pub(crate) fn draw_cost_bar(
+    root: &plotters::drawing::DrawingArea<
+        plotters::backend::BitMapBackend<'_>,
+        plotters::coord::Shift,
+    >,
+    (x, y): (i32, i32),
+    len: i32,
+    pale: bool,
+    path: &std::path::Path,
+) -> crate::Result<()> {
+    use plotters::prelude::*;
+    let err = |e: &dyn std::fmt::Display| {
+        crate::Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+    };
+    let body = ("sans-serif", 14).into_font();
+    for k in 0..len {
+        let c = table_png::cost_colour(1.0 - k as f64 / (len - 1) as f64);
+        let m = |v: u8| {
+            if pale {
+                (v as f64 * 0.45 + 255.0 * 0.55) as u8
+            } else {
+                v
+            }
+        };
+        root.draw(&Rectangle::new(
+            [(x, y + k), (x + 24, y + k + 1)],
+            RGBColor(m(c.0), m(c.1), m(c.2)).filled(),
+        ))
+        .map_err(|e| err(&e))?;
+    }
+    for k in 0..=4 {
+        root.draw_text(
+            &format!("{:.2}", 1.0 - k as f64 / 4.0),
+            &body.color(&BLACK),
+            (x + 32, y - 6 + k * (len - 1) / 4),
+        )
+        .map_err(|e| err(&e))?;
+    }
+    Ok(())
+}

@@ -47,7 +47,14 @@ pub fn write_routes_png(
     let panel = 250u32;
     let pending = PendingFile::new(path)?;
     {
-        let root = BitMapBackend::new(pending.path(), (w + panel, h.max(300))).into_drawing_area();
+        let root = BitMapBackend::new(
+            pending.path(),
+            (
+                w + panel,
+                h.max(96 + 22 * lines.len() as u32 + 44 + 24 + 130),
+            ),
+        )
+        .into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(path, e))?;
         for py in 0..h {
             for px in 0..w {
@@ -128,6 +135,10 @@ pub fn write_routes_png(
         .map_err(|e| err(path, e))?;
         root.draw_text(&format!("{bar_m:.0} m"), &body.color(&BLACK), (x, y + 12))
             .map_err(|e| err(path, e))?;
+        let y = y + 44;
+        root.draw_text("cost (background)", &body.color(&BLACK), (x, y))
+            .map_err(|e| err(path, e))?;
+        super::draw_cost_bar(&root, (x, y + 24), 120, true, path)?;
         root.present().map_err(|e| err(path, e))?;
     }
     super::compress_png(pending.path(), path)?;
