@@ -53,6 +53,9 @@ enum Command {
         /// Print the run summary as JSON on stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Run at most N platforms at a time (default: all; lower it when memory is short).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
     },
     /// Locomotion features from a GNSS + IMU recording: one row per grid time.
     ///
@@ -241,6 +244,9 @@ enum Command {
         /// Print the run summary as JSON on stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Run at most N platforms at a time (default: all; lower it when memory is short).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
     },
     /// Check configs without running anything (platform, site or run config).
     Check {
@@ -338,8 +344,9 @@ fn run(cli: Cli) -> Result<(), Error> {
             seed,
             out,
             json,
+            jobs,
         } => {
-            let opts = run_options(cli.quiet, cli.verbose, out);
+            let opts = run_options(cli.quiet, cli.verbose, out, jobs);
             demo(&root, seed, &opts, json, cli.quiet || json)
         }
         Command::Check { files } => {
@@ -533,8 +540,13 @@ fn run(cli: Cli) -> Result<(), Error> {
             &out,
             cli.quiet,
         ),
-        Command::Run { config, out, json } => {
-            let opts = run_options(cli.quiet, cli.verbose, out);
+        Command::Run {
+            config,
+            out,
+            json,
+            jobs,
+        } => {
+            let opts = run_options(cli.quiet, cli.verbose, out, jobs);
             let s = locomap::run::run(&config, &opts)?;
             print_summary(&s, json, cli.quiet);
             Ok(())
@@ -1048,11 +1060,17 @@ fn check(path: &Path) -> Result<(), Error> {
     }
 }
 
-fn run_options(quiet: bool, verbose: bool, out: Option<PathBuf>) -> locomap::run::RunOptions {
+fn run_options(
+    quiet: bool,
+    verbose: bool,
+    out: Option<PathBuf>,
+    jobs: Option<u16>,
+) -> locomap::run::RunOptions {
     locomap::run::RunOptions {
         out,
         progress: !quiet,
         verbose,
+        jobs: jobs.map(usize::from),
     }
 }
 

@@ -25,6 +25,9 @@ pub struct RunOptions {
     pub progress: bool,
     /// Print a line per stage and platform as it finishes.
     pub verbose: bool,
+    /// Run at most this many platforms at a time (default: all; each holds its recordings in
+    /// memory, about 60 MB per demo platform).
+    pub jobs: Option<usize>,
 }
 
 /// What a run produced, per platform: the numbers of the end-of-run table, the report and
@@ -273,17 +276,18 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
             multi.suspend(|| println!("{platform}: {line}"));
         }
     };
-    let results: Vec<Result<PlatformRun>> = run
-        .platforms
-        .par_iter()
-        .zip(stages.par_iter())
-        .zip(bars.par_iter())
-        .map(|((p, dirs), bar)| {
+    // At most `jobs` platforms at a time, each holding its recordings in memory.
+    let jobs = opts.jobs.unwrap_or(run.platforms.len()).max(1);
+    let work: Vec<(&RunPlatform, (&PlatformDirs, &ProgressBar))> =
+        run.platforms.iter().zip(stages.iter().zip(&bars)).collect();
+    let mut results: Vec<Result<PlatformRun>> = Vec::new();
+    for chunk in work.chunks(jobs) {
+        results.par_extend(chunk.par_iter().map(|&(p, (dirs, bar))| {
             let r = run_platform(&run, &site, p, dirs, bar, &|l| log(&p.name, l));
             bar.finish_with_message(if r.is_ok() { "done" } else { "failed" });
             r
-        })
-        .collect();
+        }));
+    }
     let mut platforms = Vec::new();
     for r in results {
         platforms.push(r?);
