@@ -320,6 +320,19 @@ pub fn write_report(
     }
     doc.html.push_str("</nav>\n");
 
+    summary_section(&mut doc, summary);
+    side_by_side_section(&mut doc, summary, staged)?;
+    for ((p, run), (ts, os)) in summary.platforms.iter().zip(platforms).zip(staged) {
+        platform_section(&mut doc, p, &run.table, ts, os)?;
+    }
+    doc.html.push_str("</body></html>\n");
+    crate::io::write_atomic(&dir.join("report.html"), doc.html.as_bytes())?;
+    crate::io::write_atomic(&dir.join("report.md"), doc.md.as_bytes())?;
+    Ok(())
+}
+
+/// The summary tables: per platform, and the routes against the experts (Tables 8–9).
+fn summary_section(doc: &mut Doc, summary: &RunSummary) {
     doc.heading(2, "Summary", "summary");
     let header: Vec<String> = [
         "platform",
@@ -420,18 +433,22 @@ pub fn write_report(
         &header,
         &rows,
     );
+}
 
+/// Every platform's cost map, routes and cost table next to each other (Figs. 6 and 9).
+fn side_by_side_section(
+    doc: &mut Doc,
+    summary: &RunSummary,
+    staged: &[(PathBuf, PathBuf)],
+) -> Result<()> {
     doc.heading(2, "Side by side", "side-by-side");
-    let each = |file: &dyn Fn(&PlatformSummary) -> String,
-                table_dir: bool,
-                caption: &dyn Fn(&PlatformSummary) -> String|
-     -> Vec<Figure> {
+    // One figure per platform: file `name` of its table or output folder.
+    let each = |name: &str, table_dir: bool, caption: &dyn Fn(&PlatformSummary) -> String| {
         summary
             .platforms
             .iter()
             .zip(staged)
             .map(|(p, (ts, os))| {
-                let name = file(p);
                 let (stage, fin) = if table_dir {
                     (ts, &p.table_dir)
                 } else {
@@ -439,18 +456,18 @@ pub fn write_report(
                 };
                 Figure {
                     caption: caption(p),
-                    staged: stage.join(&name),
-                    final_path: fin.join(&name),
+                    staged: stage.join(name),
+                    final_path: fin.join(name),
                 }
             })
-            .collect()
+            .collect::<Vec<Figure>>()
     };
     doc.heading(
         3,
         "Cost maps (Fig. 6): maximum cost over uphill headings",
         "sbs-maps",
     );
-    doc.figures(&each(&|_| "layers.png".into(), false, &|p| {
+    doc.figures(&each("layers.png", false, &|p| {
         format!("{}: max cost over uphill headings", p.name)
     }))?;
     let route_names: Vec<String> = summary
@@ -465,7 +482,7 @@ pub fn write_report(
         });
     for rn in &route_names {
         doc.heading(3, &format!("Routes (Fig. 9): {rn}"), &format!("sbs-{rn}"));
-        let figs = each(&|_| format!("routes_{rn}.png"), false, &|p| {
+        let figs = each(&format!("routes_{rn}.png"), false, &|p| {
             format!("{}: planned (black) and expert paths", p.name)
         });
         doc.figures(&figs)?;
@@ -484,95 +501,102 @@ pub fn write_report(
         }
     }
     doc.heading(3, "Cost tables (Table 6)", "sbs-tables");
-    doc.figures(&each(&|_| "cost_table.png".into(), true, &|p| {
+    doc.figures(&each("cost_table.png", true, &|p| {
         format!("{}: cost table", p.name)
     }))?;
-    for ((p, run), (ts, os)) in summary.platforms.iter().zip(platforms).zip(staged) {
-        let fig = |stage: &Path, fin: &Path, name: &str, caption: String| Figure {
-            caption,
-            staged: stage.join(name),
-            final_path: fin.join(name),
-        };
-        doc.heading(
-            2,
-            &format!("Platform: {}", p.name),
-            &format!("p-{}", p.name),
-        );
+    Ok(())
+}
+
+/// One platform: Tables 5–9 and Figs. 5, 7–8 (its map and routes are under "Side by side").
+/// `ts` and `os` are its staged table and output folders.
+fn platform_section(
+    doc: &mut Doc,
+    p: &PlatformSummary,
+    table: &CostTable,
+    ts: &Path,
+    os: &Path,
+) -> Result<()> {
+    let fig = |stage: &Path, fin: &Path, name: &str, caption: String| Figure {
+        caption,
+        staged: stage.join(name),
+        final_path: fin.join(name),
+    };
+    doc.heading(
+        2,
+        &format!("Platform: {}", p.name),
+        &format!("p-{}", p.name),
+    );
+    doc.para(&format!(
+        "{} samples, {} kept; dropped: {}. Files: {} and {}.",
+        p.samples,
+        p.kept,
+        crate::run::join_counts(&p.dropped),
+        p.table_dir.display(),
+        p.output_dir.display()
+    ));
+    let (h, r) = read_csv(&ts.join("features.csv"))?;
+    doc.folded_table(
+        "Table 5: locomotion features per class (L: scaled, 1 = best; sd; raw mean in the feature's unit)",
+        &h,
+        &r,
+    );
+    cost_table(doc, table);
+    if let Some(t) = &p.truth {
         doc.para(&format!(
-            "{} samples, {} kept; dropped: {}. Files: {} and {}.",
-            p.samples,
-            p.kept,
-            crate::run::join_counts(&p.dropped),
-            p.table_dir.display(),
-            p.output_dir.display()
+            "Against the simulator's truth: mean absolute cost error {:.3} over {} measured classes, {:.3} over {} filled ones.",
+            t.measured_mae, t.measured_n, t.filled_mae, t.filled_n
         ));
-        let (h, r) = read_csv(&ts.join("features.csv"))?;
-        doc.folded_table(
-            "Table 5: locomotion features per class (L: scaled, 1 = best; sd; raw mean in the feature's unit)",
-            &h,
-            &r,
-        );
-        cost_table(&mut doc, &run.table);
-        if let Some(t) = &p.truth {
-            doc.para(&format!(
-                "Against the simulator's truth: mean absolute cost error {:.3} over {} measured classes, {:.3} over {} filled ones.",
-                t.measured_mae, t.measured_n, t.filled_mae, t.filled_n
-            ));
-        }
-        let (h, r) = read_csv(&ts.join("validation.csv"))?;
-        doc.table(
-            "Table 7: validation on held-out segments (cost actual vs predicted by the table)",
-            &h,
-            &r,
-        );
-        let v = &p.validation;
-        doc.para(&format!(
-            "Combined error {:.1} % of C_p ({:.1} % of C_a); over {} repeated hold-outs {:.1} ± {:.1} % of C_p.",
-            v.error_vs_predicted_pct, v.error_vs_actual_pct, v.repeats, v.repeat_mean_pct, v.repeat_sd_pct
-        ));
-        let segs: Vec<Figure> = (1..=v.segments)
-            .map(|k| {
-                fig(
-                    ts,
-                    &p.table_dir,
-                    &format!("validation_{k}.png"),
-                    format!("Fig. 7–8: segment {k}, cost along it, actual vs predicted"),
-                )
-            })
-            .collect();
-        doc.figures(&segs)?;
-        doc.figures(&[fig(
-            ts,
-            &p.table_dir,
-            "velocity.png",
-            format!("Fig. 5: {}: velocity along the tracks", p.name),
-        )])?;
-        for r in &p.routes {
-            let csv = os.join(format!("routes_{}.csv", r.name));
-            if csv.is_file() {
-                let (h, rows) = read_csv(&csv)?;
-                doc.table(
-                    &format!("Tables 8–9: route {}: planned vs experts", r.name),
-                    &h,
-                    &rows,
-                );
-            } else if let Some(problem) = &r.problem {
-                doc.para(&format!("Route {}: {problem}.", r.name));
-            }
-        }
-        // Each figure is embedded once: this platform's map and routes are in "Side by side".
-        let _ = writeln!(
-            doc.html,
-            "<p class=\"note\">This platform's cost map (Fig. 6) and routes (Figs. 9–10) are under <a href=\"#side-by-side\">Side by side</a>.</p>"
-        );
-        let _ = writeln!(
-            doc.md,
-            "This platform's cost map (Fig. 6) and routes (Figs. 9–10) are under [Side by side](#side-by-side).\n"
-        );
     }
-    doc.html.push_str("</body></html>\n");
-    crate::io::write_atomic(&dir.join("report.html"), doc.html.as_bytes())?;
-    crate::io::write_atomic(&dir.join("report.md"), doc.md.as_bytes())?;
+    let (h, r) = read_csv(&ts.join("validation.csv"))?;
+    doc.table(
+        "Table 7: validation on held-out segments (cost actual vs predicted by the table)",
+        &h,
+        &r,
+    );
+    let v = &p.validation;
+    doc.para(&format!(
+        "Combined error {:.1} % of C_p ({:.1} % of C_a); over {} repeated hold-outs {:.1} ± {:.1} % of C_p.",
+        v.error_vs_predicted_pct, v.error_vs_actual_pct, v.repeats, v.repeat_mean_pct, v.repeat_sd_pct
+    ));
+    let segs: Vec<Figure> = (1..=v.segments)
+        .map(|k| {
+            fig(
+                ts,
+                &p.table_dir,
+                &format!("validation_{k}.png"),
+                format!("Fig. 7–8: segment {k}, cost along it, actual vs predicted"),
+            )
+        })
+        .collect();
+    doc.figures(&segs)?;
+    doc.figures(&[fig(
+        ts,
+        &p.table_dir,
+        "velocity.png",
+        format!("Fig. 5: {}: velocity along the tracks", p.name),
+    )])?;
+    for r in &p.routes {
+        let csv = os.join(format!("routes_{}.csv", r.name));
+        if csv.is_file() {
+            let (h, rows) = read_csv(&csv)?;
+            doc.table(
+                &format!("Tables 8–9: route {}: planned vs experts", r.name),
+                &h,
+                &rows,
+            );
+        } else if let Some(problem) = &r.problem {
+            doc.para(&format!("Route {}: {problem}.", r.name));
+        }
+    }
+    // Each figure is embedded once: this platform's map and routes are in "Side by side".
+    let _ = writeln!(
+        doc.html,
+        "<p class=\"note\">This platform's cost map (Fig. 6) and routes (Figs. 9–10) are under <a href=\"#side-by-side\">Side by side</a>.</p>"
+    );
+    let _ = writeln!(
+        doc.md,
+        "This platform's cost map (Fig. 6) and routes (Figs. 9–10) are under [Side by side](#side-by-side).\n"
+    );
     Ok(())
 }
 
