@@ -147,12 +147,48 @@ impl Doc {
     }
 }
 
-/// Reads one of our own CSV files (quoted fields allowed) as header + rows.
+/// Reads one of our own CSV files (quoted fields allowed) as labelled header + rows.
 fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut lines = text.lines().filter(|l| !l.is_empty()).map(split_csv_line);
-    let header = lines.next().unwrap_or_default();
+    let header = lines
+        .next()
+        .unwrap_or_default()
+        .iter()
+        .map(|h| label(h))
+        .collect();
     Ok((header, lines.collect()))
+}
+
+/// A reader's label for a column of our CSV files (the file keeps its machine name; the label
+/// gives the unit). Unknown names pass through.
+fn label(column: &str) -> String {
+    let fixed = match column {
+        "land_cover" => "land cover",
+        "slope_class" => "slope class",
+        "length_m" => "length [m]",
+        "cost_actual" => "C_a (actual)",
+        "cost_predicted" => "C_p (predicted)",
+        "error_vs_actual_pct" => "|C_a − C_p| / C_a [%]",
+        "error_vs_predicted_pct" => "|C_a − C_p| / C_p [%]",
+        "frechet_m" => "Fréchet to planned [m]",
+        "ape_pct" => "cost APE [%]",
+        "off_map_samples" => "samples off the map",
+        "velocity_raw" => "velocity raw mean [m/s]",
+        "smoothness_raw" => "smoothness raw mean (SAL/SPARC, no unit)",
+        "stability_raw" => "stability raw mean (sd of roll) [rad]",
+        _ => "",
+    };
+    if !fixed.is_empty() {
+        return fixed.to_string();
+    }
+    // features.csv: <feature>_L, <feature>_sd, <feature>_raw.
+    for (suffix, what) in [("_L", "L"), ("_sd", "sd"), ("_raw", "raw mean")] {
+        if let Some(f) = column.strip_suffix(suffix) {
+            return format!("{f} {what}");
+        }
+    }
+    column.to_string()
 }
 
 fn split_csv_line(line: &str) -> Vec<String> {
