@@ -315,10 +315,15 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::from(exit_code::OK as u8),
         Err(e) => {
-            eprintln!("locomap: error: {e}");
+            let message = e.to_string();
+            eprintln!("locomap: error: {message}");
+            // Causes add what the message does not already say.
             let mut src = std::error::Error::source(&e);
             while let Some(s) = src {
-                eprintln!("  caused by: {s}");
+                let cause = s.to_string();
+                if !message.contains(&cause) {
+                    eprintln!("  caused by: {cause}");
+                }
                 src = s.source();
             }
             ExitCode::from(e.exit_code() as u8)
