@@ -895,10 +895,24 @@ impl RunConfig {
                 site.display()
             ));
         }
+        // Platform and route names become folder and file names.
+        let file_safe = |n: &str| {
+            !n.is_empty()
+                && !n.starts_with('.')
+                && n.chars()
+                    .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+        };
         let mut names = std::collections::BTreeSet::new();
         for (i, p) in self.platforms.iter().enumerate() {
             if !names.insert(&p.name) {
                 c.fail(format!("platform[{i}].name = {:?}: duplicate", p.name));
+            }
+            if !file_safe(&p.name) || p.name == "cost_tables" {
+                c.fail(format!(
+                    "platform[{i}].name = {:?}: must be letters, digits, '-', '_' or '.' (not \
+                     leading) and not \"cost_tables\": it names the platform's output folder",
+                    p.name
+                ));
             }
             let pc = self.resolve(&p.config);
             if !pc.is_file() {
@@ -918,6 +932,13 @@ impl RunConfig {
                 }
             }
             for (j, r) in p.routes.iter().enumerate() {
+                if !file_safe(&r.name) {
+                    c.fail(format!(
+                        "platform[{i}].route[{j}].name = {:?}: must be letters, digits, '-', '_' \
+                         or '.' (not leading): it names the route's files",
+                        r.name
+                    ));
+                }
                 if r.from.iter().chain(r.to.iter()).any(|v| !v.is_finite()) {
                     c.fail(format!(
                         "platform[{i}].route[{j}]: from/to must be finite coordinates"
