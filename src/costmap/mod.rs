@@ -200,13 +200,7 @@ pub fn write_layers(
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
     let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview.is_some() { pw * ph } else { 0 }];
     let (mut nodata_cells, mut sum, mut data_cells) = (0usize, 0.0f64, 0usize);
-    if let Some(b) = opts.progress {
-        b.set_length(halo_blocks(&grid).count() as u64);
-    }
-    for block in halo_blocks(&grid) {
-        if let Some(b) = opts.progress {
-            b.inc(1);
-        }
+    for block in halo_blocks(&grid, opts.progress) {
         let HaloBlock {
             c0,
             r0,

@@ -267,26 +267,40 @@ pub struct HaloBlock {
     pub hh: usize,
 }
 
-/// The [`BLOCK`]-sized blocks of a grid, row by row, with their halo windows.
-pub fn halo_blocks(grid: &GridSpec) -> impl Iterator<Item = HaloBlock> + use<> {
+/// The [`BLOCK`]-sized blocks of a grid, row by row, with their halo windows; `progress` (if
+/// any) gets the number of blocks as its length and advances by one per block.
+pub fn halo_blocks<'a>(
+    grid: &GridSpec,
+    progress: Option<&'a indicatif::ProgressBar>,
+) -> impl Iterator<Item = HaloBlock> + use<'a> {
     let (cols, rows) = (grid.cols, grid.rows);
-    (0..rows).step_by(BLOCK).flat_map(move |r0| {
-        (0..cols).step_by(BLOCK).map(move |c0| {
-            let (w, h) = (BLOCK.min(cols - c0), BLOCK.min(rows - r0));
-            let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
-            let (hc1, hr1) = ((c0 + w + 1).min(cols), (r0 + h + 1).min(rows));
-            HaloBlock {
-                c0,
-                r0,
-                w,
-                h,
-                hc0,
-                hr0,
-                hw: hc1 - hc0,
-                hh: hr1 - hr0,
+    if let Some(b) = progress {
+        b.set_length((cols.div_ceil(BLOCK) * rows.div_ceil(BLOCK)) as u64);
+    }
+    (0..rows)
+        .step_by(BLOCK)
+        .flat_map(move |r0| {
+            (0..cols).step_by(BLOCK).map(move |c0| {
+                let (w, h) = (BLOCK.min(cols - c0), BLOCK.min(rows - r0));
+                let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
+                let (hc1, hr1) = ((c0 + w + 1).min(cols), (r0 + h + 1).min(rows));
+                HaloBlock {
+                    c0,
+                    r0,
+                    w,
+                    h,
+                    hc0,
+                    hr0,
+                    hw: hc1 - hc0,
+                    hh: hr1 - hr0,
+                }
+            })
+        })
+        .inspect(move |_| {
+            if let Some(b) = progress {
+                b.inc(1);
             }
         })
-    })
 }
 
 /// Writes slope_deg, aspect_deg, dz_dx, dz_dy of a DEM as a tiled GeoTIFF, block by block
@@ -313,13 +327,7 @@ pub fn write_terrain(
             ..Default::default()
         },
     )?;
-    if let Some(b) = progress {
-        b.set_length(halo_blocks(&grid).count() as u64);
-    }
-    for block in halo_blocks(&grid) {
-        if let Some(b) = progress {
-            b.inc(1);
-        }
+    for block in halo_blocks(&grid, progress) {
         let HaloBlock {
             c0,
             r0,
