@@ -46,16 +46,8 @@ enum Command {
         /// Seed of the world if it has to be generated.
         #[arg(long, default_value_t = 42)]
         seed: u64,
-        /// Write every output under this folder (default: the demo config's out/demo and
-        /// cost_tables/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print the run summary as JSON on stdout instead of the table.
-        #[arg(long)]
-        json: bool,
-        /// Run at most N platforms at a time (default: all; lower it when memory is short).
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
-        jobs: Option<u16>,
+        #[command(flatten)]
+        run: RunArgs,
     },
     /// Locomotion features from a GNSS + IMU recording: one row per grid time.
     ///
@@ -237,16 +229,8 @@ enum Command {
         /// Run config (see docs/formats.md).
         #[arg(long)]
         config: PathBuf,
-        /// Write every output under this folder (<out>/<platform>/, <out>/cost_tables/)
-        /// instead of the config's output and cost_tables.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print the run summary as JSON on stdout instead of the table.
-        #[arg(long)]
-        json: bool,
-        /// Run at most N platforms at a time (default: all; lower it when memory is short).
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
-        jobs: Option<u16>,
+        #[command(flatten)]
+        run: RunArgs,
     },
     /// Check configs without running anything (platform, site or run config).
     Check {
@@ -254,6 +238,32 @@ enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+}
+
+/// The flags `run` and `demo` share.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Write every output under this folder (<out>/<platform>/, <out>/cost_tables/) instead of
+    /// the run config's output and cost_tables.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the run summary as JSON on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Run at most N platforms at a time (default: all; lower it when memory is short).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    jobs: Option<u16>,
+}
+
+impl RunArgs {
+    fn options(self, quiet: bool, verbose: bool) -> locomap::run::RunOptions {
+        locomap::run::RunOptions {
+            out: self.out,
+            progress: !quiet,
+            verbose,
+            jobs: self.jobs.map(usize::from),
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -344,14 +354,9 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             Ok(())
         }
-        Command::Demo {
-            root,
-            seed,
-            out,
-            json,
-            jobs,
-        } => {
-            let opts = run_options(cli.quiet, cli.verbose, out, jobs);
+        Command::Demo { root, seed, run } => {
+            let json = run.json;
+            let opts = run.options(cli.quiet, cli.verbose);
             demo(&root, seed, &opts, json, cli.quiet || json)
         }
         Command::Check { files } => {
@@ -545,13 +550,9 @@ fn run(cli: Cli) -> Result<(), Error> {
             &out,
             cli.quiet,
         ),
-        Command::Run {
-            config,
-            out,
-            json,
-            jobs,
-        } => {
-            let opts = run_options(cli.quiet, cli.verbose, out, jobs);
+        Command::Run { config, run } => {
+            let json = run.json;
+            let opts = run.options(cli.quiet, cli.verbose);
             let s = locomap::run::run(&config, &opts)?;
             print_summary(&s, json, cli.quiet);
             Ok(())
@@ -1062,20 +1063,6 @@ fn check(path: &Path) -> Result<(), Error> {
             config::PlatformConfig::load(&run.resolve(&p.config))?;
         }
         Ok(())
-    }
-}
-
-fn run_options(
-    quiet: bool,
-    verbose: bool,
-    out: Option<PathBuf>,
-    jobs: Option<u16>,
-) -> locomap::run::RunOptions {
-    locomap::run::RunOptions {
-        out,
-        progress: !quiet,
-        verbose,
-        jobs: jobs.map(usize::from),
     }
 }
 

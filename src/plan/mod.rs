@@ -157,23 +157,12 @@ const MOVES16: [(i32, i32); 16] = [
 
 /// The cost of the step a → b (cells offset by (dc, dr)), or `None` if it is not allowed.
 /// A knight move is charged, and must be passable, over the two cells it crosses as well.
+///
+/// The reference for one step (tests and the oracle use it); [`astar`] computes the same with
+/// its moves precomputed once per search.
 pub fn step_cost(map: &LayeredMap, a: usize, dc: i32, dr: i32, opts: &PlanOptions) -> Option<f64> {
     let dist = ((dc * dc + dr * dr) as f64).sqrt() * map.grid.cell_m;
-    step_cost_in(map, a, dc, dr, map.layer_of(dc, dr), dist, opts)
-}
-
-/// [`step_cost`] with the step's layer and length already known (the search precomputes them
-/// per move, so no `atan2` or `sqrt` runs per expansion).
-#[inline]
-fn step_cost_in(
-    map: &LayeredMap,
-    a: usize,
-    dc: i32,
-    dr: i32,
-    k: usize,
-    dist: f64,
-    opts: &PlanOptions,
-) -> Option<f64> {
+    let k = map.layer_of(dc, dr);
     let cols = map.grid.cols as i32;
     let (ac, ar) = ((a % map.grid.cols) as i32, (a / map.grid.cols) as i32);
     let (bc, br) = (ac + dc, ar + dr);
