@@ -6,12 +6,15 @@ export CARGO_TARGET_DIR
 .PHONY: demo test setup
 
 ## make demo: generate the demo world if missing and run the demo end to end.
+## It builds every target (tests and benches too) so the dependencies are compiled once, with
+## the feature set `make test` needs, and `make test` afterwards only runs.
 demo: setup
-	cargo run --locked --bin locomap -- demo
+	cargo build --locked --workspace --all-targets
+	"$(CARGO_TARGET_DIR)/debug/locomap" demo
 
-## make test: the whole test suite (unit, CLI, golden and determinism tests).
+## make test: the whole test suite (unit, CLI, golden and determinism tests) of all packages.
 test: setup
-	cargo test --locked --all-targets
+	cargo test --locked --workspace --all-targets
 
 setup:
 	./scripts/setup.sh

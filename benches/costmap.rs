@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
                 &MapOptions {
                     headings: 8,
                     uint8: None,
-                    preview: None,
+                    preview: false,
                     progress: None,
                 },
             )

@@ -46,6 +46,15 @@ pub fn utm_epsg(lon: f64, lat: f64) -> u32 {
     }
 }
 
+/// The code of an `EPSG:<code>` string (case and surrounding spaces ignored), e.g. `EPSG:32633`.
+pub fn parse_epsg(s: &str) -> Option<u32> {
+    s.trim()
+        .to_ascii_uppercase()
+        .strip_prefix("EPSG:")?
+        .parse()
+        .ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -60,5 +69,13 @@ mod tests {
         let back = to_wgs84(32633, &[p]).unwrap()[0];
         assert!((back.0 - 14.6).abs() < 1e-9 && (back.1 - 47.1).abs() < 1e-9);
         assert_eq!(utm_epsg(14.6, 47.1), 32633);
+    }
+
+    #[test]
+    fn epsg_strings() {
+        assert_eq!(parse_epsg("EPSG:32633"), Some(32633));
+        assert_eq!(parse_epsg(" epsg:4326 "), Some(4326));
+        assert_eq!(parse_epsg("32633"), None);
+        assert_eq!(parse_epsg("EPSG:x"), None);
     }
 }

@@ -59,8 +59,8 @@ pub fn recording_samples(
         &mut samples,
         recording,
         &interventions,
-        platform.window.before_s,
-        platform.window.after_s,
+        platform.window.before_s(),
+        platform.window.after_s(),
     );
     if platform.platform.max_speed_mps > 0.0 {
         clean::mask_implausible_speed(&mut samples, platform.platform.max_speed_mps);
@@ -242,7 +242,8 @@ pub fn attempted_classes(
     edges: &[f64],
     site: &crate::config::SiteConfig,
 ) -> Result<Vec<(u8, i32)>> {
-    let cols = recording::read_numeric_columns(path, &["lat", "lon", "heading_deg"], &[])?.required;
+    let cols = crate::io::columns::read_numeric_columns(path, &["lat", "lon", "heading_deg"], &[])?
+        .required;
     let lon_lat: Vec<(f64, f64)> = cols[1]
         .iter()
         .copied()
@@ -333,8 +334,21 @@ pub struct Validation {
     pub scores: Vec<crate::validate::SegmentScore>,
     /// Descriptions no stretch of the drive satisfied (primary split).
     pub unmatched: Vec<String>,
-    /// Per repeat: seed, segments found, combined error vs actual and vs predicted.
-    pub repeats: Vec<(u64, usize, f64, f64)>,
+    /// One entry per hold-out; the first is the primary split.
+    pub repeats: Vec<RepeatScore>,
+}
+
+/// One hold-out of the repeated validation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepeatScore {
+    /// Seed of the segment selection.
+    pub seed: u64,
+    /// Segments found.
+    pub segments: usize,
+    /// Combined error relative to C_a (fraction).
+    pub error_vs_actual: f64,
+    /// Combined error relative to C_p (fraction).
+    pub error_vs_predicted: f64,
 }
 
 /// Scores the published table on its hold-out, then repeats the hold-out with R seeds;
@@ -348,10 +362,15 @@ pub fn validate_platform(
     use rayon::prelude::*;
     let cfg = &t.data.platform.validation;
     let scores = score(&t.samples, &t.holdout, &t.table, cfg);
-    let (ea, ep) = combined(&scores);
-    let mut repeats = vec![(cfg.seed, scores.len(), ea, ep)];
+    let c = combined(&scores);
+    let mut repeats = vec![RepeatScore {
+        seed: cfg.seed,
+        segments: scores.len(),
+        error_vs_actual: c.vs_actual,
+        error_vs_predicted: c.vs_predicted,
+    }];
     tick();
-    let more: Vec<Result<(u64, usize, f64, f64)>> = (1..cfg.repeats.max(1) as u64)
+    let more: Vec<Result<RepeatScore>> = (1..cfg.repeats.max(1) as u64)
         .into_par_iter()
         .map(|r| {
             let seed = cfg.seed.wrapping_add(r);
@@ -366,9 +385,14 @@ pub fn validate_platform(
             hold_out(&mut samples, &h);
             let (_, table) = table_from_samples(&samples, &t.data, site)?;
             let s = score(&samples, &h, &table, cfg);
-            let (a, p) = combined(&s);
+            let c = combined(&s);
             tick();
-            Ok((seed, s.len(), a, p))
+            Ok(RepeatScore {
+                seed,
+                segments: s.len(),
+                error_vs_actual: c.vs_actual,
+                error_vs_predicted: c.vs_predicted,
+            })
         })
         .collect();
     for r in more {
@@ -386,23 +410,8 @@ pub fn validate_platform(
     })
 }
 
-/// Mean and sample standard deviation of the finite values.
-pub fn mean_sd(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    let sd = if v.len() > 1 {
-        (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
-    } else {
-        0.0
-    };
-    (m, sd)
-}
-
-/// Writes `validation.csv`, `validation_repeats.csv` and one `validation_<k>.png` per segment.
-pub fn write_validation_files(dir: &Path, t: &PlatformTable, v: &Validation) -> Result<()> {
+/// Writes `validation.csv` and `validation_repeats.csv` (the figures are `report`'s).
+pub fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
     let pct = |x: f64| 100.0 * x;
     let mut rows: Vec<(String, i64, f64, f64, f64, f64, f64)> = v
         .scores
@@ -419,15 +428,15 @@ pub fn write_validation_files(dir: &Path, t: &PlatformTable, v: &Validation) -> 
             )
         })
         .collect();
-    let (ea, ep) = crate::validate::combined(&v.scores);
+    let combined = crate::validate::combined(&v.scores);
     rows.push((
         "all segments".into(),
         v.scores.iter().map(|s| s.n as i64).sum(),
         v.scores.iter().map(|s| s.length_m).sum(),
         v.scores.iter().map(|s| s.actual).sum(),
         v.scores.iter().map(|s| s.predicted).sum(),
-        pct(ea),
-        pct(ep),
+        pct(combined.vs_actual),
+        pct(combined.vs_predicted),
     ));
     for u in &v.unmatched {
         rows.push((
@@ -461,31 +470,24 @@ pub fn write_validation_files(dir: &Path, t: &PlatformTable, v: &Validation) -> 
         &dir.join("validation_repeats.csv"),
         &[
             TableColumn::int("repeat", (0..r.len() as i64).collect()),
-            TableColumn::int("seed", r.iter().map(|x| x.0 as i64).collect()),
-            TableColumn::int("segments", r.iter().map(|x| x.1 as i64).collect()),
+            TableColumn::int("seed", r.iter().map(|x| x.seed as i64).collect()),
+            TableColumn::int("segments", r.iter().map(|x| x.segments as i64).collect()),
             TableColumn::f64(
                 "error_vs_actual_pct",
-                r.iter().map(|x| pct(x.2)).collect(),
+                r.iter().map(|x| pct(x.error_vs_actual)).collect(),
                 2,
             ),
             TableColumn::f64(
                 "error_vs_predicted_pct",
-                r.iter().map(|x| pct(x.3)).collect(),
+                r.iter().map(|x| pct(x.error_vs_predicted)).collect(),
                 2,
             ),
         ],
     )?;
-    for (k, s) in v.scores.iter().enumerate() {
-        crate::report::validation_png::write_segment_png(
-            &dir.join(format!("validation_{}.png", k + 1)),
-            &t.table.platform,
-            s,
-        )?;
-    }
     Ok(())
 }
 
-/// Writes a platform's table files into `dir`.
+/// Writes a platform's table files into `dir` (the figures are `report`'s).
 pub fn write_table_files(dir: &Path, t: &PlatformTable) -> Result<()> {
     use crate::table::io::*;
     write_features_csv(&dir.join("features.csv"), &t.table, &t.bins)?;
@@ -494,13 +496,6 @@ pub fn write_table_files(dir: &Path, t: &PlatformTable) -> Result<()> {
     crate::io::write_atomic(
         &dir.join("cost_table.md"),
         cost_table_markdown(&t.table).as_bytes(),
-    )?;
-    crate::report::table_png::write_cost_table_png(&dir.join("cost_table.png"), &t.table)?;
-    crate::report::velocity_png::write_velocity_png(
-        &dir.join("velocity.png"),
-        &t.data.samples,
-        &format!("{}: velocity", t.table.platform),
-        t.data.epsg,
     )?;
     Ok(())
 }

@@ -18,15 +18,14 @@ fuzz_target!(|data: &[u8]| {
             blocked: *a == "WR",
         })
         .collect();
-    let edges = locomap::config::d_edges();
-    let classes = locomap::terrain::slope_classes(&edges);
+    let edges = locomap::config::paper::slope_edges_deg();
     let csv = common::input_file("partial.csv", data);
-    if let Ok(p) = table::io::read_partial(&csv, Some(&legend), &classes) {
+    if let Ok(p) = table::io::read_partial(&csv, Some(&legend), &edges) {
         let rules = FillRules {
             extrapolate: true,
             fallback_cost: 1.0,
         };
-        let t = table::fill_partial(&legend, &edges, &p.known, &p.attempted, rules);
+        let t = table::fill_partial(&legend, &p.slope_edges_deg, &p.known, &p.attempted, rules);
         assert!(t.cells.iter().all(|c| (0.0..=1.0).contains(&c.cost)));
     }
 });

@@ -80,7 +80,7 @@ pub fn fit_mixture(rows: &[Vec<f64>], names: &[&str], cfg: &GmmConfig) -> Result
     for (j, name) in names.iter().enumerate() {
         let col = rows.iter().map(|r| r[j]);
         let mean = col.clone().sum::<f64>() / n as f64;
-        let var = col.map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
+        let var = crate::stats::population_variance_about(col, mean, n);
         if var.is_nan() || var <= 1e-24 {
             return Err(Error::NoResult(format!(
                 "GMM filter: feature `{name}` is constant ({mean}) over all {n} samples, so no \

@@ -22,15 +22,6 @@ pub const NODATA: f32 = -9999.0;
 /// Nodata of the optional UInt8 copy (costs scale to 0–254).
 pub const NODATA_U8: u8 = 255;
 
-/// Compass name of heading `k` of `n` (N, NNE, NE, … for 16).
-pub fn heading_name(k: usize, n: usize) -> String {
-    const SIXTEEN: [&str; 16] = [
-        "N", "NNE", "NE", "ENE", "E", "ESE", "SE", "SSE", "S", "SSW", "SW", "WSW", "W", "WNW",
-        "NW", "NNW",
-    ];
-    SIXTEEN[(k * 16 / n) % 16].to_string()
-}
-
 /// Cost lookup for one cell: land cover × slope class → cost, by tangent thresholds.
 pub struct CostLookup {
     /// tan of the inner class edges, increasing.
@@ -89,12 +80,31 @@ impl CostLookup {
 /// What `write_layers` produced.
 #[derive(Debug, Clone)]
 pub struct MapSummary {
+    /// The map's grid (the DEM's).
     pub grid: GridSpec,
+    /// Heading layers written.
     pub headings: usize,
+    /// Cells of the grid.
     pub cells: usize,
+    /// Cells without data (DEM or land-cover nodata).
     pub nodata_cells: usize,
     /// Mean of the display band over data cells.
     pub mean_max_uphill: f64,
+    /// The display band and hillshade, decimated, when [`MapOptions::preview`] asked for it.
+    pub preview: Option<Preview>,
+}
+
+/// A decimated copy of the display band with the hillshade under it, for `report` to draw.
+#[derive(Debug, Clone)]
+pub struct Preview {
+    /// Row-major (display cost or NaN for nodata, hillshade in [0, 1]).
+    pub cells: Vec<(f32, f32)>,
+    /// Preview columns.
+    pub cols: usize,
+    /// Preview rows.
+    pub rows: usize,
+    /// Size of a preview cell [m].
+    pub cell_m: f64,
 }
 
 /// Options of [`write_layers`].
@@ -102,8 +112,8 @@ pub struct MapOptions<'a> {
     pub headings: usize,
     /// Also write a UInt8 copy (0–254, 255 = nodata) here.
     pub uint8: Option<&'a Path>,
-    /// Also write a PNG preview (display band over a hillshade) here.
-    pub preview: Option<&'a Path>,
+    /// Also return a decimated display band with hillshade ([`MapSummary::preview`]).
+    pub preview: bool,
     /// Advanced by one per block written (its length is set here).
     pub progress: Option<&'a indicatif::ProgressBar>,
 }
@@ -152,13 +162,9 @@ pub fn write_layers(
     let dem_nd = nodata_of(&dem, dem_path, 1)?.map(|v| v as f32);
     let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table);
-    let dirs: Vec<(f64, f64)> = (0..n)
-        .map(|k| {
-            let h = (360.0 * k as f64 / n as f64).to_radians();
-            (h.sin(), h.cos())
-        })
-        .collect();
-    let mut names: Vec<String> = (0..n).map(|k| heading_name(k, n)).collect();
+    let headings = crate::heading::Headings::new(n);
+    let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
+    let mut names: Vec<String> = (0..n).map(|k| headings.name(k)).collect();
     names.push("max_uphill".into());
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let meta = [
@@ -167,7 +173,7 @@ pub fn write_layers(
         (
             "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
             (0..n)
-                .map(|k| format!("{}", 360.0 * k as f64 / n as f64))
+                .map(|k| format!("{}", headings.bearing_deg(k)))
                 .collect::<Vec<_>>()
                 .join(","),
         ),
@@ -198,7 +204,7 @@ pub fn write_layers(
     // Preview: every `stride`-th cell, at most ~1000 px on the long side.
     let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
-    let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview.is_some() { pw * ph } else { 0 }];
+    let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview { pw * ph } else { 0 }];
     let (mut nodata_cells, mut sum, mut data_cells) = (0usize, 0.0f64, 0usize);
     for block in halo_blocks(&grid, opts.progress) {
         let HaloBlock {
@@ -261,7 +267,7 @@ pub fn write_layers(
                 let (gr, gc) = (r0 + r, c0 + c);
                 if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
                     preview[(gr / stride) * pw + gc / stride] =
-                        (display, crate::report::preview::hillshade(&g, i) as f32);
+                        (display, crate::terrain::hillshade(&g, i) as f32);
                 }
             }
         }
@@ -288,16 +294,6 @@ pub fn write_layers(
     if let Some(w8) = w8 {
         w8.finish()?;
     }
-    if let Some(p) = opts.preview {
-        crate::report::costmap_png::write_costmap_png(
-            p,
-            &preview,
-            pw,
-            ph,
-            stride as f64 * grid.cell_m,
-            &table.platform,
-        )?;
-    }
     Ok(MapSummary {
         grid,
         headings: n,
@@ -308,6 +304,12 @@ pub fn write_layers(
         } else {
             f64::NAN
         },
+        preview: opts.preview.then_some(Preview {
+            cells: preview,
+            cols: pw,
+            rows: ph,
+            cell_m: stride as f64 * grid.cell_m,
+        }),
     })
 }
 

@@ -69,7 +69,7 @@ fn world(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf, CostTable) {
         (-3..=3).map(|c| ((1u8, c), 0.3 + 0.1 * c as f64)).collect();
     let t = fill_partial(
         &lcs,
-        &crate::config::d_edges(),
+        &crate::config::paper::slope_edges_deg(),
         &known,
         &BTreeSet::new(),
         FillRules {
@@ -95,7 +95,7 @@ fn layers_follow_the_heading_and_the_rules() {
         &MapOptions {
             headings: 8,
             uint8: Some(&u8_out),
-            preview: Some(&dir.path().join("p.png")),
+            preview: true,
             progress: None,
         },
     )

@@ -129,7 +129,7 @@ pub fn extract(
     cfg: &FeatureConfig,
     recording: usize,
 ) -> Vec<Sample> {
-    let (a, b, period) = (window.before_s, window.after_s, window.period_s);
+    let (a, b, period) = (window.before_s(), window.after_s(), window.period_s);
     let start = track.t[0].max(imu.t[0]);
     let end = track.t[track.t.len() - 1].min(imu.t[imu.t.len() - 1]);
     let k0 = ((start + a) / period).ceil() as i64;

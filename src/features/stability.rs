@@ -17,20 +17,10 @@ impl Feature for Stability {
     }
     fn compute(&mut self, w: &Window) -> f64 {
         match w.roll {
-            Some(roll) => standard_deviation(roll),
+            Some(roll) => crate::stats::population_sd(roll),
             None => roll_stability(w.gyro[0], w.imu_rate_hz),
         }
     }
-}
-
-/// Population standard deviation (0 for fewer than two values).
-pub fn standard_deviation(x: &[f64]) -> f64 {
-    if x.len() < 2 {
-        return 0.0;
-    }
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n).sqrt()
 }
 
 /// sqrt(var(roll angle)) [rad] of a window of roll rates [rad/s] sampled at `fs_hz`.

@@ -1,6 +1,7 @@
 //! File output shared by every stage: atomic writes (temporary file in the same folder, then
 //! rename) so an interrupted run never leaves half a file where a finished one was expected.
 
+pub mod columns;
 pub mod geotiff;
 pub mod table;
 

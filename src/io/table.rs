@@ -154,7 +154,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("t.parquet");
         write_table(&p, &[TableColumn::f64("t", vec![1.0, 2.5], 3)]).unwrap();
-        let cols = crate::recording::read_numeric_columns(&p, &["t"], &[]).unwrap();
+        let cols = crate::io::columns::read_numeric_columns(&p, &["t"], &[]).unwrap();
         assert_eq!(cols.required[0], vec![1.0, 2.5]);
     }
 }

@@ -42,11 +42,14 @@ pub fn length_m(line: &[(f64, f64)]) -> f64 {
         .sum()
 }
 
+/// A named polyline (an expert path, or the planned route) in the map's CRS.
+pub type NamedLine = (String, Vec<(f64, f64)>);
+
 /// Cost of a polyline on the map and how many of its samples fell on nodata or off the map
 /// (those count as cost 1).
 pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> (f64, usize) {
     let pts = resample(line, map.grid.cell_m / 2.0);
-    let n = map.headings;
+    let headings = crate::heading::Headings::new(map.headings);
     let mut bad = 0;
     let mut cost_at = |k: usize, (x, y): (f64, f64)| -> f64 {
         match map.grid.cell_of(x, y) {
@@ -72,12 +75,7 @@ pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> (f64, usize) {
         if d == 0.0 {
             continue;
         }
-        let k = if n == 1 {
-            0
-        } else {
-            ((dx.atan2(dy).to_degrees().rem_euclid(360.0) / (360.0 / n as f64)).round() as usize)
-                % n
-        };
+        let k = headings.layer_of(dx, dy);
         total += d * (cost_at(k, w[0]) + cost_at(k, w[1])) / 2.0;
     }
     (total, bad)

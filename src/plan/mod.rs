@@ -11,7 +11,10 @@
 //! heuristic is 0 and the search is Dijkstra's: still optimal, only slower.
 
 pub mod compare;
+mod endpoint;
 pub mod geojson_io;
+
+pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, resolve_endpoint};
 
 use crate::error::{Error, Result};
 use crate::io::geotiff::{GridSpec, band_descriptions, read_band};
@@ -81,12 +84,7 @@ impl LayeredMap {
     /// The layer index for a step (dc, dr) in grid units (row grows southwards).
     #[inline]
     pub fn layer_of(&self, dc: i32, dr: i32) -> usize {
-        let n = self.headings;
-        if n == 1 {
-            return 0;
-        }
-        let bearing = (dc as f64).atan2(-dr as f64).to_degrees().rem_euclid(360.0);
-        ((bearing / (360.0 / n as f64)).round() as usize) % n
+        crate::heading::Headings::new(self.headings).layer_of(dc as f64, -dr as f64)
     }
 
     /// Cost of cell `i` in layer `k` (NaN for nodata).
@@ -131,9 +129,37 @@ impl Default for PlanOptions {
 pub struct Route {
     /// Cell indices from start to goal.
     pub cells: Vec<usize>,
+    /// Σ step costs (cost × metres).
     pub cost: f64,
+    /// Length along the cell centres [m].
     pub length_m: f64,
+    /// Nodes the search expanded.
     pub expanded: usize,
+}
+
+impl Route {
+    /// The route as cell centres in the map's CRS.
+    pub fn line(&self, grid: &GridSpec) -> Vec<(f64, f64)> {
+        self.cells
+            .iter()
+            .map(|&i| grid.cell_centre(i % grid.cols, i / grid.cols))
+            .collect()
+    }
+
+    /// The GeoJSON properties every written route carries: length [m, 2 decimals] and cost
+    /// [3 decimals].
+    pub fn properties(&self) -> Vec<(&'static str, serde_json::Value)> {
+        vec![
+            (
+                "length_m",
+                serde_json::json!((self.length_m * 100.0).round() / 100.0),
+            ),
+            (
+                "cost",
+                serde_json::json!((self.cost * 1000.0).round() / 1000.0),
+            ),
+        ]
+    }
 }
 
 const MOVES16: [(i32, i32); 16] = [

@@ -7,14 +7,11 @@
 //! longitudes must be in range; GNSS and IMU must share a clock (their time spans overlap).
 //! Gaps are not errors: they are counted here and honoured by the feature windows.
 
-mod table;
-
 use crate::config::{AngleUnit, RecordingEntry, TimeUnit};
 use crate::error::{Error, Result};
+use crate::io::columns::{self as table, read_numeric_columns};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-pub use table::{read_numeric_columns, read_text_columns};
 
 /// How a recording's files are laid out: units and column names.
 #[derive(Debug, Clone, Default)]

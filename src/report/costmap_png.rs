@@ -1,6 +1,7 @@
 //! The cost map preview: the `max_uphill` display band in green → red over a hillshade, nodata
 //! white, with a colour bar and a scale bar (the paper's Fig. 6).
 
+use crate::costmap::Preview;
 use crate::error::{Error, Result};
 use crate::io::PendingFile;
 use crate::report::table_png::cost_colour;
@@ -11,16 +12,14 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
 }
 
-/// `cells`: (display cost or NaN for nodata, hillshade 0–1) on a `w × h` preview grid whose
-/// pixels are `px_m` metres.
-pub fn write_costmap_png(
-    path: &Path,
-    cells: &[(f32, f32)],
-    w: usize,
-    h: usize,
-    px_m: f64,
-    platform: &str,
-) -> Result<()> {
+/// Draws the decimated display band of [`Preview`] (nodata white) with its colour and scale bars.
+pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Result<()> {
+    let (cells, w, h, px_m) = (
+        &preview.cells[..],
+        preview.cols,
+        preview.rows,
+        preview.cell_m,
+    );
     super::register_fonts();
     let panel = 240;
     let pending = PendingFile::new(path)?;

@@ -2,6 +2,8 @@
 //! with its licence) makes figures identical on every machine, with no system fonts needed.
 
 pub mod costmap_png;
+mod doc;
+pub mod figures;
 pub mod html;
 pub mod preview;
 pub mod routes_png;

@@ -4,23 +4,9 @@
 use crate::config::LegendEntry;
 use crate::error::{Error, Result};
 use crate::io::PendingFile;
-use crate::simulate::site::Site;
 use crate::terrain::Gradient;
 use plotters::prelude::*;
 use std::path::Path;
-
-/// Hillshade in [0, 1] of cell `i` (sun from the north-west, 45° high).
-pub fn hillshade(grad: &Gradient, i: usize) -> f64 {
-    // Vertical exaggeration 2 so gentle relief still reads.
-    let (p, q) = (2.0 * grad.dz_dx[i] as f64, 2.0 * grad.dz_dy[i] as f64);
-    if !p.is_finite() || !q.is_finite() {
-        return 0.5;
-    }
-    let (az, alt) = (315f64.to_radians(), 45f64.to_radians());
-    let l = (az.sin() * alt.cos(), az.cos() * alt.cos(), alt.sin());
-    let norm = (1.0 + p * p + q * q).sqrt();
-    ((-p * l.0 - q * l.1 + l.2) / norm).clamp(0.0, 1.0)
-}
 
 fn tint(t: f64) -> (f64, f64, f64) {
     // Valley green → brown → grey-white at the top.
@@ -59,10 +45,20 @@ const TRACK_COLOURS: [RGBColor; 8] = [
     RGBColor(120, 120, 120),
 ];
 
+/// A site's rasters in memory, row-major on one grid.
+pub struct SiteRasters<'a> {
+    /// The grid of both rasters.
+    pub grid: crate::io::geotiff::GridSpec,
+    /// Elevations [m].
+    pub dem: &'a [f32],
+    /// Land-cover codes.
+    pub land_cover: &'a [u8],
+}
+
 /// Writes `hillshade.png`, `land_cover.png` and `tracks.png` into `dir`.
 pub fn site_previews(
     dir: &Path,
-    site: &Site,
+    site: &SiteRasters,
     grad: &Gradient,
     legend: &[LegendEntry],
     tracks: &[(String, Vec<(f64, f64)>)],
@@ -73,7 +69,9 @@ pub fn site_previews(
         .dem
         .iter()
         .fold((f32::MAX, f32::MIN), |a, &z| (a.0.min(z), a.1.max(z)));
-    let shade: Vec<f64> = (0..cols * rows).map(|i| hillshade(grad, i)).collect();
+    let shade: Vec<f64> = (0..cols * rows)
+        .map(|i| crate::terrain::hillshade(grad, i))
+        .collect();
     let panel = 330u32;
     let scale_px = |m: f64| m / site.grid.cell_m;
 

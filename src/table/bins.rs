@@ -39,8 +39,8 @@ fn aggregate(rows: &[(Vec<f64>, Vec<f64>)], how: Aggregate, dims: usize) -> Bin 
     if n > 0 {
         for j in 0..dims {
             let mut v: Vec<f64> = rows.iter().map(|r| r.0[j]).collect();
-            let mean = v.iter().sum::<f64>() / n as f64;
-            sd[j] = (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64).sqrt();
+            let (mean, s) = crate::stats::mean_and_population_sd(&v);
+            sd[j] = s;
             raw[j] = rows.iter().map(|r| r.1[j]).sum::<f64>() / n as f64;
             l[j] = match how {
                 Aggregate::Mean => mean,

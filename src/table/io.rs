@@ -218,10 +218,109 @@ pub fn cost_table_markdown(table: &CostTable) -> String {
 /// A partial table read for filling: known costs and "not traversable" marks.
 #[derive(Debug, Clone, Default)]
 pub struct PartialTable {
+    /// Known costs by (land-cover code, slope class).
     pub known: BTreeMap<(u8, i32), f64>,
+    /// Classes marked "attempted but not traversable".
     pub attempted: BTreeSet<(u8, i32)>,
     /// Land covers named in the file (codes), in first-seen order.
     pub land_covers: Vec<LandCover>,
+    /// Slope-class edges [deg]: from the file's `slope_min_deg`/`slope_max_deg` columns, or
+    /// the `default_edges` given to [`read_partial`] when it has none.
+    pub slope_edges_deg: Vec<f64>,
+}
+
+/// Reads a cost table: a `cost_table.json` as written, or a long CSV/Parquet (`land_cover`,
+/// `slope_class`, `cost` [, `provenance`, `slope_min_deg`, `slope_max_deg`]) whose unknown
+/// cells are filled by the table rules (extrapolation on, fallback 1). The slope edges come
+/// from the table (JSON, or the CSV's min/max columns); a CSV without them is read with
+/// `default_edges`. `platform` names the table where the file does not.
+pub fn load_table(
+    path: &Path,
+    legend: &[LandCover],
+    default_edges: &[f64],
+    platform: &str,
+) -> Result<CostTable> {
+    if path.extension().is_some_and(|e| e == "json") {
+        return read_cost_table_json(path);
+    }
+    let partial = read_partial(path, Some(legend), default_edges)?;
+    let rules = super::FillRules {
+        extrapolate: true,
+        fallback_cost: 1.0,
+    };
+    let mut t = super::fill_partial(
+        legend,
+        &partial.slope_edges_deg,
+        &partial.known,
+        &partial.attempted,
+        rules,
+    );
+    t.platform = platform.to_string();
+    Ok(t)
+}
+
+/// Slope edges from a long table's `slope_min_deg`/`slope_max_deg` columns: each class's
+/// interval, classes contiguous and numbered as [`crate::terrain::slope_classes`] numbers them.
+fn edges_from_columns(
+    path: &Path,
+    classes: &[String],
+    lo: &[String],
+    hi: &[String],
+) -> Result<Vec<f64>> {
+    let mut by_class: BTreeMap<i32, (f64, f64)> = BTreeMap::new();
+    for r in 0..classes.len() {
+        let place = |col: &str| format!("row {} (line {}), column `{col}`", r + 1, r + 2);
+        let num = |col: &str, s: &str| -> Result<f64> {
+            s.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| Error::input(path, place(col), format!("`{s}` is not a number")))
+        };
+        let sc: i32 = classes[r].parse().map_err(|_| {
+            Error::input(
+                path,
+                place("slope_class"),
+                format!("`{}` is not an integer slope class", classes[r]),
+            )
+        })?;
+        let iv = (num("slope_min_deg", &lo[r])?, num("slope_max_deg", &hi[r])?);
+        if *by_class.entry(sc).or_insert(iv) != iv {
+            return Err(Error::input(
+                path,
+                place("slope_min_deg"),
+                format!("slope class {sc} has two different intervals"),
+            ));
+        }
+    }
+    let mut edges: Vec<f64> = by_class
+        .values()
+        .next()
+        .map(|v| vec![v.0])
+        .unwrap_or_default();
+    for (&(a, b), &(c, _)) in by_class.values().zip(by_class.values().skip(1)) {
+        if b != c || a >= b {
+            return Err(Error::input(
+                path,
+                "columns `slope_min_deg`, `slope_max_deg`",
+                format!(
+                    "slope classes must be contiguous increasing intervals; [{a}, {b}) is followed by one starting at {c}"
+                ),
+            ));
+        }
+    }
+    edges.extend(by_class.values().map(|v| v.1));
+    let numbered = crate::terrain::slope_classes(&edges);
+    if edges.len() < 3 || numbered != by_class.keys().copied().collect::<Vec<_>>() {
+        return Err(Error::input(
+            path,
+            "column `slope_class`",
+            format!(
+                "classes {:?} do not match their intervals (edges {edges:?} number the classes {numbered:?}; class 0 holds 0°)",
+                by_class.keys().collect::<Vec<_>>()
+            ),
+        ));
+    }
+    Ok(edges)
 }
 
 /// Reads a long-format table (`land_cover`, `slope_class`, `cost`, optional `provenance`).
@@ -231,16 +330,24 @@ pub struct PartialTable {
 pub fn read_partial(
     path: &Path,
     legend: Option<&[LandCover]>,
-    classes: &[i32],
+    default_edges: &[f64],
 ) -> Result<PartialTable> {
-    let (req, opt) = crate::recording::read_text_columns(
+    let (req, opt) = crate::io::columns::read_text_columns(
         path,
         &["land_cover", "slope_class", "cost"],
-        &["provenance"],
+        &["provenance", "slope_min_deg", "slope_max_deg"],
     )?;
     let (lcs, scs, costs) = (&req[0], &req[1], &req[2]);
     let prov = &opt[0];
-    let mut out = PartialTable::default();
+    let slope_edges_deg = match (&opt[1], &opt[2]) {
+        (Some(lo), Some(hi)) => edges_from_columns(path, scs, lo, hi)?,
+        _ => default_edges.to_vec(),
+    };
+    let classes = crate::terrain::slope_classes(&slope_edges_deg);
+    let mut out = PartialTable {
+        slope_edges_deg,
+        ..Default::default()
+    };
     for r in 0..lcs.len() {
         let place = |col: &str| format!("row {} (line {}), column `{col}`", r + 1, r + 2);
         let name = &lcs[r];

@@ -134,7 +134,7 @@ fn build_table_costs_sufficient_bins_and_fills_the_rest() {
         &TableInputs {
             platform: "p",
             land_covers: &lcs,
-            slope_edges_deg: &crate::config::d_edges(),
+            slope_edges_deg: &crate::config::paper::slope_edges_deg(),
             min_samples: 6,
             aggregate: crate::config::Aggregate::Mean,
             rules: FillRules {

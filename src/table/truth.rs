@@ -51,7 +51,7 @@ pub fn compare_with_truth(table: &CostTable, truth: &Path) -> Result<TruthCompar
         .chain(raw_cols)
         .collect();
     // One read: the raw feature columns follow the three key columns.
-    let (text, _) = crate::recording::read_text_columns(truth, &names, &[])?;
+    let (text, _) = crate::io::columns::read_text_columns(truth, &names, &[])?;
     let raw_text = &text[3..];
     let mut cells = Vec::new();
     for r in 0..text[0].len() {

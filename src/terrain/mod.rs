@@ -3,7 +3,7 @@
 pub mod raster;
 pub mod slope;
 
-pub use slope::{Gradient, directional_slope_deg, horn_gradient};
+pub use slope::{Gradient, directional_slope_deg, hillshade, horn_gradient};
 
 /// The slope class of a directional slope, given increasing edges (degrees).
 /// Classes are numbered so the class containing 0° is 0, negative downhill; values beyond the
@@ -34,7 +34,7 @@ mod tests {
 
     #[test]
     fn paper_classes() {
-        let e = crate::config::d_edges();
+        let e = crate::config::paper::slope_edges_deg();
         assert_eq!(slope_classes(&e), vec![-3, -2, -1, 0, 1, 2, 3]);
         assert_eq!(slope_class(-50.0, &e), -3);
         assert_eq!(slope_class(-15.0, &e), -2);

@@ -99,6 +99,19 @@ pub fn directional_slope_deg(dz_dx: f64, dz_dy: f64, heading_deg: f64) -> f64 {
     (dz_dx * h.sin() + dz_dy * h.cos()).atan().to_degrees()
 }
 
+/// Hillshade in [0, 1] of cell `i` (sun from the north-west, 45° high).
+pub fn hillshade(grad: &Gradient, i: usize) -> f64 {
+    // Vertical exaggeration 2 so gentle relief still reads.
+    let (p, q) = (2.0 * grad.dz_dx[i] as f64, 2.0 * grad.dz_dy[i] as f64);
+    if !p.is_finite() || !q.is_finite() {
+        return 0.5;
+    }
+    let (az, alt) = (315f64.to_radians(), 45f64.to_radians());
+    let l = (az.sin() * alt.cos(), az.cos() * alt.cos(), alt.sin());
+    let norm = (1.0 + p * p + q * q).sqrt();
+    ((-p * l.0 - q * l.1 + l.2) / norm).clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

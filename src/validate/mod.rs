@@ -256,11 +256,23 @@ pub fn score(
         .collect()
 }
 
-/// Combined error over all segments of a split: (vs actual, vs predicted).
-pub fn combined(scores: &[SegmentScore]) -> (f64, f64) {
+/// Combined error over all segments of a split, as the ratio of the summed costs.
+pub fn combined(scores: &[SegmentScore]) -> CombinedError {
     let a: f64 = scores.iter().map(|s| s.actual).sum();
     let p: f64 = scores.iter().map(|s| s.predicted).sum();
-    (relative(a, p, a), relative(a, p, p))
+    CombinedError {
+        vs_actual: relative(a, p, a),
+        vs_predicted: relative(a, p, p),
+    }
+}
+
+/// The combined error of a set of segments, both readings (fractions, NaN without segments).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CombinedError {
+    /// |ΣC_a − ΣC_p| / ΣC_a.
+    pub vs_actual: f64,
+    /// |ΣC_a − ΣC_p| / ΣC_p.
+    pub vs_predicted: f64,
 }
 
 #[cfg(test)]

@@ -1,0 +1,108 @@
+//! `locomap features`: locomotion features of one recording, one row per grid time.
+
+use super::Global;
+use locomap::Error;
+use locomap::config::{AngleUnit, TimeUnit};
+use locomap::recording::ReadOptions;
+use locomap::run::single::{FeaturesJob, features};
+use std::path::PathBuf;
+
+/// Flags of `locomap features`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// GNSS file (CSV or Parquet): t, lat, lon, alt.
+    #[arg(long)]
+    gnss: PathBuf,
+    /// IMU file (CSV or Parquet): t, gx, gy, gz, ax, ay, az [, roll].
+    #[arg(long)]
+    imu: PathBuf,
+    /// Operator interventions (CSV or Parquet: t_start, t_end [, reason]).
+    #[arg(long)]
+    interventions: Option<PathBuf>,
+    /// Platform config (window, features, GMM); the method's defaults without it.
+    #[arg(long)]
+    platform: Option<PathBuf>,
+    /// Site config: positions in its CRS. Without it: UTM of the first fix's zone.
+    #[arg(long)]
+    site: Option<PathBuf>,
+    /// Unit of the time columns.
+    #[arg(long, value_enum, default_value = "s")]
+    time_unit: TimeUnitArg,
+    /// Unit of the gyro (and roll) columns.
+    #[arg(long, value_enum, default_value = "rad")]
+    gyro_unit: GyroUnitArg,
+    /// A column with another name: CANONICAL=NAME, e.g. --column t=time --column gx=wx.
+    #[arg(long = "column", value_name = "CANONICAL=NAME")]
+    columns: Vec<String>,
+    /// Output samples (.csv or .parquet).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum TimeUnitArg {
+    S,
+    Ns,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum GyroUnitArg {
+    Rad,
+    Deg,
+}
+
+/// Extracts, cleans and writes the samples, then prints what was read and kept.
+pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
+    let mut options = ReadOptions {
+        time_unit: match a.time_unit {
+            TimeUnitArg::S => TimeUnit::S,
+            TimeUnitArg::Ns => TimeUnit::Ns,
+        },
+        gyro_unit: match a.gyro_unit {
+            GyroUnitArg::Rad => AngleUnit::Rad,
+            GyroUnitArg::Deg => AngleUnit::Deg,
+        },
+        ..Default::default()
+    };
+    for c in &a.columns {
+        let Some((canonical, name)) = c.split_once('=') else {
+            return Err(Error::Flag {
+                flag: "--column".into(),
+                message: format!("`{c}`: expected CANONICAL=NAME, e.g. t=time"),
+            });
+        };
+        options
+            .columns
+            .insert(canonical.trim().into(), name.trim().into());
+    }
+    let spinner = crate::progress::spinner(g.quiet, "features");
+    let rec = features(
+        FeaturesJob {
+            gnss: &a.gnss,
+            imu: &a.imu,
+            interventions: a.interventions.as_deref(),
+            platform: a.platform.as_deref(),
+            site: a.site.as_deref(),
+            options,
+            out: &a.out,
+        },
+        &|step| spinner.set_message(step.to_string()),
+    )?;
+    spinner.finish_and_clear();
+    if !g.quiet {
+        println!(
+            "{}: {} (EPSG:{}; GNSS {} rows, {} repeated times, {} gaps; IMU {} rows, {} repeated times, {} gaps; {} interventions)",
+            a.out.display(),
+            locomap::pipeline::summary_line(&rec.samples),
+            rec.epsg,
+            rec.gnss.rows,
+            rec.gnss.duplicate_times,
+            rec.gnss.gaps.len(),
+            rec.imu.rows,
+            rec.imu.duplicate_times,
+            rec.imu.gaps.len(),
+            rec.interventions
+        );
+    }
+    Ok(())
+}

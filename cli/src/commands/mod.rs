@@ -1,0 +1,109 @@
+//! One file per subcommand: its flags (a clap `Args` struct) and an `exec` that turns them
+//! into the library's options, calls one library function and prints what it returned.
+
+mod check;
+mod compare;
+mod demo;
+mod features;
+mod map;
+mod plan;
+mod run;
+mod simulate;
+mod table;
+mod terrain;
+mod validate;
+
+use clap::Subcommand;
+use locomap::Error;
+
+/// Flags every subcommand takes.
+#[derive(clap::Args)]
+pub struct Global {
+    /// Print less (errors only), no progress bars.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// Print more: a line per stage and platform as it finishes (run, demo).
+    #[arg(short, long, global = true)]
+    pub verbose: bool,
+}
+
+/// The subcommands.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Write the simulated demo world (site, recordings, expert paths, ground truth).
+    ///
+    /// Example: locomap simulate --out /tmp/world --seed 42
+    Simulate(simulate::Args),
+    /// Generate the demo world if it is missing, then run the demo run config.
+    Demo(demo::Args),
+    /// Locomotion features from a GNSS + IMU recording: one row per grid time.
+    ///
+    /// Writes t, x, y, heading_deg, speed_mps, sal (or sparc), stability, dropped (empty, or
+    /// gap / intervention / gmm_gnss / gmm_imu).
+    ///
+    /// Example: locomap features --gnss recordings/sample/gnss.csv --imu recordings/sample/imu.csv
+    /// --platform platforms/tracked.toml --site rasters/seetal/site.toml --out /tmp/samples.csv
+    Features(features::Args),
+    /// Horn slope, aspect and gradient bands of a DEM (for inspection in QGIS).
+    ///
+    /// Writes a tiled GeoTIFF with bands slope_deg, aspect_deg, dz_dx, dz_dy.
+    ///
+    /// Example: locomap terrain --dem rasters/seetal/dem.tif --out /tmp/terrain.tif
+    Terrain(terrain::Args),
+    /// Build a platform's cost table from its recordings (or fill a hand-edited one).
+    ///
+    /// Example: locomap table --config demo.toml --platform tracked --out cost_tables/tracked
+    #[command(args_conflicts_with_subcommands = true)]
+    Table(table::Args),
+    /// Validate a platform's cost table on held-out path segments (paper Table 7), with
+    /// repeated hold-outs.
+    ///
+    /// Writes validation.csv, validation_repeats.csv and validation_<k>.png.
+    ///
+    /// Example: locomap validate --config demo.toml --platform tracked
+    Validate(validate::Args),
+    /// Layered, direction-dependent cost map: one Float32 band per heading plus max_uphill.
+    ///
+    /// Example: locomap map --site rasters/seetal/site.toml --table cost_tables/tracked/cost_table.json
+    /// --out /tmp/tracked_layers.tif
+    Map(map::Args),
+    /// A* route on a layered cost map.
+    ///
+    /// Example: locomap plan --map out/demo/tracked/layers.tif --from 469163,5215971
+    /// --to 470105,5216601 --out /tmp/route.geojson
+    Plan(plan::Args),
+    /// Compare a planned route with expert paths: lengths, costs, Fréchet distance, cost APE.
+    ///
+    /// Example: locomap compare --map out/demo/tracked/layers.tif --planned /tmp/route.geojson
+    /// --experts recordings/tracked/experts/expert_1.geojson --out /tmp/routes.csv
+    Compare(compare::Args),
+    /// Run every platform of a run config through every stage (cost table, validation, layered
+    /// map, planned routes, expert comparison), platforms in parallel, and write the report.
+    ///
+    /// Outputs appear only when every platform succeeded: <output>/<platform>/,
+    /// <cost_tables>/<platform>/, <output>/report.html, report.md and summary.json.
+    ///
+    /// Example: locomap run --config demo.toml --out /tmp/run
+    Run(run::Args),
+    /// Check configs without running anything (platform, site or run config).
+    Check(check::Args),
+}
+
+impl Command {
+    /// Runs the subcommand.
+    pub fn exec(self, g: &Global) -> Result<(), Error> {
+        match self {
+            Command::Simulate(a) => simulate::exec(a, g),
+            Command::Demo(a) => demo::exec(a, g),
+            Command::Features(a) => features::exec(a, g),
+            Command::Terrain(a) => terrain::exec(a, g),
+            Command::Table(a) => table::exec(a, g),
+            Command::Validate(a) => validate::exec(a, g),
+            Command::Map(a) => map::exec(a, g),
+            Command::Plan(a) => plan::exec(a, g),
+            Command::Compare(a) => compare::exec(a, g),
+            Command::Run(a) => run::exec(a, g),
+            Command::Check(a) => check::exec(a, g),
+        }
+    }
+}

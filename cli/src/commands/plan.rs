@@ -1,0 +1,104 @@
+//! `locomap plan`: an A* route on a layered cost map.
+
+use super::Global;
+use locomap::Error;
+use locomap::plan::PlanOptions;
+use locomap::run::single::{PlanJob, plan};
+use std::path::PathBuf;
+
+/// Flags of `locomap plan`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Layered map from `locomap map` (or any single-band cost raster).
+    #[arg(long)]
+    map: PathBuf,
+    /// Start X,Y (in the map's CRS, or in --crs).
+    #[arg(long, allow_hyphen_values = true)]
+    from: String,
+    /// Goal X,Y.
+    #[arg(long, allow_hyphen_values = true)]
+    to: String,
+    /// CRS of --from/--to, e.g. EPSG:4326 (then X = lon, Y = lat).
+    #[arg(long)]
+    crs: Option<String>,
+    /// 8 or 16 neighbours (16 adds knight moves).
+    #[arg(long, default_value_t = 8)]
+    neighbours: usize,
+    /// Cells at or above this cost are never entered.
+    #[arg(long, default_value_t = 1.0)]
+    impassable: f64,
+    /// Extra cost per metre, preferring shorter routes.
+    #[arg(long, default_value_t = 0.0)]
+    distance_weight: f64,
+    /// Move a start or goal on an impassable cell to the nearest passable one within 50 cells
+    /// (and say so).
+    #[arg(long)]
+    snap: bool,
+    /// Also write the route in WGS84 lon/lat here.
+    #[arg(long)]
+    wgs84: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Output GeoJSON (LineString in the map's CRS).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// "X,Y" as two finite numbers.
+fn parse_xy(flag: &str, s: &str) -> Result<(f64, f64), Error> {
+    let bad = || Error::Flag {
+        flag: flag.into(),
+        message: format!("`{s}`: expected X,Y (two numbers separated by a comma)"),
+    };
+    let (x, y) = s.split_once(',').ok_or_else(bad)?;
+    let (x, y): (f64, f64) = (
+        x.trim().parse().map_err(|_| bad())?,
+        y.trim().parse().map_err(|_| bad())?,
+    );
+    if !x.is_finite() || !y.is_finite() {
+        return Err(bad());
+    }
+    Ok((x, y))
+}
+
+/// Plans, writes the route and prints its length, cost and search effort.
+pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
+    let r = plan(PlanJob {
+        map: &a.map,
+        from: parse_xy("--from", &a.from)?,
+        to: parse_xy("--to", &a.to)?,
+        crs: a.crs.as_deref(),
+        options: PlanOptions {
+            neighbours: a.neighbours,
+            impassable: a.impassable,
+            distance_weight: a.distance_weight,
+        },
+        snap: a.snap,
+        wgs84: a.wgs84.as_deref(),
+        out: &a.out,
+    })?;
+    if !g.quiet {
+        for s in &r.snapped {
+            eprintln!("locomap plan: {s}");
+        }
+    }
+    if a.json {
+        let summary: serde_json::Map<String, serde_json::Value> = r
+            .properties
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.clone()))
+            .collect();
+        println!("{}", serde_json::Value::Object(summary));
+    } else if !g.quiet {
+        println!(
+            "{}: route of {:.0} m, cost {:.2}, {} nodes expanded ({} neighbours)",
+            a.out.display(),
+            r.route.length_m,
+            r.route.cost,
+            r.route.expanded,
+            a.neighbours
+        );
+    }
+    Ok(())
+}

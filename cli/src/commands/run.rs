@@ -1,0 +1,63 @@
+//! `locomap run`: every platform of a run config through every stage, and the report.
+
+use super::Global;
+use locomap::Error;
+use locomap::summary::RunSummary;
+use std::path::PathBuf;
+
+/// Flags of `locomap run`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Run config (see docs/formats.md).
+    #[arg(long)]
+    config: PathBuf,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// The flags `run` and `demo` share.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Write every output under this folder (<out>/<platform>/, <out>/cost_tables/) instead of
+    /// the run config's output and cost_tables.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the run summary as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Run at most N platforms at a time (default: all; lower it when memory is short).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    jobs: Option<u16>,
+}
+
+impl RunArgs {
+    /// The library's run options from these flags.
+    pub fn options(self, g: &Global) -> locomap::run::RunOptions {
+        locomap::run::RunOptions {
+            out: self.out,
+            progress: !g.quiet,
+            verbose: g.verbose,
+            jobs: self.jobs.map(usize::from),
+        }
+    }
+}
+
+/// Runs the config and prints the summary.
+pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
+    let json = a.run.json;
+    let s = locomap::run::run(&a.config, &a.run.options(g))?;
+    print_summary(&s, json, g.quiet);
+    Ok(())
+}
+
+/// The summary as JSON, or as the end-of-run table unless quiet.
+pub fn print_summary(s: &RunSummary, json: bool, quiet: bool) {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(s).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+        );
+    } else if !quiet {
+        print!("{}", locomap::summary::summary_table(s));
+    }
+}

@@ -1,0 +1,65 @@
+//! `locomap simulate`: write the simulated demo world.
+
+use super::Global;
+use locomap::Error;
+use locomap_sim::WorldSummary;
+use std::path::{Path, PathBuf};
+
+/// Flags of `locomap simulate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Output folder (created if missing; existing files are replaced atomically).
+    #[arg(long)]
+    out: PathBuf,
+    /// Seed of every random choice; the same seed gives byte-identical files.
+    #[arg(long, default_value_t = 42)]
+    seed: u64,
+    /// Skip the full-length Parquet recordings (rasters, samples, truth and experts only).
+    #[arg(long)]
+    no_recordings: bool,
+}
+
+/// Writes the world and prints what it holds.
+pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
+    let s = locomap_sim::simulate(&a.out, a.seed, !a.no_recordings)?;
+    if !g.quiet {
+        print_world(&a.out, &s);
+    }
+    Ok(())
+}
+
+/// The world's site statistics and one line per recording.
+pub fn print_world(out: &Path, s: &WorldSummary) {
+    println!("world written to {}", out.display());
+    println!(
+        "  site: {} x {} cells of {} m, EPSG:{}, mean slope {:.1} deg, {:.0} % steeper than 15 deg, max {:.1} deg",
+        s.grid.cols,
+        s.grid.rows,
+        s.grid.cell_m,
+        s.grid.epsg,
+        s.mean_slope_deg,
+        100.0 * s.share_steeper_15,
+        s.max_slope_deg
+    );
+    let shares: Vec<String> = s
+        .land_cover_share
+        .iter()
+        .map(|(a, f)| format!("{a} {:.1}%", 100.0 * f))
+        .collect();
+    println!("  land cover: {}", shares.join(", "));
+    for r in &s.recordings {
+        println!(
+            "  {:<10} {}: {:>6.0} m in {:>5.0} s, {} GNSS / {} IMU rows, {} interventions, {} attempts, {} backtracks{}",
+            r.platform,
+            r.route,
+            r.length_m,
+            r.duration_s,
+            r.gnss_rows,
+            r.imu_rows,
+            r.interventions,
+            r.attempts,
+            r.backtracks,
+            if r.cut_short { ", cut short" } else { "" }
+        );
+    }
+}

@@ -1,0 +1,107 @@
+//! `locomap table` (a platform's cost table from its recordings) and `locomap table fill`
+//! (fill a hand-edited table by the same rules).
+
+use super::Global;
+use locomap::Error;
+use locomap::run::single::{TableOutputs, fill_table, table_or_validation};
+use locomap::table::{CostTable, FillRules};
+use std::path::PathBuf;
+
+/// Flags of `locomap table`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    action: Option<Action>,
+    /// Run config naming the site, the platform config and its recordings.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Platform name in the run config.
+    #[arg(long)]
+    platform: Option<String>,
+    /// Output folder (default: the run config's cost_tables/<platform>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(clap::Subcommand)]
+enum Action {
+    /// Fill the unknown cells of a hand-edited table by the same rules and provenance.
+    ///
+    /// Input: long CSV with land_cover (abbreviation or code), slope_class, cost (empty =
+    /// unknown) and optionally provenance and slope_min_deg/slope_max_deg (the class edges;
+    /// the paper's without them).
+    ///
+    /// Example: locomap table fill --in partial.csv --out filled.csv --site rasters/seetal/site.toml
+    Fill {
+        /// Partial table (long CSV or Parquet).
+        #[arg(long = "in")]
+        input: PathBuf,
+        /// Filled table (CSV with the cost_table.csv columns).
+        #[arg(long)]
+        out: PathBuf,
+        /// Site config: its legend names the land covers, blocked ones become 1.
+        #[arg(long)]
+        site: Option<PathBuf>,
+        /// Never extrapolate; classes past the last known one get the fallback cost.
+        #[arg(long)]
+        no_extrapolate: bool,
+        /// Cost of classes nothing else fills.
+        #[arg(long, default_value_t = 1.0)]
+        fallback: f64,
+    },
+}
+
+/// "measured 12, interpolated 3, ..." of a table.
+pub fn provenance_line(t: &CostTable) -> String {
+    t.provenance_counts()
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(p, n)| format!("{} {n}", p.as_str()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Builds and writes the table (or fills one) and prints its provenance counts.
+pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
+    if let Some(Action::Fill {
+        input,
+        out,
+        site,
+        no_extrapolate,
+        fallback,
+    }) = a.action
+    {
+        let rules = FillRules {
+            extrapolate: !no_extrapolate,
+            fallback_cost: fallback,
+        };
+        let filled = fill_table(&input, &out, site.as_deref(), rules)?;
+        if !g.quiet {
+            println!("{}: {}", out.display(), provenance_line(&filled));
+        }
+        return Ok(());
+    }
+    let (Some(config), Some(platform)) = (a.config, a.platform) else {
+        return Err(Error::Flag {
+            flag: "--config/--platform".into(),
+            message: "`locomap table` needs --config RUN.toml and --platform NAME (or the `fill` subcommand)".into(),
+        });
+    };
+    let r = table_or_validation(&config, &platform, a.out.as_deref(), TableOutputs::Table)?;
+    if !g.quiet {
+        let c = &r.table.data.classify;
+        println!(
+            "{platform}: {}; classified {}, off the rasters {}, on nodata {}",
+            locomap::pipeline::summary_line(&r.table.data.samples),
+            c.classified,
+            c.off_raster,
+            c.nodata
+        );
+        println!(
+            "{platform}: cost table written to {} ({})",
+            r.dir.display(),
+            provenance_line(&r.table.table)
+        );
+    }
+    Ok(())
+}

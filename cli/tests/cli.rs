@@ -1,0 +1,507 @@
+//! The `locomap` binary: exit codes and messages for bad configs and inputs, and each subcommand on the demo.
+
+use std::process::Command;
+
+fn locomap() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_locomap"))
+}
+
+/// Runs `locomap check PATH`, asserts exit code 1 and returns stderr.
+fn check_exit_1(path: &std::path::Path) -> String {
+    let out = locomap()
+        .args(["check", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn bad_platform_config_names_file_and_key_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let pdir = dir.path().join("platforms");
+    std::fs::create_dir_all(&pdir).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/.."),
+        "/platforms/tracked.toml"
+    ))
+    .unwrap();
+    let bad = text.replace(
+        "velocity = 1.0\nsmoothness = 0.5",
+        "velocity = 12.0\nsmoothness = 0.5",
+    );
+    let path = pdir.join("tracked.toml");
+    std::fs::write(&path, bad).unwrap();
+    let err = check_exit_1(&path);
+    assert!(
+        err.contains("tracked.toml") && err.contains("cost.profiles.balanced.velocity = 12"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn unknown_key_in_site_config_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("site.toml");
+    std::fs::write(&path, "[site]\nname = \"x\"\ndem = \"d.tif\"\nland_cover = \"l.tif\"\ncrs = \"EPSG:32633\"\nresolution = 2\n").unwrap();
+    let err = check_exit_1(&path);
+    assert!(
+        err.contains("site.toml") && err.contains("resolution") && err.contains("line 6"),
+        "{err}"
+    );
+}
+
+#[test]
+fn committed_configs_are_valid() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let out = locomap()
+        .current_dir(root)
+        .args(["check", "demo.toml"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn run_refuses_a_config_whose_recording_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../demo.toml"))
+        .unwrap()
+        .replace("route1_gnss.parquet", "route1_gnss_missing.parquet");
+    // Paths in a run config are relative to it: point them back at the repository.
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let text = text
+        .replace("\"rasters/", &format!("\"{root}/rasters/"))
+        .replace("\"recordings/", &format!("\"{root}/recordings/"))
+        .replace("\"platforms/", &format!("\"{root}/platforms/"));
+    let cfg = dir.path().join("run.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let out = locomap()
+        .args(["run", "--config", cfg.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("route1_gnss_missing.parquet"), "{err}");
+    assert!(!dir.path().join("out").exists(), "nothing written");
+}
+
+#[test]
+fn missing_config_file_is_an_io_error_naming_it() {
+    let out = locomap()
+        .args(["check", "/nonexistent/platforms/x.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(4));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/platforms/x.toml"));
+}
+
+/// The repository root (the demo inputs live there).
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+
+#[test]
+fn features_on_the_sample_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("samples.parquet");
+    let out = locomap()
+        .current_dir(ROOT)
+        .args([
+            "features",
+            "--gnss",
+            "recordings/sample/gnss.csv",
+            "--imu",
+            "recordings/sample/imu.parquet",
+            "--platform",
+            "platforms/tracked.toml",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("kept")
+            && stdout.contains("of 119 samples")
+            && stdout.contains("EPSG:32633"),
+        "{stdout}"
+    );
+    let cols =
+        locomap::io::columns::read_numeric_columns(&out_path, &["t", "x", "y", "speed_mps"], &[])
+            .unwrap();
+    assert_eq!(cols.required[0].len(), 119);
+    // The sample drives in UTM 33N around 469 km E, 5216 km N.
+    assert!(
+        (cols.required[1][0] - 469_150.0).abs() < 2_000.0
+            && (cols.required[2][0] - 5_215_700.0).abs() < 2_000.0
+    );
+}
+
+#[test]
+fn features_refuses_bad_input_without_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let gnss = std::fs::read_to_string(format!("{ROOT}/recordings/sample/gnss.csv")).unwrap();
+    let mut lines: Vec<String> = gnss.lines().map(String::from).collect();
+    lines[40] = lines[40].replacen(",47.", ",forty-seven.", 1);
+    let bad = dir.path().join("gnss.csv");
+    std::fs::write(&bad, lines.join("\n")).unwrap();
+    let out_path = dir.path().join("samples.csv");
+    let out = locomap()
+        .args([
+            "features",
+            "--gnss",
+            bad.to_str().unwrap(),
+            "--imu",
+            &format!("{ROOT}/recordings/sample/imu.csv"),
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("gnss.csv") && err.contains("row 40 (line 41)") && err.contains("`lat`"),
+        "{err}"
+    );
+    assert!(!out_path.exists());
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no partial files"
+    );
+}
+
+#[test]
+fn table_fill_completes_a_hand_edited_table() {
+    // The paper's Table 6 LV column: −1 → 0.28 and 0 → 0.42 give −2 → 0.14 and −3 → 0.00.
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("partial.csv");
+    std::fs::write(
+        &input,
+        "land_cover,slope_class,cost\nLV,-1,0.28\nLV,0,0.42\nLV,1,\nL,0,\nNF,0,0.5\nNF,2,0.7\n",
+    )
+    .unwrap();
+    let out_path = dir.path().join("filled.csv");
+    let out = locomap()
+        .current_dir(ROOT)
+        .args([
+            "table",
+            "fill",
+            "--in",
+            input.to_str().unwrap(),
+            "--out",
+            out_path.to_str().unwrap(),
+            "--site",
+            "rasters/seetal/site.toml",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&out_path).unwrap();
+    let row = |lc: &str, sc: i32| -> String {
+        text.lines()
+            .find(|l| {
+                l.starts_with(&format!("{lc},")) && l.split(',').nth(2) == Some(&sc.to_string())
+            })
+            .unwrap()
+            .to_string()
+    };
+    assert!(
+        row("LV", -2).contains(",0.1400,extrapolated,"),
+        "{}",
+        row("LV", -2)
+    );
+    assert!(
+        row("LV", -3).contains(",0.0000,extrapolated,"),
+        "{}",
+        row("LV", -3)
+    );
+    assert!(row("LV", 0).contains(",0.4200,measured,"));
+    assert!(row("NF", 1).contains(",0.6000,interpolated,"));
+    assert!(
+        row("L", 0).contains(",1.0000,blocked,"),
+        "the site says the lake is blocked"
+    );
+    assert!(row("HV", 0).contains(",1.0000,fallback,"), "never measured");
+
+    // A cost outside [0, 1] names the file, row and column.
+    std::fs::write(&input, "land_cover,slope_class,cost\nLV,-1,1.8\n").unwrap();
+    let out = locomap()
+        .args([
+            "table",
+            "fill",
+            "--in",
+            input.to_str().unwrap(),
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        err.contains("partial.csv") && err.contains("row 1 (line 2), column `cost`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn terrain_writes_four_named_bands() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("terrain.tif");
+    let out = locomap()
+        .current_dir(ROOT)
+        .args([
+            "terrain",
+            "--dem",
+            "rasters/seetal/dem.tif",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        locomap::io::geotiff::band_descriptions(&out_path).unwrap(),
+        ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"]
+    );
+}
+
+#[test]
+fn table_names_the_platforms_it_knows() {
+    let out = locomap()
+        .current_dir(ROOT)
+        .args(["table", "--config", "demo.toml", "--platform", "hovercraft"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("`hovercraft` is not in the run config")
+            && err.contains("tracked, wheeled, legged, ackermann"),
+        "{err}"
+    );
+}
+
+#[test]
+fn terrain_refuses_a_geographic_dem_unless_asked_to_reproject() {
+    let dir = tempfile::tempdir().unwrap();
+    let geo = dir.path().join("dem_wgs84.tif");
+    let warp = Command::new("gdalwarp")
+        .args([
+            "-q",
+            "-t_srs",
+            "EPSG:4326",
+            &format!("{ROOT}/rasters/seetal/dem.tif"),
+        ])
+        .arg(&geo)
+        .status()
+        .expect("gdalwarp (gdal-bin) is installed by scripts/setup.sh");
+    assert!(warp.success());
+    let out_path = dir.path().join("terrain.tif");
+    let run = |extra: &[&str]| {
+        let mut c = locomap();
+        c.args([
+            "terrain",
+            "--dem",
+            geo.to_str().unwrap(),
+            "--out",
+            out_path.to_str().unwrap(),
+        ]);
+        c.args(extra);
+        c.output().unwrap()
+    };
+    let refused = run(&[]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("dem_wgs84.tif") && err.contains("not in a projected CRS"),
+        "{err}"
+    );
+    assert!(!out_path.exists());
+    let warped = run(&["--reproject"]);
+    assert!(
+        warped.status.success(),
+        "{}",
+        String::from_utf8_lossy(&warped.stderr)
+    );
+    let slope = locomap::io::geotiff::read_band::<f32>(&out_path, 1).unwrap();
+    assert_eq!(
+        slope.grid.epsg, 32633,
+        "warped into the UTM zone of the DEM's centre"
+    );
+}
+
+#[test]
+fn map_writes_heading_layers_and_a_preview() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("layers.tif");
+    let out = locomap()
+        .current_dir(ROOT)
+        .args([
+            "map",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--table",
+            "cost_tables/legged/cost_table.csv",
+            "--headings",
+            "4",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        locomap::io::geotiff::band_descriptions(&out_path).unwrap(),
+        ["N", "E", "S", "W", "max_uphill"]
+    );
+    assert!(dir.path().join("layers.png").is_file());
+    let bad = locomap()
+        .current_dir(ROOT)
+        .args([
+            "map",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--table",
+            "cost_tables/legged/cost_table.json",
+            "--headings",
+            "6",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--headings: 6: expected 4, 8 or 16"));
+}
+
+#[test]
+fn plan_and_compare_on_a_demo_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let layers = dir.path().join("layers.tif");
+    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
+    let out = run(&[
+        "map",
+        "--site",
+        "rasters/seetal/site.toml",
+        "--table",
+        "cost_tables/wheeled/cost_table.json",
+        "--out",
+        layers.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let route = dir.path().join("route.geojson");
+    let ll = dir.path().join("route_wgs84.geojson");
+    let out = run(&[
+        "plan",
+        "--map",
+        layers.to_str().unwrap(),
+        "--from",
+        "469163,5215971",
+        "--to",
+        "469600,5216300",
+        "--wgs84",
+        ll.to_str().unwrap(),
+        "--json",
+        "--out",
+        route.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert!(
+        summary["length_m"].as_f64().unwrap() > 500.0 && summary["cost"].as_f64().unwrap() > 0.0
+    );
+    use locomap::plan::geojson_io::read_line_on;
+    let grid = locomap::plan::LayeredMap::read(&layers).unwrap().grid;
+    let line = read_line_on(&route, &grid).unwrap();
+    assert_eq!(line.reprojected_from, None);
+    let line = line.points;
+    assert!((line[0].0 - 469163.0).abs() < 2.0 && (line[0].1 - 5215971.0).abs() < 2.0);
+    let raw: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ll).unwrap()).unwrap();
+    let first = &raw["features"][0]["geometry"]["coordinates"][0];
+    assert!((first[0].as_f64().unwrap() - 14.6).abs() < 0.05);
+    assert!((first[1].as_f64().unwrap() - 47.1).abs() < 0.05);
+    // The lon/lat copy read onto the map comes back to the same place.
+    let back = read_line_on(&ll, &grid).unwrap();
+    assert_eq!(back.reprojected_from, Some(4326));
+    assert!(
+        (back.points[0].0 - line[0].0).abs() < 0.5 && (back.points[0].1 - line[0].1).abs() < 0.5
+    );
+    // Compare the route with itself and an expert: zero Fréchet and APE for itself.
+    let table = dir.path().join("routes.csv");
+    let out = run(&[
+        "compare",
+        "--map",
+        layers.to_str().unwrap(),
+        "--planned",
+        route.to_str().unwrap(),
+        "--experts",
+        route.to_str().unwrap(),
+        "recordings/wheeled/experts/expert_1.geojson",
+        "--png",
+        dir.path().join("routes.png").to_str().unwrap(),
+        "--out",
+        table.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.path().join("routes.png").is_file());
+    let text = std::fs::read_to_string(&table).unwrap();
+    let self_row = text.lines().nth(2).unwrap();
+    assert!(
+        self_row.starts_with("route,") && self_row.ends_with(",0.0,0.00,0"),
+        "{self_row}"
+    );
+    // A goal outside the map is a flag error; a start in the lake says where to go instead.
+    let out = run(&[
+        "plan",
+        "--map",
+        layers.to_str().unwrap(),
+        "--from",
+        "469163,5215971",
+        "--to",
+        "0,0",
+        "--out",
+        route.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--to: (0.0, 0.0) is outside the map"));
+}

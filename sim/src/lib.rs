@@ -1,0 +1,184 @@
+//! The embedded demo world: `locomap simulate --out DIR --seed N` writes a simulated alpine
+//! site, four simulated platforms' recordings, expert paths and ground truth, deterministically.
+//!
+//! See `docs/demo.md` for how the world is built and why it is a fair test of the method.
+
+pub mod drive;
+pub mod experts;
+pub mod grid_search;
+pub mod noise;
+pub mod platforms;
+pub mod sensors;
+pub mod site;
+pub mod truth;
+pub mod write;
+
+use locomap::error::{Error, Result};
+use locomap::io::geotiff::GridSpec;
+use locomap::terrain::horn_gradient;
+use locomap::terrain::slope::Gradient;
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use std::path::Path;
+
+pub use write::{DEMO_SITE, write_world};
+
+/// Standard normal draw shared by the synthesisers.
+pub(crate) fn sensors_gauss(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    use rand_distr::Distribution;
+    rand_distr::StandardNormal.sample(rng)
+}
+
+/// Centre of the simulated site (WGS84): the Seetal Alps, like the paper's test area.
+pub const CENTRE_LAT: f64 = 47.1;
+pub const CENTRE_LON: f64 = 14.6;
+/// UTM 33N.
+pub const EPSG: u32 = 32633;
+
+/// What `simulate` produced, for the summary line and the tests.
+#[derive(Debug, Clone)]
+pub struct WorldSummary {
+    pub grid: GridSpec,
+    pub mean_slope_deg: f64,
+    pub share_steeper_15: f64,
+    pub max_slope_deg: f64,
+    pub land_cover_share: Vec<(String, f64)>,
+    pub recordings: Vec<RecordingSummary>,
+}
+
+/// One recording's key numbers.
+#[derive(Debug, Clone)]
+pub struct RecordingSummary {
+    pub platform: String,
+    pub route: String,
+    pub length_m: f64,
+    pub duration_s: f64,
+    pub gnss_rows: usize,
+    pub imu_rows: usize,
+    pub interventions: usize,
+    pub attempts: usize,
+    pub backtracks: usize,
+    pub cut_short: bool,
+}
+
+/// The grid of the demo site: 1000 × 1000 cells of 2 m centred on (47.1° N, 14.6° E) in UTM 33N.
+pub fn demo_grid() -> Result<GridSpec> {
+    let (x, y) = locomap::geo_crs::wgs84_to(EPSG, &[(CENTRE_LON, CENTRE_LAT)])
+        .map_err(|e| Error::Invalid(format!("PROJ could not place the demo site: {e}")))?[0];
+    let half = site::SIZE as f64 * site::CELL_M / 2.0;
+    Ok(GridSpec {
+        min_x: ((x - half) / 10.0).round() * 10.0,
+        max_y: ((y + half) / 10.0).round() * 10.0,
+        cell_m: site::CELL_M,
+        cols: site::SIZE,
+        rows: site::SIZE,
+        epsg: EPSG,
+    })
+}
+
+/// Builds the world for `seed` and writes it under `out` (see `write::write_world` for the layout).
+pub fn simulate(out: &Path, seed: u64, full_recordings: bool) -> Result<WorldSummary> {
+    let grid = demo_grid()?;
+    let site = site::build(seed, grid);
+    let grad = horn_gradient(&site.dem, grid.cols, grid.rows, grid.cell_m, None);
+    let routes = planned_routes(&site, &grad);
+    let behaviours = platforms::all();
+    let drives: Vec<Vec<drive::Drive>> = behaviours
+        .par_iter()
+        .enumerate()
+        .map(|(pi, b)| {
+            routes
+                .iter()
+                .enumerate()
+                .map(|(ri, wps)| {
+                    let mut rng = Xoshiro256PlusPlus::seed_from_u64(noise::mix64(
+                        seed ^ ((pi as u64) << 16) ^ ri as u64,
+                    ));
+                    let t0 = 1_690_000_000.0 + 86_400.0 * pi as f64 + 7_200.0 * ri as f64;
+                    drive::drive(&site, &grad, b, wps, t0, &mut rng)
+                })
+                .collect()
+        })
+        .collect();
+    write_world(
+        out,
+        seed,
+        &site,
+        &grad,
+        &behaviours,
+        &routes,
+        &drives,
+        full_recordings,
+    )
+}
+
+/// The two planned recording routes (local metres), shared by all platforms like the paper's
+/// Route 1 (forest, pasture, roads) and Route 2 (alpine: high vegetation, meadows, shrubs).
+pub fn planned_routes(s: &site::Site, grad: &Gradient) -> Vec<Vec<(f64, f64)>> {
+    use site::code::*;
+    let p = s.places;
+    let near =
+        |class: u8, (u, v): (f64, f64)| find_near(s, grad, class, (u, v), 160.0).unwrap_or((u, v));
+    let (vil, hut, alp) = (p.village, p.hut, p.alpine_pasture);
+    let route1 = vec![
+        near(RO, (vil.0, vil.1 - 260.0)),
+        near(NF, (vil.0 + 230.0, vil.1 - 200.0)),
+        near(NF, (vil.0 + 420.0, vil.1 - 60.0)),
+        near(LV, (vil.0 + 300.0, vil.1 + 120.0)),
+        near(NF, (vil.0 + 520.0, vil.1 + 180.0)),
+        near(RO, (hut.0 - 150.0, hut.1 - 40.0)),
+        near(LV, (vil.0 + 260.0, vil.1 + 420.0)),
+        near(NF, (vil.0 + 120.0, vil.1 + 250.0)),
+        near(RO, (vil.0, vil.1 + 120.0)),
+        near(RO, (vil.0, vil.1 - 200.0)),
+    ];
+    let route2 = vec![
+        near(DR, (alp.0 - 40.0, alp.1 - 10.0)),
+        near(HV, (hut.0 + 160.0, hut.1 + 90.0)),
+        near(AM, (alp.0 - 120.0, alp.1 - 80.0)),
+        near(MV, (alp.0 + 60.0, alp.1 - 160.0)),
+        near(DV, (alp.0 + 200.0, alp.1 - 40.0)),
+        near(SL, (alp.0 + 150.0, alp.1 + 150.0)),
+        near(AM, (alp.0 + 40.0, alp.1 + 260.0)),
+        near(HV, (alp.0 - 160.0, alp.1 + 150.0)),
+        near(P, (alp.0 + 100.0, alp.1 + 60.0)),
+        near(DR, (alp.0 - 40.0, alp.1 - 10.0)),
+    ];
+    vec![route1, route2]
+}
+
+/// Steepest ground [deg] a planner puts a waypoint on: never on an embankment or a crag.
+pub const MAX_WAYPOINT_SLOPE_DEG: f32 = 20.0;
+
+/// The cell of `class` nearest to `at` within `radius` metres whose slope is at most
+/// [`MAX_WAYPOINT_SLOPE_DEG`] (ties broken by index).
+pub fn find_near(
+    s: &site::Site,
+    grad: &Gradient,
+    class: u8,
+    at: (f64, f64),
+    radius: f64,
+) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, usize)> = None;
+    let r = (radius / site::CELL_M) as i64;
+    let c0 = drive::cell_index(s, at.0.clamp(1.0, 1999.0), at.1.clamp(1.0, 1999.0))?;
+    let (cc, rr) = ((c0 % s.grid.cols) as i64, (c0 / s.grid.cols) as i64);
+    for dr in -r..=r {
+        for dc in -r..=r {
+            let (c, rw) = (cc + dc, rr + dr);
+            if c < 0 || rw < 0 || c >= s.grid.cols as i64 || rw >= s.grid.rows as i64 {
+                continue;
+            }
+            let i = rw as usize * s.grid.cols + c as usize;
+            if s.land_cover[i] != class || grad.slope_deg(i) > MAX_WAYPOINT_SLOPE_DEG {
+                continue;
+            }
+            let d = (dc * dc + dr * dr) as f64;
+            if best.is_none_or(|(bd, bi)| d < bd || (d == bd && i < bi)) {
+                best = Some((d, i));
+            }
+        }
+    }
+    best.map(|(_, i)| drive::cell_uv(s, i))
+}

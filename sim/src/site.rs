@@ -1,0 +1,750 @@
+//! The simulated alpine site: a 2 km × 2 km DEM at 2 m with a valley floor, a river and a lake,
+//! a long east slope with spurs, gullies and a cliff band, graded roads and paths, a village,
+//! a hut, a fenced pasture, and a land-cover map with the paper's 17 classes.
+
+use super::grid_search::astar;
+use super::noise::{fbm, value};
+use locomap::config::LegendEntry;
+use locomap::io::geotiff::GridSpec;
+use locomap::terrain::horn_gradient;
+
+/// Cell size of the simulated rasters (m).
+pub const CELL_M: f64 = 2.0;
+/// Columns and rows of the simulated rasters.
+pub const SIZE: usize = 1000;
+
+/// Land-cover codes of the simulated site (the paper's Fig. 3c classes).
+pub mod code {
+    pub const NF: u8 = 1;
+    pub const SL: u8 = 2;
+    pub const DR: u8 = 3;
+    pub const P: u8 = 4;
+    pub const RO: u8 = 5;
+    pub const AM: u8 = 6;
+    pub const DV: u8 = 7;
+    pub const LV: u8 = 8;
+    pub const MV: u8 = 9;
+    pub const HV: u8 = 10;
+    pub const RI: u8 = 11;
+    pub const L: u8 = 12;
+    pub const B: u8 = 13;
+    pub const WR: u8 = 14;
+    pub const S: u8 = 15;
+    pub const C: u8 = 16;
+    pub const F: u8 = 17;
+}
+
+/// The legend of the simulated site: ten traversable classes and seven blocked ones.
+pub fn legend() -> Vec<LegendEntry> {
+    let e = |code: u8, abbr: &str, name: &str, blocked: bool, color: &str| LegendEntry {
+        code,
+        abbr: abbr.into(),
+        name: name.into(),
+        blocked,
+        color: color.into(),
+    };
+    vec![
+        e(code::NF, "NF", "Natural forest", false, "#1f5f2a"),
+        e(code::SL, "SL", "Shrubland", false, "#7a9a3a"),
+        e(code::DR, "DR", "Dirt road", false, "#b08850"),
+        e(code::P, "P", "Path", false, "#d9b98c"),
+        e(code::RO, "RO", "Road (paved)", false, "#5a5a5a"),
+        e(code::AM, "AM", "Alpine meadow", false, "#b5d96a"),
+        e(code::DV, "DV", "Dry vegetation", false, "#d8cf7a"),
+        e(code::LV, "LV", "Low vegetation (pasture)", false, "#9fe08a"),
+        e(code::MV, "MV", "Medium vegetation", false, "#5fae57"),
+        e(
+            code::HV,
+            "HV",
+            "High vegetation (dwarf pine)",
+            false,
+            "#2f8a4a",
+        ),
+        e(code::RI, "RI", "River", true, "#2a6fdb"),
+        e(code::L, "L", "Lake", true, "#1c4fa8"),
+        e(code::B, "B", "Building", true, "#c0392b"),
+        e(code::WR, "WR", "Wetland and reed", true, "#5fb8b0"),
+        e(code::S, "S", "Scree and boulder field", true, "#a7a29a"),
+        e(code::C, "C", "Cliff and rock face", true, "#4a3f3a"),
+        e(code::F, "F", "Fence", true, "#ff7f00"),
+    ]
+}
+
+/// One laid-out road or path: its land cover and its centre line (local metres).
+pub struct Way {
+    pub code: u8,
+    pub name: &'static str,
+    pub line: Vec<(f64, f64)>,
+}
+
+/// The generated site.
+pub struct Site {
+    pub grid: GridSpec,
+    pub dem: Vec<f32>,
+    pub land_cover: Vec<u8>,
+    pub ways: Vec<Way>,
+    /// Named places (local metres) the recording routes and expert tasks are built around.
+    pub places: Places,
+}
+
+/// Landmarks of the site in local metres (u east, v north from the south-west corner).
+#[derive(Clone, Copy, Debug)]
+pub struct Places {
+    pub village: (f64, f64),
+    pub hut: (f64, f64),
+    pub alpine_pasture: (f64, f64),
+    pub summit: (f64, f64),
+    pub lake: (f64, f64),
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Geometry of the valley shared by the generators.
+struct Valley {
+    seed: u64,
+}
+
+impl Valley {
+    /// u of the valley axis at northing v.
+    fn axis(&self, v: f64) -> f64 {
+        420.0
+            + 70.0 * (std::f64::consts::TAU * v / 1700.0 + 0.6).sin()
+            + 25.0 * value(self.seed ^ 11, 0.0, v, 400.0)
+    }
+    /// u of the river at v.
+    fn river(&self, v: f64) -> f64 {
+        self.axis(v) - 25.0 + 9.0 * (v / 55.0).sin()
+    }
+    /// Valley-floor elevation at v (the river flows south).
+    fn floor(&self, v: f64) -> f64 {
+        1150.0 + 0.018 * v
+    }
+}
+
+/// Cumulative rise of a slope profile: θ(d) ramps up from the floor edge, eases off near the top.
+fn rise_table(
+    len: usize,
+    max_deg: f64,
+    ramp_m: f64,
+    ease_from: f64,
+    ease_to: f64,
+    ease: f64,
+) -> Vec<f64> {
+    let mut t = Vec::with_capacity(len);
+    let mut z = 0.0;
+    for d in 0..len {
+        let d = d as f64;
+        let theta =
+            max_deg * smoothstep(0.0, ramp_m, d) * (1.0 - ease * smoothstep(ease_from, ease_to, d));
+        z += theta.to_radians().tan();
+        t.push(z);
+    }
+    t
+}
+
+fn lookup(t: &[f64], d: f64) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let i = d.floor() as usize;
+    if i + 1 >= t.len() {
+        return t[t.len() - 1];
+    }
+    let f = d - i as f64;
+    t[i] * (1.0 - f) + t[i + 1] * f
+}
+
+/// Builds the whole site for `seed` on `grid` (1000 × 1000 cells of 2 m).
+pub fn build(seed: u64, grid: GridSpec) -> Site {
+    let (cols, rows) = (grid.cols, grid.rows);
+    let n = cols * rows;
+    let valley = Valley { seed };
+    let uv = |i: usize| -> (f64, f64) {
+        let (c, r) = (i % cols, i / cols);
+        (
+            (c as f64 + 0.5) * CELL_M,
+            ((rows - 1 - r) as f64 + 0.5) * CELL_M,
+        )
+    };
+    let half_floor = 110.0;
+    let east = rise_table(2100, 25.0, 160.0, 900.0, 1500.0, 0.4);
+    let west = rise_table(600, 22.0, 90.0, 250.0, 450.0, 0.3);
+
+    // --- relief ------------------------------------------------------------------------------
+    let lake_c = (valley.axis(1520.0) + 5.0, 1520.0);
+    let lake_level = valley.floor(1520.0) - 0.6;
+    let in_lake = |u: f64, v: f64| {
+        let (du, dv) = ((u - lake_c.0) / 85.0, (v - lake_c.1) / 150.0);
+        du * du + dv * dv + 0.25 * value(seed ^ 21, u, v, 60.0) < 1.0
+    };
+    let mut z: Vec<f64> = (0..n)
+        .map(|i| {
+            let (u, v) = uv(i);
+            let ax = valley.axis(v);
+            let d = u - ax;
+            let floor = valley.floor(v) + 0.02 * (u - valley.river(v)).abs().min(200.0);
+            let (rise, up) = if d > half_floor {
+                (lookup(&east, d - half_floor), d - half_floor)
+            } else if d < -half_floor {
+                (lookup(&west, -d - half_floor), -d - half_floor)
+            } else {
+                (0.0, 0.0)
+            };
+            // Spurs and gullies running down the slope, deeper higher up.
+            let warp = 140.0 * fbm(seed ^ 31, u, v, 700.0, 2);
+            let spur_amp = 15.0 * smoothstep(40.0, 420.0, up);
+            let spurs = spur_amp * (std::f64::consts::TAU * (v + warp) / 330.0).cos();
+            // A cliff band on part of the upper east slope.
+            let cliff_mask = smoothstep(0.05, 0.25, fbm(seed ^ 41, 0.0, v, 500.0, 2));
+            let cliff_at = 1230.0 + 40.0 * value(seed ^ 43, 0.0, v, 200.0);
+            let cliff = if d > half_floor {
+                10.0 * cliff_mask * smoothstep(-7.0, 7.0, up - cliff_at)
+            } else {
+                0.0
+            };
+            let relief = 16.0 * fbm(seed ^ 51, u, v, 520.0, 4) * smoothstep(0.0, 150.0, up);
+            let micro = 0.35 * fbm(seed ^ 61, u, v, 14.0, 2);
+            floor + rise + spurs + cliff + relief + micro
+        })
+        .collect();
+
+    // Lake: flat water, a shore just above it.
+    for (i, zi) in z.iter_mut().enumerate() {
+        let (u, v) = uv(i);
+        if in_lake(u, v) {
+            *zi = lake_level;
+        }
+    }
+    // River: a channel 1.5 m below the floor, 8 m wide.
+    let mut land_cover = vec![0u8; n];
+    for (i, zi) in z.iter_mut().enumerate() {
+        let (u, v) = uv(i);
+        if in_lake(u, v) {
+            land_cover[i] = code::L;
+            continue;
+        }
+        let dr = (u - valley.river(v)).abs();
+        if dr < 4.0 {
+            *zi = valley.floor(v) - 1.5;
+            land_cover[i] = code::RI;
+        } else if dr < 9.0 {
+            let t = (dr - 4.0) / 5.0;
+            *zi = (valley.floor(v) - 1.5) * (1.0 - t) + *zi * t;
+        }
+    }
+
+    // --- places ------------------------------------------------------------------------------
+    let village = (valley.axis(620.0) + 75.0, 620.0);
+    let hut = (valley.axis(980.0) + 110.0 + 560.0, 980.0);
+    let alpine_pasture = (valley.axis(1250.0) + 110.0 + 1010.0, 1250.0);
+    let summit = (1960.0, 1620.0);
+    let places = Places {
+        village,
+        hut,
+        alpine_pasture,
+        summit,
+        lake: lake_c,
+    };
+
+    // Natural slope (before roads are cut in), for cliffs and scree.
+    let natural: Vec<f32> = z.iter().map(|&v| v as f32).collect();
+    let natural_slope = horn_gradient(&natural, cols, rows, CELL_M, None);
+    drop(natural);
+
+    // --- ways --------------------------------------------------------------------------------
+    let cell_of = |(u, v): (f64, f64)| -> usize {
+        let c = ((u / CELL_M).floor() as usize).min(cols - 1);
+        let r = rows - 1 - ((v / CELL_M).floor() as usize).min(rows - 1);
+        r * cols + c
+    };
+    let mut ways = Vec::new();
+    let mut route = |z: &mut Vec<f64>,
+                     lc: &mut Vec<u8>,
+                     code: u8,
+                     name: &'static str,
+                     pts: &[(f64, f64)],
+                     max_grade: f64,
+                     half_w: f64| {
+        let mut line: Vec<(f64, f64)> = Vec::new();
+        for w in pts.windows(2) {
+            let (a, b) = (cell_of(w[0]), cell_of(w[1]));
+            let zz = &*z;
+            let lcc = &*lc;
+            let path = astar(cols, rows, CELL_M, a, b, true, 1.0, |p, q, dist| {
+                if lcc[q] == code::L || lcc[q] == code::B {
+                    return None;
+                }
+                let grade = (zz[q] - zz[p]).abs() / dist;
+                let over = ((grade - max_grade * 0.85) / 0.02).max(0.0);
+                let water = if lcc[q] == code::RI { 40.0 } else { 0.0 };
+                Some(dist * (1.0 + 3.0 * over * over) + water)
+            });
+            if let Some(path) = path {
+                let start = if line.is_empty() { 0 } else { 1 };
+                line.extend(path[start..].iter().map(|&i| uv(i)));
+            }
+        }
+        let line = smooth_line(&line, 4);
+        grade_way(z, cols, rows, &line, half_w);
+        burn_way(lc, cols, rows, &line, half_w, code);
+        ways.push(Way { code, name, line });
+    };
+
+    let south = (valley.axis(4.0) + 55.0, 4.0);
+    let north = (valley.axis(1996.0) + 55.0, 1996.0);
+    route(
+        &mut z,
+        &mut land_cover,
+        code::RO,
+        "valley road",
+        &[south, village, north],
+        0.08,
+        2.6,
+    );
+    route(
+        &mut z,
+        &mut land_cover,
+        code::RO,
+        "hut road",
+        &[village, hut],
+        0.12,
+        2.4,
+    );
+    route(
+        &mut z,
+        &mut land_cover,
+        code::DR,
+        "alpine track",
+        &[hut, alpine_pasture],
+        0.12,
+        1.8,
+    );
+    route(
+        &mut z,
+        &mut land_cover,
+        code::P,
+        "summit path",
+        &[alpine_pasture, summit],
+        0.25,
+        1.0,
+    );
+    let south_spur = (valley.axis(250.0) + 110.0 + 420.0, 250.0);
+    route(
+        &mut z,
+        &mut land_cover,
+        code::P,
+        "traverse path",
+        &[hut, south_spur, (valley.axis(120.0) + 60.0, 120.0)],
+        0.2,
+        1.0,
+    );
+    let west_top = (60.0, 1900.0);
+    route(
+        &mut z,
+        &mut land_cover,
+        code::P,
+        "west path",
+        &[(valley.axis(1800.0) + 55.0, 1800.0), west_top],
+        0.2,
+        1.0,
+    );
+    route(
+        &mut z,
+        &mut land_cover,
+        code::DR,
+        "farm track",
+        &[
+            (valley.axis(300.0) + 55.0, 300.0),
+            (valley.axis(420.0) + 300.0, 420.0),
+        ],
+        0.12,
+        1.8,
+    );
+
+    // --- buildings ---------------------------------------------------------------------------
+    let mut pads: Vec<(f64, f64, f64, f64)> = Vec::new(); // centre u, v, half sizes
+    for k in 0..11 {
+        let h = super::noise::mix64(seed ^ (1000 + k));
+        let du = 28.0 + (h % 60) as f64;
+        let dv = -120.0 + ((h >> 8) % 240) as f64;
+        let (hu, hv) = (5.0 + ((h >> 16) % 5) as f64, 4.0 + ((h >> 24) % 5) as f64);
+        pads.push((village.0 + du, village.1 + dv, hu, hv));
+    }
+    pads.push((hut.0 + 14.0, hut.1 + 10.0, 6.0, 4.0));
+    pads.push((alpine_pasture.0 - 16.0, alpine_pasture.1 + 12.0, 5.0, 4.0));
+    for &(cu, cv, hu, hv) in &pads {
+        let cells: Vec<usize> = (0..n)
+            .filter(|&i| {
+                let (u, v) = uv(i);
+                (u - cu).abs() <= hu && (v - cv).abs() <= hv
+            })
+            .collect();
+        if cells.iter().any(|&i| {
+            matches!(
+                land_cover[i],
+                code::RO | code::DR | code::P | code::RI | code::L
+            )
+        }) {
+            continue;
+        }
+        let mean = cells.iter().map(|&i| z[i]).sum::<f64>() / cells.len().max(1) as f64;
+        for &i in &cells {
+            z[i] = mean;
+            land_cover[i] = code::B;
+        }
+    }
+
+    // --- fenced pasture ----------------------------------------------------------------------
+    let fu = valley.axis(1050.0) + 150.0;
+    let fence = [
+        (fu, 930.0),
+        (fu + 260.0, 915.0),
+        (fu + 300.0, 1190.0),
+        (fu + 20.0, 1210.0),
+        (fu, 930.0),
+    ];
+    for w in fence.windows(2) {
+        let (a, b) = (cell_of(w[0]), cell_of(w[1]));
+        for i in line_cells_4(a, b, cols) {
+            if !matches!(land_cover[i], code::RO | code::DR | code::P) {
+                land_cover[i] = code::F;
+            }
+        }
+    }
+    let fence_poly = fence;
+
+    // --- soften artificial embankments -------------------------------------------------------
+    // Where cut and fill made the ground steeper than 38° but nature did not, relax the DEM
+    // towards its neighbours (a few diffusion sweeps), as earthworks settle into the slope.
+    for _ in 0..200 {
+        let zf: Vec<f32> = z.iter().map(|&v| v as f32).collect();
+        let g = horn_gradient(&zf, cols, rows, CELL_M, None);
+        let mut changed = 0;
+        for r in 1..rows - 1 {
+            for c in 1..cols - 1 {
+                let i = r * cols + c;
+                if g.slope_deg(i) > 38.0
+                    && natural_slope.slope_deg(i) < 40.0
+                    && !matches!(land_cover[i], code::B | code::L | code::RI)
+                {
+                    let m = (z[i - 1] + z[i + 1] + z[i - cols] + z[i + cols]) / 4.0;
+                    z[i] = 0.3 * z[i] + 0.7 * m;
+                    changed += 1;
+                }
+            }
+        }
+        if changed == 0 {
+            break;
+        }
+    }
+
+    // --- land cover --------------------------------------------------------------------------
+    let zf: Vec<f32> = z
+        .iter()
+        .map(|&v| ((v * 100.0).round() / 100.0) as f32)
+        .collect();
+    let g = horn_gradient(&zf, cols, rows, CELL_M, None);
+    let slope: Vec<f32> = (0..n).map(|i| g.slope_deg(i)).collect();
+    let treeline = |u: f64, v: f64| 1560.0 + 70.0 * fbm(seed ^ 71, u, v, 400.0, 3);
+    for i in 0..n {
+        if land_cover[i] != 0 {
+            continue;
+        }
+        let (u, v) = uv(i);
+        let s = natural_slope.slope_deg(i) as f64;
+        if s > 40.0 {
+            land_cover[i] = code::C;
+        } else if (in_lake_shore(u, v, lake_c) && value(seed ^ 81, u, v, 25.0) > -0.2 && s < 6.0)
+            || ((u - valley.river(v)).abs() < 16.0
+                && value(seed ^ 83, u, v, 40.0) > 0.45
+                && s < 8.0)
+        {
+            // Wetland reed on the lake shore and in patches along the river.
+            land_cover[i] = code::WR;
+        } else if z[i] > treeline(u, v) + 100.0 && s > 27.0 && value(seed ^ 85, u, v, 60.0) > -0.1 {
+            land_cover[i] = code::S;
+        }
+    }
+    let inside_fence = |u: f64, v: f64| point_in_polygon(u, v, &fence_poly);
+    // Scores for the quantile allocation: smooth fields so classes form coherent patches.
+    let free: Vec<usize> = (0..n).filter(|&i| land_cover[i] == 0).collect();
+    let zfloor = |v: f64| valley.floor(v);
+    type Score<'a> = Box<dyn Fn(usize) -> f64 + 'a>;
+    let allocation: Vec<(u8, f64, Score)> = vec![
+        (
+            code::LV,
+            0.13,
+            Box::new(|i| {
+                let (u, v) = uv(i);
+                let fenced = if inside_fence(u, v) { 3.0 } else { 0.0 };
+                fenced - (z[i] - zfloor(v)) / 90.0 - slope[i] as f64 / 18.0
+                    + 0.8 * fbm(seed ^ 91, u, v, 220.0, 3)
+            }),
+        ),
+        (
+            code::NF,
+            0.21,
+            Box::new(|i| {
+                let (u, v) = uv(i);
+                -(z[i] - treeline(u, v)) / 70.0 + 1.3 * fbm(seed ^ 93, u, v, 260.0, 3)
+                    - if z[i] > treeline(u, v) { 3.0 } else { 0.0 }
+            }),
+        ),
+        (
+            code::HV,
+            0.18,
+            Box::new(|i| {
+                let (u, v) = uv(i);
+                -(z[i] - treeline(u, v) - 110.0).abs() / 110.0
+                    + 0.9 * fbm(seed ^ 95, u, v, 180.0, 3)
+            }),
+        ),
+        (
+            code::AM,
+            0.13,
+            Box::new(|i| {
+                let (u, v) = uv(i);
+                (z[i] - treeline(u, v)) / 140.0 - (slope[i] as f64 - 18.0).abs() / 25.0
+                    + 0.7 * fbm(seed ^ 97, u, v, 200.0, 3)
+            }),
+        ),
+        (
+            code::DV,
+            0.065,
+            Box::new(|i| {
+                let (u, v) = uv(i);
+                let south = -(g.aspect_deg(i) as f64).to_radians().cos();
+                south * slope[i] as f64 / 25.0 + 0.8 * fbm(seed ^ 99, u, v, 150.0, 3)
+            }),
+        ),
+        (
+            code::MV,
+            0.085,
+            Box::new(|i| {
+                let (u, v) = uv(i);
+                fbm(seed ^ 101, u, v, 160.0, 3)
+            }),
+        ),
+    ];
+    let mut remaining = free;
+    for (class, share, score) in &allocation {
+        let want = ((*share * n as f64) as usize).min(remaining.len());
+        let mut scored: Vec<(f64, usize)> = remaining.iter().map(|&i| (score(i), i)).collect();
+        scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        for &(_, i) in &scored[..want] {
+            land_cover[i] = *class;
+        }
+        remaining = scored[want..].iter().map(|&(_, i)| i).collect();
+        remaining.sort_unstable();
+    }
+    for i in remaining {
+        land_cover[i] = code::SL;
+    }
+
+    Site {
+        grid,
+        dem: zf,
+        land_cover,
+        ways,
+        places,
+    }
+}
+
+fn in_lake_shore(u: f64, v: f64, c: (f64, f64)) -> bool {
+    let (du, dv) = ((u - c.0) / 115.0, (v - c.1) / 185.0);
+    du * du + dv * dv < 1.0
+}
+
+/// Even-odd point-in-polygon test.
+pub fn point_in_polygon(x: f64, y: f64, poly: &[(f64, f64)]) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    let mut j = n - 1;
+    for i in 0..n {
+        let (xi, yi) = poly[i];
+        let (xj, yj) = poly[j];
+        if (yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
+/// Cells of a 4-connected line from cell a to cell b (no diagonal leaks).
+fn line_cells_4(a: usize, b: usize, cols: usize) -> Vec<usize> {
+    let (mut c, mut r) = ((a % cols) as i64, (a / cols) as i64);
+    let (c1, r1) = ((b % cols) as i64, (b / cols) as i64);
+    let (dc, dr) = ((c1 - c).abs(), (r1 - r).abs());
+    let (sc, sr) = ((c1 - c).signum(), (r1 - r).signum());
+    let mut err = dc - dr;
+    let mut out = vec![(r * cols as i64 + c) as usize];
+    while c != c1 || r != r1 {
+        if 2 * err > -dr && (2 * err >= dc || r == r1) && c != c1 {
+            err -= dr;
+            c += sc;
+        } else {
+            err += dc;
+            r += sr;
+        }
+        out.push((r * cols as i64 + c) as usize);
+    }
+    out
+}
+
+/// Moving-average smoothing of a polyline (keeps the end points).
+pub fn smooth_line(line: &[(f64, f64)], half: usize) -> Vec<(f64, f64)> {
+    if line.len() < 3 {
+        return line.to_vec();
+    }
+    (0..line.len())
+        .map(|i| {
+            if i == 0 || i == line.len() - 1 {
+                return line[i];
+            }
+            let h = half.min(i).min(line.len() - 1 - i);
+            let s = &line[i - h..=i + h];
+            let k = s.len() as f64;
+            (
+                s.iter().map(|p| p.0).sum::<f64>() / k,
+                s.iter().map(|p| p.1).sum::<f64>() / k,
+            )
+        })
+        .collect()
+}
+
+/// Resamples a polyline at `step` metres.
+pub fn densify(line: &[(f64, f64)], step: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    if line.is_empty() {
+        return out;
+    }
+    out.push(line[0]);
+    let mut carry = 0.0;
+    for w in line.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let mut s = step - carry;
+        while s <= len {
+            let t = s / len;
+            out.push((a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)));
+            s += step;
+        }
+        carry = len - (s - step);
+    }
+    if let (Some(&last), Some(&end)) = (out.last(), line.last())
+        && (last.0 - end.0).hypot(last.1 - end.1) > 1e-6
+    {
+        out.push(end);
+    }
+    out
+}
+
+fn local_cell(u: f64, v: f64, cols: usize, rows: usize) -> Option<(usize, usize)> {
+    let c = (u / CELL_M).floor();
+    let r = rows as f64 - 1.0 - (v / CELL_M).floor();
+    if c < 0.0 || r < 0.0 || c >= cols as f64 || r >= rows as f64 {
+        None
+    } else {
+        Some((c as usize, r as usize))
+    }
+}
+
+/// Cuts and fills the DEM along a way so its grade stays within `max_grade` where the terrain
+/// allows: the elevation profile is smoothed, grade-limited, and blended in over a shoulder.
+/// Widest embankment [m] a graded way gets on either side.
+const MAX_SHOULDER_M: f64 = 24.0;
+
+fn grade_way(z: &mut [f64], cols: usize, rows: usize, line: &[(f64, f64)], half_w: f64) {
+    let outer = half_w + MAX_SHOULDER_M;
+    let pts = densify(line, 1.0);
+    if pts.len() < 2 {
+        return;
+    }
+    let sample = |u: f64, v: f64| {
+        local_cell(u, v, cols, rows)
+            .map(|(c, r)| z[r * cols + c])
+            .unwrap_or(0.0)
+    };
+    let raw: Vec<f64> = pts.iter().map(|&(u, v)| sample(u, v)).collect();
+    let k = 15usize;
+    let prof: Vec<f64> = (0..raw.len())
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(k), (i + k).min(raw.len() - 1));
+            raw[a..=b].iter().sum::<f64>() / (b - a + 1) as f64
+        })
+        .collect();
+    let mut nearest: std::collections::HashMap<usize, (f64, f64)> =
+        std::collections::HashMap::new();
+    let reach = (outer / CELL_M).ceil() as i64 + 1;
+    for (p, &(u, v)) in pts.iter().enumerate() {
+        let Some((c0, r0)) = local_cell(u, v, cols, rows) else {
+            continue;
+        };
+        for dr in -reach..=reach {
+            for dc in -reach..=reach {
+                let (c, r) = (c0 as i64 + dc, r0 as i64 + dr);
+                if c < 0 || r < 0 || c >= cols as i64 || r >= rows as i64 {
+                    continue;
+                }
+                let i = r as usize * cols + c as usize;
+                let (cu, cv) = (
+                    (c as f64 + 0.5) * CELL_M,
+                    ((rows as i64 - 1 - r) as f64 + 0.5) * CELL_M,
+                );
+                let d = (cu - u).hypot(cv - v);
+                let e = nearest.entry(i).or_insert((f64::INFINITY, 0.0));
+                if d < e.0 {
+                    *e = (d, prof[p]);
+                }
+            }
+        }
+    }
+    let mut cells: Vec<_> = nearest.into_iter().collect();
+    cells.sort_unstable_by_key(|e| e.0);
+    for (i, (d, target)) in cells {
+        // Embankments widen with the cut or fill height so they stay near 30° (smoothstep's
+        // steepest grade is 1.5 × height / width); what stays too steep is relaxed afterwards.
+        let shoulder = (2.6 * (target - z[i]).abs()).clamp(4.0, MAX_SHOULDER_M);
+        let w = 1.0 - smoothstep(half_w, half_w + shoulder, d);
+        z[i] = w * target + (1.0 - w) * z[i];
+    }
+}
+
+/// Marks the cells within `half_w` of the way's centre line (at least the cells it crosses).
+fn burn_way(lc: &mut [u8], cols: usize, rows: usize, line: &[(f64, f64)], half_w: f64, code: u8) {
+    let reach = (half_w / CELL_M).ceil() as i64;
+    for &(u, v) in &densify(line, 0.5) {
+        let Some((c0, r0)) = local_cell(u, v, cols, rows) else {
+            continue;
+        };
+        for dr in -reach..=reach {
+            for dc in -reach..=reach {
+                let (c, r) = (c0 as i64 + dc, r0 as i64 + dr);
+                if c < 0 || r < 0 || c >= cols as i64 || r >= rows as i64 {
+                    continue;
+                }
+                let (cu, cv) = (
+                    (c as f64 + 0.5) * CELL_M,
+                    ((rows as i64 - 1 - r) as f64 + 0.5) * CELL_M,
+                );
+                if (dc == 0 && dr == 0) || (cu - u).hypot(cv - v) <= half_w {
+                    let i = r as usize * cols + c as usize;
+                    // Roads win over paths, paths over tracks; nothing overwrites the lake.
+                    let rank = |k: u8| match k {
+                        code::RO => 3,
+                        code::DR => 2,
+                        code::P => 1,
+                        _ => 0,
+                    };
+                    if lc[i] != code::L && rank(code) >= rank(lc[i]) {
+                        lc[i] = code;
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,501 @@
+//! Writing the simulated world to disk: rasters + site.toml, recordings (Parquet in full, a
+//! short CSV + Parquet sample), interventions, attempts, truth tables, expert paths, platform
+//! configs, the demo run config and PNG previews. Every file is written atomically.
+
+use super::drive::{Drive, cell_index};
+use super::experts::{self, Bias};
+use super::platforms::Behaviour;
+use super::site::{self, Site, code};
+use super::truth::{self, TruthRow};
+use super::{RecordingSummary, WorldSummary};
+use locomap::error::{Error, Result};
+use locomap::io::geotiff::{Band, WriteOptions, write_bands};
+use locomap::io::write_atomic;
+use locomap::terrain::Gradient;
+use polars::prelude::*;
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Folder name of the demo site under `rasters/`.
+pub const DEMO_SITE: &str = "seetal";
+
+/// The platform configs shipped with the demo (the repository's `platforms/*.toml`).
+pub const PLATFORM_CONFIGS: [(&str, &str); 4] = [
+    ("tracked", include_str!("../../platforms/tracked.toml")),
+    ("wheeled", include_str!("../../platforms/wheeled.toml")),
+    ("legged", include_str!("../../platforms/legged.toml")),
+    ("ackermann", include_str!("../../platforms/ackermann.toml")),
+];
+
+fn round(v: f64, decimals: i32) -> f64 {
+    let m = 10f64.powi(decimals);
+    (v * m).round() / m
+}
+
+/// Writes a table of f64 columns as CSV with fixed decimals per column.
+fn csv_f64(path: &Path, names: &[&str], decimals: &[usize], rows: &[Vec<f64>]) -> Result<()> {
+    let mut s = String::with_capacity(rows.len() * 16 * names.len());
+    s.push_str(&names.join(","));
+    s.push('\n');
+    for r in rows {
+        for (k, v) in r.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{:.*}", decimals[k], v);
+        }
+        s.push('\n');
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+/// Writes a table of f64 columns as Parquet (zstd).
+fn parquet_f64(path: &Path, names: &[&str], rows: &[Vec<f64>]) -> Result<()> {
+    let cols: Vec<Column> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| Column::new((*n).into(), rows.iter().map(|r| r[k]).collect::<Vec<f64>>()))
+        .collect();
+    let mut df = DataFrame::new(rows.len(), cols)
+        .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+    let pending = locomap::io::PendingFile::new(path)?;
+    let f = std::fs::File::create(pending.path()).map_err(|e| Error::io(path, e))?;
+    ParquetWriter::new(f)
+        .with_compression(ParquetCompression::Zstd(None))
+        .finish(&mut df)
+        .map_err(|e| Error::Invalid(format!("{}: writing Parquet: {e}", path.display())))?;
+    pending.commit()
+}
+
+const GNSS_COLS: [&str; 4] = ["t", "lat", "lon", "alt"];
+const GNSS_DEC: [usize; 4] = [3, 9, 9, 3];
+const IMU_COLS: [&str; 7] = ["t", "gx", "gy", "gz", "ax", "ay", "az"];
+const IMU_DEC: [usize; 7] = [3, 6, 6, 6, 5, 5, 5];
+
+fn rounded(rows: impl Iterator<Item = Vec<f64>>, dec: &[usize]) -> Vec<Vec<f64>> {
+    rows.map(|r| {
+        r.iter()
+            .zip(dec)
+            .map(|(v, d)| round(*v, *d as i32))
+            .collect()
+    })
+    .collect()
+}
+
+/// A GeoJSON FeatureCollection with one LineString in `epsg` (legacy named CRS member, which
+/// QGIS and GDAL read) and string properties.
+pub fn geojson_line(epsg: u32, pts: &[(f64, f64)], props: &[(&str, String)]) -> String {
+    let coords: Vec<String> = pts
+        .iter()
+        .map(|p| format!("[{:.2}, {:.2}]", p.0, p.1))
+        .collect();
+    let props: Vec<String> = props
+        .iter()
+        .map(|(k, v)| format!("{:?}: {}", k, serde_json::Value::String(v.clone())))
+        .collect();
+    format!(
+        "{{\n  \"type\": \"FeatureCollection\",\n  \"crs\": {{\"type\": \"name\", \"properties\": {{\"name\": \"urn:ogc:def:crs:EPSG::{epsg}\"}}}},\n  \"features\": [\n    {{\n      \"type\": \"Feature\",\n      \"properties\": {{{}}},\n      \"geometry\": {{\"type\": \"LineString\", \"coordinates\": [{}]}}\n    }}\n  ]\n}}\n",
+        props.join(", "),
+        coords.join(", ")
+    )
+}
+
+/// Writes everything under `out`.
+#[allow(clippy::too_many_arguments)]
+pub fn write_world(
+    out: &Path,
+    seed: u64,
+    site: &Site,
+    grad: &Gradient,
+    behaviours: &[Behaviour],
+    routes: &[Vec<(f64, f64)>],
+    drives: &[Vec<Drive>],
+    full_recordings: bool,
+) -> Result<WorldSummary> {
+    let grid = site.grid;
+    let min_y = grid.max_y - grid.rows as f64 * grid.cell_m;
+    let to_xy = |u: f64, v: f64| (grid.min_x + u, min_y + v);
+    let legend = site::legend();
+
+    // --- rasters and site.toml ---------------------------------------------------------------
+    let rdir = out.join("rasters").join(DEMO_SITE);
+    let made_by = [("LOCOMAP_SOURCE", format!("locomap simulate --seed {seed}"))];
+    write_bands(
+        &rdir.join("dem.tif"),
+        &grid,
+        &[Band {
+            description: "elevation_m",
+            values: &site.dem,
+        }],
+        &WriteOptions {
+            nodata: Some(-9999.0),
+            palette: None,
+            metadata: &made_by,
+        },
+    )?;
+    let palette: Vec<(u8, u8, u8, u8)> = legend
+        .iter()
+        .map(|l| {
+            let (r, g, b) = l.rgb().unwrap_or((0, 0, 0));
+            (l.code, r, g, b)
+        })
+        .collect();
+    write_bands(
+        &rdir.join("land_cover.tif"),
+        &grid,
+        &[Band {
+            description: "land_cover_code",
+            values: &site.land_cover,
+        }],
+        &WriteOptions {
+            nodata: Some(0.0),
+            palette: Some(&palette),
+            metadata: &made_by,
+        },
+    )?;
+    let mut toml = String::new();
+    let _ = writeln!(
+        toml,
+        "# Simulated alpine site of the locomap demo (written by `locomap simulate --seed {seed}`)."
+    );
+    let _ = writeln!(
+        toml,
+        "[site]\nname = \"{DEMO_SITE}\"\ndescription = \"Simulated 2 km x 2 km alpine slope near 47.1 N, 14.6 E (Seetal Alps), 2 m cells\""
+    );
+    let _ = writeln!(
+        toml,
+        "dem = \"dem.tif\"\nland_cover = \"land_cover.tif\"\ncrs = \"EPSG:{}\"\n",
+        grid.epsg
+    );
+    for l in &legend {
+        let _ = writeln!(
+            toml,
+            "[[legend]]\ncode = {}\nabbr = \"{}\"\nname = \"{}\"\nblocked = {}\ncolor = \"{}\"\n",
+            l.code, l.abbr, l.name, l.blocked, l.color
+        );
+    }
+    write_atomic(&rdir.join("site.toml"), toml.as_bytes())?;
+
+    // --- platform configs ----------------------------------------------------------------------
+    for (name, text) in PLATFORM_CONFIGS {
+        write_atomic(
+            &out.join("platforms").join(format!("{name}.toml")),
+            text.as_bytes(),
+        )?;
+    }
+
+    // --- recordings, truth, experts --------------------------------------------------------
+    let edges = locomap::config::paper::slope_edges_deg();
+    let traversable: Vec<(u8, &str)> = legend
+        .iter()
+        .filter(|l| !l.blocked)
+        .map(|l| (l.code, l.abbr.as_str()))
+        .collect();
+    let height = |u: f64, v: f64| {
+        cell_index(site, u, v)
+            .map(|i| site.dem[i] as f64)
+            .unwrap_or(0.0)
+    };
+    let task_from = super::find_near(site, grad, code::RO, site.places.village, 100.0)
+        .unwrap_or(site.places.village);
+    let task_to = super::find_near(site, grad, code::DR, site.places.alpine_pasture, 100.0)
+        .unwrap_or(site.places.alpine_pasture);
+    let per_platform: Vec<Result<(Vec<RecordingSummary>, Vec<TruthRow>)>> = behaviours
+        .par_iter()
+        .zip(drives.par_iter())
+        .enumerate()
+        .map(|(pi, (b, ds))| {
+            let pdir = out.join("recordings").join(b.name);
+            let mut summaries = Vec::new();
+            for (ri, d) in ds.iter().enumerate() {
+                let route = format!("route{}", ri + 1);
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(super::noise::mix64(
+                    seed ^ 0xABCD ^ ((pi as u64) << 20) ^ ri as u64,
+                ));
+                let imu = super::sensors::imu(&d.states, b, &mut rng);
+                let (fixes, _dropouts) = super::sensors::gnss(&d.states, height, &mut rng);
+                let xy: Vec<(f64, f64)> = fixes.iter().map(|f| to_xy(f[1], f[2])).collect();
+                let ll = locomap::geo_crs::to_wgs84(grid.epsg, &xy)
+                    .map_err(|e| Error::gdal(&pdir, e))?;
+                let mut gnss_rows: Vec<Vec<f64>> = fixes
+                    .iter()
+                    .zip(&ll)
+                    .map(|(f, p)| vec![f[0], p.1, p.0, f[3]])
+                    .collect();
+                // Two exact duplicate rows, as loggers sometimes write them.
+                for k in [gnss_rows.len() / 3, 2 * gnss_rows.len() / 3] {
+                    if k < gnss_rows.len() {
+                        let dup = gnss_rows[k].clone();
+                        gnss_rows.insert(k, dup);
+                    }
+                }
+                let gnss_rows = rounded(gnss_rows.into_iter(), &GNSS_DEC);
+                let imu_rows = rounded(imu.iter().map(|r| r.to_vec()), &IMU_DEC);
+                if full_recordings {
+                    parquet_f64(
+                        &pdir.join(format!("{route}_gnss.parquet")),
+                        &GNSS_COLS,
+                        &gnss_rows,
+                    )?;
+                    parquet_f64(
+                        &pdir.join(format!("{route}_imu.parquet")),
+                        &IMU_COLS,
+                        &imu_rows,
+                    )?;
+                }
+                let mut iv = String::from("t_start,t_end,reason\n");
+                for i in &d.interventions {
+                    let _ = writeln!(iv, "{:.3},{:.3},{}", i.t_start, i.t_end, i.reason);
+                }
+                write_atomic(
+                    &pdir.join(format!("{route}_interventions.csv")),
+                    iv.as_bytes(),
+                )?;
+                let mut at = String::from("t,lat,lon,heading_deg,note\n");
+                let axy: Vec<(f64, f64)> = d.attempts.iter().map(|a| to_xy(a.u, a.v)).collect();
+                let all = locomap::geo_crs::to_wgs84(grid.epsg, &axy)
+                    .map_err(|e| Error::gdal(&pdir, e))?;
+                for (a, p) in d.attempts.iter().zip(&all) {
+                    let _ = writeln!(
+                        at,
+                        "{:.3},{:.9},{:.9},{:.1},{}",
+                        a.t, p.1, p.0, a.heading_deg, a.note
+                    );
+                }
+                write_atomic(&pdir.join(format!("{route}_attempts.csv")), at.as_bytes())?;
+                if pi == 0 && ri == 0 {
+                    // The committed sample: the first two minutes of the tracked platform's route 1.
+                    let sdir = out.join("recordings").join("sample");
+                    let t_end = d.states.first().map(|s| s.t + 120.0).unwrap_or(0.0);
+                    let g: Vec<Vec<f64>> =
+                        gnss_rows.iter().filter(|r| r[0] < t_end).cloned().collect();
+                    let m: Vec<Vec<f64>> =
+                        imu_rows.iter().filter(|r| r[0] < t_end).cloned().collect();
+                    csv_f64(&sdir.join("gnss.csv"), &GNSS_COLS, &GNSS_DEC, &g)?;
+                    csv_f64(&sdir.join("imu.csv"), &IMU_COLS, &IMU_DEC, &m)?;
+                    parquet_f64(&sdir.join("gnss.parquet"), &GNSS_COLS, &g)?;
+                    parquet_f64(&sdir.join("imu.parquet"), &IMU_COLS, &m)?;
+                }
+                let length_m: f64 = d
+                    .states
+                    .windows(2)
+                    .map(|w| (w[1].u - w[0].u).hypot(w[1].v - w[0].v))
+                    .sum();
+                summaries.push(RecordingSummary {
+                    platform: b.name.to_string(),
+                    route,
+                    length_m,
+                    duration_s: d.states.last().map(|s| s.t).unwrap_or(0.0)
+                        - d.states.first().map(|s| s.t).unwrap_or(0.0),
+                    gnss_rows: gnss_rows.len(),
+                    imu_rows: imu_rows.len(),
+                    interventions: d.interventions.len(),
+                    attempts: d.attempts.len(),
+                    backtracks: d.backtracks,
+                    cut_short: d.cut_short,
+                });
+            }
+            // Ground truth.
+            let rows = truth::truth(
+                b,
+                &traversable,
+                &edges,
+                [20.0, 35.0],
+                seed ^ ((pi as u64 + 1) * 0x9E37),
+            );
+            let mut t = String::from(
+                "land_cover,slope_class,traversable,speed_mps,sal,stability,windows\n",
+            );
+            for r in &rows {
+                let _ = writeln!(
+                    t,
+                    "{},{},{},{},{},{},{}",
+                    r.land_cover,
+                    r.slope_class,
+                    r.traversable,
+                    if r.traversable {
+                        format!("{:.4}", r.speed_mps)
+                    } else {
+                        String::new()
+                    },
+                    if r.traversable {
+                        format!("{:.4}", r.sal)
+                    } else {
+                        String::new()
+                    },
+                    if r.traversable {
+                        format!("{:.5}", r.stability)
+                    } else {
+                        String::new()
+                    },
+                    r.windows
+                );
+            }
+            write_atomic(&pdir.join("truth.csv"), t.as_bytes())?;
+            // Expert paths.
+            {
+                let cost = experts::provisional_costs(&rows);
+                for (ei, bias) in Bias::ALL.iter().enumerate() {
+                    let mut rng = Xoshiro256PlusPlus::seed_from_u64(
+                        seed ^ 0xE0 ^ ((pi as u64) << 12) ^ ei as u64,
+                    );
+                    let Some(line) =
+                        experts::draw(site, &cost, &edges, *bias, task_from, task_to, &mut rng)
+                    else {
+                        return Err(Error::NoResult(format!(
+                            "expert {} found no path for {}",
+                            ei + 1,
+                            b.name
+                        )));
+                    };
+                    let xy: Vec<(f64, f64)> = line.iter().map(|p| to_xy(p.0, p.1)).collect();
+                    let text = geojson_line(
+                        grid.epsg,
+                        &xy,
+                        &[
+                            ("platform", b.name.to_string()),
+                            ("expert", format!("{}", ei + 1)),
+                            ("bias", bias.describe().to_string()),
+                        ],
+                    );
+                    write_atomic(
+                        &pdir
+                            .join("experts")
+                            .join(format!("expert_{}.geojson", ei + 1)),
+                        text.as_bytes(),
+                    )?;
+                }
+            }
+            Ok((summaries, rows))
+        })
+        .collect();
+    let mut recordings = Vec::new();
+    for r in per_platform {
+        recordings.extend(r?.0);
+    }
+    for (ri, wps) in routes.iter().enumerate() {
+        let xy: Vec<(f64, f64)> = wps.iter().map(|p| to_xy(p.0, p.1)).collect();
+        let text = geojson_line(
+            grid.epsg,
+            &xy,
+            &[
+                ("route", format!("route{}", ri + 1)),
+                ("kind", "planned waypoints".into()),
+            ],
+        );
+        write_atomic(
+            &out.join("recordings")
+                .join(format!("planned_route{}.geojson", ri + 1)),
+            text.as_bytes(),
+        )?;
+    }
+
+    // --- the demo run config -------------------------------------------------------------------
+    let (fx, fy) = to_xy(task_from.0, task_from.1);
+    let (tx, ty) = to_xy(task_to.0, task_to.1);
+    let mut run = String::from(
+        "# The locomap demo: the simulated site and its four platforms (written by `locomap simulate`).\n",
+    );
+    let _ = writeln!(
+        run,
+        "site = \"rasters/{DEMO_SITE}/site.toml\"\noutput = \"out/demo\"\ncost_tables = \"cost_tables\"\n"
+    );
+    for b in behaviours {
+        let _ = writeln!(
+            run,
+            "[[platform]]\nname = \"{0}\"\nconfig = \"platforms/{0}.toml\"\ntruth = \"recordings/{0}/truth.csv\"\n",
+            b.name
+        );
+        for ri in 1..=routes.len() {
+            let _ = writeln!(
+                run,
+                "[[platform.recording]]\nname = \"route{ri}\"\ngnss = \"recordings/{0}/route{ri}_gnss.parquet\"\nimu = \"recordings/{0}/route{ri}_imu.parquet\"\ninterventions = \"recordings/{0}/route{ri}_interventions.csv\"\nattempts = \"recordings/{0}/route{ri}_attempts.csv\"\n",
+                b.name
+            );
+        }
+        let _ = writeln!(
+            run,
+            "[[platform.route]]\nname = \"village-to-alpine-pasture\"\nfrom = [{fx:.1}, {fy:.1}]\nto = [{tx:.1}, {ty:.1}]\nexperts = [{}]\n",
+            (1..=3)
+                .map(|e| format!("\"recordings/{}/experts/expert_{e}.geojson\"", b.name))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    write_atomic(&out.join("demo.toml"), run.as_bytes())?;
+
+    // --- statistics and previews -------------------------------------------------------------
+    let n = site.dem.len();
+    let slopes: Vec<f64> = (0..n).map(|i| grad.slope_deg(i) as f64).collect();
+    let mean_slope_deg = slopes.iter().sum::<f64>() / n as f64;
+    let share_steeper_15 = slopes.iter().filter(|&&s| s > 15.0).count() as f64 / n as f64;
+    let max_slope_deg = slopes.iter().cloned().fold(0.0, f64::max);
+    let land_cover_share = legend
+        .iter()
+        .map(|l| {
+            (
+                l.abbr.clone(),
+                site.land_cover.iter().filter(|&&c| c == l.code).count() as f64 / n as f64,
+            )
+        })
+        .collect();
+    let tracks: Vec<(String, Vec<(f64, f64)>)> = behaviours
+        .iter()
+        .zip(drives)
+        .flat_map(|(b, ds)| {
+            ds.iter().enumerate().map(move |(ri, d)| {
+                (
+                    format!("{} route{}", b.name, ri + 1),
+                    d.states.iter().step_by(100).map(|s| (s.u, s.v)).collect(),
+                )
+            })
+        })
+        .collect();
+    let rasters = locomap::report::preview::SiteRasters {
+        grid: site.grid,
+        dem: &site.dem,
+        land_cover: &site.land_cover,
+    };
+    locomap::report::preview::site_previews(
+        &out.join("previews"),
+        &rasters,
+        grad,
+        &legend,
+        &tracks,
+    )?;
+
+    Ok(WorldSummary {
+        grid,
+        mean_slope_deg,
+        share_steeper_15,
+        max_slope_deg,
+        land_cover_share,
+        recordings,
+    })
+}
+
+/// Paths of the recordings a run config expects, to tell whether the world must be generated.
+pub fn expected_files(root: &Path) -> Vec<PathBuf> {
+    let mut v = vec![
+        root.join("rasters").join(DEMO_SITE).join("dem.tif"),
+        root.join("demo.toml"),
+    ];
+    for (name, _) in PLATFORM_CONFIGS {
+        for r in 1..=2 {
+            v.push(
+                root.join("recordings")
+                    .join(name)
+                    .join(format!("route{r}_imu.parquet")),
+            );
+            v.push(
+                root.join("recordings")
+                    .join(name)
+                    .join(format!("route{r}_gnss.parquet")),
+            );
+        }
+    }
+    v
+}

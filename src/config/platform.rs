@@ -1,0 +1,615 @@
+//! `platforms/<name>.toml`: what a platform is and how its recordings become a cost table
+//! (window, features, GMM filter, table, cost function, map, validation). Each section has one
+//! `Default` (the paper's values from [`super::paper`]) and checks its own ranges.
+
+use super::{Checks, paper, read_toml};
+use crate::error::Result;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// How a platform moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Locomotion {
+    Tracked,
+    SkidSteer,
+    Legged,
+    DoubleAckermann,
+    Ackermann,
+    Other,
+}
+
+/// The features a cost can be built from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeatureName {
+    /// Speed over ground [m/s]; lower is worse, so it is inverted at normalisation.
+    Velocity,
+    /// Spectral arc length of the gyro signal; more negative is worse, so it is negated.
+    Smoothness,
+    /// sqrt of the roll-angle variance over the window [rad]; higher is worse.
+    Stability,
+}
+
+impl FeatureName {
+    /// All features, in table order.
+    pub const ALL: [FeatureName; 3] = [
+        FeatureName::Velocity,
+        FeatureName::Smoothness,
+        FeatureName::Stability,
+    ];
+
+    /// The name used in configs and file columns.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FeatureName::Velocity => "velocity",
+            FeatureName::Smoothness => "smoothness",
+            FeatureName::Stability => "stability",
+        }
+    }
+}
+
+/// The platform itself: what it is, for the report and for sanity checks on the data.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformInfo {
+    /// Short name used for folders and report headings.
+    pub name: String,
+    /// One line a reader understands.
+    #[serde(default)]
+    pub description: String,
+    pub locomotion: Locomotion,
+    pub mass_kg: f64,
+    pub length_m: f64,
+    pub width_m: f64,
+    #[serde(default)]
+    pub height_m: Option<f64>,
+    /// Speed limit during recording [m/s]; faster samples are flagged as implausible.
+    pub max_speed_mps: f64,
+}
+
+/// The common time grid of the features: samples every `period_s` over `[t − before_s, t + after_s]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WindowConfig {
+    /// T [s], default 1.
+    pub period_s: f64,
+    /// a [s]; T/2 when not given (read it with [`WindowConfig::before_s`]).
+    #[serde(rename = "before_s")]
+    pub before: Option<f64>,
+    /// b [s]; T/2 when not given (read it with [`WindowConfig::after_s`]).
+    #[serde(rename = "after_s")]
+    pub after: Option<f64>,
+    /// A gap is a time step longer than this many nominal sensor periods (default 3).
+    pub gap_periods: f64,
+    /// A sample whose net displacement over its window, divided by the window's duration, is
+    /// below this [m/s] is standing still and dropped as `stationary` (default 0.1).
+    pub min_speed_mps: f64,
+}
+
+impl Default for WindowConfig {
+    fn default() -> Self {
+        Self {
+            period_s: paper::PERIOD_S,
+            before: None,
+            after: None,
+            gap_periods: 3.0,
+            min_speed_mps: 0.1,
+        }
+    }
+}
+
+impl WindowConfig {
+    /// a [s]: the window's reach before its grid time (T/2 unless the config sets it).
+    pub fn before_s(&self) -> f64 {
+        self.before.unwrap_or(self.period_s / 2.0)
+    }
+
+    /// b [s]: the window's reach after its grid time (T/2 unless the config sets it).
+    pub fn after_s(&self) -> f64 {
+        self.after.unwrap_or(self.period_s / 2.0)
+    }
+}
+
+/// Which smoothness measure to compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SmoothnessMethod {
+    /// Spectral arc length over a fixed band (the paper's choice).
+    Sal,
+    /// The reference SPARC (adaptive cut-off by amplitude threshold).
+    Sparc,
+}
+
+/// Feature extraction settings.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FeatureConfig {
+    /// Features computed for this platform.
+    pub enabled: Vec<FeatureName>,
+    pub smoothness_method: SmoothnessMethod,
+    /// SAL band [Hz], default [20, 35].
+    pub sal_band_hz: [f64; 2],
+    /// SPARC low-pass cut-off [Hz], default 10.
+    pub sparc_cutoff_hz: f64,
+    /// SPARC amplitude threshold, default 0.05.
+    pub sparc_amplitude_threshold: f64,
+    /// Zero padding: FFT length 2^(ceil(log2 N) + padlevel), default 4.
+    pub padlevel: u32,
+}
+
+impl Default for FeatureConfig {
+    fn default() -> Self {
+        Self {
+            enabled: vec![
+                FeatureName::Velocity,
+                FeatureName::Smoothness,
+                FeatureName::Stability,
+            ],
+            smoothness_method: SmoothnessMethod::Sal,
+            sal_band_hz: paper::SAL_BAND_HZ,
+            sparc_cutoff_hz: 10.0,
+            sparc_amplitude_threshold: 0.05,
+            padlevel: 4,
+        }
+    }
+}
+
+/// GMM outlier filter settings (per sensor).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GmmConfig {
+    /// Mixture components G, default 1.
+    pub components: usize,
+    /// Density threshold λ, default 0.01.
+    pub density_threshold: f64,
+    /// z-score each feature before fitting, default true.
+    pub zscore: bool,
+    pub seed: u64,
+    /// Turn the filter off.
+    pub enabled: bool,
+}
+
+impl Default for GmmConfig {
+    fn default() -> Self {
+        Self {
+            components: paper::GMM_COMPONENTS,
+            density_threshold: paper::GMM_DENSITY_THRESHOLD,
+            zscore: true,
+            seed: DEFAULT_SEED,
+            enabled: true,
+        }
+    }
+}
+
+/// How bins are aggregated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Aggregate {
+    Mean,
+    Median,
+}
+
+/// How features are scaled into [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Normalisation {
+    /// Min–max over the platform's training samples (the paper's "feature scaling").
+    MinMax,
+}
+
+/// Cost table settings.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TableConfig {
+    /// ε: a bin with fewer samples is "insufficient", default 6.
+    pub min_samples: usize,
+    pub aggregate: Aggregate,
+    pub normalisation: Normalisation,
+    /// Slope-class edges [deg], increasing; classes are numbered so that the class containing 0° is 0.
+    pub slope_edges_deg: Vec<f64>,
+    /// Extrapolate along the slope axis past the last known class, default true.
+    pub extrapolate: bool,
+    /// Cost of a class that stays unknown after filling, default 1.
+    pub fallback_cost: f64,
+    /// Drop samples whose window starts or ends on another land cover than its centre
+    /// (boundary windows mix two classes), default true.
+    pub drop_mixed_land_cover: bool,
+}
+
+impl Default for TableConfig {
+    fn default() -> Self {
+        Self {
+            min_samples: paper::MIN_SAMPLES,
+            aggregate: Aggregate::Mean,
+            normalisation: Normalisation::MinMax,
+            slope_edges_deg: paper::slope_edges_deg(),
+            extrapolate: true,
+            fallback_cost: 1.0,
+            drop_mixed_land_cover: true,
+        }
+    }
+}
+
+/// Cost function settings (Eq. 6–7).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CostConfig {
+    /// Which entry of `profiles` is used.
+    pub profile: String,
+    /// Safety limit ρ per feature: a class with any L ≥ ρ costs 1. Default 0.95 each.
+    pub limits: BTreeMap<FeatureName, f64>,
+    /// Weight profiles: name → feature → weight.
+    pub profiles: BTreeMap<String, BTreeMap<FeatureName, f64>>,
+}
+
+impl Default for CostConfig {
+    fn default() -> Self {
+        Self {
+            profile: "balanced".into(),
+            limits: FeatureName::ALL
+                .iter()
+                .map(|f| (*f, paper::SAFETY_LIMIT))
+                .collect(),
+            profiles: default_profiles(),
+        }
+    }
+}
+
+impl CostConfig {
+    /// The weights of the selected profile (missing features weigh 0).
+    pub fn weights(&self) -> BTreeMap<FeatureName, f64> {
+        self.profiles
+            .get(&self.profile)
+            .cloned()
+            .unwrap_or_default()
+    }
+}
+
+/// Layered cost-map settings.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MapConfig {
+    /// Number of heading layers: 4, 8 or 16, default 8.
+    pub headings: usize,
+    /// Cells at or above this cost are never entered by the planner, default 1.
+    pub impassable_threshold: f64,
+}
+
+impl Default for MapConfig {
+    fn default() -> Self {
+        Self {
+            headings: 8,
+            impassable_threshold: 1.0,
+        }
+    }
+}
+
+/// Slope sign a validation segment must have.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SlopeSign {
+    Positive,
+    Negative,
+    None,
+    Any,
+}
+
+/// One held-out segment description, e.g. "DR, negative slope".
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentDescription {
+    pub description: String,
+    /// Land-cover abbreviations the segment's samples must all belong to.
+    pub land_covers: Vec<String>,
+    pub slope: SlopeSign,
+    /// Minimum number of distinct land covers of the set in the segment, default 1.
+    #[serde(default = "one_class")]
+    pub min_classes: usize,
+}
+
+/// Validation settings (§4.4).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ValidationConfig {
+    /// K: at most this many held-out segments, default 9.
+    pub max_segments: usize,
+    /// Maximum segment length [m], default 40.
+    pub max_length_m: f64,
+    /// Repeated hold-outs R, default 20.
+    pub repeats: usize,
+    pub seed: u64,
+    #[serde(rename = "segment")]
+    pub segments: Vec<SegmentDescription>,
+}
+
+impl Default for ValidationConfig {
+    fn default() -> Self {
+        Self {
+            max_segments: paper::MAX_SEGMENTS,
+            max_length_m: paper::MAX_SEGMENT_LENGTH_M,
+            repeats: 20,
+            seed: DEFAULT_SEED,
+            segments: Vec::new(),
+        }
+    }
+}
+
+/// `platforms/<name>.toml`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformConfig {
+    pub platform: PlatformInfo,
+    #[serde(default)]
+    pub window: WindowConfig,
+    #[serde(default)]
+    pub features: FeatureConfig,
+    #[serde(default)]
+    pub gmm: GmmConfig,
+    #[serde(default)]
+    pub table: TableConfig,
+    #[serde(default)]
+    pub cost: CostConfig,
+    #[serde(default)]
+    pub map: MapConfig,
+    #[serde(default)]
+    pub validation: ValidationConfig,
+}
+
+impl PlatformConfig {
+    /// The paper's defaults for a platform nobody described (used when `--platform` is omitted).
+    pub fn generic() -> Self {
+        Self {
+            platform: PlatformInfo {
+                name: "generic".into(),
+                description: "defaults of the method (no platform config given)".into(),
+                locomotion: Locomotion::Other,
+                mass_kg: 0.0,
+                length_m: 0.0,
+                width_m: 0.0,
+                height_m: None,
+                max_speed_mps: 0.0, // unknown: no implausible-speed check
+            },
+            window: WindowConfig::default(),
+            features: FeatureConfig::default(),
+            gmm: GmmConfig::default(),
+            table: TableConfig::default(),
+            cost: CostConfig::default(),
+            map: MapConfig::default(),
+            validation: ValidationConfig::default(),
+        }
+    }
+
+    /// Reads and validates a platform config.
+    pub fn load(path: &Path) -> Result<Self> {
+        let cfg: Self = read_toml(path)?;
+        cfg.validate(path)?;
+        Ok(cfg)
+    }
+
+    /// Checks every value against its allowed range, section by section.
+    pub fn validate(&self, path: &Path) -> Result<()> {
+        let mut c = Checks::new(path);
+        self.platform.check(&mut c);
+        self.window.check(&mut c);
+        self.features.check(&mut c);
+        self.gmm.check(&mut c);
+        self.table.check(&mut c);
+        self.cost.check(&mut c, &self.features.enabled);
+        self.map.check(&mut c);
+        self.validation.check(&mut c);
+        c.finish()
+    }
+
+    /// Number of slope classes.
+    pub fn slope_class_count(&self) -> usize {
+        self.table.slope_edges_deg.len() - 1
+    }
+}
+
+impl PlatformInfo {
+    fn check(&self, c: &mut Checks) {
+        let p = self;
+        if p.name.is_empty()
+            || !p
+                .name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-')
+        {
+            c.fail(format!(
+                "platform.name = {:?}: must be non-empty letters, digits, '_' or '-'",
+                p.name
+            ));
+        }
+        c.positive("platform.mass_kg", p.mass_kg);
+        c.positive("platform.length_m", p.length_m);
+        c.positive("platform.width_m", p.width_m);
+        if let Some(h) = p.height_m {
+            c.positive("platform.height_m", h);
+        }
+        c.range("platform.max_speed_mps", p.max_speed_mps, 0.01, 50.0);
+    }
+}
+
+impl WindowConfig {
+    fn check(&self, c: &mut Checks) {
+        let w = self;
+        c.range("window.period_s", w.period_s, 0.05, 60.0);
+        c.range("window.before_s", w.before_s(), 0.0, 60.0);
+        c.range("window.after_s", w.after_s(), 0.0, 60.0);
+        if w.before_s() + w.after_s() <= 0.0 {
+            c.fail("window.before_s + window.after_s must be > 0".into());
+        }
+        c.range("window.gap_periods", w.gap_periods, 1.0, 1000.0);
+        c.range("window.min_speed_mps", w.min_speed_mps, 0.0, 10.0);
+    }
+}
+
+impl FeatureConfig {
+    fn check(&self, c: &mut Checks) {
+        let f = self;
+        if f.enabled.is_empty() {
+            c.fail("features.enabled: at least one feature is needed".into());
+        }
+        let [lo, hi] = f.sal_band_hz;
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
+            c.fail(format!(
+                "features.sal_band_hz = [{lo}, {hi}]: must be [low, high] with 0 ≤ low < high"
+            ));
+        }
+        c.positive("features.sparc_cutoff_hz", f.sparc_cutoff_hz);
+        c.range(
+            "features.sparc_amplitude_threshold",
+            f.sparc_amplitude_threshold,
+            1e-6,
+            1.0,
+        );
+        if f.padlevel > 8 {
+            c.fail(format!(
+                "features.padlevel = {}: must be in [0, 8]",
+                f.padlevel
+            ));
+        }
+    }
+}
+
+impl GmmConfig {
+    fn check(&self, c: &mut Checks) {
+        let g = self;
+        if g.components == 0 || g.components > 16 {
+            c.fail(format!(
+                "gmm.components = {}: must be in [1, 16]",
+                g.components
+            ));
+        }
+        c.range("gmm.density_threshold", g.density_threshold, 0.0, 1.0);
+    }
+}
+
+impl TableConfig {
+    fn check(&self, c: &mut Checks) {
+        let t = self;
+        if t.min_samples == 0 {
+            c.fail("table.min_samples = 0: must be at least 1".into());
+        }
+        let e = &t.slope_edges_deg;
+        if e.len() < 3 {
+            c.fail(format!(
+                "table.slope_edges_deg has {} edges: at least 3 are needed (two classes)",
+                e.len()
+            ));
+        } else if !e.windows(2).all(|p| p[0] < p[1]) || e.iter().any(|v| !v.is_finite()) {
+            c.fail(format!(
+                "table.slope_edges_deg = {e:?}: edges must be finite and strictly increasing"
+            ));
+        } else if !(e[0] < 0.0 && e[e.len() - 1] > 0.0) || e[0] < -90.0 || e[e.len() - 1] > 90.0 {
+            c.fail(format!(
+                "table.slope_edges_deg = {e:?}: must span 0° and lie within [−90, 90]"
+            ));
+        }
+        c.range("table.fallback_cost", t.fallback_cost, 0.0, 1.0);
+    }
+}
+
+impl CostConfig {
+    fn check(&self, c: &mut Checks, enabled: &[FeatureName]) {
+        let k = self;
+        if !k.profiles.contains_key(&k.profile) {
+            c.fail(format!(
+                "cost.profile = {:?}: no such profile; defined are {:?}",
+                k.profile,
+                k.profiles.keys().collect::<Vec<_>>()
+            ));
+        }
+        for (name, weights) in &k.profiles {
+            for (feat, wv) in weights {
+                c.range(
+                    &format!("cost.profiles.{name}.{}", feat.as_str()),
+                    *wv,
+                    0.0,
+                    10.0,
+                );
+                if !enabled.contains(feat) && *wv > 0.0 && *name == k.profile {
+                    c.fail(format!(
+                        "cost.profiles.{name}.{} has weight {wv} but the feature is not in features.enabled",
+                        feat.as_str()
+                    ));
+                }
+            }
+        }
+        for (feat, lim) in &k.limits {
+            c.range(&format!("cost.limits.{}", feat.as_str()), *lim, 0.0, 1.0);
+        }
+    }
+}
+
+impl MapConfig {
+    fn check(&self, c: &mut Checks) {
+        if ![4, 8, 16].contains(&self.headings) {
+            c.fail(format!(
+                "map.headings = {}: must be 4, 8 or 16",
+                self.headings
+            ));
+        }
+        c.range(
+            "map.impassable_threshold",
+            self.impassable_threshold,
+            0.0,
+            1.0,
+        );
+    }
+}
+
+impl ValidationConfig {
+    fn check(&self, c: &mut Checks) {
+        let v = self;
+        c.range("validation.max_length_m", v.max_length_m, 1.0, 10_000.0);
+        if v.repeats == 0 {
+            c.fail("validation.repeats = 0: must be at least 1".into());
+        }
+        for (i, s) in v.segments.iter().enumerate() {
+            if s.land_covers.is_empty() {
+                c.fail(format!(
+                    "validation.segment[{i}] ({:?}): land_covers is empty",
+                    s.description
+                ));
+            }
+            if s.min_classes == 0 || s.min_classes > s.land_covers.len() {
+                c.fail(format!(
+                    "validation.segment[{i}] ({:?}): min_classes = {} must be in [1, {}]",
+                    s.description,
+                    s.min_classes,
+                    s.land_covers.len()
+                ));
+            }
+        }
+    }
+}
+
+fn one_class() -> usize {
+    1
+}
+
+/// Seed of every random choice when a config gives none.
+pub const DEFAULT_SEED: u64 = 42;
+
+/// The weight profiles: `balanced` (the paper's w = (1, 0.5)), `fast` and `smooth`.
+fn default_profiles() -> BTreeMap<String, BTreeMap<FeatureName, f64>> {
+    use FeatureName::*;
+    let mk = |v: f64, s: f64, st: f64| {
+        [(Velocity, v), (Smoothness, s), (Stability, st)]
+            .into_iter()
+            .collect()
+    };
+    [
+        (
+            "balanced".to_string(),
+            mk(paper::W_VELOCITY, paper::W_SMOOTHNESS, 0.0),
+        ),
+        ("fast".to_string(), mk(1.0, 0.1, 0.0)),
+        ("smooth".to_string(), mk(0.3, 1.0, 0.2)),
+    ]
+    .into_iter()
+    .collect()
+}

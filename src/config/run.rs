@@ -1,0 +1,196 @@
+//! Run configs (`demo.toml`): a site, its platforms, their recordings, routes and expert paths.
+
+use super::{Checks, parent_of, read_toml, resolve};
+use crate::error::Result;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Units of a recording's time column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeUnit {
+    #[default]
+    S,
+    Ns,
+}
+
+/// Units of angular columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum AngleUnit {
+    #[default]
+    Rad,
+    Deg,
+}
+
+/// One recording of a platform.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordingEntry {
+    pub name: String,
+    /// GNSS file (CSV or Parquet): t, lat, lon, alt.
+    pub gnss: PathBuf,
+    /// IMU file (CSV or Parquet): t, gx, gy, gz, ax, ay, az.
+    pub imu: PathBuf,
+    /// Operator-intervention intervals (CSV: t_start, t_end, reason).
+    #[serde(default)]
+    pub interventions: Option<PathBuf>,
+    /// "Attempted but not traversable" marks (CSV: t, lat, lon, heading_deg, note).
+    #[serde(default)]
+    pub attempts: Option<PathBuf>,
+    #[serde(default)]
+    pub time_unit: TimeUnit,
+    /// Unit of the gyro columns.
+    #[serde(default)]
+    pub gyro_unit: AngleUnit,
+    /// Column renames: canonical name → name in the file.
+    #[serde(default)]
+    pub columns: BTreeMap<String, String>,
+}
+
+/// One start/goal pair and the expert paths drawn for it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RouteEntry {
+    pub name: String,
+    /// Start [x, y] in the site CRS.
+    pub from: [f64; 2],
+    /// Goal [x, y] in the site CRS.
+    pub to: [f64; 2],
+    /// Expert paths (GeoJSON LineString in the site CRS).
+    #[serde(default)]
+    pub experts: Vec<PathBuf>,
+}
+
+/// One platform of a run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunPlatform {
+    pub name: String,
+    /// The platform config.
+    pub config: PathBuf,
+    #[serde(default, rename = "recording")]
+    pub recordings: Vec<RecordingEntry>,
+    #[serde(default, rename = "route")]
+    pub routes: Vec<RouteEntry>,
+    /// Simulator ground truth (expected raw features per class), if the data is simulated.
+    #[serde(default)]
+    pub truth: Option<PathBuf>,
+}
+
+/// A run config: a site, its platforms, their recordings, routes and expert paths.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// site.toml.
+    pub site: PathBuf,
+    /// Output folder (one sub-folder per platform and the report).
+    pub output: PathBuf,
+    /// Where cost tables go, default "cost_tables".
+    #[serde(default = "default_cost_tables")]
+    pub cost_tables: PathBuf,
+    #[serde(rename = "platform")]
+    pub platforms: Vec<RunPlatform>,
+    /// Folder of the run config; paths in it are relative to it. Not part of the file.
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+impl RunConfig {
+    /// Reads and validates a run config (file existence included).
+    pub fn load(path: &Path) -> Result<Self> {
+        let mut cfg: Self = read_toml(path)?;
+        cfg.base_dir = parent_of(path);
+        cfg.validate(path)?;
+        Ok(cfg)
+    }
+
+    /// Reads a run config together with its site config and every platform config it names,
+    /// each checked.
+    pub fn load_with_configs(path: &Path) -> Result<(Self, super::SiteConfig)> {
+        let run = Self::load(path)?;
+        let site = super::SiteConfig::load(&run.resolve(&run.site))?;
+        for p in &run.platforms {
+            super::PlatformConfig::load(&run.resolve(&p.config))?;
+        }
+        Ok((run, site))
+    }
+
+    /// Resolves a path of the config against its folder.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        resolve(&self.base_dir, p)
+    }
+
+    /// Checks names are unique and the referenced config files exist.
+    pub fn validate(&self, path: &Path) -> Result<()> {
+        let mut c = Checks::new(path);
+        if self.platforms.is_empty() {
+            c.fail("platform: at least one [[platform]] is needed".into());
+        }
+        let site = self.resolve(&self.site);
+        if !site.is_file() {
+            c.fail(format!(
+                "site = {:?}: no such file ({})",
+                self.site,
+                site.display()
+            ));
+        }
+        // Platform and route names become folder and file names.
+        let file_safe = |n: &str| {
+            !n.is_empty()
+                && !n.starts_with('.')
+                && n.chars()
+                    .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+        };
+        let mut names = std::collections::BTreeSet::new();
+        for (i, p) in self.platforms.iter().enumerate() {
+            if !names.insert(&p.name) {
+                c.fail(format!("platform[{i}].name = {:?}: duplicate", p.name));
+            }
+            if !file_safe(&p.name) || p.name == "cost_tables" {
+                c.fail(format!(
+                    "platform[{i}].name = {:?}: must be letters, digits, '-', '_' or '.' (not \
+                     leading) and not \"cost_tables\": it names the platform's output folder",
+                    p.name
+                ));
+            }
+            let pc = self.resolve(&p.config);
+            if !pc.is_file() {
+                c.fail(format!(
+                    "platform[{i}].config = {:?}: no such file ({})",
+                    p.config,
+                    pc.display()
+                ));
+            }
+            let mut rec_names = std::collections::BTreeSet::new();
+            for (j, r) in p.recordings.iter().enumerate() {
+                if !rec_names.insert(&r.name) {
+                    c.fail(format!(
+                        "platform[{i}].recording[{j}].name = {:?}: duplicate",
+                        r.name
+                    ));
+                }
+            }
+            for (j, r) in p.routes.iter().enumerate() {
+                if !file_safe(&r.name) {
+                    c.fail(format!(
+                        "platform[{i}].route[{j}].name = {:?}: must be letters, digits, '-', '_' \
+                         or '.' (not leading): it names the route's files",
+                        r.name
+                    ));
+                }
+                if r.from.iter().chain(r.to.iter()).any(|v| !v.is_finite()) {
+                    c.fail(format!(
+                        "platform[{i}].route[{j}]: from/to must be finite coordinates"
+                    ));
+                }
+            }
+        }
+        c.finish()
+    }
+}
+
+fn default_cost_tables() -> PathBuf {
+    PathBuf::from("cost_tables")
+}

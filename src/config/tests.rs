@@ -1,0 +1,103 @@
+//! Config loading: defaults, unknown keys, ranges, types, legends.
+
+use super::*;
+use std::path::{Path, PathBuf};
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const MINIMAL: &str = r#"
+[platform]
+name = "tracked"
+locomotion = "tracked"
+mass_kg = 295
+length_m = 1.2
+width_m = 1.2
+max_speed_mps = 2
+"#;
+
+#[test]
+fn minimal_platform_gets_paper_defaults() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = PlatformConfig::load(&write(d.path(), "p.toml", MINIMAL)).unwrap();
+    assert_eq!(cfg.table.min_samples, 6);
+    assert_eq!(cfg.slope_class_count(), 7);
+    assert_eq!(cfg.cost.weights()[&FeatureName::Velocity], 1.0);
+    assert_eq!(cfg.cost.weights()[&FeatureName::Smoothness], 0.5);
+    assert_eq!(cfg.gmm.density_threshold, 0.01);
+}
+
+#[test]
+fn unknown_key_names_line_and_key() {
+    let d = tempfile::tempdir().unwrap();
+    let text = format!("{MINIMAL}\n[table]\nmin_sample = 6\n");
+    let err = PlatformConfig::load(&write(d.path(), "p.toml", &text))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("p.toml"), "{err}");
+    assert!(err.contains("min_sample"), "{err}");
+    assert!(err.contains("line 11"), "{err}");
+}
+
+#[test]
+fn out_of_range_weight_names_key_and_range() {
+    let d = tempfile::tempdir().unwrap();
+    let text = format!("{MINIMAL}\n[cost.profiles.balanced]\nvelocity = -1\n");
+    let err = PlatformConfig::load(&write(d.path(), "p.toml", &text))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("cost.profiles.balanced.velocity = -1: must be in [0, 10]"),
+        "{err}"
+    );
+}
+
+#[test]
+fn edges_must_increase() {
+    let d = tempfile::tempdir().unwrap();
+    let text = format!("{MINIMAL}\n[table]\nslope_edges_deg = [-45, 3, -3, 45]\n");
+    let err = PlatformConfig::load(&write(d.path(), "p.toml", &text))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("strictly increasing"), "{err}");
+}
+
+#[test]
+fn wrong_type_is_reported() {
+    let d = tempfile::tempdir().unwrap();
+    let text = MINIMAL.replace("mass_kg = 295", "mass_kg = \"heavy\"");
+    let err = PlatformConfig::load(&write(d.path(), "p.toml", &text))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("line 5"), "{err}");
+}
+
+#[test]
+fn legend_rejects_duplicate_codes_and_bad_colours() {
+    let d = tempfile::tempdir().unwrap();
+    let text = r##"
+[site]
+name = "x"
+dem = "dem.tif"
+land_cover = "lc.tif"
+crs = "EPSG:32633"
+[[legend]]
+code = 1
+abbr = "NF"
+name = "Natural forest"
+color = "#00ff00"
+[[legend]]
+code = 1
+abbr = "SL"
+name = "Shrubland"
+color = "green"
+"##;
+    let err = SiteConfig::load(&write(d.path(), "site.toml", text))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("legend[1].code = 1: duplicate code"), "{err}");
+    assert!(err.contains("legend[1].color"), "{err}");
+}

@@ -1,0 +1,273 @@
+//! Column reading shared by every reader of user tables (recordings, marks, tables, truth): CSV (every cell parsed here, so an error can
+//! name its row) or Parquet (typed columns cast to f64), by file extension.
+
+use crate::error::{Error, Result};
+use polars::prelude::*;
+use std::path::Path;
+
+/// Required columns (all rows, in order) and optional ones (`None` when absent).
+#[derive(Debug)]
+pub struct NumericColumns {
+    pub required: Vec<Vec<f64>>,
+    pub optional: Vec<Option<Vec<f64>>>,
+}
+
+/// Numeric columns plus one optional text column (empty strings when absent).
+#[derive(Debug)]
+pub struct MixedColumns {
+    pub numbers: Vec<Vec<f64>>,
+    pub text: Vec<String>,
+}
+
+enum Format {
+    Csv,
+    Parquet,
+}
+
+fn format_of(path: &Path) -> Result<Format> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .as_deref()
+    {
+        Some("csv") => Ok(Format::Csv),
+        Some("parquet") | Some("pq") => Ok(Format::Parquet),
+        _ => Err(Error::input(
+            path,
+            "file name",
+            "unknown format: expected a .csv or .parquet file",
+        )),
+    }
+}
+
+/// Reads a whole file into a data frame; CSV cells stay text so they are parsed (and blamed) here.
+fn read_frame(path: &Path) -> Result<(DataFrame, Format)> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.len() == 0 {
+        return Err(Error::input(path, "file", "the file is empty"));
+    }
+    let fmt = format_of(path)?;
+    let polars_err = |e: PolarsError| Error::input(path, "file", format!("cannot be read: {e}"));
+    let df = match fmt {
+        Format::Csv => CsvReadOptions::default()
+            .with_has_header(true)
+            .with_infer_schema_length(Some(0))
+            .try_into_reader_with_file_path(Some(path.to_path_buf()))
+            .and_then(|r| r.finish())
+            .map_err(polars_err)?,
+        Format::Parquet => {
+            let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+            ParquetReader::new(f).finish().map_err(polars_err)?
+        }
+    };
+    if df.height() == 0 {
+        return Err(Error::input(path, "file", "no data rows (only a header)"));
+    }
+    Ok((df, fmt))
+}
+
+/// Where data row `row` (0-based) of `path` is, for messages: "row N (line N+1)" in a CSV file
+/// (the header is line 1), "row N" in Parquet.
+pub fn row_place(path: &Path, row: usize) -> String {
+    match format_of(path) {
+        Ok(Format::Parquet) => line_of(&Format::Parquet, row),
+        _ => line_of(&Format::Csv, row),
+    }
+}
+
+fn line_of(fmt: &Format, row: usize) -> String {
+    match fmt {
+        Format::Csv => format!("row {} (line {})", row + 1, row + 2),
+        Format::Parquet => format!("row {}", row + 1),
+    }
+}
+
+fn missing(path: &Path, df: &DataFrame, name: &str) -> Error {
+    let have: Vec<String> = df
+        .get_column_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    Error::input(
+        path,
+        format!("column `{name}`"),
+        format!(
+            "missing (the file has: {}); rename it in the recording's `columns` table if it is \
+             called something else",
+            have.join(", ")
+        ),
+    )
+}
+
+/// One numeric column, every value finite.
+fn numeric(path: &Path, df: &DataFrame, fmt: &Format, name: &str) -> Result<Vec<f64>> {
+    let col = df.column(name).map_err(|_| missing(path, df, name))?;
+    let place = |row: usize| format!("{}, column `{name}`", line_of(fmt, row));
+    let mut out = Vec::with_capacity(df.height());
+    if let Ok(text) = col.str() {
+        for (row, cell) in text.iter().enumerate() {
+            let cell = cell.map(str::trim).unwrap_or("");
+            if cell.is_empty() {
+                return Err(Error::input(
+                    path,
+                    place(row),
+                    "empty cell; expected a number",
+                ));
+            }
+            let v: f64 = cell
+                .parse()
+                .map_err(|_| Error::input(path, place(row), format!("`{cell}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(Error::input(
+                    path,
+                    place(row),
+                    format!("{cell} is not finite"),
+                ));
+            }
+            out.push(v);
+        }
+        return Ok(out);
+    }
+    let cast = col.cast(&DataType::Float64).map_err(|e| {
+        Error::input(
+            path,
+            format!("column `{name}`"),
+            format!("not numeric: {e}"),
+        )
+    })?;
+    let values = cast.f64().map_err(|e| {
+        Error::input(
+            path,
+            format!("column `{name}`"),
+            format!("not numeric: {e}"),
+        )
+    })?;
+    for (row, v) in values.iter().enumerate() {
+        match v {
+            None => {
+                return Err(Error::input(
+                    path,
+                    place(row),
+                    match fmt {
+                        Format::Csv => "empty cell; expected a number",
+                        Format::Parquet => "missing value (null); expected a number",
+                    },
+                ));
+            }
+            Some(v) if !v.is_finite() => {
+                return Err(Error::input(path, place(row), format!("{v} is not finite")));
+            }
+            Some(v) => out.push(v),
+        }
+    }
+    Ok(out)
+}
+
+/// A CSV file read with `columns` typed as f64 by polars (other columns as text): a third of the
+/// memory of all-text cells on long recordings. `None` if polars cannot parse a cell (or
+/// anything else fails): the caller then reads the file as text to name the bad cell.
+fn read_csv_typed(path: &Path, columns: &[&str]) -> Option<DataFrame> {
+    let schema: Schema = columns
+        .iter()
+        .map(|c| Field::new((*c).into(), DataType::Float64))
+        .collect();
+    let df = CsvReadOptions::default()
+        .with_has_header(true)
+        .with_infer_schema_length(Some(0))
+        .with_schema_overwrite(Some(Arc::new(schema)))
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))
+        .and_then(|r| r.finish())
+        .ok()?;
+    let typed = columns.iter().all(|c| {
+        df.column(c)
+            .map_or(true, |col| col.dtype() == &DataType::Float64)
+    });
+    (typed && df.height() > 0).then_some(df)
+}
+
+/// Reads `required` (error if absent) and `optional` numeric columns from a CSV or Parquet file.
+pub fn read_numeric_columns(
+    path: &Path,
+    required: &[&str],
+    optional: &[&str],
+) -> Result<NumericColumns> {
+    let typed = match format_of(path) {
+        Ok(Format::Csv) => {
+            let all: Vec<&str> = required.iter().chain(optional).copied().collect();
+            read_csv_typed(path, &all)
+        }
+        _ => None,
+    };
+    let (df, fmt) = match typed {
+        Some(df) => (df, Format::Csv),
+        None => read_frame(path)?,
+    };
+    let required = required
+        .iter()
+        .map(|n| numeric(path, &df, &fmt, n))
+        .collect::<Result<Vec<_>>>()?;
+    let optional = optional
+        .iter()
+        .map(|n| match df.column(n) {
+            Ok(_) => numeric(path, &df, &fmt, n).map(Some),
+            Err(_) => Ok(None),
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(NumericColumns { required, optional })
+}
+
+/// Reads numeric columns and one optional text column.
+pub fn read_columns_with_text(path: &Path, numbers: &[&str], text: &str) -> Result<MixedColumns> {
+    let (df, fmt) = read_frame(path)?;
+    let numbers = numbers
+        .iter()
+        .map(|n| numeric(path, &df, &fmt, n))
+        .collect::<Result<Vec<_>>>()?;
+    let text = match df.column(text) {
+        Ok(c) => {
+            let c = c.cast(&DataType::String).map_err(|e| {
+                Error::input(path, format!("column `{text}`"), format!("not text: {e}"))
+            })?;
+            let s = c
+                .str()
+                .map_err(|e| Error::input(path, format!("column `{text}`"), e.to_string()))?;
+            s.iter().map(|v| v.unwrap_or("").to_string()).collect()
+        }
+        Err(_) => vec![String::new(); df.height()],
+    };
+    Ok(MixedColumns { numbers, text })
+}
+
+/// Required text columns, and optional ones (`None` when absent).
+pub type TextColumns = (Vec<Vec<String>>, Vec<Option<Vec<String>>>);
+
+/// Text columns of a CSV or Parquet file: `required` (error if absent) and `optional` (`None`
+/// when absent); missing cells are empty strings.
+pub fn read_text_columns(path: &Path, required: &[&str], optional: &[&str]) -> Result<TextColumns> {
+    let (df, _) = read_frame(path)?;
+    let text = |name: &str| -> Result<Vec<String>> {
+        let c = df.column(name).map_err(|_| missing(path, &df, name))?;
+        let c = c.cast(&DataType::String).map_err(|e| {
+            Error::input(path, format!("column `{name}`"), format!("not text: {e}"))
+        })?;
+        let s = c
+            .str()
+            .map_err(|e| Error::input(path, format!("column `{name}`"), e.to_string()))?;
+        Ok(s.iter()
+            .map(|v| v.unwrap_or("").trim().to_string())
+            .collect())
+    };
+    let req = required
+        .iter()
+        .map(|n| text(n))
+        .collect::<Result<Vec<_>>>()?;
+    let opt = optional
+        .iter()
+        .map(|n| match df.column(n) {
+            Ok(_) => text(n).map(Some),
+            Err(_) => Ok(None),
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((req, opt))
+}

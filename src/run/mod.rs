@@ -1,0 +1,126 @@
+//! The batch run (`locomap run`, `locomap demo`): every platform of a run config through every
+//! stage — recordings, cleaning, classes, hold-out, table, fill, validation, layered map,
+//! planning, comparison — platforms in parallel, then the report across platforms.
+//!
+//! Outputs are written into hidden staging folders next to their final places and moved there
+//! only when every platform has succeeded, so a failed or interrupted run leaves the previous
+//! outputs as they were.
+
+mod platform;
+pub mod single;
+mod staging;
+
+use crate::config::{RunConfig, RunPlatform};
+use crate::error::{Error, Result};
+use crate::summary::{PlatformRun, RunSummary};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use platform::{PlatformDirs, run_platform};
+use staging::Staging;
+use std::path::{Path, PathBuf};
+
+/// How a run is carried out and reported.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Write everything under this folder (`<out>/<platform>/`, `<out>/cost_tables/`) instead
+    /// of the run config's `output` and `cost_tables`.
+    pub out: Option<PathBuf>,
+    /// Draw progress bars on stderr (they stay hidden when stderr is not a terminal).
+    pub progress: bool,
+    /// Print a line per stage and platform as it finishes.
+    pub verbose: bool,
+    /// Run at most this many platforms at a time (default: all; each holds its recordings in
+    /// memory, about 60 MB per demo platform).
+    pub jobs: Option<usize>,
+}
+
+/// Where a run writes: the output folder and the cost-table folder.
+pub fn output_dirs(run: &RunConfig, out: Option<&Path>) -> (PathBuf, PathBuf) {
+    match out {
+        Some(o) => (o.to_path_buf(), o.join("cost_tables")),
+        None => (run.resolve(&run.output), run.resolve(&run.cost_tables)),
+    }
+}
+
+/// Runs every platform of the run config at `run_path`, writes the report and `summary.json`
+/// into the output folder, and moves everything into place.
+pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
+    use rayon::prelude::*;
+    let (run, site) = RunConfig::load_with_configs(run_path)?;
+    let (output_dir, cost_tables_dir) = output_dirs(&run, opts.out.as_deref());
+    let mut staging = Staging::default();
+    let report_stage = staging.stage(&output_dir)?;
+    let mut stages = Vec::new();
+    for p in &run.platforms {
+        let table_dir = cost_tables_dir.join(&p.name);
+        let out_dir = output_dir.join(&p.name);
+        stages.push(PlatformDirs {
+            table_stage: staging.stage(&table_dir)?,
+            out_stage: staging.stage(&out_dir)?,
+            table_dir,
+            out_dir,
+        });
+    }
+    let multi = MultiProgress::with_draw_target(if opts.progress {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    });
+    let style = ProgressStyle::with_template("{prefix:>10} [{bar:30}] {pos}/{len} {wide_msg}")
+        .expect("a valid progress template")
+        .progress_chars("=> ");
+    let bars: Vec<ProgressBar> = run
+        .platforms
+        .iter()
+        .map(|p| {
+            // The length is set once the platform config is read (run_platform).
+            let b = multi.add(ProgressBar::new(0));
+            b.set_style(style.clone());
+            b.set_prefix(p.name.clone());
+            b
+        })
+        .collect();
+    let log = |platform: &str, line: String| {
+        if opts.verbose {
+            multi.suspend(|| println!("{platform}: {line}"));
+        }
+    };
+    // At most `jobs` platforms at a time, each holding its recordings in memory.
+    let jobs = opts.jobs.unwrap_or(run.platforms.len()).max(1);
+    let work: Vec<(&RunPlatform, (&PlatformDirs, &ProgressBar))> =
+        run.platforms.iter().zip(stages.iter().zip(&bars)).collect();
+    let mut results: Vec<Result<PlatformRun>> = Vec::new();
+    for chunk in work.chunks(jobs) {
+        results.par_extend(chunk.par_iter().map(|&(p, (dirs, bar))| {
+            let progress = platform::Progress {
+                bar,
+                log: &|l| log(&p.name, l),
+            };
+            let r = run_platform(&run, &site, p, dirs, &progress);
+            bar.finish_with_message(if r.is_ok() { "done" } else { "failed" });
+            r
+        }));
+    }
+    let mut platforms = Vec::new();
+    for r in results {
+        platforms.push(r?);
+    }
+    multi.clear().ok();
+    let summary = RunSummary {
+        config: run_path.to_path_buf(),
+        report_html: output_dir.join("report.html"),
+        report_md: output_dir.join("report.md"),
+        output_dir,
+        cost_tables_dir,
+        platforms: platforms.iter().map(|p| p.summary.clone()).collect(),
+    };
+    let staged: Vec<(PathBuf, PathBuf)> = stages
+        .iter()
+        .map(|d| (d.table_stage.clone(), d.out_stage.clone()))
+        .collect();
+    crate::report::html::write_report(&report_stage, &summary, &platforms, &site, &staged)?;
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|e| Error::Invalid(format!("summary.json: {e}")))?;
+    crate::io::write_atomic(&report_stage.join("summary.json"), json.as_bytes())?;
+    staging.commit()?;
+    Ok(summary)
+}

@@ -1,0 +1,370 @@
+//! One platform of a batch run through every stage, its files into its staging folders:
+//! recordings → table → validation → truth → layered map → routes. Each step is a function
+//! that returns what the summary needs; figures are drawn by `report` from the stages' data.
+
+use crate::config::{RunConfig, RunPlatform, SiteConfig};
+use crate::error::Result;
+use crate::pipeline::{self, PlatformTable};
+use crate::plan::{self, LayeredMap, PlanOptions, compare, geojson_io};
+use crate::summary::{
+    Count, ExpertRow, MapSummary, PlannedRoute, PlatformRun, PlatformSummary, RouteSummary,
+    TruthSummary, ValidationSummary, join_counts,
+};
+use indicatif::ProgressBar;
+use std::path::{Path, PathBuf};
+
+/// Staging and final folders of one platform.
+pub struct PlatformDirs {
+    /// Where the cost-table files are written during the run.
+    pub table_stage: PathBuf,
+    /// Where the map, routes and figures are written during the run.
+    pub out_stage: PathBuf,
+    /// Final cost-table folder.
+    pub table_dir: PathBuf,
+    /// Final output folder.
+    pub out_dir: PathBuf,
+}
+
+/// Counts with a name, the zero ones left out.
+fn counts<T: AsRef<str>>(v: impl IntoIterator<Item = (T, usize)>) -> Vec<Count> {
+    v.into_iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(w, n)| Count {
+            what: w.as_ref().to_string(),
+            n,
+        })
+        .collect()
+}
+
+/// Wall time since the last lap (stage timings for `-v`; never written into a file).
+struct Lap(std::time::Instant);
+
+impl Lap {
+    fn take(&mut self) -> f64 {
+        let now = std::time::Instant::now();
+        let s = (now - self.0).as_secs_f64();
+        self.0 = now;
+        s
+    }
+}
+
+/// Where a platform's steps report: the progress bar and the `-v` log.
+pub struct Progress<'a> {
+    /// The platform's bar (advanced once per step).
+    pub bar: &'a ProgressBar,
+    /// A line per finished step (printed with `-v`).
+    pub log: &'a (dyn Fn(String) + Sync),
+}
+
+/// One platform through every stage, files into its staging folders.
+pub fn run_platform(
+    run: &RunConfig,
+    site: &SiteConfig,
+    p: &RunPlatform,
+    dirs: &PlatformDirs,
+    progress: &Progress,
+) -> Result<PlatformRun> {
+    let (bar, log) = (progress.bar, progress.log);
+    let mut lap = Lap(std::time::Instant::now());
+    bar.set_message("reading recordings");
+    let mut rasters = crate::terrain::raster::SiteRasters::open(site)?;
+    let data = pipeline::platform_samples(run, site, &mut rasters, &p.name)?;
+    // Steps: each recording, the table, each hold-out, the map, each route, the figures.
+    let repeats = data.platform.validation.repeats.max(1);
+    bar.set_length((p.recordings.len() + 1 + repeats + 1 + p.routes.len() + 1) as u64);
+    bar.inc(p.recordings.len() as u64);
+    let (kept, dropped) = crate::sample::drop_counts(&data.samples);
+    let total = data.samples.len();
+    let c = &data.classify;
+    log(format!(
+        "recordings: {}; classified {}, off the rasters {}, on nodata {} [{:.2} s]",
+        pipeline::summary_line(&data.samples),
+        c.classified,
+        c.off_raster,
+        c.nodata,
+        lap.take()
+    ));
+    let dropped = counts(dropped.iter().map(|(r, n)| (r.as_str(), *n)));
+
+    bar.set_message("cost table");
+    let t = pipeline::platform_table(data, site)?;
+    pipeline::write_table_files(&dirs.table_stage, &t)?;
+    crate::report::figures::write_table_figures(
+        &dirs.table_stage,
+        &t.table,
+        &t.data.samples,
+        t.data.epsg,
+    )?;
+    let classes = counts(
+        t.table
+            .provenance_counts()
+            .into_iter()
+            .map(|(p, n)| (p.as_str(), n)),
+    );
+    log(format!(
+        "cost table: {} [{:.2} s]",
+        join_counts(&classes),
+        lap.take()
+    ));
+    bar.inc(1);
+
+    bar.set_message("validation");
+    let validation = validation_step(&t, site, &dirs.table_stage, bar)?;
+    log(format!(
+        "validation: {} held-out segments, combined error {:.1} % of C_p; over {} hold-outs {:.1} ± {:.1} % [{:.2} s]",
+        validation.segments,
+        validation.error_vs_predicted_pct,
+        validation.repeats,
+        validation.repeat_mean_pct,
+        validation.repeat_sd_pct,
+        lap.take()
+    ));
+    let truth = match &p.truth {
+        Some(path) => {
+            let c = crate::table::truth::compare_with_truth(&t.table, &run.resolve(path))?;
+            Some(TruthSummary {
+                measured_mae: c.measured_mae,
+                measured_n: c.measured_n,
+                filled_mae: c.filled_mae,
+                filled_n: c.filled_n,
+            })
+        }
+        None => None,
+    };
+
+    bar.set_message("layered map");
+    let layers = dirs.out_stage.join("layers.tif");
+    let map = map_step(site, &t, &layers, &dirs.out_stage.join("layers.png"))?;
+    log(format!(
+        "layered map: {} headings, mean max_uphill cost {:.3} [{:.2} s]",
+        map.headings,
+        map.mean_max_uphill,
+        lap.take()
+    ));
+    bar.inc(1);
+
+    bar.set_message("planning");
+    let routes = plan_routes(run, p, &t, &dirs.out_stage, &layers, progress)?;
+    log(format!("planning and comparison [{:.2} s]", lap.take()));
+    bar.inc(1);
+    Ok(PlatformRun {
+        summary: PlatformSummary {
+            name: p.name.clone(),
+            samples: total,
+            kept,
+            dropped,
+            classes,
+            validation,
+            map,
+            routes,
+            truth,
+            table_dir: dirs.table_dir.clone(),
+            output_dir: dirs.out_dir.clone(),
+        },
+        table: t.table,
+    })
+}
+
+/// Scores the table on its hold-outs, writes the validation files and figures, and sums up.
+fn validation_step(
+    t: &PlatformTable,
+    site: &SiteConfig,
+    dir: &Path,
+    bar: &ProgressBar,
+) -> Result<ValidationSummary> {
+    let v = pipeline::validate_platform(t, site, &|| bar.inc(1))?;
+    pipeline::write_validation_files(dir, &v)?;
+    crate::report::figures::write_validation_figures(dir, &t.table.platform, &v.scores)?;
+    let combined = crate::validate::combined(&v.scores);
+    let (m, sd) =
+        crate::stats::finite_mean_and_sample_sd(v.repeats.iter().map(|r| r.error_vs_predicted));
+    Ok(ValidationSummary {
+        segments: v.scores.len(),
+        error_vs_predicted_pct: 100.0 * combined.vs_predicted,
+        error_vs_actual_pct: 100.0 * combined.vs_actual,
+        repeats: v.repeats.len(),
+        repeat_mean_pct: 100.0 * m,
+        repeat_sd_pct: 100.0 * sd,
+        unmatched: v.unmatched.clone(),
+    })
+}
+
+/// Writes the layered map and its preview.
+fn map_step(
+    site: &SiteConfig,
+    t: &PlatformTable,
+    layers: &Path,
+    preview: &Path,
+) -> Result<MapSummary> {
+    let m = crate::costmap::write_layers(
+        &site.dem_path(),
+        &site.land_cover_path(),
+        &site.blocked_codes(),
+        &t.table,
+        layers,
+        &crate::costmap::MapOptions {
+            headings: t.data.platform.map.headings,
+            uint8: None,
+            preview: true,
+            progress: None,
+        },
+    )?;
+    if let Some(p) = &m.preview {
+        crate::report::costmap_png::write_costmap_png(preview, p, &t.table.platform)?;
+    }
+    Ok(MapSummary {
+        headings: m.headings,
+        cols: m.grid.cols,
+        rows: m.grid.rows,
+        nodata_cells: m.nodata_cells,
+        mean_max_uphill: m.mean_max_uphill,
+    })
+}
+
+/// Each route of a platform planned on its map, compared with the experts and drawn (paper
+/// Figs. 9–10). A start or goal on impassable ground moves to the nearest passable cell within
+/// [`plan::SNAP_RADIUS_CELLS`] (as `plan --snap` does); a platform that cannot reach the goal is
+/// reported, not failed.
+fn plan_routes(
+    run: &RunConfig,
+    p: &RunPlatform,
+    t: &PlatformTable,
+    dir: &Path,
+    layers: &Path,
+    progress: &Progress,
+) -> Result<Vec<RouteSummary>> {
+    let opts = PlanOptions {
+        impassable: t.data.platform.map.impassable_threshold,
+        ..PlanOptions::default()
+    };
+    let unsampled = t
+        .table
+        .cells
+        .iter()
+        .filter(|c| c.provenance == crate::table::Provenance::Fallback && c.cost >= 1.0)
+        .count();
+    let no_route = format!(
+        "no route: every way crosses cells of cost ≥ {} (impassable) for this platform; {unsampled} of its \
+         classes were never driven and have the fallback cost 1",
+        opts.impassable
+    );
+    let map = LayeredMap::read(layers)?;
+    let mut out = Vec::new();
+    for r in &p.routes {
+        let experts = read_experts(run, &r.experts, &map, progress.log)?;
+        let route = plan_one(&map, r, &opts, progress.log)
+            .and_then(|(a, b)| plan::astar(&map, a, b, &opts).ok_or_else(|| no_route.clone()));
+        progress.bar.inc(1);
+        match route {
+            Ok(route) => out.push(route_outputs(dir, p, r, &map, &route, experts, progress)?),
+            Err(problem) => {
+                (progress.log)(format!("route {}: {problem}", r.name));
+                out.push(RouteSummary {
+                    name: r.name.clone(),
+                    planned: None,
+                    problem: Some(problem),
+                    experts: Vec::new(),
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// A route's start and goal cells, snapped to passable ground, or why there are none.
+fn plan_one(
+    map: &LayeredMap,
+    r: &crate::config::RouteEntry,
+    opts: &PlanOptions,
+    log: &(dyn Fn(String) + Sync),
+) -> std::result::Result<(usize, usize), String> {
+    let mut cells = [0usize; 2];
+    for (k, (what, xy)) in [("start", r.from), ("goal", r.to)].into_iter().enumerate() {
+        let e = plan::resolve_endpoint(map, (xy[0], xy[1]), opts.impassable, true)
+            .map_err(|m| format!("{what} {m}"))?;
+        if let Some(note) = e.snap_note() {
+            log(format!("route {}: {what} {note}", r.name));
+        }
+        cells[k] = e.cell;
+    }
+    Ok((cells[0], cells[1]))
+}
+
+/// The expert paths of a route, on the map's grid (reprojected if they come in another CRS).
+fn read_experts(
+    run: &RunConfig,
+    paths: &[PathBuf],
+    map: &LayeredMap,
+    log: &(dyn Fn(String) + Sync),
+) -> Result<Vec<compare::NamedLine>> {
+    let mut experts = Vec::new();
+    for e in paths {
+        let path = run.resolve(e);
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let line = geojson_io::read_line_on(&path, &map.grid)?;
+        if let Some(from) = line.reprojected_from {
+            log(format!(
+                "{}: reprojected from EPSG:{from} to EPSG:{}",
+                path.display(),
+                map.grid.epsg
+            ));
+        }
+        experts.push((name, line.points));
+    }
+    Ok(experts)
+}
+
+/// Writes a planned route, its comparison with the experts and its figure; sums it up.
+fn route_outputs(
+    dir: &Path,
+    p: &RunPlatform,
+    r: &crate::config::RouteEntry,
+    map: &LayeredMap,
+    route: &plan::Route,
+    experts: Vec<compare::NamedLine>,
+    progress: &Progress,
+) -> Result<RouteSummary> {
+    let line = route.line(&map.grid);
+    geojson_io::write_line(
+        &dir.join(format!("route_{}.geojson", r.name)),
+        map.grid.epsg,
+        &line,
+        &route.properties(),
+    )?;
+    let rows = compare::compare_paths(map, &line, &experts, 1.0);
+    compare::write_rows(&dir.join(format!("routes_{}.csv", r.name)), &rows)?;
+    let mut drawn = vec![("planned".to_string(), line)];
+    drawn.extend(experts);
+    crate::report::routes_png::write_routes_png(
+        &dir.join(format!("routes_{}.png", r.name)),
+        map,
+        &format!("{}: {}", p.name, r.name),
+        &drawn,
+    )?;
+    (progress.log)(format!(
+        "route {}: {:.0} m, cost {:.1}, {} nodes expanded",
+        r.name, route.length_m, route.cost, route.expanded
+    ));
+    Ok(RouteSummary {
+        name: r.name.clone(),
+        planned: Some(PlannedRoute {
+            length_m: rows[0].length_m,
+            cost: rows[0].cost,
+            expanded: route.expanded,
+        }),
+        problem: None,
+        experts: rows[1..]
+            .iter()
+            .map(|r| ExpertRow {
+                name: r.name.clone(),
+                length_m: r.length_m,
+                cost: r.cost,
+                frechet_m: r.frechet_m,
+                ape_pct: r.ape_pct,
+            })
+            .collect(),
+    })
+}

@@ -1,0 +1,388 @@
+//! The single-stage subcommands as library calls (`features`, `terrain`, `table`, `validate`,
+//! `map`, `plan`, `compare`, `table fill`): each takes its inputs and options, runs its stage
+//! and writes its files. The CLI only turns flags into these options and prints the result.
+
+use crate::config::{PlatformConfig, RunConfig, SiteConfig, paper};
+use crate::costmap::MapSummary;
+use crate::error::{Error, Result};
+use crate::io::geotiff::GridSpec;
+use crate::pipeline::{self, PlatformTable, RecordingSamples, Validation};
+use crate::plan::{self, LayeredMap, PlanOptions, Route, compare, geojson_io};
+use crate::recording::ReadOptions;
+use crate::table::{self, CostTable, FillRules, LandCover};
+use indicatif::ProgressBar;
+use std::path::{Path, PathBuf};
+
+/// The inputs of `locomap features`.
+pub struct FeaturesJob<'a> {
+    /// GNSS file.
+    pub gnss: &'a Path,
+    /// IMU file.
+    pub imu: &'a Path,
+    /// Operator interventions.
+    pub interventions: Option<&'a Path>,
+    /// Platform config (the method's defaults without one).
+    pub platform: Option<&'a Path>,
+    /// Site config whose CRS the positions are projected into (else the first fix's UTM zone).
+    pub site: Option<&'a Path>,
+    /// Units and column names.
+    pub options: ReadOptions,
+    /// Output samples (.csv or .parquet).
+    pub out: &'a Path,
+}
+
+/// Reads, extracts, masks and GMM-filters one recording and writes its samples; `step` is told
+/// what is being done (for a spinner).
+pub fn features(job: FeaturesJob, step: &dyn Fn(&str)) -> Result<RecordingSamples> {
+    let platform = match job.platform {
+        Some(p) => PlatformConfig::load(p)?,
+        None => PlatformConfig::generic(),
+    };
+    let epsg = match job.site {
+        Some(s) => {
+            let site = SiteConfig::load(s)?;
+            Some(crate::io::geotiff::open_projected(&site.dem_path())?.1.epsg)
+        }
+        None => None,
+    };
+    let files = pipeline::RecordingFiles {
+        gnss: job.gnss,
+        imu: job.imu,
+        interventions: job.interventions,
+        options: job.options,
+    };
+    step("features: reading the recording");
+    let mut rec = pipeline::recording_samples(&files, &platform, epsg, 0)?;
+    step("features: cleaning");
+    pipeline::filter_outliers(&mut rec.samples, &platform)?;
+    pipeline::write_samples(job.out, &rec.samples, &platform)?;
+    Ok(rec)
+}
+
+/// Horn slope, aspect and gradient bands of a DEM (`locomap terrain`), warped to its UTM zone
+/// first when `reproject` is set. Returns the grid written.
+pub fn terrain(
+    dem: &Path,
+    reproject: bool,
+    out: &Path,
+    progress: Option<&ProgressBar>,
+) -> Result<GridSpec> {
+    let warped;
+    let src = if reproject {
+        warped = crate::terrain::raster::warp_to_utm(dem)?;
+        warped.path()
+    } else {
+        dem
+    };
+    crate::terrain::raster::write_terrain(src, out, progress)
+}
+
+/// What `table` and `validate` write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableOutputs {
+    /// The cost-table files and their figures.
+    Table,
+    /// The validation files and their figures.
+    Validation,
+}
+
+/// What [`table_or_validation`] built.
+pub struct TableReport {
+    /// The folder written.
+    pub dir: PathBuf,
+    /// The platform's table and what it was built from.
+    pub table: PlatformTable,
+    /// The validation, when it was asked for.
+    pub validation: Option<Validation>,
+}
+
+/// Reads, cleans and classifies a platform's recordings once, builds its table, and writes the
+/// table files or the validation files into `out` (default: the run config's
+/// `cost_tables/<platform>`).
+pub fn table_or_validation(
+    config: &Path,
+    platform: &str,
+    out: Option<&Path>,
+    what: TableOutputs,
+) -> Result<TableReport> {
+    let run = RunConfig::load(config)?;
+    pipeline::find_platform(&run, platform)?;
+    let site = SiteConfig::load(&run.resolve(&run.site))?;
+    let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
+    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
+    let t = pipeline::platform_table(data, &site)?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => run.resolve(&run.cost_tables).join(platform),
+    };
+    let validation = match what {
+        TableOutputs::Table => {
+            pipeline::write_table_files(&dir, &t)?;
+            crate::report::figures::write_table_figures(
+                &dir,
+                &t.table,
+                &t.data.samples,
+                t.data.epsg,
+            )?;
+            None
+        }
+        TableOutputs::Validation => {
+            let v = pipeline::validate_platform(&t, &site, &|| {})?;
+            pipeline::write_validation_files(&dir, &v)?;
+            crate::report::figures::write_validation_figures(&dir, &t.table.platform, &v.scores)?;
+            Some(v)
+        }
+    };
+    Ok(TableReport {
+        dir,
+        table: t,
+        validation,
+    })
+}
+
+/// The inputs of `locomap map`.
+pub struct MapJob<'a> {
+    /// Site config (DEM and land cover on one grid).
+    pub site: &'a Path,
+    /// Cost table (`cost_table.json` or a long CSV).
+    pub table: &'a Path,
+    /// Output GeoTIFF.
+    pub out: &'a Path,
+    /// Heading layers: 4, 8 or 16.
+    pub headings: usize,
+    /// Also write a UInt8 copy here.
+    pub uint8: Option<&'a Path>,
+    /// Preview PNG.
+    pub preview: &'a Path,
+    /// Advanced once per raster block.
+    pub progress: Option<&'a ProgressBar>,
+}
+
+/// Writes the layered map of a table on a site, and its preview. A long-CSV table is named
+/// after its folder (`cost_tables/<platform>/…`).
+pub fn map(job: MapJob) -> Result<MapSummary> {
+    let site = SiteConfig::load(job.site)?;
+    let legend: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
+    let platform = job
+        .table
+        .parent()
+        .and_then(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let table = table::io::load_table(job.table, &legend, &paper::SLOPE_EDGES_DEG, &platform)?;
+    let s = crate::costmap::write_layers(
+        &site.dem_path(),
+        &site.land_cover_path(),
+        &site.blocked_codes(),
+        &table,
+        job.out,
+        &crate::costmap::MapOptions {
+            headings: job.headings,
+            uint8: job.uint8,
+            preview: true,
+            progress: job.progress,
+        },
+    )?;
+    if let Some(p) = &s.preview {
+        crate::report::costmap_png::write_costmap_png(job.preview, p, &table.platform)?;
+    }
+    Ok(s)
+}
+
+/// The inputs of `locomap plan`.
+pub struct PlanJob<'a> {
+    /// Layered map (or any single-band cost raster).
+    pub map: &'a Path,
+    /// Start and goal, in the map's CRS or in `crs`.
+    pub from: (f64, f64),
+    /// Goal.
+    pub to: (f64, f64),
+    /// CRS of `from`/`to`, e.g. "EPSG:4326".
+    pub crs: Option<&'a str>,
+    /// Planner settings.
+    pub options: PlanOptions,
+    /// Move an endpoint on impassable ground to the nearest passable cell.
+    pub snap: bool,
+    /// Also write the route in WGS84 here.
+    pub wgs84: Option<&'a Path>,
+    /// Output GeoJSON.
+    pub out: &'a Path,
+}
+
+/// A planned route and what was written with it.
+pub struct PlanReport {
+    /// The route.
+    pub route: Route,
+    /// The GeoJSON properties written.
+    pub properties: Vec<(&'static str, serde_json::Value)>,
+    /// "--from (…) is on an impassable cell; moved to …" for each endpoint that moved.
+    pub snapped: Vec<String>,
+}
+
+/// Plans an A* route between two points of a map and writes it as GeoJSON.
+pub fn plan(job: PlanJob) -> Result<PlanReport> {
+    let opts = &job.options;
+    if ![8, 16].contains(&opts.neighbours) {
+        return Err(Error::Flag {
+            flag: "--neighbours".into(),
+            message: format!("{}: expected 8 or 16", opts.neighbours),
+        });
+    }
+    let map = LayeredMap::read(job.map)?;
+    let g = map.grid;
+    let mut pts = [job.from, job.to];
+    if let Some(c) = job.crs {
+        let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
+            flag: "--crs".into(),
+            message: format!("`{c}`: expected EPSG:<code>"),
+        })?;
+        let t = crate::geo_crs::transform(epsg, g.epsg, &pts).map_err(|e| Error::Flag {
+            flag: "--crs".into(),
+            message: e.to_string(),
+        })?;
+        pts = [t[0], t[1]];
+    }
+    let mut cells = [0usize; 2];
+    let mut snapped = Vec::new();
+    for (k, flag) in ["--from", "--to"].into_iter().enumerate() {
+        let e =
+            plan::resolve_endpoint(&map, pts[k], opts.impassable, job.snap).map_err(|message| {
+                Error::Flag {
+                    flag: flag.into(),
+                    message,
+                }
+            })?;
+        if let Some(note) = e.snap_note() {
+            snapped.push(format!("{flag} {note}"));
+        }
+        cells[k] = e.cell;
+    }
+    let route = plan::astar(&map, cells[0], cells[1], opts).ok_or_else(|| {
+        Error::NoResult(format!(
+            "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: every way is blocked by cells at or above cost {} or nodata",
+            job.from.0,
+            job.from.1,
+            job.to.0,
+            job.to.1,
+            job.map.display(),
+            opts.impassable
+        ))
+    })?;
+    let line = route.line(&g);
+    let mut properties = route.properties();
+    properties.extend([
+        ("expanded_nodes", serde_json::json!(route.expanded)),
+        ("neighbours", serde_json::json!(opts.neighbours)),
+        ("map", serde_json::json!(job.map.display().to_string())),
+    ]);
+    geojson_io::write_line(job.out, g.epsg, &line, &properties)?;
+    if let Some(w) = job.wgs84 {
+        let ll = crate::geo_crs::to_wgs84(g.epsg, &line).map_err(|e| Error::gdal(w, e))?;
+        geojson_io::write_line(w, 4326, &ll, &properties)?;
+    }
+    Ok(PlanReport {
+        route,
+        properties,
+        snapped,
+    })
+}
+
+/// What [`compare`] found.
+pub struct CompareReport {
+    /// The planned route's row, then one per expert (the paper's Tables 8–9).
+    pub rows: Vec<compare::PathRow>,
+    /// Paths that came in another CRS and were reprojected: (file, its EPSG).
+    pub reprojected: Vec<(PathBuf, u32)>,
+    /// The map's EPSG (what they were reprojected to).
+    pub map_epsg: u32,
+}
+
+/// Compares a planned route with expert paths on a map, writes the CSV and, if asked, the
+/// figure of the routes on the map.
+pub fn compare(
+    map_path: &Path,
+    planned: &Path,
+    experts: &[PathBuf],
+    spacing: f64,
+    png: Option<&Path>,
+    out: &Path,
+) -> Result<CompareReport> {
+    if spacing.is_nan() || spacing <= 0.0 {
+        return Err(Error::Flag {
+            flag: "--spacing".into(),
+            message: format!("{spacing}: must be > 0"),
+        });
+    }
+    let map = LayeredMap::read(map_path)?;
+    let mut reprojected = Vec::new();
+    let mut read = |path: &Path| -> Result<Vec<(f64, f64)>> {
+        let line = geojson_io::read_line_on(path, &map.grid)?;
+        if let Some(from) = line.reprojected_from {
+            reprojected.push((path.to_path_buf(), from));
+        }
+        Ok(line.points)
+    };
+    let p = read(planned)?;
+    let mut lines = Vec::new();
+    for e in experts {
+        let name = e
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        lines.push((name, read(e)?));
+    }
+    let rows = compare::compare_paths(&map, &p, &lines, spacing);
+    compare::write_rows(out, &rows)?;
+    if let Some(png) = png {
+        let title = map_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mut drawn = vec![("planned".to_string(), p)];
+        drawn.extend(lines);
+        crate::report::routes_png::write_routes_png(png, &map, &title, &drawn)?;
+    }
+    Ok(CompareReport {
+        rows,
+        reprojected,
+        map_epsg: map.grid.epsg,
+    })
+}
+
+/// Fills the unknown cells of a hand-edited long table by the table rules and writes it as
+/// `cost_table.csv` columns. Land covers come from the site's legend (blocked ones cost 1) or,
+/// without a site, from the file; slope edges from the file's min/max columns or the paper's.
+pub fn fill_table(
+    input: &Path,
+    out: &Path,
+    site: Option<&Path>,
+    rules: FillRules,
+) -> Result<CostTable> {
+    if !(0.0..=1.0).contains(&rules.fallback_cost) {
+        return Err(Error::Flag {
+            flag: "--fallback".into(),
+            message: format!("{} is outside [0, 1]", rules.fallback_cost),
+        });
+    }
+    let legend: Option<Vec<LandCover>> = match site {
+        Some(s) => Some(
+            SiteConfig::load(s)?
+                .legend
+                .iter()
+                .map(LandCover::from)
+                .collect(),
+        ),
+        None => None,
+    };
+    let partial = table::io::read_partial(input, legend.as_deref(), &paper::SLOPE_EDGES_DEG)?;
+    let land_covers = legend.unwrap_or_else(|| partial.land_covers.clone());
+    let filled = table::fill_partial(
+        &land_covers,
+        &partial.slope_edges_deg,
+        &partial.known,
+        &partial.attempted,
+        rules,
+    );
+    table::io::write_cost_table_csv(out, &filled)?;
+    Ok(filled)
+}

@@ -1,0 +1,188 @@
+//! What a run produced, as data: the numbers of the end-of-run table, `summary.json` and the
+//! report. Filled by `run`, read by `report` and the CLI (so neither imports the other).
+
+use crate::table::CostTable;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// What a run produced, per platform: the numbers of the end-of-run table, the report and
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    pub config: PathBuf,
+    pub output_dir: PathBuf,
+    pub cost_tables_dir: PathBuf,
+    pub report_html: PathBuf,
+    pub report_md: PathBuf,
+    pub platforms: Vec<PlatformSummary>,
+}
+
+/// One platform's results.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlatformSummary {
+    pub name: String,
+    /// Samples before cleaning, kept ones, and the dropped ones by reason.
+    pub samples: usize,
+    pub kept: usize,
+    pub dropped: Vec<Count>,
+    /// Table cells by provenance (measured, interpolated, ..., blocked).
+    pub classes: Vec<Count>,
+    pub validation: ValidationSummary,
+    pub map: MapSummary,
+    pub routes: Vec<RouteSummary>,
+    /// Recovery error against the simulator's truth, when the run config names one.
+    pub truth: Option<TruthSummary>,
+    /// Where this platform's files are (final places).
+    pub table_dir: PathBuf,
+    pub output_dir: PathBuf,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Count {
+    pub what: String,
+    pub n: usize,
+}
+
+/// "gap 142, intervention 229", or "none".
+pub fn join_counts(counts: &[Count]) -> String {
+    if counts.is_empty() {
+        return "none".into();
+    }
+    counts
+        .iter()
+        .map(|c| format!("{} {}", c.what, c.n))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ValidationSummary {
+    pub segments: usize,
+    /// Combined error of the published table, relative to C_p and to C_a [%].
+    pub error_vs_predicted_pct: f64,
+    pub error_vs_actual_pct: f64,
+    /// Repeated hold-outs: how many, mean and sd of the error vs C_p [%].
+    pub repeats: usize,
+    pub repeat_mean_pct: f64,
+    pub repeat_sd_pct: f64,
+    /// Segment descriptions no stretch of the drive matched.
+    pub unmatched: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct MapSummary {
+    pub headings: usize,
+    pub cols: usize,
+    pub rows: usize,
+    pub nodata_cells: usize,
+    pub mean_max_uphill: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct RouteSummary {
+    pub name: String,
+    /// Planned route, or why there is none.
+    pub planned: Option<PlannedRoute>,
+    pub problem: Option<String>,
+    pub experts: Vec<ExpertRow>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PlannedRoute {
+    pub length_m: f64,
+    pub cost: f64,
+    pub expanded: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ExpertRow {
+    pub name: String,
+    pub length_m: f64,
+    pub cost: f64,
+    pub frechet_m: f64,
+    pub ape_pct: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct TruthSummary {
+    pub measured_mae: f64,
+    pub measured_n: usize,
+    pub filled_mae: f64,
+    pub filled_n: usize,
+}
+
+/// A platform's summary plus what the report draws from memory.
+pub struct PlatformRun {
+    pub summary: PlatformSummary,
+    pub table: CostTable,
+}
+
+/// The end-of-run table for the terminal: one block per platform.
+pub fn summary_table(s: &RunSummary) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    for p in &s.platforms {
+        let _ = writeln!(o, "{}", p.name);
+        let _ = writeln!(
+            o,
+            "  samples      {} kept of {} (dropped: {})",
+            p.kept,
+            p.samples,
+            join_counts(&p.dropped)
+        );
+        let _ = writeln!(o, "  classes      {}", join_counts(&p.classes));
+        let v = &p.validation;
+        if v.segments == 0 {
+            let _ = writeln!(
+                o,
+                "  validation   no stretch of the drive matched a segment description"
+            );
+        } else {
+            let _ = writeln!(
+                o,
+                "  validation   {:.1} % of C_p on {} segment{}; {} hold-outs {:.1} ± {:.1} %",
+                v.error_vs_predicted_pct,
+                v.segments,
+                if v.segments == 1 { "" } else { "s" },
+                v.repeats,
+                v.repeat_mean_pct,
+                v.repeat_sd_pct
+            );
+        }
+        if let Some(t) = &p.truth {
+            let _ = writeln!(
+                o,
+                "  vs truth     MAE {:.3} over {} measured classes, {:.3} over {} filled",
+                t.measured_mae, t.measured_n, t.filled_mae, t.filled_n
+            );
+        }
+        for r in &p.routes {
+            match &r.planned {
+                Some(pl) => {
+                    let _ = writeln!(
+                        o,
+                        "  route        {}: {:.0} m, cost {:.1}",
+                        r.name, pl.length_m, pl.cost
+                    );
+                    for e in &r.experts {
+                        let _ = writeln!(
+                            o,
+                            "    {:<10} {:>6.0} m  cost {:>7.1}  Fréchet {:>6.1} m  APE {:>6.1} %",
+                            e.name, e.length_m, e.cost, e.frechet_m, e.ape_pct
+                        );
+                    }
+                }
+                None => {
+                    let _ = writeln!(
+                        o,
+                        "  route        {}: {}",
+                        r.name,
+                        r.problem.as_deref().unwrap_or("")
+                    );
+                }
+            }
+        }
+    }
+    let _ = writeln!(o, "report: {}", s.report_html.display());
+    o
+}
