@@ -22,28 +22,45 @@ pub mod exit_code {
 pub enum Error {
     /// A config file could not be parsed or failed validation.
     #[error("{path}: {message}")]
-    Config { path: PathBuf, message: String },
+    Config {
+        /// The config file.
+        path: PathBuf,
+        /// What is wrong, with the line or key.
+        message: String,
+    },
     /// A data file (recording, raster, table, GeoJSON) is malformed or inconsistent.
     #[error("{path}: {location}: {message}")]
     Input {
+        /// The data file.
         path: PathBuf,
+        /// Where in it: row and column, band, cell.
         location: String,
+        /// What is wrong and what was expected.
         message: String,
     },
     /// A command-line value is wrong.
     #[error("{flag}: {message}")]
-    Flag { flag: String, message: String },
+    Flag {
+        /// The flag, e.g. `--from`.
+        flag: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
     /// GDAL reported an error while handling a file.
     #[error("{path}: GDAL: {source}")]
     Gdal {
+        /// The file GDAL was handling.
         path: PathBuf,
+        /// GDAL's error.
         #[source]
         source: gdal::errors::GdalError,
     },

@@ -6,6 +6,8 @@
 //! hold-out → bins and cost table → filling → validation → layered cost maps → planning →
 //! comparison with expert paths → report. Each stage is a module taking typed data.
 
+#![warn(missing_docs)]
+
 pub mod clean;
 pub mod config;
 pub mod costmap;

@@ -13,18 +13,26 @@ use std::path::Path;
 /// The files of one recording.
 #[derive(Debug, Clone)]
 pub struct RecordingFiles<'a> {
+    /// GNSS file.
     pub gnss: &'a Path,
+    /// IMU file.
     pub imu: &'a Path,
+    /// Operator-intervention file.
     pub interventions: Option<&'a Path>,
+    /// Units and column names.
     pub options: ReadOptions,
 }
 
 /// Samples of one recording before the GMM filter (gaps and interventions marked).
 #[derive(Debug, Clone)]
 pub struct RecordingSamples {
+    /// One sample per grid time.
     pub samples: Vec<Sample>,
+    /// What the GNSS reader saw.
     pub gnss: StreamStats,
+    /// What the IMU reader saw.
     pub imu: StreamStats,
+    /// Intervention intervals read.
     pub interventions: usize,
     /// CRS of the sample positions.
     pub epsg: u32,
@@ -136,13 +144,19 @@ pub fn summary_line(samples: &[Sample]) -> String {
 
 /// A platform's pooled samples after cleaning and terrain classification.
 pub struct PlatformSamples {
+    /// The platform config.
     pub platform: PlatformConfig,
+    /// Every recording's samples, pooled, cleaned and classified.
     pub samples: Vec<Sample>,
+    /// Per recording: its name and samples before pooling.
     pub recordings: Vec<(String, RecordingSamples)>,
+    /// The fitted GMM filter of each sensor.
     pub filters: Vec<SensorFilter>,
+    /// How many samples were classified, off the rasters or on nodata.
     pub classify: crate::terrain::raster::ClassifyReport,
     /// Classes marked "attempted but not traversable" (land-cover code, slope class).
     pub attempted: std::collections::BTreeSet<(u8, i32)>,
+    /// SHA-256 of the platform and site configs and the recording names.
     pub config_hash: String,
     /// CRS of the sample positions (the site's).
     pub epsg: u32,
@@ -261,12 +275,15 @@ pub fn attempted_classes(
 
 /// A platform's cost table and what it was built from.
 pub struct PlatformTable {
+    /// The samples and configs the table was built from.
     pub data: PlatformSamples,
     /// The samples with the primary hold-out marked (`held_out`): what the table saw.
     pub samples: Vec<Sample>,
     /// The primary hold-out (seed `validation.seed`), scored by `locomap validate`.
     pub holdout: crate::validate::HoldOut,
+    /// The bins of the training samples.
     pub bins: crate::table::Bins,
+    /// The filled cost table.
     pub table: crate::table::CostTable,
 }
 
@@ -331,6 +348,7 @@ pub fn platform_table(
 
 /// The primary split's segment scores and the repeated hold-outs.
 pub struct Validation {
+    /// The primary split's segment scores.
     pub scores: Vec<crate::validate::SegmentScore>,
     /// Descriptions no stretch of the drive satisfied (primary split).
     pub unmatched: Vec<String>,

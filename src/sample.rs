@@ -70,11 +70,13 @@ pub struct Sample {
     pub t: f64,
     /// Position at `t` in the output CRS [m].
     pub x: f64,
+    /// Northing in the site CRS [m].
     pub y: f64,
     /// Direction of the net displacement over the window [deg clockwise from grid north].
     pub heading_deg: f64,
     /// Raw feature values, indexed like [`FeatureName::ALL`]; NaN where not computed.
     pub values: [f64; 3],
+    /// Why the sample was dropped, if it was.
     pub dropped: Option<DropReason>,
     /// Terrain class under the sample, once classified.
     pub terrain: Option<TerrainClass>,
@@ -111,6 +113,7 @@ impl Sample {
         }
     }
 
+    /// Whether no rule dropped the sample.
     pub fn kept(&self) -> bool {
         self.dropped.is_none()
     }

@@ -9,37 +9,53 @@ use std::path::PathBuf;
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
+    /// The run config.
     pub config: PathBuf,
+    /// Where the map, routes and report went.
     pub output_dir: PathBuf,
+    /// Where the cost tables went.
     pub cost_tables_dir: PathBuf,
+    /// The HTML report.
     pub report_html: PathBuf,
+    /// The Markdown report.
     pub report_md: PathBuf,
+    /// One entry per platform, in config order.
     pub platforms: Vec<PlatformSummary>,
 }
 
 /// One platform's results.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlatformSummary {
+    /// Platform name.
     pub name: String,
     /// Samples before cleaning, kept ones, and the dropped ones by reason.
     pub samples: usize,
+    /// Samples kept after every cleaning rule.
     pub kept: usize,
+    /// Dropped samples by reason.
     pub dropped: Vec<Count>,
     /// Table cells by provenance (measured, interpolated, ..., blocked).
     pub classes: Vec<Count>,
+    /// Validation on held-out segments.
     pub validation: ValidationSummary,
+    /// The layered map.
     pub map: MapSummary,
+    /// One entry per route.
     pub routes: Vec<RouteSummary>,
     /// Recovery error against the simulator's truth, when the run config names one.
     pub truth: Option<TruthSummary>,
     /// Where this platform's files are (final places).
     pub table_dir: PathBuf,
+    /// Final folder of the map and routes.
     pub output_dir: PathBuf,
 }
 
+/// A count with its name.
 #[derive(Debug, Clone, Serialize)]
 pub struct Count {
+    /// What was counted (a drop reason, a provenance).
     pub what: String,
+    /// How many.
     pub n: usize,
 }
 
@@ -55,65 +71,97 @@ pub fn join_counts(counts: &[Count]) -> String {
         .join(", ")
 }
 
+/// A platform's validation.
 #[derive(Debug, Clone, Serialize)]
 pub struct ValidationSummary {
+    /// Held-out segments of the primary split.
     pub segments: usize,
     /// Combined error of the published table, relative to C_p and to C_a [%].
     pub error_vs_predicted_pct: f64,
+    /// Combined error of the published table relative to C_a [%].
     pub error_vs_actual_pct: f64,
     /// Repeated hold-outs: how many, mean and sd of the error vs C_p [%].
     pub repeats: usize,
+    /// Mean over the hold-outs of the error vs C_p [%].
     pub repeat_mean_pct: f64,
+    /// Sample sd over the hold-outs of the error vs C_p [%].
     pub repeat_sd_pct: f64,
     /// Segment descriptions no stretch of the drive matched.
     pub unmatched: Vec<String>,
 }
 
+/// A platform's layered map.
 #[derive(Debug, Clone, Serialize)]
 pub struct MapSummary {
+    /// Heading layers.
     pub headings: usize,
+    /// Columns.
     pub cols: usize,
+    /// Rows.
     pub rows: usize,
+    /// Cells without data.
     pub nodata_cells: usize,
+    /// Mean of the max_uphill display band.
     pub mean_max_uphill: f64,
 }
 
+/// One route of a platform.
 #[derive(Debug, Clone, Serialize)]
 pub struct RouteSummary {
+    /// Route name.
     pub name: String,
     /// Planned route, or why there is none.
     pub planned: Option<PlannedRoute>,
+    /// Why there is no planned route.
     pub problem: Option<String>,
+    /// The experts' rows (Tables 8–9).
     pub experts: Vec<ExpertRow>,
 }
 
+/// A planned route.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlannedRoute {
+    /// Length [m].
     pub length_m: f64,
+    /// Cost on the map (Σ C d).
     pub cost: f64,
+    /// Nodes A* expanded.
     pub expanded: usize,
 }
 
+/// One expert path against the planned route.
 #[derive(Debug, Clone, Serialize)]
 pub struct ExpertRow {
+    /// Expert file stem.
     pub name: String,
+    /// Length [m].
     pub length_m: f64,
+    /// Cost on the map (Σ C d).
     pub cost: f64,
+    /// Discrete Fréchet distance to the planned route [m].
     pub frechet_m: f64,
+    /// |C_expert − C_planned| / C_planned [%].
     pub ape_pct: f64,
 }
 
+/// The table against the simulator's truth.
 #[derive(Debug, Clone, Serialize)]
 pub struct TruthSummary {
+    /// Mean absolute cost error over the measured classes.
     pub measured_mae: f64,
+    /// Measured classes compared.
     pub measured_n: usize,
+    /// Mean absolute cost error over the filled classes.
     pub filled_mae: f64,
+    /// Filled classes compared.
     pub filled_n: usize,
 }
 
 /// A platform's summary plus what the report draws from memory.
 pub struct PlatformRun {
+    /// The numbers.
     pub summary: PlatformSummary,
+    /// The table, for the report's Table 6.
     pub table: CostTable,
 }
 

@@ -2,6 +2,8 @@
 //! exit with a documented code (0 ok, 1 bad input, 2 no result, 4 I/O). Each subcommand lives
 //! in `commands/` with its flags and an `exec` that calls one library function.
 
+#![warn(missing_docs)]
+
 mod commands;
 mod progress;
 

@@ -3,15 +3,17 @@
 //!
 //! See `docs/demo.md` for how the world is built and why it is a fair test of the method.
 
-pub mod drive;
-pub mod experts;
-pub mod grid_search;
-pub mod noise;
-pub mod platforms;
-pub mod sensors;
-pub mod site;
-pub mod truth;
-pub mod write;
+#![warn(missing_docs)]
+
+mod drive;
+mod experts;
+mod grid_search;
+mod noise;
+mod platforms;
+mod sensors;
+mod site;
+mod truth;
+mod write;
 
 use locomap::error::{Error, Result};
 use locomap::io::geotiff::GridSpec;
@@ -22,7 +24,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use std::path::Path;
 
-pub use write::{DEMO_SITE, write_world};
+pub use write::{DEMO_SITE, expected_files, write_world};
 
 /// Standard normal draw shared by the synthesisers.
 pub(crate) fn sensors_gauss(rng: &mut Xoshiro256PlusPlus) -> f64 {
@@ -30,8 +32,9 @@ pub(crate) fn sensors_gauss(rng: &mut Xoshiro256PlusPlus) -> f64 {
     rand_distr::StandardNormal.sample(rng)
 }
 
-/// Centre of the simulated site (WGS84): the Seetal Alps, like the paper's test area.
+/// Latitude of the simulated site's centre (WGS84): the Seetal Alps, like the paper's test area.
 pub const CENTRE_LAT: f64 = 47.1;
+/// Longitude of the simulated site's centre (WGS84).
 pub const CENTRE_LON: f64 = 14.6;
 /// UTM 33N.
 pub const EPSG: u32 = 32633;
@@ -39,26 +42,42 @@ pub const EPSG: u32 = 32633;
 /// What `simulate` produced, for the summary line and the tests.
 #[derive(Debug, Clone)]
 pub struct WorldSummary {
+    /// The site's grid.
     pub grid: GridSpec,
+    /// Mean Horn slope over the site [deg].
     pub mean_slope_deg: f64,
+    /// Share of cells steeper than 15° (fraction).
     pub share_steeper_15: f64,
+    /// Steepest cell [deg].
     pub max_slope_deg: f64,
+    /// Share of the site per land cover (abbreviation, fraction).
     pub land_cover_share: Vec<(String, f64)>,
+    /// One entry per recording written.
     pub recordings: Vec<RecordingSummary>,
 }
 
 /// One recording's key numbers.
 #[derive(Debug, Clone)]
 pub struct RecordingSummary {
+    /// Platform name.
     pub platform: String,
+    /// Route name.
     pub route: String,
+    /// Distance driven [m].
     pub length_m: f64,
+    /// Duration [s].
     pub duration_s: f64,
+    /// GNSS fixes written.
     pub gnss_rows: usize,
+    /// IMU rows written.
     pub imu_rows: usize,
+    /// Operator interventions recorded.
     pub interventions: usize,
+    /// "Attempted but not traversable" marks recorded.
     pub attempts: usize,
+    /// Times the platform backed off an impassable stretch and re-planned.
     pub backtracks: usize,
+    /// Whether the drive ended before reaching its goal.
     pub cut_short: bool,
 }
 

@@ -15,7 +15,9 @@ use rand_xoshiro::Xoshiro256Plus;
 /// One fitted mixture component in the (possibly z-scored) feature space.
 #[derive(Debug, Clone)]
 pub struct Component {
+    /// Mixing weight (sums to 1 over the components).
     pub weight: f64,
+    /// Mean (in the z-scored space when the filter z-scores).
     pub mean: DVector<f64>,
     /// Lower Cholesky factor of the covariance.
     chol_l: DMatrix<f64>,
@@ -26,6 +28,7 @@ pub struct Component {
 /// A fitted mixture with the standardisation it was fitted under.
 #[derive(Debug, Clone)]
 pub struct GaussianMixture {
+    /// The fitted components.
     pub components: Vec<Component>,
     /// Per-feature (mean, sd) used for z-scoring; (0, 1) when z-scoring is off.
     pub scaling: Vec<(f64, f64)>,

@@ -52,12 +52,15 @@ pub fn mask_implausible_speed(samples: &mut [Sample], max_speed_mps: f64) -> usi
 /// What the GMM filter did for one sensor.
 #[derive(Debug, Clone)]
 pub struct SensorFilter {
+    /// The sensor whose features were filtered.
     pub sensor: Sensor,
+    /// Its features, in the fitted order.
     pub features: Vec<FeatureName>,
     /// Samples the mixture was fitted to.
     pub fitted: usize,
     /// Of those, below the density threshold.
     pub dropped: usize,
+    /// The fitted mixture.
     pub mixture: GaussianMixture,
 }
 

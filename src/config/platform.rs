@@ -12,11 +12,17 @@ use std::path::Path;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Locomotion {
+    /// Tracks (e.g. a tracked carrier).
     Tracked,
+    /// Skid-steered wheels.
     SkidSteer,
+    /// Legs.
     Legged,
+    /// Steered front and rear axles.
     DoubleAckermann,
+    /// Steered front axle.
     Ackermann,
+    /// Anything else.
     Other,
 }
 
@@ -59,10 +65,15 @@ pub struct PlatformInfo {
     /// One line a reader understands.
     #[serde(default)]
     pub description: String,
+    /// How it moves.
     pub locomotion: Locomotion,
+    /// Mass [kg].
     pub mass_kg: f64,
+    /// Length [m].
     pub length_m: f64,
+    /// Width [m].
     pub width_m: f64,
+    /// Height [m], if known.
     #[serde(default)]
     pub height_m: Option<f64>,
     /// Speed limit during recording [m/s]; faster samples are flagged as implausible.
@@ -128,6 +139,7 @@ pub enum SmoothnessMethod {
 pub struct FeatureConfig {
     /// Features computed for this platform.
     pub enabled: Vec<FeatureName>,
+    /// SAL over a fixed band (the paper) or the reference SPARC.
     pub smoothness_method: SmoothnessMethod,
     /// SAL band [Hz], default [20, 35].
     pub sal_band_hz: [f64; 2],
@@ -166,6 +178,7 @@ pub struct GmmConfig {
     pub density_threshold: f64,
     /// z-score each feature before fitting, default true.
     pub zscore: bool,
+    /// Seed of the mixture fit.
     pub seed: u64,
     /// Turn the filter off.
     pub enabled: bool,
@@ -187,7 +200,9 @@ impl Default for GmmConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Aggregate {
+    /// Arithmetic mean of the bin (the paper).
     Mean,
+    /// Median of the bin (robust to outliers).
     Median,
 }
 
@@ -205,7 +220,9 @@ pub enum Normalisation {
 pub struct TableConfig {
     /// ε: a bin with fewer samples is "insufficient", default 6.
     pub min_samples: usize,
+    /// How a bin's normalised features are aggregated.
     pub aggregate: Aggregate,
+    /// How features are scaled into [0, 1].
     pub normalisation: Normalisation,
     /// Slope-class edges [deg], increasing; classes are numbered so that the class containing 0° is 0.
     pub slope_edges_deg: Vec<f64>,
@@ -290,9 +307,13 @@ impl Default for MapConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SlopeSign {
+    /// Uphill along the heading (directional slope ≥ 3°).
     Positive,
+    /// Downhill along the heading (≤ −3°).
     Negative,
+    /// Level (|slope| < 3°).
     None,
+    /// Any slope.
     Any,
 }
 
@@ -300,9 +321,11 @@ pub enum SlopeSign {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentDescription {
+    /// Label used in the report, e.g. "DR, negative slope".
     pub description: String,
     /// Land-cover abbreviations the segment's samples must all belong to.
     pub land_covers: Vec<String>,
+    /// Slope sign every sample must have.
     pub slope: SlopeSign,
     /// Minimum number of distinct land covers of the set in the segment, default 1.
     #[serde(default = "one_class")]
@@ -319,7 +342,9 @@ pub struct ValidationConfig {
     pub max_length_m: f64,
     /// Repeated hold-outs R, default 20.
     pub repeats: usize,
+    /// Seed of the primary hold-out (repeat r uses seed + r).
     pub seed: u64,
+    /// The segment descriptions (`[[validation.segment]]`).
     #[serde(rename = "segment")]
     pub segments: Vec<SegmentDescription>,
 }
@@ -340,19 +365,27 @@ impl Default for ValidationConfig {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformConfig {
+    /// What the platform is (`[platform]`).
     pub platform: PlatformInfo,
+    /// The feature grid (`[window]`).
     #[serde(default)]
     pub window: WindowConfig,
+    /// Feature extraction (`[features]`).
     #[serde(default)]
     pub features: FeatureConfig,
+    /// The outlier filter (`[gmm]`).
     #[serde(default)]
     pub gmm: GmmConfig,
+    /// Binning and filling (`[table]`).
     #[serde(default)]
     pub table: TableConfig,
+    /// The cost function (`[cost]`).
     #[serde(default)]
     pub cost: CostConfig,
+    /// The layered map (`[map]`).
     #[serde(default)]
     pub map: MapConfig,
+    /// Held-out validation (`[validation]`).
     #[serde(default)]
     pub validation: ValidationConfig,
 }

@@ -10,8 +10,10 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TimeUnit {
+    /// Seconds.
     #[default]
     S,
+    /// Nanoseconds (ROS time stamps).
     Ns,
 }
 
@@ -19,8 +21,10 @@ pub enum TimeUnit {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum AngleUnit {
+    /// Radians (per second for rates).
     #[default]
     Rad,
+    /// Degrees (per second for rates).
     Deg,
 }
 
@@ -28,6 +32,7 @@ pub enum AngleUnit {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RecordingEntry {
+    /// Recording name (unique within the platform).
     pub name: String,
     /// GNSS file (CSV or Parquet): t, lat, lon, alt.
     pub gnss: PathBuf,
@@ -39,6 +44,7 @@ pub struct RecordingEntry {
     /// "Attempted but not traversable" marks (CSV: t, lat, lon, heading_deg, note).
     #[serde(default)]
     pub attempts: Option<PathBuf>,
+    /// Unit of the time columns.
     #[serde(default)]
     pub time_unit: TimeUnit,
     /// Unit of the gyro columns.
@@ -53,6 +59,7 @@ pub struct RecordingEntry {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RouteEntry {
+    /// Route name (names its files).
     pub name: String,
     /// Start [x, y] in the site CRS.
     pub from: [f64; 2],
@@ -67,11 +74,14 @@ pub struct RouteEntry {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunPlatform {
+    /// Platform name (names its folders).
     pub name: String,
     /// The platform config.
     pub config: PathBuf,
+    /// Its recordings (`[[platform.recording]]`).
     #[serde(default, rename = "recording")]
     pub recordings: Vec<RecordingEntry>,
+    /// Its routes (`[[platform.route]]`).
     #[serde(default, rename = "route")]
     pub routes: Vec<RouteEntry>,
     /// Simulator ground truth (expected raw features per class), if the data is simulated.
@@ -90,6 +100,7 @@ pub struct RunConfig {
     /// Where cost tables go, default "cost_tables".
     #[serde(default = "default_cost_tables")]
     pub cost_tables: PathBuf,
+    /// The platforms (`[[platform]]`).
     #[serde(rename = "platform")]
     pub platforms: Vec<RunPlatform>,
     /// Folder of the run config; paths in it are relative to it. Not part of the file.

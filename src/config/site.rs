@@ -13,6 +13,7 @@ pub struct LegendEntry {
     pub code: u8,
     /// Short abbreviation used in tables (NF, SL, ...).
     pub abbr: String,
+    /// Full name for the report.
     pub name: String,
     /// Blocked classes are never traversable and always cost 1.
     #[serde(default)]
@@ -42,7 +43,9 @@ pub fn parse_hex_colour(s: &str) -> Option<(u8, u8, u8)> {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SiteInfo {
+    /// Site name for the report.
     pub name: String,
+    /// One line a reader understands.
     #[serde(default)]
     pub description: String,
     /// DEM raster (metres), relative to site.toml.
@@ -57,7 +60,9 @@ pub struct SiteInfo {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SiteConfig {
+    /// The `[site]` table.
     pub site: SiteInfo,
+    /// The land-cover legend (`[[legend]]`).
     pub legend: Vec<LegendEntry>,
     /// Folder of site.toml; paths in the config are relative to it. Not part of the file.
     #[serde(skip)]

@@ -101,3 +101,28 @@ color = "green"
     assert!(err.contains("legend[1].code = 1: duplicate code"), "{err}");
     assert!(err.contains("legend[1].color"), "{err}");
 }
+
+#[test]
+fn window_reach_defaults_to_half_the_period() {
+    let d = tempfile::tempdir().unwrap();
+    let text = format!("{MINIMAL}\n[window]\nperiod_s = 2\n");
+    let cfg = PlatformConfig::load(&write(d.path(), "p.toml", &text)).unwrap();
+    assert_eq!((cfg.window.before_s(), cfg.window.after_s()), (1.0, 1.0));
+    // Given values are kept, each on its own.
+    let text = format!("{MINIMAL}\n[window]\nperiod_s = 2\nbefore_s = 0.3\n");
+    let cfg = PlatformConfig::load(&write(d.path(), "p.toml", &text)).unwrap();
+    assert_eq!((cfg.window.before_s(), cfg.window.after_s()), (0.3, 1.0));
+    // The paper's T = 1 s gives a = b = 0.5 s.
+    let cfg = PlatformConfig::load(&write(d.path(), "p.toml", MINIMAL)).unwrap();
+    assert_eq!((cfg.window.before_s(), cfg.window.after_s()), (0.5, 0.5));
+}
+
+#[test]
+fn paper_constants_are_the_defaults() {
+    let p = PlatformConfig::generic();
+    assert_eq!(p.table.slope_edges_deg, paper::SLOPE_EDGES_DEG);
+    assert_eq!(p.table.min_samples, 6);
+    assert_eq!(p.gmm.density_threshold, 0.01);
+    assert_eq!(p.window.period_s, 1.0);
+    assert!(p.cost.limits.values().all(|&l| l == 0.95));
+}

@@ -35,6 +35,7 @@ pub struct CostLookup {
 }
 
 impl CostLookup {
+    /// The lookup of a cost table (codes it lacks cost 1).
     pub fn new(table: &CostTable) -> Self {
         let e = &table.slope_edges_deg;
         let edge_tangents = e[1..e.len() - 1]
@@ -109,6 +110,7 @@ pub struct Preview {
 
 /// Options of [`write_layers`].
 pub struct MapOptions<'a> {
+    /// Heading layers: 4, 8 or 16.
     pub headings: usize,
     /// Also write a UInt8 copy (0–254, 255 = nodata) here.
     pub uint8: Option<&'a Path>,

@@ -22,16 +22,21 @@ use rayon::prelude::*;
 /// Which stream a feature is computed from (the GMM filter runs per sensor).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Sensor {
+    /// GNSS-derived features (velocity).
     Gnss,
+    /// IMU-derived features (smoothness, stability).
     Imu,
 }
 
 /// One window's data: slices into the streams, no copies.
 pub struct Window<'a> {
+    /// GNSS fix times of the window [s].
     pub gnss_t: &'a [f64],
     /// GNSS positions in the output CRS [m].
     pub x: &'a [f64],
+    /// Northings of the fixes [m].
     pub y: &'a [f64],
+    /// IMU times of the window [s].
     pub imu_t: &'a [f64],
     /// Roll, pitch and yaw rates [rad/s].
     pub gyro: [&'a [f64]; 3],
@@ -43,7 +48,9 @@ pub struct Window<'a> {
 
 /// A per-window locomotion feature.
 pub trait Feature: Send {
+    /// Which feature this is.
     fn name(&self) -> FeatureName;
+    /// Which sensor it comes from (the GMM filter is per sensor).
     fn sensor(&self) -> Sensor;
     /// The feature's raw value for one window (never called on a window with a gap).
     fn compute(&mut self, w: &Window) -> f64;
@@ -74,9 +81,13 @@ pub fn sensor_of(f: FeatureName) -> Sensor {
 /// A GNSS track projected into the output CRS.
 #[derive(Debug, Clone)]
 pub struct Track {
+    /// Fix times [s].
     pub t: Vec<f64>,
+    /// Eastings in the site CRS [m].
     pub x: Vec<f64>,
+    /// Northings in the site CRS [m].
     pub y: Vec<f64>,
+    /// Rows, duplicates and gaps of the GNSS stream.
     pub stats: StreamStats,
 }
 

@@ -16,6 +16,7 @@ pub struct Smoothness {
 }
 
 impl Smoothness {
+    /// A smoothness feature with its FFT plan and scratch buffers.
     pub fn new(cfg: &FeatureConfig) -> Self {
         Self {
             calc: SpectralArcLength::new(cfg.padlevel),

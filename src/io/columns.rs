@@ -8,14 +8,18 @@ use std::path::Path;
 /// Required columns (all rows, in order) and optional ones (`None` when absent).
 #[derive(Debug)]
 pub struct NumericColumns {
+    /// The required columns, in the order asked.
     pub required: Vec<Vec<f64>>,
+    /// The optional columns, `None` when absent.
     pub optional: Vec<Option<Vec<f64>>>,
 }
 
 /// Numeric columns plus one optional text column (empty strings when absent).
 #[derive(Debug)]
 pub struct MixedColumns {
+    /// The numeric columns, in the order asked.
     pub numbers: Vec<Vec<f64>>,
+    /// The text column (empty strings when absent).
     pub text: Vec<String>,
 }
 

@@ -57,7 +57,9 @@ impl GridSpec {
 
 /// One band to write: its description and row-major values.
 pub struct Band<'a, T> {
+    /// Band description (e.g. a heading name).
     pub description: &'a str,
+    /// Row-major values of the whole grid.
     pub values: &'a [T],
 }
 
@@ -239,8 +241,11 @@ pub fn nodata_of(ds: &Dataset, path: &Path, index: usize) -> Result<Option<f64>>
 
 /// A raster band read whole into memory, with its grid and nodata value.
 pub struct RasterData<T> {
+    /// The band's grid.
     pub grid: GridSpec,
+    /// Row-major values.
     pub values: Vec<T>,
+    /// The band's nodata value, if it declares one.
     pub nodata: Option<f64>,
 }
 

@@ -12,33 +12,42 @@ use std::path::Path;
 pub enum Values {
     /// Numbers written with `decimals` places; NaN is a missing value.
     F64 {
+        /// The numbers (NaN written as an empty cell).
         values: Vec<f64>,
+        /// Decimals written in CSV.
         decimals: usize,
     },
+    /// Integers.
     Int(Vec<i64>),
+    /// Text.
     Text(Vec<String>),
 }
 
 /// A named column.
 #[derive(Debug, Clone)]
 pub struct TableColumn {
+    /// Column name (header).
     pub name: String,
+    /// The values.
     pub values: Values,
 }
 
 impl TableColumn {
+    /// A number column written with `decimals` places.
     pub fn f64(name: &str, values: Vec<f64>, decimals: usize) -> Self {
         Self {
             name: name.to_string(),
             values: Values::F64 { values, decimals },
         }
     }
+    /// An integer column.
     pub fn int(name: &str, values: Vec<i64>) -> Self {
         Self {
             name: name.to_string(),
             values: Values::Int(values),
         }
     }
+    /// A text column.
     pub fn text(name: &str, values: Vec<String>) -> Self {
         Self {
             name: name.to_string(),

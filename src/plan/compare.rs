@@ -95,8 +95,11 @@ pub fn ape_pct(expert: f64, planned: f64) -> f64 {
 /// One row of the paper's Tables 8–9.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathRow {
+    /// "planned" or the expert file's stem.
     pub name: String,
+    /// Length [m].
     pub length_m: f64,
+    /// Σ C(t_i) d_i along the path on the map.
     pub cost: f64,
     /// Fréchet distance to the planned route [m] (0 for the planned route itself).
     pub frechet_m: f64,

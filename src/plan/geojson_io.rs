@@ -8,6 +8,7 @@ use std::path::Path;
 /// A path read for comparison: its vertices in the map's CRS and the CRS it was read in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReadLine {
+    /// The line's vertices in the map's CRS.
     pub points: Vec<(f64, f64)>,
     /// The file's CRS (EPSG) when it was not the map's and the points were reprojected.
     pub reprojected_from: Option<u32>,

@@ -27,6 +27,7 @@ use std::path::Path;
 /// layer array.
 #[derive(Debug, Clone)]
 pub struct LayeredMap {
+    /// The map's grid.
     pub grid: GridSpec,
     /// Number of heading layers (1: the same cost in every direction).
     pub headings: usize,

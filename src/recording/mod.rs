@@ -16,7 +16,9 @@ use std::path::{Path, PathBuf};
 /// How a recording's files are laid out: units and column names.
 #[derive(Debug, Clone, Default)]
 pub struct ReadOptions {
+    /// Unit of the time columns.
     pub time_unit: TimeUnit,
+    /// Unit of the gyro (and roll) columns.
     pub gyro_unit: AngleUnit,
     /// Canonical column name → the name in the file.
     pub columns: BTreeMap<String, String>,
@@ -50,11 +52,17 @@ impl ReadOptions {
 /// A GNSS stream: time [s], WGS84 latitude and longitude [deg], altitude [m].
 #[derive(Debug, Clone)]
 pub struct Gnss {
+    /// The file read.
     pub path: PathBuf,
+    /// Times [s].
     pub t: Vec<f64>,
+    /// Latitudes [deg, WGS84].
     pub lat: Vec<f64>,
+    /// Longitudes [deg, WGS84].
     pub lon: Vec<f64>,
+    /// Altitudes [m].
     pub alt: Vec<f64>,
+    /// Rows, duplicates and gaps.
     pub stats: StreamStats,
 }
 
@@ -62,15 +70,25 @@ pub struct Gnss {
 /// and optionally a roll-angle column [rad] from the platform's own attitude estimate.
 #[derive(Debug, Clone)]
 pub struct Imu {
+    /// The file read.
     pub path: PathBuf,
+    /// Times [s].
     pub t: Vec<f64>,
+    /// Roll rate [rad/s].
     pub gx: Vec<f64>,
+    /// Pitch rate [rad/s].
     pub gy: Vec<f64>,
+    /// Yaw rate [rad/s].
     pub gz: Vec<f64>,
+    /// Acceleration x [m/s²].
     pub ax: Vec<f64>,
+    /// Acceleration y [m/s²].
     pub ay: Vec<f64>,
+    /// Acceleration z [m/s²].
     pub az: Vec<f64>,
+    /// Roll angle [rad], when recorded.
     pub roll: Option<Vec<f64>>,
+    /// Rows, duplicates and gaps.
     pub stats: StreamStats,
 }
 
@@ -90,8 +108,11 @@ pub struct StreamStats {
 /// One operator intervention: samples whose window overlaps it are dropped.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Intervention {
+    /// Start [s].
     pub t_start: f64,
+    /// End [s].
     pub t_end: f64,
+    /// Why the operator stepped in (free text).
     pub reason: String,
 }
 

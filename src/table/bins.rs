@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 /// Aggregate of one set of samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bin {
+    /// Samples in the bin.
     pub n: usize,
     /// Mean (or median) of each normalised feature.
     pub l: Vec<f64>,
@@ -23,8 +24,11 @@ pub struct Bin {
 pub struct Bins {
     /// (land-cover code, slope class) → bin.
     pub cells: BTreeMap<(u8, i32), Bin>,
+    /// Per land cover over every slope class (the "Overall" column).
     pub by_land_cover: BTreeMap<u8, Bin>,
+    /// Per slope class over every land cover (the "Overall" row).
     pub by_slope_class: BTreeMap<i32, Bin>,
+    /// Every training sample.
     pub overall: Bin,
 }
 

@@ -7,8 +7,11 @@ use serde::{Deserialize, Serialize};
 /// Weights and safety limits of one cost profile, over the table's features.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CostModel {
+    /// The weight profile's name.
     pub profile: String,
+    /// The features, in table order.
     pub features: Vec<FeatureName>,
+    /// Their weights w_l.
     pub weights: Vec<f64>,
     /// ρ per feature (`None` where none is set).
     pub limits: Vec<Option<f64>>,

@@ -17,15 +17,22 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Provenance {
+    /// At least ε samples.
     Measured,
+    /// Between two known classes of its column.
     Interpolated,
+    /// Past the last known class, from the two nearest.
     Extrapolated,
+    /// Blocked land cover (cost 1).
     Blocked,
+    /// Attempted but not traversable (cost 1).
     NotTraversable,
+    /// Nothing else filled it (the fallback cost).
     Fallback,
 }
 
 impl Provenance {
+    /// Every provenance, in table order.
     pub const ALL: [Provenance; 6] = [
         Provenance::Measured,
         Provenance::Interpolated,
@@ -35,6 +42,7 @@ impl Provenance {
         Provenance::Fallback,
     ];
 
+    /// The name used in files.
     pub fn as_str(self) -> &'static str {
         match self {
             Provenance::Measured => "measured",
@@ -46,6 +54,7 @@ impl Provenance {
         }
     }
 
+    /// The provenance of a file name.
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|p| p.as_str() == s)
     }
@@ -62,7 +71,9 @@ impl Provenance {
 /// Filling settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FillRules {
+    /// Extrapolate past the last known class.
     pub extrapolate: bool,
+    /// Cost of a class nothing else fills.
     pub fallback_cost: f64,
 }
 

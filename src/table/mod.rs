@@ -20,9 +20,13 @@ use std::collections::BTreeSet;
 /// A land cover as the table knows it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LandCover {
+    /// Code in the land-cover raster.
     pub code: u8,
+    /// Abbreviation used in tables.
     pub abbr: String,
+    /// Full name.
     pub name: String,
+    /// Never traversable.
     pub blocked: bool,
 }
 
@@ -40,33 +44,48 @@ impl From<&LegendEntry> for LandCover {
 /// One class of the table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TableCell {
+    /// Land-cover code.
     pub land_cover: u8,
+    /// Slope class (0 holds 0°).
     pub slope_class: i32,
+    /// Cost in [0, 1].
     pub cost: f64,
+    /// Where the cost came from.
     pub provenance: Provenance,
     /// Training samples in the class (also when too few to be measured).
     pub n: usize,
     /// Aggregated normalised features (NaN-free: absent when there were no samples).
     pub l: Option<Vec<f64>>,
+    /// σ of each normalised feature (measured cells).
     pub sd: Option<Vec<f64>>,
 }
 
 /// A platform's cost table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CostTable {
+    /// Platform name.
     pub platform: String,
     /// Slope classes, lowest first, and their edges [deg].
     pub slope_classes: Vec<i32>,
+    /// Slope-class edges [deg].
     pub slope_edges_deg: Vec<f64>,
+    /// The table's land covers (columns).
     pub land_covers: Vec<LandCover>,
+    /// The features the cost is built from.
     pub features: Vec<FeatureName>,
     /// Land-cover major, slope classes in order.
     pub cells: Vec<TableCell>,
+    /// The feature scaling the table was built with (reused by validation and updates).
     pub scaling: Option<Scaling>,
+    /// The cost function.
     pub model: Option<CostModel>,
+    /// ε.
     pub min_samples: usize,
+    /// How bins were aggregated.
     pub aggregate: Aggregate,
+    /// Whether filling extrapolated.
     pub extrapolate: bool,
+    /// The fallback cost.
     pub fallback_cost: f64,
     /// SHA-256 of the platform config, the site legend and the recordings' names.
     pub config_hash: String,
@@ -150,14 +169,21 @@ impl CostTable {
 
 /// Everything a table is built from besides the bins.
 pub struct TableInputs<'a> {
+    /// Platform name.
     pub platform: &'a str,
+    /// Land covers (columns).
     pub land_covers: &'a [LandCover],
+    /// Slope-class edges [deg].
     pub slope_edges_deg: &'a [f64],
+    /// ε.
     pub min_samples: usize,
+    /// How bins are aggregated.
     pub aggregate: Aggregate,
+    /// Filling rules.
     pub rules: FillRules,
     /// Classes marked "attempted but not traversable".
     pub attempted: &'a BTreeSet<(u8, i32)>,
+    /// Hash of the configs and recordings the table came from.
     pub config_hash: String,
 }
 

@@ -10,9 +10,11 @@ use serde::{Deserialize, Serialize};
 /// Min–max scaling of one feature.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FeatureScale {
+    /// The feature.
     pub feature: FeatureName,
     /// Smallest and largest raw value over the training samples.
     pub min: f64,
+    /// Largest raw value over the training samples.
     pub max: f64,
     /// L = (max − v)/(max − min) instead of (v − min)/(max − min).
     pub inverted: bool,
@@ -39,6 +41,7 @@ pub fn lower_is_worse(f: FeatureName) -> bool {
 /// The scaling of every feature.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scaling {
+    /// One scale per feature, in table order.
     pub features: Vec<FeatureScale>,
 }
 

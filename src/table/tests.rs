@@ -176,3 +176,53 @@ proptest! {
         prop_assert!(m.cost(&up) >= c - 1e-12);
     }
 }
+
+fn legend() -> Vec<LandCover> {
+    ["NF", "DR"]
+        .iter()
+        .enumerate()
+        .map(|(k, a)| LandCover {
+            code: k as u8 + 1,
+            abbr: a.to_string(),
+            name: a.to_string(),
+            blocked: false,
+        })
+        .collect()
+}
+
+#[test]
+fn load_table_takes_the_slope_edges_from_the_table() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("t.csv");
+    // Three classes with their own edges, not the paper's seven.
+    std::fs::write(
+        &p,
+        "land_cover,slope_class,slope_min_deg,slope_max_deg,cost\n\
+         NF,-1,-30,-5,0.2\nNF,0,-5,5,0.3\nNF,1,5,30,\nDR,0,-5,5,0.1\n",
+    )
+    .unwrap();
+    let paper = crate::config::paper::slope_edges_deg();
+    let t = io::load_table(&p, &legend(), &paper, "mine").unwrap();
+    assert_eq!(t.slope_edges_deg, vec![-30.0, -5.0, 5.0, 30.0]);
+    assert_eq!(t.platform, "mine");
+    assert_eq!(t.cost(1, 0), 0.3);
+    // NF +1 is extrapolated from −1 and 0: 0.3 + (0.3 − 0.2) = 0.4.
+    assert!((t.cost(1, 1) - 0.4).abs() < 1e-12, "{}", t.cost(1, 1));
+    // Without the edge columns the given default edges apply.
+    std::fs::write(&p, "land_cover,slope_class,cost\nNF,0,0.3\nNF,3,0.9\n").unwrap();
+    let t = io::load_table(&p, &legend(), &paper, "mine").unwrap();
+    assert_eq!(t.slope_edges_deg, paper);
+    // Intervals that contradict each other are refused, naming the columns.
+    std::fs::write(
+        &p,
+        "land_cover,slope_class,slope_min_deg,slope_max_deg,cost\nNF,0,-5,5,0.3\nDR,0,-3,3,0.1\n",
+    )
+    .unwrap();
+    let err = io::load_table(&p, &legend(), &paper, "mine")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("slope class 0 has two different intervals"),
+        "{err}"
+    );
+}

@@ -10,24 +10,32 @@ use std::path::Path;
 /// One class: recovered and true cost.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TruthCell {
+    /// Land-cover code.
     pub land_cover: u8,
+    /// Slope class.
     pub slope_class: i32,
+    /// Provenance in the recovered table.
     pub provenance: Provenance,
+    /// Recovered cost.
     pub cost: f64,
     /// True cost (1 where the platform cannot traverse the class).
     pub true_cost: f64,
+    /// Whether the simulator lets the platform cross this class.
     pub traversable: bool,
 }
 
 /// Mean absolute errors by kind of cell.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TruthComparison {
+    /// Every class present in both.
     pub cells: Vec<TruthCell>,
     /// Over measured classes the platform can traverse.
     pub measured_mae: f64,
+    /// Measured classes compared.
     pub measured_n: usize,
     /// Over interpolated and extrapolated classes it can traverse.
     pub filled_mae: f64,
+    /// Filled classes compared.
     pub filled_n: usize,
 }
 

@@ -20,8 +20,11 @@ pub const BLOCK: usize = 256;
 /// Lazily read blocks of one raster band.
 pub struct BlockCache<T: GdalType + Copy> {
     ds: Dataset,
+    /// The raster file.
     pub path: PathBuf,
+    /// Its grid.
     pub grid: GridSpec,
+    /// Its nodata value.
     pub nodata: Option<f64>,
     blocks: HashMap<(usize, usize), Vec<T>>,
 }
@@ -60,7 +63,9 @@ impl<T: GdalType + Copy + Into<f64>> BlockCache<T> {
 
 /// DEM and land cover of a site, opened for sample lookups.
 pub struct SiteRasters {
+    /// The DEM, block-cached.
     pub dem: BlockCache<f32>,
+    /// The land cover, block-cached.
     pub land_cover: BlockCache<u8>,
 }
 
@@ -167,9 +172,13 @@ impl SiteRasters {
 /// What classification did.
 #[derive(Debug, Clone, Default)]
 pub struct ClassifyReport {
+    /// Samples given a class.
     pub classified: usize,
+    /// Samples off the rasters.
     pub off_raster: usize,
+    /// Samples on nodata (or with nodata in the Horn window).
     pub nodata: usize,
+    /// Samples dropped as standing still.
     pub stationary: usize,
     /// Windows that start or end on another land cover.
     pub mixed: usize,
@@ -257,13 +266,19 @@ pub fn classify_samples(
 pub struct HaloBlock {
     /// The block: first column and row, width and height.
     pub c0: usize,
+    /// First row of the block.
     pub r0: usize,
+    /// Block width.
     pub w: usize,
+    /// Block height.
     pub h: usize,
     /// The window to read: first column and row, width and height.
     pub hc0: usize,
+    /// First row of the window.
     pub hr0: usize,
+    /// Window width.
     pub hw: usize,
+    /// Window height.
     pub hh: usize,
 }
 
@@ -366,6 +381,7 @@ pub struct WarpedDem {
 }
 
 impl WarpedDem {
+    /// The warped DEM's path (a temporary file).
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -8,9 +8,13 @@ use rayon::prelude::*;
 
 /// The gradient of a DEM: dz/dx (towards east) and dz/dy (towards north), in metres per metre.
 pub struct Gradient {
+    /// Columns.
     pub cols: usize,
+    /// Rows.
     pub rows: usize,
+    /// ∂z/∂x (east) per cell, NaN where the window holds nodata.
     pub dz_dx: Vec<f32>,
+    /// ∂z/∂y (north) per cell, NaN where the window holds nodata.
     pub dz_dy: Vec<f32>,
 }
 

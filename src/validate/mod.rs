@@ -19,14 +19,18 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 pub struct Segment {
     /// Index into the configured descriptions.
     pub description: usize,
+    /// Sample indices, consecutive.
     pub samples: Vec<usize>,
+    /// Length along the samples [m].
     pub length_m: f64,
 }
 
 /// Held-out segments of one split, and the descriptions no stretch of the drive satisfied.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HoldOut {
+    /// The held-out segments.
     pub segments: Vec<Segment>,
+    /// Indices of descriptions no stretch satisfied.
     pub unmatched: Vec<usize>,
 }
 
@@ -181,11 +185,15 @@ pub fn hold_out(samples: &mut [Sample], h: &HoldOut) {
 /// One scored segment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SegmentScore {
+    /// The description it matched.
     pub description: String,
+    /// Samples in the segment.
     pub n: usize,
+    /// Length [m].
     pub length_m: f64,
     /// Σ C_a(t_i) d_i and Σ C_p(t_i) d_i.
     pub actual: f64,
+    /// Σ C_p(t_i) d_i.
     pub predicted: f64,
     /// Per sample: distance along the segment [m], actual and predicted cost.
     pub profile: Vec<(f64, f64, f64)>,

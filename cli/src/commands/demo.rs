@@ -23,7 +23,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let json = a.run.json;
     let quiet = g.quiet || json;
     let root = &a.root;
-    let missing = locomap_sim::write::expected_files(root)
+    let missing = locomap_sim::expected_files(root)
         .iter()
         .any(|p| !p.is_file());
     if missing {
