@@ -45,6 +45,7 @@ impl Biquad {
             y2: 0.0,
         }
     }
+    /// Long: one 100 Hz step of the IMU model, the terms in the order they are added; splitting it would hide that order, which the seeded output depends on.
     fn step(&mut self, x: f64) -> f64 {
         let y = self.b0 * x + self.b2 * self.x2 - self.a1 * self.y1 - self.a2 * self.y2;
         self.x2 = self.x1;

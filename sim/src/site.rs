@@ -157,30 +157,97 @@ fn lookup(t: &[f64], d: f64) -> f64 {
     t[i] * (1.0 - f) + t[i + 1] * f
 }
 
-/// Builds the whole site for `seed` on `grid` (1000 × 1000 cells of 2 m).
+/// Builds the whole site for `seed` on `grid` (1000 × 1000 cells of 2 m), phase by phase:
+/// relief, water, ways, buildings, fence, softened embankments, land cover. Each phase draws
+/// from its own noise seeds, so the order below is the only coupling between them.
 pub fn build(seed: u64, grid: GridSpec) -> Site {
-    let (cols, rows) = (grid.cols, grid.rows);
-    let n = cols * rows;
-    let valley = Valley { seed };
-    let uv = |i: usize| -> (f64, f64) {
-        let (c, r) = (i % cols, i / cols);
+    let l = Layout::new(seed, grid);
+    let mut z = relief(&l);
+    let mut land_cover = water(&l, &mut z);
+    let places = l.places();
+    // Natural slope (before roads are cut in), for cliffs and scree.
+    let natural: Vec<f32> = z.iter().map(|&v| v as f32).collect();
+    let natural_slope = horn_gradient(&natural, l.cols, l.rows, CELL_M, None);
+    drop(natural);
+    let ways = lay_ways(&l, &places, &mut z, &mut land_cover);
+    buildings(&l, &places, &mut z, &mut land_cover);
+    let fence = fence(&l, &mut land_cover);
+    soften_embankments(&l, &mut z, &land_cover, &natural_slope);
+    let dem = assign_land_cover(&l, &z, &mut land_cover, &natural_slope, &fence);
+    Site {
+        grid,
+        dem,
+        land_cover,
+        ways,
+        places,
+    }
+}
+
+/// What every phase of [`build`] shares: the seed, the grid and the valley's geometry.
+struct Layout {
+    seed: u64,
+    cols: usize,
+    rows: usize,
+    n: usize,
+    valley: Valley,
+    lake_c: (f64, f64),
+}
+
+impl Layout {
+    fn new(seed: u64, grid: GridSpec) -> Self {
+        let valley = Valley { seed };
+        let lake_c = (valley.axis(1520.0) + 5.0, 1520.0);
+        Self {
+            seed,
+            cols: grid.cols,
+            rows: grid.rows,
+            n: grid.cols * grid.rows,
+            valley,
+            lake_c,
+        }
+    }
+
+    /// Local metres (u east, v north) of the centre of cell `i`.
+    fn uv(&self, i: usize) -> (f64, f64) {
+        let (c, r) = (i % self.cols, i / self.cols);
         (
             (c as f64 + 0.5) * CELL_M,
-            ((rows - 1 - r) as f64 + 0.5) * CELL_M,
+            ((self.rows - 1 - r) as f64 + 0.5) * CELL_M,
         )
-    };
+    }
+
+    /// The cell under local metres (u, v), clamped to the grid.
+    fn cell_of(&self, (u, v): (f64, f64)) -> usize {
+        let c = ((u / CELL_M).floor() as usize).min(self.cols - 1);
+        let r = self.rows - 1 - ((v / CELL_M).floor() as usize).min(self.rows - 1);
+        r * self.cols + c
+    }
+
+    fn in_lake(&self, u: f64, v: f64) -> bool {
+        let (du, dv) = ((u - self.lake_c.0) / 85.0, (v - self.lake_c.1) / 150.0);
+        du * du + dv * dv + 0.25 * value(self.seed ^ 21, u, v, 60.0) < 1.0
+    }
+
+    fn places(&self) -> Places {
+        let valley = &self.valley;
+        Places {
+            village: (valley.axis(620.0) + 75.0, 620.0),
+            hut: (valley.axis(980.0) + 110.0 + 560.0, 980.0),
+            alpine_pasture: (valley.axis(1250.0) + 110.0 + 1010.0, 1250.0),
+            summit: (1960.0, 1620.0),
+            lake: self.lake_c,
+        }
+    }
+}
+
+/// The valley floor, its two slopes with spurs and gullies, a cliff band and small relief.
+fn relief(l: &Layout) -> Vec<f64> {
+    let (seed, valley, n) = (l.seed, &l.valley, l.n);
+    let uv = |i: usize| l.uv(i);
     let half_floor = 110.0;
     let east = rise_table(2100, 25.0, 160.0, 900.0, 1500.0, 0.4);
     let west = rise_table(600, 22.0, 90.0, 250.0, 450.0, 0.3);
-
-    // --- relief ------------------------------------------------------------------------------
-    let lake_c = (valley.axis(1520.0) + 5.0, 1520.0);
-    let lake_level = valley.floor(1520.0) - 0.6;
-    let in_lake = |u: f64, v: f64| {
-        let (du, dv) = ((u - lake_c.0) / 85.0, (v - lake_c.1) / 150.0);
-        du * du + dv * dv + 0.25 * value(seed ^ 21, u, v, 60.0) < 1.0
-    };
-    let mut z: Vec<f64> = (0..n)
+    (0..n)
         .map(|i| {
             let (u, v) = uv(i);
             let ax = valley.axis(v);
@@ -209,8 +276,15 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
             let micro = 0.35 * fbm(seed ^ 61, u, v, 14.0, 2);
             floor + rise + spurs + cliff + relief + micro
         })
-        .collect();
+        .collect()
+}
 
+/// The lake (flat water) and the river channel; returns the land cover with both burnt in.
+fn water(l: &Layout, z: &mut [f64]) -> Vec<u8> {
+    let (valley, n) = (&l.valley, l.n);
+    let uv = |i: usize| l.uv(i);
+    let in_lake = |u: f64, v: f64| l.in_lake(u, v);
+    let lake_level = valley.floor(1520.0) - 0.6;
     // Lake: flat water, a shore just above it.
     for (i, zi) in z.iter_mut().enumerate() {
         let (u, v) = uv(i);
@@ -236,30 +310,23 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         }
     }
 
-    // --- places ------------------------------------------------------------------------------
-    let village = (valley.axis(620.0) + 75.0, 620.0);
-    let hut = (valley.axis(980.0) + 110.0 + 560.0, 980.0);
-    let alpine_pasture = (valley.axis(1250.0) + 110.0 + 1010.0, 1250.0);
-    let summit = (1960.0, 1620.0);
-    let places = Places {
+    land_cover
+}
+
+/// The roads, tracks and paths: each planned by A* on the relief, graded and burnt in.
+///
+/// Long: the list of the site's ways, one call each, reads as the map legend of the roads.
+fn lay_ways(l: &Layout, places: &Places, z: &mut Vec<f64>, land_cover: &mut Vec<u8>) -> Vec<Way> {
+    let (cols, rows, valley) = (l.cols, l.rows, &l.valley);
+    let uv = |i: usize| l.uv(i);
+    let cell_of = |p: (f64, f64)| l.cell_of(p);
+    let Places {
         village,
         hut,
         alpine_pasture,
         summit,
-        lake: lake_c,
-    };
-
-    // Natural slope (before roads are cut in), for cliffs and scree.
-    let natural: Vec<f32> = z.iter().map(|&v| v as f32).collect();
-    let natural_slope = horn_gradient(&natural, cols, rows, CELL_M, None);
-    drop(natural);
-
-    // --- ways --------------------------------------------------------------------------------
-    let cell_of = |(u, v): (f64, f64)| -> usize {
-        let c = ((u / CELL_M).floor() as usize).min(cols - 1);
-        let r = rows - 1 - ((v / CELL_M).floor() as usize).min(rows - 1);
-        r * cols + c
-    };
+        ..
+    } = *places;
     let mut ways = Vec::new();
     let mut route = |z: &mut Vec<f64>,
                      lc: &mut Vec<u8>,
@@ -296,8 +363,8 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
     let south = (valley.axis(4.0) + 55.0, 4.0);
     let north = (valley.axis(1996.0) + 55.0, 1996.0);
     route(
-        &mut z,
-        &mut land_cover,
+        z,
+        land_cover,
         code::RO,
         "valley road",
         &[south, village, north],
@@ -305,8 +372,8 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         2.6,
     );
     route(
-        &mut z,
-        &mut land_cover,
+        z,
+        land_cover,
         code::RO,
         "hut road",
         &[village, hut],
@@ -314,8 +381,8 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         2.4,
     );
     route(
-        &mut z,
-        &mut land_cover,
+        z,
+        land_cover,
         code::DR,
         "alpine track",
         &[hut, alpine_pasture],
@@ -323,8 +390,8 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         1.8,
     );
     route(
-        &mut z,
-        &mut land_cover,
+        z,
+        land_cover,
         code::P,
         "summit path",
         &[alpine_pasture, summit],
@@ -333,8 +400,8 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
     );
     let south_spur = (valley.axis(250.0) + 110.0 + 420.0, 250.0);
     route(
-        &mut z,
-        &mut land_cover,
+        z,
+        land_cover,
         code::P,
         "traverse path",
         &[hut, south_spur, (valley.axis(120.0) + 60.0, 120.0)],
@@ -343,8 +410,8 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
     );
     let west_top = (60.0, 1900.0);
     route(
-        &mut z,
-        &mut land_cover,
+        z,
+        land_cover,
         code::P,
         "west path",
         &[(valley.axis(1800.0) + 55.0, 1800.0), west_top],
@@ -352,8 +419,8 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         1.0,
     );
     route(
-        &mut z,
-        &mut land_cover,
+        z,
+        land_cover,
         code::DR,
         "farm track",
         &[
@@ -364,7 +431,14 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         1.8,
     );
 
-    // --- buildings ---------------------------------------------------------------------------
+    ways
+}
+
+/// Building pads around the village, the hut and the alpine pasture (flattened, blocked).
+fn buildings(l: &Layout, places: &Places, z: &mut [f64], land_cover: &mut [u8]) {
+    let (seed, n) = (l.seed, l.n);
+    let uv = |i: usize| l.uv(i);
+    let (village, hut, alpine_pasture) = (places.village, places.hut, places.alpine_pasture);
     let mut pads: Vec<(f64, f64, f64, f64)> = Vec::new(); // centre u, v, half sizes
     for k in 0..11 {
         let h = super::noise::mix64(seed ^ (1000 + k));
@@ -396,9 +470,13 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
             land_cover[i] = code::B;
         }
     }
+}
 
-    // --- fenced pasture ----------------------------------------------------------------------
-    let fu = valley.axis(1050.0) + 150.0;
+/// The fenced pasture's fence line (blocked where it does not cross a way); returns its polygon.
+fn fence(l: &Layout, land_cover: &mut [u8]) -> [(f64, f64); 5] {
+    let cols = l.cols;
+    let cell_of = |p: (f64, f64)| l.cell_of(p);
+    let fu = l.valley.axis(1050.0) + 150.0;
     let fence = [
         (fu, 930.0),
         (fu + 260.0, 915.0),
@@ -414,11 +492,18 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
             }
         }
     }
-    let fence_poly = fence;
+    fence
+}
 
-    // --- soften artificial embankments -------------------------------------------------------
-    // Where cut and fill made the ground steeper than 38° but nature did not, relax the DEM
-    // towards its neighbours (a few diffusion sweeps), as earthworks settle into the slope.
+/// Where cut and fill made the ground steeper than 38° but nature did not, relax the DEM
+/// towards its neighbours (a few diffusion sweeps), as earthworks settle into the slope.
+fn soften_embankments(
+    l: &Layout,
+    z: &mut [f64],
+    land_cover: &[u8],
+    natural_slope: &locomap::terrain::Gradient,
+) {
+    let (cols, rows) = (l.cols, l.rows);
     for _ in 0..200 {
         let zf: Vec<f32> = z.iter().map(|&v| v as f32).collect();
         let g = horn_gradient(&zf, cols, rows, CELL_M, None);
@@ -440,8 +525,22 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
             break;
         }
     }
+}
 
-    // --- land cover --------------------------------------------------------------------------
+/// Cliffs, wetland and scree by rule, then the vegetation classes by quantile allocation of
+/// smooth score fields (so classes form coherent patches), the rest shrubland. Returns the DEM
+/// as written (centimetre-rounded Float32).
+///
+/// Long: the rule-based classes and the quantile allocation share the score fields; the allocation table is data, one entry per class.
+fn assign_land_cover(
+    l: &Layout,
+    z: &[f64],
+    land_cover: &mut [u8],
+    natural_slope: &locomap::terrain::Gradient,
+    fence_poly: &[(f64, f64)],
+) -> Vec<f32> {
+    let (seed, cols, rows, n, valley, lake_c) = (l.seed, l.cols, l.rows, l.n, &l.valley, l.lake_c);
+    let uv = |i: usize| l.uv(i);
     let zf: Vec<f32> = z
         .iter()
         .map(|&v| ((v * 100.0).round() / 100.0) as f32)
@@ -468,7 +567,7 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
             land_cover[i] = code::S;
         }
     }
-    let inside_fence = |u: f64, v: f64| point_in_polygon(u, v, &fence_poly);
+    let inside_fence = |u: f64, v: f64| point_in_polygon(u, v, fence_poly);
     // Scores for the quantile allocation: smooth fields so classes form coherent patches.
     let free: Vec<usize> = (0..n).filter(|&i| land_cover[i] == 0).collect();
     let zfloor = |v: f64| valley.floor(v);
@@ -544,13 +643,7 @@ pub fn build(seed: u64, grid: GridSpec) -> Site {
         land_cover[i] = code::SL;
     }
 
-    Site {
-        grid,
-        dem: zf,
-        land_cover,
-        ways,
-        places,
-    }
+    zf
 }
 
 fn in_lake_shore(u: f64, v: f64, c: (f64, f64)) -> bool {

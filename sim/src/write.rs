@@ -8,6 +8,7 @@ use super::platforms::Behaviour;
 use super::site::{self, Site, code};
 use super::truth::{self, TruthRow};
 use super::{RecordingSummary, WorldSummary};
+use locomap::config::LegendEntry;
 use locomap::error::{Error, Result};
 use locomap::io::geotiff::{Band, WriteOptions, write_bands};
 use locomap::io::write_atomic;
@@ -115,12 +116,48 @@ pub fn write_world(
     drives: &[Vec<Drive>],
     full_recordings: bool,
 ) -> Result<WorldSummary> {
-    let grid = site.grid;
-    let min_y = grid.max_y - grid.rows as f64 * grid.cell_m;
-    let to_xy = |u: f64, v: f64| (grid.min_x + u, min_y + v);
     let legend = site::legend();
+    write_site(out, seed, site, &legend)?;
+    for (name, text) in PLATFORM_CONFIGS {
+        write_atomic(
+            &out.join("platforms").join(format!("{name}.toml")),
+            text.as_bytes(),
+        )?;
+    }
+    let w = World {
+        out,
+        seed,
+        site,
+        edges: locomap::config::paper::slope_edges_deg(),
+        task_from: super::find_near(site, grad, code::RO, site.places.village, 100.0)
+            .unwrap_or(site.places.village),
+        task_to: super::find_near(site, grad, code::DR, site.places.alpine_pasture, 100.0)
+            .unwrap_or(site.places.alpine_pasture),
+        full_recordings,
+    };
+    let traversable: Vec<(u8, &str)> = legend
+        .iter()
+        .filter(|l| !l.blocked)
+        .map(|l| (l.code, l.abbr.as_str()))
+        .collect();
+    let per_platform: Vec<Result<Vec<RecordingSummary>>> = behaviours
+        .par_iter()
+        .zip(drives.par_iter())
+        .enumerate()
+        .map(|(pi, (b, ds))| w.write_platform(pi, b, ds, &traversable))
+        .collect();
+    let mut recordings = Vec::new();
+    for r in per_platform {
+        recordings.extend(r?);
+    }
+    w.write_planned_routes(routes)?;
+    w.write_run_config(behaviours, routes)?;
+    world_summary(out, site, grad, &legend, behaviours, drives, recordings)
+}
 
-    // --- rasters and site.toml ---------------------------------------------------------------
+/// `rasters/<site>/`: the DEM, the land cover with its colour table, and `site.toml`.
+fn write_site(out: &Path, seed: u64, site: &Site, legend: &[LegendEntry]) -> Result<()> {
+    let grid = site.grid;
     let rdir = out.join("rasters").join(DEMO_SITE);
     let made_by = [("LOCOMAP_SOURCE", format!("locomap simulate --seed {seed}"))];
     write_bands(
@@ -170,7 +207,7 @@ pub fn write_world(
         "dem = \"dem.tif\"\nland_cover = \"land_cover.tif\"\ncrs = \"EPSG:{}\"\n",
         grid.epsg
     );
-    for l in &legend {
+    for l in legend {
         let _ = writeln!(
             toml,
             "[[legend]]\ncode = {}\nabbr = \"{}\"\nname = \"{}\"\nblocked = {}\ncolor = \"{}\"\n",
@@ -178,256 +215,314 @@ pub fn write_world(
         );
     }
     write_atomic(&rdir.join("site.toml"), toml.as_bytes())?;
+    Ok(())
+}
 
-    // --- platform configs ----------------------------------------------------------------------
-    for (name, text) in PLATFORM_CONFIGS {
-        write_atomic(
-            &out.join("platforms").join(format!("{name}.toml")),
-            text.as_bytes(),
-        )?;
+/// What writing a platform's files needs: where, the seed, the site and the expert task.
+struct World<'a> {
+    out: &'a Path,
+    seed: u64,
+    site: &'a Site,
+    edges: Vec<f64>,
+    task_from: (f64, f64),
+    task_to: (f64, f64),
+    full_recordings: bool,
+}
+
+impl World<'_> {
+    /// Site-CRS coordinates of local metres (u east, v north of the south-west corner).
+    fn to_xy(&self, u: f64, v: f64) -> (f64, f64) {
+        let grid = self.site.grid;
+        let min_y = grid.max_y - grid.rows as f64 * grid.cell_m;
+        (grid.min_x + u, min_y + v)
     }
 
-    // --- recordings, truth, experts --------------------------------------------------------
-    let edges = locomap::config::paper::slope_edges_deg();
-    let traversable: Vec<(u8, &str)> = legend
-        .iter()
-        .filter(|l| !l.blocked)
-        .map(|l| (l.code, l.abbr.as_str()))
-        .collect();
-    let height = |u: f64, v: f64| {
-        cell_index(site, u, v)
-            .map(|i| site.dem[i] as f64)
-            .unwrap_or(0.0)
-    };
-    let task_from = super::find_near(site, grad, code::RO, site.places.village, 100.0)
-        .unwrap_or(site.places.village);
-    let task_to = super::find_near(site, grad, code::DR, site.places.alpine_pasture, 100.0)
-        .unwrap_or(site.places.alpine_pasture);
-    let per_platform: Vec<Result<(Vec<RecordingSummary>, Vec<TruthRow>)>> = behaviours
-        .par_iter()
-        .zip(drives.par_iter())
-        .enumerate()
-        .map(|(pi, (b, ds))| {
-            let pdir = out.join("recordings").join(b.name);
-            let mut summaries = Vec::new();
-            for (ri, d) in ds.iter().enumerate() {
-                let route = format!("route{}", ri + 1);
-                let mut rng = Xoshiro256PlusPlus::seed_from_u64(super::noise::mix64(
-                    seed ^ 0xABCD ^ ((pi as u64) << 20) ^ ri as u64,
-                ));
-                let imu = super::sensors::imu(&d.states, b, &mut rng);
-                let (fixes, _dropouts) = super::sensors::gnss(&d.states, height, &mut rng);
-                let xy: Vec<(f64, f64)> = fixes.iter().map(|f| to_xy(f[1], f[2])).collect();
-                let ll = locomap::geo_crs::to_wgs84(grid.epsg, &xy)
-                    .map_err(|e| Error::gdal(&pdir, e))?;
-                let mut gnss_rows: Vec<Vec<f64>> = fixes
-                    .iter()
-                    .zip(&ll)
-                    .map(|(f, p)| vec![f[0], p.1, p.0, f[3]])
-                    .collect();
-                // Two exact duplicate rows, as loggers sometimes write them.
-                for k in [gnss_rows.len() / 3, 2 * gnss_rows.len() / 3] {
-                    if k < gnss_rows.len() {
-                        let dup = gnss_rows[k].clone();
-                        gnss_rows.insert(k, dup);
-                    }
-                }
-                let gnss_rows = rounded(gnss_rows.into_iter(), &GNSS_DEC);
-                let imu_rows = rounded(imu.iter().map(|r| r.to_vec()), &IMU_DEC);
-                if full_recordings {
-                    parquet_f64(
-                        &pdir.join(format!("{route}_gnss.parquet")),
-                        &GNSS_COLS,
-                        &gnss_rows,
-                    )?;
-                    parquet_f64(
-                        &pdir.join(format!("{route}_imu.parquet")),
-                        &IMU_COLS,
-                        &imu_rows,
-                    )?;
-                }
-                let mut iv = String::from("t_start,t_end,reason\n");
-                for i in &d.interventions {
-                    let _ = writeln!(iv, "{:.3},{:.3},{}", i.t_start, i.t_end, i.reason);
-                }
-                write_atomic(
-                    &pdir.join(format!("{route}_interventions.csv")),
-                    iv.as_bytes(),
-                )?;
-                let mut at = String::from("t,lat,lon,heading_deg,note\n");
-                let axy: Vec<(f64, f64)> = d.attempts.iter().map(|a| to_xy(a.u, a.v)).collect();
-                let all = locomap::geo_crs::to_wgs84(grid.epsg, &axy)
-                    .map_err(|e| Error::gdal(&pdir, e))?;
-                for (a, p) in d.attempts.iter().zip(&all) {
-                    let _ = writeln!(
-                        at,
-                        "{:.3},{:.9},{:.9},{:.1},{}",
-                        a.t, p.1, p.0, a.heading_deg, a.note
-                    );
-                }
-                write_atomic(&pdir.join(format!("{route}_attempts.csv")), at.as_bytes())?;
-                if pi == 0 && ri == 0 {
-                    // The committed sample: the first two minutes of the tracked platform's route 1.
-                    let sdir = out.join("recordings").join("sample");
-                    let t_end = d.states.first().map(|s| s.t + 120.0).unwrap_or(0.0);
-                    let g: Vec<Vec<f64>> =
-                        gnss_rows.iter().filter(|r| r[0] < t_end).cloned().collect();
-                    let m: Vec<Vec<f64>> =
-                        imu_rows.iter().filter(|r| r[0] < t_end).cloned().collect();
-                    csv_f64(&sdir.join("gnss.csv"), &GNSS_COLS, &GNSS_DEC, &g)?;
-                    csv_f64(&sdir.join("imu.csv"), &IMU_COLS, &IMU_DEC, &m)?;
-                    parquet_f64(&sdir.join("gnss.parquet"), &GNSS_COLS, &g)?;
-                    parquet_f64(&sdir.join("imu.parquet"), &IMU_COLS, &m)?;
-                }
-                let length_m: f64 = d
-                    .states
-                    .windows(2)
-                    .map(|w| (w[1].u - w[0].u).hypot(w[1].v - w[0].v))
-                    .sum();
-                summaries.push(RecordingSummary {
-                    platform: b.name.to_string(),
-                    route,
-                    length_m,
-                    duration_s: d.states.last().map(|s| s.t).unwrap_or(0.0)
-                        - d.states.first().map(|s| s.t).unwrap_or(0.0),
-                    gnss_rows: gnss_rows.len(),
-                    imu_rows: imu_rows.len(),
-                    interventions: d.interventions.len(),
-                    attempts: d.attempts.len(),
-                    backtracks: d.backtracks,
-                    cut_short: d.cut_short,
-                });
-            }
-            // Ground truth.
-            let rows = truth::truth(
-                b,
-                &traversable,
-                &edges,
-                [20.0, 35.0],
-                seed ^ ((pi as u64 + 1) * 0x9E37),
-            );
-            let mut t = String::from(
-                "land_cover,slope_class,traversable,speed_mps,sal,stability,windows\n",
-            );
-            for r in &rows {
-                let _ = writeln!(
-                    t,
-                    "{},{},{},{},{},{},{}",
-                    r.land_cover,
-                    r.slope_class,
-                    r.traversable,
-                    if r.traversable {
-                        format!("{:.4}", r.speed_mps)
-                    } else {
-                        String::new()
-                    },
-                    if r.traversable {
-                        format!("{:.4}", r.sal)
-                    } else {
-                        String::new()
-                    },
-                    if r.traversable {
-                        format!("{:.5}", r.stability)
-                    } else {
-                        String::new()
-                    },
-                    r.windows
-                );
-            }
-            write_atomic(&pdir.join("truth.csv"), t.as_bytes())?;
-            // Expert paths.
-            {
-                let cost = experts::provisional_costs(&rows);
-                for (ei, bias) in Bias::ALL.iter().enumerate() {
-                    let mut rng = Xoshiro256PlusPlus::seed_from_u64(
-                        seed ^ 0xE0 ^ ((pi as u64) << 12) ^ ei as u64,
-                    );
-                    let Some(line) =
-                        experts::draw(site, &cost, &edges, *bias, task_from, task_to, &mut rng)
-                    else {
-                        return Err(Error::NoResult(format!(
-                            "expert {} found no path for {}",
-                            ei + 1,
-                            b.name
-                        )));
-                    };
-                    let xy: Vec<(f64, f64)> = line.iter().map(|p| to_xy(p.0, p.1)).collect();
-                    let text = geojson_line(
-                        grid.epsg,
-                        &xy,
-                        &[
-                            ("platform", b.name.to_string()),
-                            ("expert", format!("{}", ei + 1)),
-                            ("bias", bias.describe().to_string()),
-                        ],
-                    );
-                    write_atomic(
-                        &pdir
-                            .join("experts")
-                            .join(format!("expert_{}.geojson", ei + 1)),
-                        text.as_bytes(),
-                    )?;
-                }
-            }
-            Ok((summaries, rows))
-        })
-        .collect();
-    let mut recordings = Vec::new();
-    for r in per_platform {
-        recordings.extend(r?.0);
-    }
-    for (ri, wps) in routes.iter().enumerate() {
-        let xy: Vec<(f64, f64)> = wps.iter().map(|p| to_xy(p.0, p.1)).collect();
-        let text = geojson_line(
-            grid.epsg,
-            &xy,
-            &[
-                ("route", format!("route{}", ri + 1)),
-                ("kind", "planned waypoints".into()),
-            ],
+    /// One platform's recordings, ground truth and expert paths.
+    fn write_platform(
+        &self,
+        pi: usize,
+        b: &Behaviour,
+        ds: &[Drive],
+        traversable: &[(u8, &str)],
+    ) -> Result<Vec<RecordingSummary>> {
+        let pdir = self.out.join("recordings").join(b.name);
+        let mut summaries = Vec::new();
+        for (ri, d) in ds.iter().enumerate() {
+            summaries.push(self.write_recording(&pdir, pi, ri, b, d)?);
+        }
+        let rows = truth::truth(
+            b,
+            traversable,
+            &self.edges,
+            [20.0, 35.0],
+            self.seed ^ ((pi as u64 + 1) * 0x9E37),
         );
-        write_atomic(
-            &out.join("recordings")
-                .join(format!("planned_route{}.geojson", ri + 1)),
-            text.as_bytes(),
-        )?;
+        write_truth(&pdir, &rows)?;
+        self.write_experts(&pdir, pi, b, &rows)?;
+        Ok(summaries)
     }
 
-    // --- the demo run config -------------------------------------------------------------------
-    let (fx, fy) = to_xy(task_from.0, task_from.1);
-    let (tx, ty) = to_xy(task_to.0, task_to.1);
-    let mut run = String::from(
-        "# The locomap demo: the simulated site and its four platforms (written by `locomap simulate`).\n",
-    );
-    let _ = writeln!(
-        run,
-        "site = \"rasters/{DEMO_SITE}/site.toml\"\noutput = \"out/demo\"\ncost_tables = \"cost_tables\"\n"
-    );
-    for b in behaviours {
-        let _ = writeln!(
-            run,
-            "[[platform]]\nname = \"{0}\"\nconfig = \"platforms/{0}.toml\"\ntruth = \"recordings/{0}/truth.csv\"\n",
-            b.name
-        );
-        for ri in 1..=routes.len() {
+    /// One drive's GNSS and IMU streams, interventions and attempts (and, for the first drive,
+    /// the committed two-minute sample).
+    ///
+    /// Long: one recording's files in the order they are drawn from its seeded generator.
+    fn write_recording(
+        &self,
+        pdir: &Path,
+        pi: usize,
+        ri: usize,
+        b: &Behaviour,
+        d: &Drive,
+    ) -> Result<RecordingSummary> {
+        let (out, seed, site, full_recordings) =
+            (self.out, self.seed, self.site, self.full_recordings);
+        let grid = site.grid;
+        let to_xy = |u: f64, v: f64| self.to_xy(u, v);
+        let height = |u: f64, v: f64| {
+            cell_index(site, u, v)
+                .map(|i| site.dem[i] as f64)
+                .unwrap_or(0.0)
+        };
+        let route = format!("route{}", ri + 1);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(super::noise::mix64(
+            seed ^ 0xABCD ^ ((pi as u64) << 20) ^ ri as u64,
+        ));
+        let imu = super::sensors::imu(&d.states, b, &mut rng);
+        let (fixes, _dropouts) = super::sensors::gnss(&d.states, height, &mut rng);
+        let xy: Vec<(f64, f64)> = fixes.iter().map(|f| to_xy(f[1], f[2])).collect();
+        let ll = locomap::geo_crs::to_wgs84(grid.epsg, &xy).map_err(|e| Error::gdal(pdir, e))?;
+        let mut gnss_rows: Vec<Vec<f64>> = fixes
+            .iter()
+            .zip(&ll)
+            .map(|(f, p)| vec![f[0], p.1, p.0, f[3]])
+            .collect();
+        // Two exact duplicate rows, as loggers sometimes write them.
+        for k in [gnss_rows.len() / 3, 2 * gnss_rows.len() / 3] {
+            if k < gnss_rows.len() {
+                let dup = gnss_rows[k].clone();
+                gnss_rows.insert(k, dup);
+            }
+        }
+        let gnss_rows = rounded(gnss_rows.into_iter(), &GNSS_DEC);
+        let imu_rows = rounded(imu.iter().map(|r| r.to_vec()), &IMU_DEC);
+        if full_recordings {
+            parquet_f64(
+                &pdir.join(format!("{route}_gnss.parquet")),
+                &GNSS_COLS,
+                &gnss_rows,
+            )?;
+            parquet_f64(
+                &pdir.join(format!("{route}_imu.parquet")),
+                &IMU_COLS,
+                &imu_rows,
+            )?;
+        }
+        let mut iv = String::from("t_start,t_end,reason\n");
+        for i in &d.interventions {
+            let _ = writeln!(iv, "{:.3},{:.3},{}", i.t_start, i.t_end, i.reason);
+        }
+        write_atomic(
+            &pdir.join(format!("{route}_interventions.csv")),
+            iv.as_bytes(),
+        )?;
+        let mut at = String::from("t,lat,lon,heading_deg,note\n");
+        let axy: Vec<(f64, f64)> = d.attempts.iter().map(|a| to_xy(a.u, a.v)).collect();
+        let all = locomap::geo_crs::to_wgs84(grid.epsg, &axy).map_err(|e| Error::gdal(pdir, e))?;
+        for (a, p) in d.attempts.iter().zip(&all) {
             let _ = writeln!(
-                run,
-                "[[platform.recording]]\nname = \"route{ri}\"\ngnss = \"recordings/{0}/route{ri}_gnss.parquet\"\nimu = \"recordings/{0}/route{ri}_imu.parquet\"\ninterventions = \"recordings/{0}/route{ri}_interventions.csv\"\nattempts = \"recordings/{0}/route{ri}_attempts.csv\"\n",
-                b.name
+                at,
+                "{:.3},{:.9},{:.9},{:.1},{}",
+                a.t, p.1, p.0, a.heading_deg, a.note
             );
         }
+        write_atomic(&pdir.join(format!("{route}_attempts.csv")), at.as_bytes())?;
+        if pi == 0 && ri == 0 {
+            // The committed sample: the first two minutes of the tracked platform's route 1.
+            let sdir = out.join("recordings").join("sample");
+            let t_end = d.states.first().map(|s| s.t + 120.0).unwrap_or(0.0);
+            let g: Vec<Vec<f64>> = gnss_rows.iter().filter(|r| r[0] < t_end).cloned().collect();
+            let m: Vec<Vec<f64>> = imu_rows.iter().filter(|r| r[0] < t_end).cloned().collect();
+            csv_f64(&sdir.join("gnss.csv"), &GNSS_COLS, &GNSS_DEC, &g)?;
+            csv_f64(&sdir.join("imu.csv"), &IMU_COLS, &IMU_DEC, &m)?;
+            parquet_f64(&sdir.join("gnss.parquet"), &GNSS_COLS, &g)?;
+            parquet_f64(&sdir.join("imu.parquet"), &IMU_COLS, &m)?;
+        }
+        let length_m: f64 = d
+            .states
+            .windows(2)
+            .map(|w| (w[1].u - w[0].u).hypot(w[1].v - w[0].v))
+            .sum();
+        Ok(RecordingSummary {
+            platform: b.name.to_string(),
+            route,
+            length_m,
+            duration_s: d.states.last().map(|s| s.t).unwrap_or(0.0)
+                - d.states.first().map(|s| s.t).unwrap_or(0.0),
+            gnss_rows: gnss_rows.len(),
+            imu_rows: imu_rows.len(),
+            interventions: d.interventions.len(),
+            attempts: d.attempts.len(),
+            backtracks: d.backtracks,
+            cut_short: d.cut_short,
+        })
+    }
+
+    /// The three expert paths of the platform (GeoJSON in the site CRS).
+    fn write_experts(
+        &self,
+        pdir: &Path,
+        pi: usize,
+        b: &Behaviour,
+        rows: &[TruthRow],
+    ) -> Result<()> {
+        let (seed, site, grid) = (self.seed, self.site, self.site.grid);
+        let to_xy = |u: f64, v: f64| self.to_xy(u, v);
+        let cost = experts::provisional_costs(rows);
+        for (ei, bias) in Bias::ALL.iter().enumerate() {
+            let mut rng =
+                Xoshiro256PlusPlus::seed_from_u64(seed ^ 0xE0 ^ ((pi as u64) << 12) ^ ei as u64);
+            let Some(line) = experts::draw(
+                site,
+                &cost,
+                &self.edges,
+                *bias,
+                self.task_from,
+                self.task_to,
+                &mut rng,
+            ) else {
+                return Err(Error::NoResult(format!(
+                    "expert {} found no path for {}",
+                    ei + 1,
+                    b.name
+                )));
+            };
+            let xy: Vec<(f64, f64)> = line.iter().map(|p| to_xy(p.0, p.1)).collect();
+            let text = geojson_line(
+                grid.epsg,
+                &xy,
+                &[
+                    ("platform", b.name.to_string()),
+                    ("expert", format!("{}", ei + 1)),
+                    ("bias", bias.describe().to_string()),
+                ],
+            );
+            write_atomic(
+                &pdir
+                    .join("experts")
+                    .join(format!("expert_{}.geojson", ei + 1)),
+                text.as_bytes(),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// `recordings/planned_route<k>.geojson`: the waypoints the drives followed.
+    fn write_planned_routes(&self, routes: &[Vec<(f64, f64)>]) -> Result<()> {
+        let (out, grid) = (self.out, self.site.grid);
+        let to_xy = |u: f64, v: f64| self.to_xy(u, v);
+        for (ri, wps) in routes.iter().enumerate() {
+            let xy: Vec<(f64, f64)> = wps.iter().map(|p| to_xy(p.0, p.1)).collect();
+            let text = geojson_line(
+                grid.epsg,
+                &xy,
+                &[
+                    ("route", format!("route{}", ri + 1)),
+                    ("kind", "planned waypoints".into()),
+                ],
+            );
+            write_atomic(
+                &out.join("recordings")
+                    .join(format!("planned_route{}.geojson", ri + 1)),
+                text.as_bytes(),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// `demo.toml`: the run config tying the site, platforms, recordings and routes together.
+    fn write_run_config(&self, behaviours: &[Behaviour], routes: &[Vec<(f64, f64)>]) -> Result<()> {
+        let out = self.out;
+        let (task_from, task_to) = (self.task_from, self.task_to);
+        let to_xy = |u: f64, v: f64| self.to_xy(u, v);
+        let (fx, fy) = to_xy(task_from.0, task_from.1);
+        let (tx, ty) = to_xy(task_to.0, task_to.1);
+        let mut run = String::from(
+            "# The locomap demo: the simulated site and its four platforms (written by `locomap simulate`).\n",
+        );
         let _ = writeln!(
             run,
-            "[[platform.route]]\nname = \"village-to-alpine-pasture\"\nfrom = [{fx:.1}, {fy:.1}]\nto = [{tx:.1}, {ty:.1}]\nexperts = [{}]\n",
-            (1..=3)
-                .map(|e| format!("\"recordings/{}/experts/expert_{e}.geojson\"", b.name))
-                .collect::<Vec<_>>()
-                .join(", ")
+            "site = \"rasters/{DEMO_SITE}/site.toml\"\noutput = \"out/demo\"\ncost_tables = \"cost_tables\"\n"
+        );
+        for b in behaviours {
+            let _ = writeln!(
+                run,
+                "[[platform]]\nname = \"{0}\"\nconfig = \"platforms/{0}.toml\"\ntruth = \"recordings/{0}/truth.csv\"\n",
+                b.name
+            );
+            for ri in 1..=routes.len() {
+                let _ = writeln!(
+                    run,
+                    "[[platform.recording]]\nname = \"route{ri}\"\ngnss = \"recordings/{0}/route{ri}_gnss.parquet\"\nimu = \"recordings/{0}/route{ri}_imu.parquet\"\ninterventions = \"recordings/{0}/route{ri}_interventions.csv\"\nattempts = \"recordings/{0}/route{ri}_attempts.csv\"\n",
+                    b.name
+                );
+            }
+            let _ = writeln!(
+                run,
+                "[[platform.route]]\nname = \"village-to-alpine-pasture\"\nfrom = [{fx:.1}, {fy:.1}]\nto = [{tx:.1}, {ty:.1}]\nexperts = [{}]\n",
+                (1..=3)
+                    .map(|e| format!("\"recordings/{}/experts/expert_{e}.geojson\"", b.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        write_atomic(&out.join("demo.toml"), run.as_bytes())?;
+        Ok(())
+    }
+}
+
+/// `recordings/<platform>/truth.csv`: the simulator's expected raw features per class.
+fn write_truth(pdir: &Path, rows: &[TruthRow]) -> Result<()> {
+    let mut t =
+        String::from("land_cover,slope_class,traversable,speed_mps,sal,stability,windows\n");
+    for r in rows {
+        let _ = writeln!(
+            t,
+            "{},{},{},{},{},{},{}",
+            r.land_cover,
+            r.slope_class,
+            r.traversable,
+            if r.traversable {
+                format!("{:.4}", r.speed_mps)
+            } else {
+                String::new()
+            },
+            if r.traversable {
+                format!("{:.4}", r.sal)
+            } else {
+                String::new()
+            },
+            if r.traversable {
+                format!("{:.5}", r.stability)
+            } else {
+                String::new()
+            },
+            r.windows
         );
     }
-    write_atomic(&out.join("demo.toml"), run.as_bytes())?;
+    write_atomic(&pdir.join("truth.csv"), t.as_bytes())?;
+    Ok(())
+}
 
-    // --- statistics and previews -------------------------------------------------------------
+/// The site statistics and the preview figures (`previews/`), and the world's summary.
+fn world_summary(
+    out: &Path,
+    site: &Site,
+    grad: &Gradient,
+    legend: &[LegendEntry],
+    behaviours: &[Behaviour],
+    drives: &[Vec<Drive>],
+    recordings: Vec<RecordingSummary>,
+) -> Result<WorldSummary> {
     let n = site.dem.len();
     let slopes: Vec<f64> = (0..n).map(|i| grad.slope_deg(i) as f64).collect();
     let mean_slope_deg = slopes.iter().sum::<f64>() / n as f64;
@@ -463,12 +558,11 @@ pub fn write_world(
         &out.join("previews"),
         &rasters,
         grad,
-        &legend,
+        legend,
         &tracks,
     )?;
-
     Ok(WorldSummary {
-        grid,
+        grid: site.grid,
         mean_slope_deg,
         share_steeper_15,
         max_slope_deg,

@@ -13,10 +13,14 @@ pub mod paper;
 mod platform;
 mod run;
 mod site;
+mod table;
+mod validation;
 
 pub use platform::*;
 pub use run::*;
 pub use site::*;
+pub use table::*;
+pub use validation::*;
 
 /// Reads and parses a TOML file into `T`, with errors naming the file, line and key.
 fn read_toml<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {

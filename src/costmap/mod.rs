@@ -121,6 +121,8 @@ pub struct MapOptions<'a> {
 }
 
 /// Computes the layers of `table` on the site's DEM and land cover and writes them to `out`.
+///
+/// Long: the block loop keeps the per-block buffers, the running sums and the preview sampling in view together; the per-cell work is in `cell_costs`.
 pub fn write_layers(
     dem_path: &Path,
     land_cover_path: &Path,
@@ -139,70 +141,14 @@ pub fn write_layers(
     let (dem, grid) = open_projected(dem_path)?;
     let (lc, lc_grid) = open_projected(land_cover_path)?;
     if lc_grid != grid {
-        return Err(Error::Invalid(format!(
-            "{} and {} are on different grids ({}×{} cells of {} m at ({}, {}) EPSG:{} vs {}×{} of {} m \
-             at ({}, {}) EPSG:{}); resample the land cover onto the DEM grid first, e.g. gdalwarp \
-             -r near -te … -tr {} {}",
-            land_cover_path.display(),
-            dem_path.display(),
-            lc_grid.cols,
-            lc_grid.rows,
-            lc_grid.cell_m,
-            lc_grid.min_x,
-            lc_grid.max_y,
-            lc_grid.epsg,
-            grid.cols,
-            grid.rows,
-            grid.cell_m,
-            grid.min_x,
-            grid.max_y,
-            grid.epsg,
-            grid.cell_m,
-            grid.cell_m
-        )));
+        return Err(grid_mismatch(land_cover_path, dem_path, &lc_grid, &grid));
     }
     let dem_nd = nodata_of(&dem, dem_path, 1)?.map(|v| v as f32);
     let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table);
     let headings = crate::heading::Headings::new(n);
     let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
-    let mut names: Vec<String> = (0..n).map(|k| headings.name(k)).collect();
-    names.push("max_uphill".into());
-    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let meta = [
-        ("PLATFORM", table.platform.clone()),
-        ("CONFIG_HASH", table.config_hash.clone()),
-        (
-            "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
-            (0..n)
-                .map(|k| format!("{}", headings.bearing_deg(k)))
-                .collect::<Vec<_>>()
-                .join(","),
-        ),
-    ];
-    let mut w = TiledWriter::<f32>::create(
-        out,
-        &grid,
-        &name_refs,
-        &WriteOptions {
-            nodata: Some(NODATA as f64),
-            metadata: &meta,
-            ..Default::default()
-        },
-    )?;
-    let mut w8 = match opts.uint8 {
-        Some(p) => Some(TiledWriter::<u8>::create(
-            p,
-            &grid,
-            &name_refs,
-            &WriteOptions {
-                nodata: Some(NODATA_U8 as f64),
-                metadata: &meta,
-                ..Default::default()
-            },
-        )?),
-        None => None,
-    };
+    let (mut w, mut w8) = create_writers(out, opts.uint8, &grid, headings, table)?;
     // Preview: every `stride`-th cell, at most ~1000 px on the long side.
     let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
@@ -244,25 +190,9 @@ pub fn write_layers(
                         ),
                     ));
                 }
-                let (mut max_up, mut max_all) = (f32::NAN, 0.0f32);
-                for (k, &(sx, cy)) in dirs.iter().enumerate() {
-                    let tan = gx * sx + gy * cy;
-                    let cost = if is_blocked {
-                        1.0
-                    } else {
-                        lookup.cost(code, tan)
-                    };
-                    bands[k][o] = cost;
-                    max_all = max_all.max(cost);
-                    if tan > 1e-9 {
-                        max_up = if max_up.is_nan() {
-                            cost
-                        } else {
-                            max_up.max(cost)
-                        };
-                    }
-                }
-                let display = if max_up.is_nan() { max_all } else { max_up };
+                let display = cell_costs(&lookup, &dirs, code, is_blocked, (gx, gy), |k, cost| {
+                    bands[k][o] = cost
+                });
                 bands[n][o] = display;
                 sum += display as f64;
                 data_cells += 1;
@@ -275,17 +205,7 @@ pub fn write_layers(
         }
         if let Some(w8) = w8.as_mut() {
             for (k, b) in bands.iter().enumerate() {
-                let v: Vec<u8> = b
-                    .iter()
-                    .map(|&x| {
-                        if x == NODATA {
-                            NODATA_U8
-                        } else {
-                            (x.clamp(0.0, 1.0) * 254.0).round() as u8
-                        }
-                    })
-                    .collect();
-                w8.write_window(k, c0, r0, bw, bh, v)?;
+                w8.write_window(k, c0, r0, bw, bh, to_uint8(b))?;
             }
         }
         for (k, b) in bands.into_iter().enumerate() {
@@ -313,6 +233,131 @@ pub fn write_layers(
             cell_m: stride as f64 * grid.cell_m,
         }),
     })
+}
+
+/// The Float32 writer of the layers (band names = headings, then `max_uphill`; metadata:
+/// platform, table hash, heading bearings) and the optional UInt8 writer with the same layout.
+fn create_writers(
+    out: &Path,
+    uint8: Option<&Path>,
+    grid: &GridSpec,
+    headings: crate::heading::Headings,
+    table: &CostTable,
+) -> Result<(TiledWriter<f32>, Option<TiledWriter<u8>>)> {
+    let n = headings.count();
+    let mut names: Vec<String> = (0..n).map(|k| headings.name(k)).collect();
+    names.push("max_uphill".into());
+    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let meta = [
+        ("PLATFORM", table.platform.clone()),
+        ("CONFIG_HASH", table.config_hash.clone()),
+        (
+            "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
+            (0..n)
+                .map(|k| format!("{}", headings.bearing_deg(k)))
+                .collect::<Vec<_>>()
+                .join(","),
+        ),
+    ];
+    let w = TiledWriter::<f32>::create(
+        out,
+        grid,
+        &name_refs,
+        &WriteOptions {
+            nodata: Some(NODATA as f64),
+            metadata: &meta,
+            ..Default::default()
+        },
+    )?;
+    let w8 = match uint8 {
+        Some(p) => Some(TiledWriter::<u8>::create(
+            p,
+            grid,
+            &name_refs,
+            &WriteOptions {
+                nodata: Some(NODATA_U8 as f64),
+                metadata: &meta,
+                ..Default::default()
+            },
+        )?),
+        None => None,
+    };
+    Ok((w, w8))
+}
+
+/// The error for a land cover that is not on the DEM's grid, with the gdalwarp way out.
+fn grid_mismatch(
+    land_cover_path: &Path,
+    dem_path: &Path,
+    lc_grid: &GridSpec,
+    grid: &GridSpec,
+) -> Error {
+    Error::Invalid(format!(
+        "{} and {} are on different grids ({}×{} cells of {} m at ({}, {}) EPSG:{} vs {}×{} of {} m \
+             at ({}, {}) EPSG:{}); resample the land cover onto the DEM grid first, e.g. gdalwarp \
+             -r near -te … -tr {} {}",
+        land_cover_path.display(),
+        dem_path.display(),
+        lc_grid.cols,
+        lc_grid.rows,
+        lc_grid.cell_m,
+        lc_grid.min_x,
+        lc_grid.max_y,
+        lc_grid.epsg,
+        grid.cols,
+        grid.rows,
+        grid.cell_m,
+        grid.min_x,
+        grid.max_y,
+        grid.epsg,
+        grid.cell_m,
+        grid.cell_m
+    ))
+}
+
+/// The cost of one cell in every heading (given to `set` as (layer, cost)), and its display
+/// value: the largest cost over the headings that climb (over all headings on flat ground).
+#[inline]
+fn cell_costs(
+    lookup: &CostLookup,
+    dirs: &[(f64, f64)],
+    code: u8,
+    is_blocked: bool,
+    (gx, gy): (f64, f64),
+    mut set: impl FnMut(usize, f32),
+) -> f32 {
+    let (mut max_up, mut max_all) = (f32::NAN, 0.0f32);
+    for (k, &(sx, cy)) in dirs.iter().enumerate() {
+        let tan = gx * sx + gy * cy;
+        let cost = if is_blocked {
+            1.0
+        } else {
+            lookup.cost(code, tan)
+        };
+        set(k, cost);
+        max_all = max_all.max(cost);
+        if tan > 1e-9 {
+            max_up = if max_up.is_nan() {
+                cost
+            } else {
+                max_up.max(cost)
+            };
+        }
+    }
+    if max_up.is_nan() { max_all } else { max_up }
+}
+
+/// A Float32 layer as UInt8: cost × 254, nodata 255.
+fn to_uint8(band: &[f32]) -> Vec<u8> {
+    band.iter()
+        .map(|&x| {
+            if x == NODATA {
+                NODATA_U8
+            } else {
+                (x.clamp(0.0, 1.0) * 254.0).round() as u8
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

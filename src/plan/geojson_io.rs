@@ -42,6 +42,8 @@ fn declared_epsg(path: &Path, crs: &serde_json::Value) -> Result<u32> {
 /// file without one is in the map's CRS, unless every position is a plausible lon/lat while the
 /// map is projected: then it is WGS84, as RFC 7946 says. A path of which no vertex lies on the
 /// map is refused: its CRS is almost certainly not what it claims.
+///
+/// Long: each GeoJSON shape a user may bring (Feature, FeatureCollection, bare geometry; legacy `crs`) is a branch of one match, with its own message.
 pub fn read_line_on(path: &Path, map: &crate::io::geotiff::GridSpec) -> Result<ReadLine> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let gj: GeoJson = text

@@ -243,6 +243,8 @@ const CLOSED: u32 = 1 << 31;
 /// in non-decreasing order, which a radix heap needs; a key rounded below the last popped one is
 /// raised to it. The f32 key only orders the search (g stays f64): a route can be at most the
 /// key's rounding (6e-8 relative) costlier than optimal.
+///
+/// Long: the search loop is one function so its hot state (heap, node table, neighbour offsets) stays in locals; see benches/astar.rs.
 pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) -> Option<Route> {
     use radix_heap::RadixHeapMap;
     use std::cmp::Reverse;

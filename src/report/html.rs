@@ -170,6 +170,8 @@ pub fn write_report(
 }
 
 /// The summary tables: per platform, and the routes against the experts (Tables 8–9).
+///
+/// Long: two tables built row by row (per platform, per route and expert).
 fn summary_section(doc: &mut Doc, summary: &RunSummary) {
     doc.heading(2, "Summary", "summary");
     let header: Vec<String> = [
@@ -347,6 +349,8 @@ fn side_by_side_section(
 
 /// One platform: Tables 5–9 and Figs. 5, 7–8 (its map and routes are under "Side by side").
 /// `ts` and `os` are its staged table and output folders.
+///
+/// Long: the paper's per-platform tables and figures in the paper's order.
 fn platform_section(
     doc: &mut Doc,
     p: &PlatformSummary,

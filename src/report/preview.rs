@@ -56,6 +56,8 @@ pub struct SiteRasters<'a> {
 }
 
 /// Writes `hillshade.png`, `land_cover.png` and `tracks.png` into `dir`.
+///
+/// Long (three figures in a row): they share the hillshade, the panel layout and the scale bar computed at the top; each figure is a numbered block.
 pub fn site_previews(
     dir: &Path,
     site: &SiteRasters,

@@ -22,6 +22,8 @@ const COLOURS: [RGBColor; 5] = [
 ];
 
 /// Draws `lines` (name, map-CRS vertices; the first is the planned route) over the map.
+///
+/// Long: one figure drawn top to bottom (background, paths, legend, colour and scale bars); splitting it would scatter its layout.
 pub fn write_routes_png(
     path: &Path,
     map: &LayeredMap,

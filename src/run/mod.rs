@@ -43,6 +43,8 @@ pub fn output_dirs(run: &RunConfig, out: Option<&Path>) -> (PathBuf, PathBuf) {
 
 /// Runs every platform of the run config at `run_path`, writes the report and `summary.json`
 /// into the output folder, and moves everything into place.
+///
+/// Long: staging, progress bars, the parallel platform loop and the commit are the steps of one all-or-nothing run.
 pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     use rayon::prelude::*;
     let (run, site) = RunConfig::load_with_configs(run_path)?;

@@ -57,6 +57,8 @@ pub struct Progress<'a> {
 }
 
 /// One platform through every stage, files into its staging folders.
+///
+/// Long: the stages in order, each a few lines of call, log and progress; the heavier steps are functions below.
 pub fn run_platform(
     run: &RunConfig,
     site: &SiteConfig,

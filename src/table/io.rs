@@ -327,6 +327,8 @@ fn edges_from_columns(
 /// `land_cover` is a legend abbreviation or code; an empty `cost` is unknown. Cells whose
 /// provenance says they were filled are read as unknown and filled again; `not_traversable`
 /// with an empty cost marks the class as attempted.
+///
+/// Long: one pass over the rows with a message per column that can be wrong.
 pub fn read_partial(
     path: &Path,
     legend: Option<&[LandCover]>,

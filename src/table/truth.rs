@@ -40,6 +40,8 @@ pub struct TruthComparison {
 }
 
 /// Reads `truth.csv` and compares it with `table`.
+///
+/// Long: reading the truth file and matching it cell by cell share the per-row messages.
 pub fn compare_with_truth(table: &CostTable, truth: &Path) -> Result<TruthComparison> {
     let (scaling, model) = match (&table.scaling, &table.model) {
         (Some(s), Some(m)) => (s, m),

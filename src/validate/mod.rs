@@ -69,6 +69,8 @@ fn consecutive(samples: &[Sample], i: usize, period_s: f64) -> bool {
 /// per recording. For each description: the maximal runs of consecutive samples that match it
 /// are found, one is drawn with probability proportional to its usable length, and inside it a
 /// window of at most `max_length_m` starting at a random sample. Segments never overlap or touch.
+///
+/// Long: the seeded candidate search and its acceptance rules must stay in one order to stay deterministic.
 pub fn select_segments(
     samples: &[Sample],
     cfg: &ValidationConfig,

@@ -1,0 +1,207 @@
+//! The `[table]`, `[cost]` and `[map]` sections of a platform config: binning and filling, the
+//! cost function (Eq. 6–7) and the layered map. Defaults from [`super::paper`].
+
+use super::{Checks, FeatureName, paper};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// How bins are aggregated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Aggregate {
+    /// Arithmetic mean of the bin (the paper).
+    Mean,
+    /// Median of the bin (robust to outliers).
+    Median,
+}
+
+/// How features are scaled into [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Normalisation {
+    /// Min–max over the platform's training samples (the paper's "feature scaling").
+    MinMax,
+}
+
+/// Cost table settings.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TableConfig {
+    /// ε: a bin with fewer samples is "insufficient", default 6.
+    pub min_samples: usize,
+    /// How a bin's normalised features are aggregated.
+    pub aggregate: Aggregate,
+    /// How features are scaled into [0, 1].
+    pub normalisation: Normalisation,
+    /// Slope-class edges [deg], increasing; classes are numbered so that the class containing 0° is 0.
+    pub slope_edges_deg: Vec<f64>,
+    /// Extrapolate along the slope axis past the last known class, default true.
+    pub extrapolate: bool,
+    /// Cost of a class that stays unknown after filling, default 1.
+    pub fallback_cost: f64,
+    /// Drop samples whose window starts or ends on another land cover than its centre
+    /// (boundary windows mix two classes), default true.
+    pub drop_mixed_land_cover: bool,
+}
+
+impl Default for TableConfig {
+    fn default() -> Self {
+        Self {
+            min_samples: paper::MIN_SAMPLES,
+            aggregate: Aggregate::Mean,
+            normalisation: Normalisation::MinMax,
+            slope_edges_deg: paper::slope_edges_deg(),
+            extrapolate: true,
+            fallback_cost: 1.0,
+            drop_mixed_land_cover: true,
+        }
+    }
+}
+
+/// Cost function settings (Eq. 6–7).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CostConfig {
+    /// Which entry of `profiles` is used.
+    pub profile: String,
+    /// Safety limit ρ per feature: a class with any L ≥ ρ costs 1. Default 0.95 each.
+    pub limits: BTreeMap<FeatureName, f64>,
+    /// Weight profiles: name → feature → weight.
+    pub profiles: BTreeMap<String, BTreeMap<FeatureName, f64>>,
+}
+
+impl Default for CostConfig {
+    fn default() -> Self {
+        Self {
+            profile: "balanced".into(),
+            limits: FeatureName::ALL
+                .iter()
+                .map(|f| (*f, paper::SAFETY_LIMIT))
+                .collect(),
+            profiles: default_profiles(),
+        }
+    }
+}
+
+impl CostConfig {
+    /// The weights of the selected profile (missing features weigh 0).
+    pub fn weights(&self) -> BTreeMap<FeatureName, f64> {
+        self.profiles
+            .get(&self.profile)
+            .cloned()
+            .unwrap_or_default()
+    }
+}
+
+/// Layered cost-map settings.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MapConfig {
+    /// Number of heading layers: 4, 8 or 16, default 8.
+    pub headings: usize,
+    /// Cells at or above this cost are never entered by the planner, default 1.
+    pub impassable_threshold: f64,
+}
+
+impl Default for MapConfig {
+    fn default() -> Self {
+        Self {
+            headings: 8,
+            impassable_threshold: 1.0,
+        }
+    }
+}
+
+impl TableConfig {
+    pub(super) fn check(&self, c: &mut Checks) {
+        let t = self;
+        if t.min_samples == 0 {
+            c.fail("table.min_samples = 0: must be at least 1".into());
+        }
+        let e = &t.slope_edges_deg;
+        if e.len() < 3 {
+            c.fail(format!(
+                "table.slope_edges_deg has {} edges: at least 3 are needed (two classes)",
+                e.len()
+            ));
+        } else if !e.windows(2).all(|p| p[0] < p[1]) || e.iter().any(|v| !v.is_finite()) {
+            c.fail(format!(
+                "table.slope_edges_deg = {e:?}: edges must be finite and strictly increasing"
+            ));
+        } else if !(e[0] < 0.0 && e[e.len() - 1] > 0.0) || e[0] < -90.0 || e[e.len() - 1] > 90.0 {
+            c.fail(format!(
+                "table.slope_edges_deg = {e:?}: must span 0° and lie within [−90, 90]"
+            ));
+        }
+        c.range("table.fallback_cost", t.fallback_cost, 0.0, 1.0);
+    }
+}
+
+impl CostConfig {
+    pub(super) fn check(&self, c: &mut Checks, enabled: &[FeatureName]) {
+        let k = self;
+        if !k.profiles.contains_key(&k.profile) {
+            c.fail(format!(
+                "cost.profile = {:?}: no such profile; defined are {:?}",
+                k.profile,
+                k.profiles.keys().collect::<Vec<_>>()
+            ));
+        }
+        for (name, weights) in &k.profiles {
+            for (feat, wv) in weights {
+                c.range(
+                    &format!("cost.profiles.{name}.{}", feat.as_str()),
+                    *wv,
+                    0.0,
+                    10.0,
+                );
+                if !enabled.contains(feat) && *wv > 0.0 && *name == k.profile {
+                    c.fail(format!(
+                        "cost.profiles.{name}.{} has weight {wv} but the feature is not in features.enabled",
+                        feat.as_str()
+                    ));
+                }
+            }
+        }
+        for (feat, lim) in &k.limits {
+            c.range(&format!("cost.limits.{}", feat.as_str()), *lim, 0.0, 1.0);
+        }
+    }
+}
+
+impl MapConfig {
+    pub(super) fn check(&self, c: &mut Checks) {
+        if ![4, 8, 16].contains(&self.headings) {
+            c.fail(format!(
+                "map.headings = {}: must be 4, 8 or 16",
+                self.headings
+            ));
+        }
+        c.range(
+            "map.impassable_threshold",
+            self.impassable_threshold,
+            0.0,
+            1.0,
+        );
+    }
+}
+
+/// The weight profiles: `balanced` (the paper's w = (1, 0.5)), `fast` and `smooth`.
+fn default_profiles() -> BTreeMap<String, BTreeMap<FeatureName, f64>> {
+    use FeatureName::*;
+    let mk = |v: f64, s: f64, st: f64| {
+        [(Velocity, v), (Smoothness, s), (Stability, st)]
+            .into_iter()
+            .collect()
+    };
+    [
+        (
+            "balanced".to_string(),
+            mk(paper::W_VELOCITY, paper::W_SMOOTHNESS, 0.0),
+        ),
+        ("fast".to_string(), mk(1.0, 0.1, 0.0)),
+        ("smooth".to_string(), mk(0.3, 1.0, 0.2)),
+    ]
+    .into_iter()
+    .collect()
+}
