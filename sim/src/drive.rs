@@ -4,7 +4,8 @@
 
 use super::grid_search::astar;
 use super::platforms::Behaviour;
-use super::site::{CELL_M, Site, code, densify, smooth_line};
+use super::site::{CELL_M, Site, code};
+use super::ways::{densify, smooth_line};
 use locomap::terrain::Gradient;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};

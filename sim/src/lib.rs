@@ -13,6 +13,7 @@ mod platforms;
 mod sensors;
 mod site;
 mod truth;
+mod ways;
 mod write;
 
 use locomap::error::{Error, Result};
