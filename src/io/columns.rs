@@ -3,7 +3,42 @@
 
 use crate::error::{Error, Result};
 use polars::prelude::*;
+use std::io::{Cursor, Read};
 use std::path::Path;
+
+/// Where a table comes from: a file, or bytes already in memory (a pipe, an archive member, a
+/// fuzzer's input) with the name messages give them; the name's extension tells the format.
+#[derive(Debug, Clone, Copy)]
+pub enum Source<'a> {
+    /// A CSV or Parquet file.
+    File(&'a Path),
+    /// CSV or Parquet bytes.
+    Bytes {
+        /// What messages call the data (and its format by extension).
+        name: &'a Path,
+        /// The file's content.
+        bytes: &'a [u8],
+    },
+}
+
+impl Source<'_> {
+    /// The name messages give the data.
+    pub fn name(&self) -> &Path {
+        match self {
+            Source::File(p) => p,
+            Source::Bytes { name, .. } => name,
+        }
+    }
+}
+
+/// Reads everything from `reader` (for the `_from` readers).
+fn read_all(mut reader: impl Read, name: &Path) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(name, e))?;
+    Ok(bytes)
+}
 
 /// Required columns (all rows, in order) and optional ones (`None` when absent).
 #[derive(Debug)]
@@ -45,26 +80,39 @@ fn format_of(path: &Path) -> Result<Format> {
     }
 }
 
-/// Reads a whole file into a data frame; CSV cells stay text so they are parsed (and blamed) here.
-fn read_frame(path: &Path) -> Result<(DataFrame, Format)> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.len() == 0 {
+/// Reads a whole table into a data frame; CSV cells stay text so they are parsed (and blamed) here.
+fn read_frame(src: &Source) -> Result<(DataFrame, Format)> {
+    let path = src.name();
+    let empty = match src {
+        Source::File(p) => std::fs::metadata(p).map_err(|e| Error::io(p, e))?.len() == 0,
+        Source::Bytes { bytes, .. } => bytes.is_empty(),
+    };
+    if empty {
         return Err(Error::input(path, "file", "the file is empty"));
     }
     let fmt = format_of(path)?;
     let polars_err = |e: PolarsError| Error::input(path, "file", format!("cannot be read: {e}"));
-    let df = match fmt {
-        Format::Csv => CsvReadOptions::default()
+    let csv = || {
+        CsvReadOptions::default()
             .with_has_header(true)
             .with_infer_schema_length(Some(0))
-            .try_into_reader_with_file_path(Some(path.to_path_buf()))
-            .and_then(|r| r.finish())
-            .map_err(polars_err)?,
-        Format::Parquet => {
-            let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-            ParquetReader::new(f).finish().map_err(polars_err)?
-        }
     };
+    let df = match (&fmt, src) {
+        (Format::Csv, Source::File(p)) => csv()
+            .try_into_reader_with_file_path(Some(p.to_path_buf()))
+            .and_then(|r| r.finish()),
+        (Format::Csv, Source::Bytes { bytes, .. }) => csv()
+            .into_reader_with_file_handle(Cursor::new(*bytes))
+            .finish(),
+        (Format::Parquet, Source::File(p)) => {
+            let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
+            ParquetReader::new(f).finish()
+        }
+        (Format::Parquet, Source::Bytes { bytes, .. }) => {
+            ParquetReader::new(Cursor::new(*bytes)).finish()
+        }
+    }
+    .map_err(polars_err)?;
     if df.height() == 0 {
         return Err(Error::input(path, "file", "no data rows (only a header)"));
     }
@@ -171,18 +219,24 @@ fn numeric(path: &Path, df: &DataFrame, fmt: &Format, name: &str) -> Result<Vec<
 /// A CSV file read with `columns` typed as f64 by polars (other columns as text): a third of the
 /// memory of all-text cells on long recordings. `None` if polars cannot parse a cell (or
 /// anything else fails): the caller then reads the file as text to name the bad cell.
-fn read_csv_typed(path: &Path, columns: &[&str]) -> Option<DataFrame> {
+fn read_csv_typed(src: &Source, columns: &[&str]) -> Option<DataFrame> {
     let schema: Schema = columns
         .iter()
         .map(|c| Field::new((*c).into(), DataType::Float64))
         .collect();
-    let df = CsvReadOptions::default()
+    let options = CsvReadOptions::default()
         .with_has_header(true)
         .with_infer_schema_length(Some(0))
-        .with_schema_overwrite(Some(Arc::new(schema)))
-        .try_into_reader_with_file_path(Some(path.to_path_buf()))
-        .and_then(|r| r.finish())
-        .ok()?;
+        .with_schema_overwrite(Some(Arc::new(schema)));
+    let df = match src {
+        Source::File(p) => options
+            .try_into_reader_with_file_path(Some(p.to_path_buf()))
+            .and_then(|r| r.finish()),
+        Source::Bytes { bytes, .. } => options
+            .into_reader_with_file_handle(Cursor::new(*bytes))
+            .finish(),
+    }
+    .ok()?;
     let typed = columns.iter().all(|c| {
         df.column(c)
             .map_or(true, |col| col.dtype() == &DataType::Float64)
@@ -196,16 +250,45 @@ pub fn read_numeric_columns(
     required: &[&str],
     optional: &[&str],
 ) -> Result<NumericColumns> {
+    read_numeric_columns_in(&Source::File(path), required, optional)
+}
+
+/// [`read_numeric_columns`] of CSV or Parquet bytes from `reader`; `name` names them in
+/// messages and tells the format by its extension.
+pub fn read_numeric_columns_from(
+    reader: impl Read,
+    name: &Path,
+    required: &[&str],
+    optional: &[&str],
+) -> Result<NumericColumns> {
+    let bytes = read_all(reader, name)?;
+    read_numeric_columns_in(
+        &Source::Bytes {
+            name,
+            bytes: &bytes,
+        },
+        required,
+        optional,
+    )
+}
+
+/// [`read_numeric_columns`] of any [`Source`].
+pub fn read_numeric_columns_in(
+    src: &Source,
+    required: &[&str],
+    optional: &[&str],
+) -> Result<NumericColumns> {
+    let path = src.name();
     let typed = match format_of(path) {
         Ok(Format::Csv) => {
             let all: Vec<&str> = required.iter().chain(optional).copied().collect();
-            read_csv_typed(path, &all)
+            read_csv_typed(src, &all)
         }
         _ => None,
     };
     let (df, fmt) = match typed {
         Some(df) => (df, Format::Csv),
-        None => read_frame(path)?,
+        None => read_frame(src)?,
     };
     let required = required
         .iter()
@@ -223,7 +306,7 @@ pub fn read_numeric_columns(
 
 /// Reads numeric columns and one optional text column.
 pub fn read_columns_with_text(path: &Path, numbers: &[&str], text: &str) -> Result<MixedColumns> {
-    let (df, fmt) = read_frame(path)?;
+    let (df, fmt) = read_frame(&Source::File(path))?;
     let numbers = numbers
         .iter()
         .map(|n| numeric(path, &df, &fmt, n))
@@ -249,7 +332,35 @@ pub type TextColumns = (Vec<Vec<String>>, Vec<Option<Vec<String>>>);
 /// Text columns of a CSV or Parquet file: `required` (error if absent) and `optional` (`None`
 /// when absent); missing cells are empty strings.
 pub fn read_text_columns(path: &Path, required: &[&str], optional: &[&str]) -> Result<TextColumns> {
-    let (df, _) = read_frame(path)?;
+    read_text_columns_in(&Source::File(path), required, optional)
+}
+
+/// [`read_text_columns`] of CSV or Parquet bytes from `reader`, named `name` in messages.
+pub fn read_text_columns_from(
+    reader: impl Read,
+    name: &Path,
+    required: &[&str],
+    optional: &[&str],
+) -> Result<TextColumns> {
+    let bytes = read_all(reader, name)?;
+    read_text_columns_in(
+        &Source::Bytes {
+            name,
+            bytes: &bytes,
+        },
+        required,
+        optional,
+    )
+}
+
+/// [`read_text_columns`] of any [`Source`].
+pub fn read_text_columns_in(
+    src: &Source,
+    required: &[&str],
+    optional: &[&str],
+) -> Result<TextColumns> {
+    let path = src.name();
+    let (df, _) = read_frame(src)?;
     let text = |name: &str| -> Result<Vec<String>> {
         let c = df.column(name).map_err(|_| missing(path, &df, name))?;
         let c = c.cast(&DataType::String).map_err(|e| {
@@ -274,4 +385,36 @@ pub fn read_text_columns(path: &Path, required: &[&str], optional: &[&str]) -> R
         })
         .collect::<Result<Vec<_>>>()?;
     Ok((req, opt))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bytes_read_like_the_file_they_came_from() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("g.csv");
+        let text = "t,lat\n0.0,47.1\n0.05,47.2\n";
+        std::fs::write(&p, text).unwrap();
+        let a = read_numeric_columns(&p, &["t", "lat"], &["alt"]).unwrap();
+        let b = read_numeric_columns_from(text.as_bytes(), &p, &["t", "lat"], &["alt"]).unwrap();
+        assert_eq!(a.required, b.required);
+        assert_eq!(b.required[1], vec![47.1, 47.2]);
+        assert!(b.optional[0].is_none());
+        // A bad cell is blamed on the name, row and column, as for a file.
+        let bad = "t,lat\n0.0,x\n";
+        let err =
+            read_numeric_columns_from(bad.as_bytes(), Path::new("pipe.csv"), &["t", "lat"], &[])
+                .unwrap_err()
+                .to_string();
+        assert!(
+            err.contains("pipe.csv") && err.contains("row 1 (line 2), column `lat`"),
+            "{err}"
+        );
+        let (text_cols, _) =
+            read_text_columns_from("a,b\nx,y\n".as_bytes(), Path::new("t.csv"), &["b"], &[])
+                .unwrap();
+        assert_eq!(text_cols[0], vec!["y"]);
+    }
 }
