@@ -363,10 +363,12 @@ pub struct RepeatScore {
     pub seed: u64,
     /// Segments found.
     pub segments: usize,
-    /// Combined error relative to C_a (fraction).
+    /// Combined error relative to C_a (fraction; the paper's length-weighted mean).
     pub error_vs_actual: f64,
     /// Combined error relative to C_p (fraction).
     pub error_vs_predicted: f64,
+    /// Ratio of summed costs relative to C_p (fraction; an extra, not the paper's).
+    pub sums_error_vs_predicted: f64,
 }
 
 /// Scores the published table on its hold-out, then repeats the hold-out with R seeds;
@@ -386,6 +388,7 @@ pub fn validate_platform(
         segments: scores.len(),
         error_vs_actual: c.vs_actual,
         error_vs_predicted: c.vs_predicted,
+        sums_error_vs_predicted: c.sums_vs_predicted,
     }];
     tick();
     let more: Vec<Result<RepeatScore>> = (1..cfg.repeats.max(1) as u64)
@@ -410,6 +413,7 @@ pub fn validate_platform(
                 segments: s.len(),
                 error_vs_actual: c.vs_actual,
                 error_vs_predicted: c.vs_predicted,
+                sums_error_vs_predicted: c.sums_vs_predicted,
             })
         })
         .collect();
@@ -428,59 +432,76 @@ pub fn validate_platform(
     })
 }
 
-/// Writes `validation.csv` and `validation_repeats.csv` (the figures are `report`'s).
+/// Writes `validation.csv` (one row per segment, the paper's combined row, then the
+/// descriptions no stretch matched) and `validation_repeats.csv` (the figures are `report`'s).
 pub fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
     let pct = |x: f64| 100.0 * x;
-    let mut rows: Vec<(String, i64, f64, f64, f64, f64, f64)> = v
+    let nan = f64::NAN;
+    let mut rows: Vec<ValidationRow> = v
         .scores
         .iter()
-        .map(|s| {
-            (
-                s.description.clone(),
-                s.n as i64,
-                s.length_m,
-                s.actual,
-                s.predicted,
-                pct(s.error_vs_actual()),
-                pct(s.error_vs_predicted()),
-            )
+        .map(|s| ValidationRow {
+            description: s.description.clone(),
+            samples: s.n as i64,
+            length_m: s.length_m,
+            actual: s.actual,
+            predicted: s.predicted,
+            vs_actual_pct: pct(s.error_vs_actual()),
+            vs_predicted_pct: pct(s.error_vs_predicted()),
+            sums_vs_actual_pct: nan,
+            sums_vs_predicted_pct: nan,
+            both_cost_1: s.both_cost_1() as i64,
         })
         .collect();
-    let combined = crate::validate::combined(&v.scores);
-    rows.push((
-        "all segments".into(),
-        v.scores.iter().map(|s| s.n as i64).sum(),
-        v.scores.iter().map(|s| s.length_m).sum(),
-        v.scores.iter().map(|s| s.actual).sum(),
-        v.scores.iter().map(|s| s.predicted).sum(),
-        pct(combined.vs_actual),
-        pct(combined.vs_predicted),
-    ));
+    let c = crate::validate::combined(&v.scores);
+    rows.push(ValidationRow {
+        description: "all segments combined (length-weighted mean, paper Table 7)".into(),
+        samples: v.scores.iter().map(|s| s.n as i64).sum(),
+        length_m: v.scores.iter().map(|s| s.length_m).sum(),
+        actual: v.scores.iter().map(|s| s.actual).sum(),
+        predicted: v.scores.iter().map(|s| s.predicted).sum(),
+        vs_actual_pct: pct(c.vs_actual),
+        vs_predicted_pct: pct(c.vs_predicted),
+        sums_vs_actual_pct: pct(c.sums_vs_actual),
+        sums_vs_predicted_pct: pct(c.sums_vs_predicted),
+        both_cost_1: c.both_cost_1 as i64,
+    });
     for u in &v.unmatched {
-        rows.push((
-            format!("{u} (no stretch matched)"),
-            0,
-            f64::NAN,
-            f64::NAN,
-            f64::NAN,
-            f64::NAN,
-            f64::NAN,
-        ));
+        rows.push(ValidationRow {
+            description: format!("{u} (no stretch matched)"),
+            samples: 0,
+            length_m: nan,
+            actual: nan,
+            predicted: nan,
+            vs_actual_pct: nan,
+            vs_predicted_pct: nan,
+            sums_vs_actual_pct: nan,
+            sums_vs_predicted_pct: nan,
+            both_cost_1: 0,
+        });
     }
+    let f = |get: fn(&ValidationRow) -> f64| rows.iter().map(get).collect::<Vec<f64>>();
+    let i = |get: fn(&ValidationRow) -> i64| rows.iter().map(get).collect::<Vec<i64>>();
     write_table(
         &dir.join("validation.csv"),
         &[
-            TableColumn::text("description", rows.iter().map(|r| r.0.clone()).collect()),
-            TableColumn::int("samples", rows.iter().map(|r| r.1).collect()),
-            TableColumn::f64("length_m", rows.iter().map(|r| r.2).collect(), 1),
-            TableColumn::f64("cost_actual", rows.iter().map(|r| r.3).collect(), 3),
-            TableColumn::f64("cost_predicted", rows.iter().map(|r| r.4).collect(), 3),
-            TableColumn::f64("error_vs_actual_pct", rows.iter().map(|r| r.5).collect(), 2),
+            TableColumn::text(
+                "description",
+                rows.iter().map(|r| r.description.clone()).collect(),
+            ),
+            TableColumn::int("samples", i(|r| r.samples)),
+            TableColumn::f64("length_m", f(|r| r.length_m), 1),
+            TableColumn::f64("cost_actual", f(|r| r.actual), 3),
+            TableColumn::f64("cost_predicted", f(|r| r.predicted), 3),
+            TableColumn::f64("error_vs_actual_pct", f(|r| r.vs_actual_pct), 2),
+            TableColumn::f64("error_vs_predicted_pct", f(|r| r.vs_predicted_pct), 2),
+            TableColumn::f64("sums_error_vs_actual_pct", f(|r| r.sums_vs_actual_pct), 2),
             TableColumn::f64(
-                "error_vs_predicted_pct",
-                rows.iter().map(|r| r.6).collect(),
+                "sums_error_vs_predicted_pct",
+                f(|r| r.sums_vs_predicted_pct),
                 2,
             ),
+            TableColumn::int("both_cost_1", i(|r| r.both_cost_1)),
         ],
     )?;
     let r = &v.repeats;
@@ -500,9 +521,28 @@ pub fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
                 r.iter().map(|x| pct(x.error_vs_predicted)).collect(),
                 2,
             ),
+            TableColumn::f64(
+                "sums_error_vs_predicted_pct",
+                r.iter().map(|x| pct(x.sums_error_vs_predicted)).collect(),
+                2,
+            ),
         ],
     )?;
     Ok(())
+}
+
+/// One row of `validation.csv`.
+struct ValidationRow {
+    description: String,
+    samples: i64,
+    length_m: f64,
+    actual: f64,
+    predicted: f64,
+    vs_actual_pct: f64,
+    vs_predicted_pct: f64,
+    sums_vs_actual_pct: f64,
+    sums_vs_predicted_pct: f64,
+    both_cost_1: i64,
 }
 
 /// Writes a platform's table files into `dir` (the figures are `report`'s).

@@ -76,13 +76,18 @@ pub fn join_counts(counts: &[Count]) -> String {
 pub struct ValidationSummary {
     /// Held-out segments of the primary split.
     pub segments: usize,
-    /// Combined error of the published table, relative to C_p and to C_a [%].
+    /// Combined error of the published table in the paper's definition (length-weighted mean of
+    /// the segment errors, Table 7 "All samples combined"), relative to C_p [%].
     pub error_vs_predicted_pct: f64,
-    /// Combined error of the published table relative to C_a [%].
+    /// The same relative to C_a (Eq. 10) [%].
     pub error_vs_actual_pct: f64,
+    /// |ΣC_a − ΣC_p| / ΣC_p [%]: the ratio of summed costs, where errors cancel (an extra).
+    pub sums_error_vs_predicted_pct: f64,
+    /// Segments whose actual and predicted costs are 1 throughout (0 % trivially).
+    pub segments_both_cost_1: usize,
     /// Repeated hold-outs: how many, mean and sd of the error vs C_p [%].
     pub repeats: usize,
-    /// Mean over the hold-outs of the error vs C_p [%].
+    /// Mean over the hold-outs of the combined error vs C_p (paper's definition) [%].
     pub repeat_mean_pct: f64,
     /// Sample sd over the hold-outs of the error vs C_p [%].
     pub repeat_sd_pct: f64,
@@ -188,10 +193,14 @@ pub fn summary_table(s: &RunSummary) -> String {
         } else {
             let _ = writeln!(
                 o,
-                "  validation   {:.1} % of C_p on {} segment{}; {} hold-outs {:.1} ± {:.1} %",
+                "  validation   {:.1} % of C_p on {} segment{}{}; {} hold-outs {:.1} ± {:.1} %",
                 v.error_vs_predicted_pct,
                 v.segments,
                 if v.segments == 1 { "" } else { "s" },
+                match v.segments_both_cost_1 {
+                    0 => String::new(),
+                    k => format!(" ({k} at cost 1 throughout)"),
+                },
                 v.repeats,
                 v.repeat_mean_pct,
                 v.repeat_sd_pct

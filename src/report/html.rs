@@ -178,7 +178,7 @@ fn summary_section(doc: &mut Doc, summary: &RunSummary) {
         "platform",
         "samples kept / total",
         "classes measured / filled / blocked",
-        "validation error vs C_p [%]",
+        "validation: combined error vs C_p [%] (paper's definition)",
         "hold-outs: mean ± sd [%]",
         "truth MAE (measured classes)",
     ]
@@ -397,8 +397,18 @@ fn platform_section(
     );
     let v = &p.validation;
     doc.para(&format!(
-        "Combined error {:.1} % of C_p ({:.1} % of C_a); over {} repeated hold-outs {:.1} ± {:.1} % of C_p.",
-        v.error_vs_predicted_pct, v.error_vs_actual_pct, v.repeats, v.repeat_mean_pct, v.repeat_sd_pct
+        "Combined error (the paper's Table 7 definition: the length-weighted mean of the segment errors) \
+         {:.1} % of C_p ({:.1} % of C_a); over {} repeated hold-outs {:.1} ± {:.1} % of C_p. \
+         The ratio of the summed costs, where over- and under-predictions cancel, is {:.1} % of C_p. \
+         {} of {} segments have actual and predicted cost 1 throughout and score 0 % trivially.",
+        v.error_vs_predicted_pct,
+        v.error_vs_actual_pct,
+        v.repeats,
+        v.repeat_mean_pct,
+        v.repeat_sd_pct,
+        v.sums_error_vs_predicted_pct,
+        v.segments_both_cost_1,
+        v.segments
     ));
     let segs: Vec<Figure> = (1..=v.segments)
         .map(|k| {

@@ -184,6 +184,8 @@ fn validation_step(
         segments: v.scores.len(),
         error_vs_predicted_pct: 100.0 * combined.vs_predicted,
         error_vs_actual_pct: 100.0 * combined.vs_actual,
+        sums_error_vs_predicted_pct: 100.0 * combined.sums_vs_predicted,
+        segments_both_cost_1: combined.both_cost_1,
         repeats: v.repeats.len(),
         repeat_mean_pct: 100.0 * m,
         repeat_sd_pct: 100.0 * sd,

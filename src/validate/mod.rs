@@ -193,7 +193,7 @@ pub struct SegmentScore {
     pub n: usize,
     /// Length [m].
     pub length_m: f64,
-    /// Σ C_a(t_i) d_i and Σ C_p(t_i) d_i.
+    /// Σ C_a(t_i) d_i.
     pub actual: f64,
     /// Σ C_p(t_i) d_i.
     pub predicted: f64,
@@ -209,6 +209,11 @@ impl SegmentScore {
     /// |C_a − C_p| / C_p (the paper's Table 7 numbers).
     pub fn error_vs_predicted(&self) -> f64 {
         relative(self.actual, self.predicted, self.predicted)
+    }
+    /// Whether every sample has actual and predicted cost 1: such a segment scores 0 %
+    /// whatever the table says about the terrain below 1.
+    pub fn both_cost_1(&self) -> bool {
+        !self.profile.is_empty() && self.profile.iter().all(|&(_, a, p)| a >= 1.0 && p >= 1.0)
     }
 }
 
@@ -266,23 +271,46 @@ pub fn score(
         .collect()
 }
 
-/// Combined error over all segments of a split, as the ratio of the summed costs.
+/// The combined errors of a split's segments ("All samples combined" of the paper's Table 7).
 pub fn combined(scores: &[SegmentScore]) -> CombinedError {
     let a: f64 = scores.iter().map(|s| s.actual).sum();
     let p: f64 = scores.iter().map(|s| s.predicted).sum();
     CombinedError {
-        vs_actual: relative(a, p, a),
-        vs_predicted: relative(a, p, p),
+        vs_actual: length_weighted(scores, SegmentScore::error_vs_actual),
+        vs_predicted: length_weighted(scores, SegmentScore::error_vs_predicted),
+        sums_vs_actual: relative(a, p, a),
+        sums_vs_predicted: relative(a, p, p),
+        both_cost_1: scores.iter().filter(|s| s.both_cost_1()).count(),
     }
 }
 
-/// The combined error of a set of segments, both readings (fractions, NaN without segments).
+/// Σ lenᵢ·eᵢ / Σ lenᵢ over the segments whose error is defined (NaN when none is).
+fn length_weighted(scores: &[SegmentScore], error: fn(&SegmentScore) -> f64) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for s in scores {
+        let e = error(s);
+        if e.is_finite() {
+            num += s.length_m * e;
+            den += s.length_m;
+        }
+    }
+    if den > 0.0 { num / den } else { f64::NAN }
+}
+
+/// The combined error of a split, in the paper's definition and as a ratio of sums (fractions,
+/// NaN without segments).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CombinedError {
-    /// |ΣC_a − ΣC_p| / ΣC_a.
+    /// The paper's combined row relative to C_a: Σ lenᵢ·eᵢ / Σ lenᵢ with eᵢ = |C_a − C_p| / C_a.
     pub vs_actual: f64,
-    /// |ΣC_a − ΣC_p| / ΣC_p.
+    /// The paper's combined row relative to C_p (what Table 7 prints).
     pub vs_predicted: f64,
+    /// |ΣC_a − ΣC_p| / ΣC_a: over- and under-predictions cancel (an extra, not the paper's).
+    pub sums_vs_actual: f64,
+    /// |ΣC_a − ΣC_p| / ΣC_p (an extra, not the paper's).
+    pub sums_vs_predicted: f64,
+    /// Segments whose every sample has actual and predicted cost 1 (they score 0 % trivially).
+    pub both_cost_1: usize,
 }
 
 #[cfg(test)]

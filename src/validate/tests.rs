@@ -10,3 +10,96 @@ fn errors_reproduce_the_paper_table_7() {
     assert!((100.0 * relative(4.09, 1.76, 4.09) - 56.97).abs() < 0.01);
     assert!(relative(1.0, 1.0, 0.0).is_nan());
 }
+
+/// A scored segment with only a length and its two costs (as the paper's Table 7 gives them).
+fn row(length_m: f64, actual: f64, predicted: f64) -> SegmentScore {
+    SegmentScore {
+        description: String::new(),
+        n: 1,
+        length_m,
+        actual,
+        predicted,
+        profile: vec![(length_m, 0.5, 0.5)],
+    }
+}
+
+#[test]
+fn combined_row_is_the_length_weighted_mean_of_the_paper() {
+    // The paper's Table 7 segment rows (length, C_a, C_p) per robot, and its combined row.
+    let rovo3 = [
+        (5.08, 3.23, 5.08),
+        (6.87, 5.01, 4.28),
+        (6.94, 5.96, 5.31),
+        (18.31, 9.72, 13.41),
+        (10.74, 8.84, 8.86),
+        (13.57, 9.61, 11.21),
+        (20.63, 15.70, 17.57),
+        (35.25, 19.12, 27.45),
+    ];
+    let husky = [
+        (5.08, 3.65, 3.34),
+        (5.56, 4.09, 1.76),
+        (5.43, 2.86, 2.66),
+        (5.46, 2.04, 1.80),
+        (19.65, 15.08, 12.52),
+        (12.25, 9.20, 6.45),
+        (27.62, 15.41, 13.73),
+        (11.63, 8.31, 6.89),
+        (39.17, 29.79, 24.59),
+    ];
+    let mercator = [
+        (7.45, 3.28, 6.31),
+        (5.53, 5.31, 4.86),
+        (6.21, 4.10, 5.47),
+        (10.29, 7.69, 8.02),
+        (9.76, 6.71, 8.47),
+        (15.57, 11.51, 13.65),
+        (13.80, 9.06, 10.68),
+        (18.16, 14.04, 10.53),
+    ];
+    let spot = [
+        (5.16, 3.42, 5.16),
+        (5.61, 3.93, 4.00),
+        (6.93, 3.04, 3.16),
+        (10.78, 7.96, 5.46),
+        (20.47, 9.84, 17.03),
+        (19.71, 15.49, 12.14),
+        (15.05, 10.99, 10.35),
+    ];
+    let pct = |rows: &[(f64, f64, f64)]| {
+        let s: Vec<SegmentScore> = rows.iter().map(|&(l, a, p)| row(l, a, p)).collect();
+        100.0 * combined(&s).vs_predicted
+    };
+    // Printed: Rovo3 20.24 %, Husky 24.47 %, Mercator 21.90 %.
+    assert!((pct(&rovo3) - 20.24).abs() < 0.01, "{}", pct(&rovo3));
+    assert!((pct(&husky) - 24.47).abs() < 0.01, "{}", pct(&husky));
+    // Mercator's rows give 21.53 % (printed 21.90 %), Spot's 26.34 % (printed 19.46 %): the
+    // paper's own inconsistencies (docs/method.md).
+    assert!((pct(&mercator) - 21.90).abs() < 0.4, "{}", pct(&mercator));
+    assert!((pct(&spot) - 26.34).abs() < 0.01, "{}", pct(&spot));
+    // The ratio of sums is a different number: for Husky |90.43 − 73.74| / 73.74 = 22.63 %
+    // from the rows (the paper's Σ row prints these sums).
+    let s: Vec<SegmentScore> = husky.iter().map(|&(l, a, p)| row(l, a, p)).collect();
+    let c = combined(&s);
+    assert!(
+        (100.0 * c.sums_vs_predicted - 22.63).abs() < 0.02,
+        "{}",
+        c.sums_vs_predicted
+    );
+    assert!(
+        c.vs_actual < c.vs_predicted,
+        "under-prediction: e vs C_a is smaller"
+    );
+    assert_eq!(c.both_cost_1, 0);
+}
+
+#[test]
+fn segments_at_cost_1_on_both_sides_are_counted() {
+    let mut s = row(10.0, 10.0, 10.0);
+    s.profile = vec![(0.0, 1.0, 1.0), (10.0, 1.0, 1.0)];
+    let c = combined(&[s.clone(), row(5.0, 2.0, 4.0)]);
+    assert_eq!(c.both_cost_1, 1);
+    // The length-weighted mean counts the trivial 0 % of the saturated segment: (10·0 + 5·0.5) / 15.
+    assert!((c.vs_predicted - 2.5 / 15.0).abs() < 1e-12);
+    assert!(combined(&[]).vs_predicted.is_nan());
+}

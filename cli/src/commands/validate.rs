@@ -37,14 +37,17 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             v.repeats.iter().map(|r| r.error_vs_predicted),
         );
         println!(
-            "{platform}: {} held-out segments, combined error {:.1} % of C_p ({:.1} % of C_a); \
-             over {} hold-outs {:.1} ± {:.1} % of C_p; written to {}",
+            "{platform}: {} held-out segments, combined error (length-weighted, paper) {:.1} % of \
+             C_p ({:.1} % of C_a; ratio of sums {:.1} %); over {} hold-outs {:.1} ± {:.1} % of C_p; \
+             {} segments at cost 1 throughout; written to {}",
             v.scores.len(),
             100.0 * c.vs_predicted,
             100.0 * c.vs_actual,
+            100.0 * c.sums_vs_predicted,
             v.repeats.len(),
             100.0 * m,
             100.0 * sd,
+            c.both_cost_1,
             r.dir.display()
         );
         for u in &v.unmatched {
