@@ -70,7 +70,7 @@ pub fn recording_samples(
         platform.window.before_s(),
         platform.window.after_s(),
     );
-    if platform.platform.max_speed_mps > 0.0 {
+    if platform.extra_cleaning() && platform.platform.max_speed_mps > 0.0 {
         clean::mask_implausible_speed(&mut samples, platform.platform.max_speed_mps);
     }
     Ok(RecordingSamples {
@@ -193,7 +193,9 @@ pub fn platform_samples(
     use sha2::Digest;
     let entry = find_platform(run, name)?;
     let config_path = run.resolve(&entry.config);
-    let platform = PlatformConfig::load(&config_path)?;
+    let loaded = PlatformConfig::load(&config_path)?;
+    let method = run.method.unwrap_or(loaded.method);
+    let platform = loaded.with_method(method);
     let epsg = rasters.dem.grid.epsg;
     let edges = platform.table.slope_edges_deg.clone();
     let mut hasher = sha2::Sha256::new();
@@ -229,7 +231,7 @@ pub fn platform_samples(
         site,
         rasters,
         &edges,
-        platform.table.drop_mixed_land_cover,
+        platform.extra_cleaning() && platform.table.drop_mixed_land_cover,
     )?;
     Ok(PlatformSamples {
         platform,

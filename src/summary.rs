@@ -28,6 +28,8 @@ pub struct RunSummary {
 pub struct PlatformSummary {
     /// Platform name.
     pub name: String,
+    /// The method its table was built by (`locomap` or `paper`).
+    pub method: String,
     /// Samples before cleaning, kept ones, and the dropped ones by reason.
     pub samples: usize,
     /// Samples kept after every cleaning rule.
@@ -175,7 +177,7 @@ pub fn summary_table(s: &RunSummary) -> String {
     use std::fmt::Write;
     let mut o = String::new();
     for p in &s.platforms {
-        let _ = writeln!(o, "{}", p.name);
+        let _ = writeln!(o, "{} (method {})", p.name, p.method);
         let _ = writeln!(
             o,
             "  samples      {} kept of {} (dropped: {})",

@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
+mod method;
 pub mod paper;
 mod platform;
 mod run;
@@ -16,6 +17,7 @@ mod site;
 mod table;
 mod validation;
 
+pub use method::{Method, PAPER_PROFILE};
 pub use platform::*;
 pub use run::*;
 pub use site::*;

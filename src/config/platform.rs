@@ -154,11 +154,8 @@ pub struct FeatureConfig {
 impl Default for FeatureConfig {
     fn default() -> Self {
         Self {
-            enabled: vec![
-                FeatureName::Velocity,
-                FeatureName::Smoothness,
-                FeatureName::Stability,
-            ],
+            // The paper's two features; stability (beyond the paper) when a platform enables it.
+            enabled: vec![FeatureName::Velocity, FeatureName::Smoothness],
             smoothness_method: SmoothnessMethod::Sal,
             sal_band_hz: paper::SAL_BAND_HZ,
             sparc_cutoff_hz: 10.0,
@@ -200,6 +197,9 @@ impl Default for GmmConfig {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformConfig {
+    /// The method its table is built by (`method = "paper"` for the paper's configuration).
+    #[serde(default)]
+    pub method: super::Method,
     /// What the platform is (`[platform]`).
     pub platform: PlatformInfo,
     /// The feature grid (`[window]`).
@@ -229,6 +229,7 @@ impl PlatformConfig {
     /// The paper's defaults for a platform nobody described (used when `--platform` is omitted).
     pub fn generic() -> Self {
         Self {
+            method: super::Method::default(),
             platform: PlatformInfo {
                 name: "generic".into(),
                 description: "defaults of the method (no platform config given)".into(),

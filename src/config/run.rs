@@ -100,6 +100,9 @@ pub struct RunConfig {
     /// Where cost tables go, default "cost_tables".
     #[serde(default = "default_cost_tables")]
     pub cost_tables: PathBuf,
+    /// The method every platform's table is built by, overriding the platform configs'.
+    #[serde(default)]
+    pub method: Option<super::Method>,
     /// The platforms (`[[platform]]`).
     #[serde(rename = "platform")]
     pub platforms: Vec<RunPlatform>,

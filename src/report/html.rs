@@ -141,13 +141,21 @@ pub fn write_report(
         esc(&title)
     );
     doc.heading(1, &title, "top");
+    let mut methods: Vec<String> = summary
+        .platforms
+        .iter()
+        .map(|p| format!("{} by `{}`", p.name, p.method))
+        .collect();
+    methods.dedup();
     doc.para(&format!(
-        "Run config {}, site {} ({}), locomap {}. Cost 0 is the easiest ground a platform drove, 1 impassable; \
-         directions are map headings (N = up).",
+        "Run config {}, site {} ({}), locomap {}; tables built by method: {} (`paper` is the paper's \
+         configuration exactly, `locomap` the documented defaults). Cost 0 is the easiest ground a \
+         platform drove, 1 impassable; directions are map headings (N = up).",
         summary.config.display(),
         site.site.name,
         site.site.crs,
-        env!("CARGO_PKG_VERSION")
+        env!("CARGO_PKG_VERSION"),
+        methods.join(", ")
     ));
     let _ = write!(
         doc.html,

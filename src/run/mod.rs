@@ -28,6 +28,8 @@ pub struct RunOptions {
     pub progress: bool,
     /// Print a line per stage and platform as it finishes.
     pub verbose: bool,
+    /// Build every platform's table by this method, overriding the configs (`--paper`).
+    pub method: Option<crate::config::Method>,
     /// Run at most this many platforms at a time (default: all; each holds its recordings in
     /// memory, about 60 MB per demo platform).
     pub jobs: Option<usize>,
@@ -47,7 +49,10 @@ pub fn output_dirs(run: &RunConfig, out: Option<&Path>) -> (PathBuf, PathBuf) {
 /// Long: staging, progress bars, the parallel platform loop and the commit are the steps of one all-or-nothing run.
 pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     use rayon::prelude::*;
-    let (run, site) = RunConfig::load_with_configs(run_path)?;
+    let (mut run, site) = RunConfig::load_with_configs(run_path)?;
+    if opts.method.is_some() {
+        run.method = opts.method;
+    }
     let (output_dir, cost_tables_dir) = output_dirs(&run, opts.out.as_deref());
     let mut staging = Staging::default();
     let report_stage = staging.stage(&output_dir)?;

@@ -152,6 +152,7 @@ pub fn run_platform(
     Ok(PlatformRun {
         summary: PlatformSummary {
             name: p.name.clone(),
+            method: t.data.platform.method.as_str().into(),
             samples: total,
             kept,
             dropped,

@@ -34,9 +34,14 @@ impl CostModel {
                 .iter()
                 .map(|f| profile.get(f).copied().unwrap_or(0.0))
                 .collect(),
+            // A safety limit applies only to a feature that carries weight: a feature the cost
+            // does not use cannot make a class impassable.
             limits: features
                 .iter()
-                .map(|f| cfg.limits.get(f).copied())
+                .map(|f| {
+                    let weighted = profile.get(f).is_some_and(|&w| w > 0.0);
+                    cfg.limits.get(f).copied().filter(|_| weighted)
+                })
                 .collect(),
         })
     }

@@ -38,10 +38,12 @@ fn paper_weights_and_limits() {
     assert_eq!(m.weights, vec![1.0, 0.5, 0.0]);
     assert!((m.cost(&[0.3, 0.2, 0.9]) - 0.4).abs() < 1e-12);
     assert_eq!(
-        m.cost(&[0.3, 0.2, 0.95]),
+        m.cost(&[0.3, 0.95, 0.0]),
         1.0,
-        "any L at its limit makes the class 1"
+        "a weighted feature at its limit makes the class 1"
     );
+    // Stability weighs 0 in the paper's profile: at its limit it changes nothing.
+    assert!((m.cost(&[0.3, 0.2, 0.95]) - 0.4).abs() < 1e-12);
     assert_eq!(m.cost(&[0.8, 0.9, 0.0]), 1.0, "F is capped at 1");
 }
 

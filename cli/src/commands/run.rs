@@ -28,6 +28,10 @@ pub struct RunArgs {
     /// Run at most N platforms at a time (default: all; lower it when memory is short).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     jobs: Option<u16>,
+    /// Build every table by the paper's configuration exactly (two features, w = (1, 0.5),
+    /// ρ = 0.95, G = 1, λ = 0.01, ε = 6, T = 1 s, no extra cleaning), whatever the configs say.
+    #[arg(long)]
+    paper: bool,
 }
 
 impl RunArgs {
@@ -38,6 +42,7 @@ impl RunArgs {
             progress: !g.quiet,
             verbose: g.verbose,
             jobs: self.jobs.map(usize::from),
+            method: self.paper.then_some(locomap::config::Method::Paper),
         }
     }
 }
