@@ -276,7 +276,7 @@ fn validation_scores_every_segment_and_repeats() {
         for s in &v.scores {
             assert!(s.actual > 0.0 && s.predicted > 0.0);
             let last = s.profile.last().unwrap();
-            assert!((last.0 - s.length_m).abs() < 1e-9);
+            assert!((last.along_m - s.length_m).abs() < 1e-9);
         }
         // A cost table is useful here: combined errors stay well below the paper's 20–25 %.
         assert!(m < 0.25, "{}: mean combined error {m}", t.table.platform);

@@ -18,7 +18,7 @@ pub fn write_segment_png(path: &Path, platform: &str, s: &SegmentScore) -> Resul
     {
         let root = BitMapBackend::new(pending.path(), (760, 420)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(path, e))?;
-        let len = s.profile.last().map(|p| p.0).unwrap_or(1.0).max(1.0);
+        let len = s.profile.last().map(|p| p.along_m).unwrap_or(1.0).max(1.0);
         let caption = format!(
             "{platform}: {} — C_a {:.2}, C_p {:.2}, |ΔC|/C_p {:.1} %",
             s.description,
@@ -44,7 +44,7 @@ pub fn write_segment_png(path: &Path, platform: &str, s: &SegmentScore) -> Resul
         let predicted = RGBColor(30, 90, 200);
         chart
             .draw_series(LineSeries::new(
-                s.profile.iter().map(|p| (p.0, p.1)),
+                s.profile.iter().map(|p| (p.along_m, p.actual)),
                 actual.stroke_width(2),
             ))
             .map_err(|e| err(path, e))?
@@ -52,7 +52,7 @@ pub fn write_segment_png(path: &Path, platform: &str, s: &SegmentScore) -> Resul
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], actual.stroke_width(2)));
         chart
             .draw_series(LineSeries::new(
-                s.profile.iter().map(|p| (p.0, p.2)),
+                s.profile.iter().map(|p| (p.along_m, p.predicted)),
                 predicted.stroke_width(2),
             ))
             .map_err(|e| err(path, e))?

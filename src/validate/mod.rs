@@ -197,8 +197,19 @@ pub struct SegmentScore {
     pub actual: f64,
     /// Σ C_p(t_i) d_i.
     pub predicted: f64,
-    /// Per sample: distance along the segment [m], actual and predicted cost.
-    pub profile: Vec<(f64, f64, f64)>,
+    /// Per sample: distance along the segment, actual and predicted cost.
+    pub profile: Vec<ProfilePoint>,
+}
+
+/// One sample of a scored segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfilePoint {
+    /// Distance along the segment [m].
+    pub along_m: f64,
+    /// C_a: the cost function of the sample's own normalised features.
+    pub actual: f64,
+    /// C_p: the table's cost of the sample's class.
+    pub predicted: f64,
 }
 
 impl SegmentScore {
@@ -213,7 +224,11 @@ impl SegmentScore {
     /// Whether every sample has actual and predicted cost 1: such a segment scores 0 %
     /// whatever the table says about the terrain below 1.
     pub fn both_cost_1(&self) -> bool {
-        !self.profile.is_empty() && self.profile.iter().all(|&(_, a, p)| a >= 1.0 && p >= 1.0)
+        !self.profile.is_empty()
+            && self
+                .profile
+                .iter()
+                .all(|p| p.actual >= 1.0 && p.predicted >= 1.0)
     }
 }
 
@@ -257,7 +272,11 @@ pub fn score(
                     .unwrap_or(1.0);
                 actual += ca * d;
                 predicted += cp * d;
-                profile.push((along, ca, cp));
+                profile.push(ProfilePoint {
+                    along_m: along,
+                    actual: ca,
+                    predicted: cp,
+                });
             }
             SegmentScore {
                 description: cfg.segments[seg.description].description.clone(),

@@ -19,7 +19,11 @@ fn row(length_m: f64, actual: f64, predicted: f64) -> SegmentScore {
         length_m,
         actual,
         predicted,
-        profile: vec![(length_m, 0.5, 0.5)],
+        profile: vec![ProfilePoint {
+            along_m: length_m,
+            actual: 0.5,
+            predicted: 0.5,
+        }],
     }
 }
 
@@ -96,7 +100,12 @@ fn combined_row_is_the_length_weighted_mean_of_the_paper() {
 #[test]
 fn segments_at_cost_1_on_both_sides_are_counted() {
     let mut s = row(10.0, 10.0, 10.0);
-    s.profile = vec![(0.0, 1.0, 1.0), (10.0, 1.0, 1.0)];
+    let at_1 = |along_m| ProfilePoint {
+        along_m,
+        actual: 1.0,
+        predicted: 1.0,
+    };
+    s.profile = vec![at_1(0.0), at_1(10.0)];
     let c = combined(&[s.clone(), row(5.0, 2.0, 4.0)]);
     assert_eq!(c.both_cost_1, 1);
     // The length-weighted mean counts the trivial 0 % of the saturated segment: (10·0 + 5·0.5) / 15.
