@@ -141,21 +141,15 @@ pub fn write_report(
         esc(&title)
     );
     doc.heading(1, &title, "top");
-    let mut methods: Vec<String> = summary
-        .platforms
-        .iter()
-        .map(|p| format!("{} by `{}`", p.name, p.method))
-        .collect();
-    methods.dedup();
     doc.para(&format!(
-        "Run config {}, site {} ({}), locomap {}; tables built by method: {} (`paper` is the paper's \
-         configuration exactly, `locomap` the documented defaults). Cost 0 is the easiest ground a \
+        "Run config {}, site {} ({}), locomap {}; tables built by {}. (Method \"paper\" is the paper's \
+         configuration exactly, \"locomap\" the documented defaults.) Cost 0 is the easiest ground a \
          platform drove, 1 impassable; directions are map headings (N = up).",
         summary.config.display(),
         site.site.name,
         site.site.crs,
         env!("CARGO_PKG_VERSION"),
-        methods.join(", ")
+        methods_line(summary)
     ));
     let _ = write!(
         doc.html,
@@ -175,6 +169,25 @@ pub fn write_report(
     crate::io::write_atomic(&dir.join("report.html"), doc.html.as_bytes())?;
     crate::io::write_atomic(&dir.join("report.md"), doc.md.as_bytes())?;
     Ok(())
+}
+
+/// "method locomap" when every platform shares one, else "method paper (tracked, legged),
+/// method locomap (wheeled)".
+fn methods_line(summary: &RunSummary) -> String {
+    let mut by: Vec<(String, Vec<&str>)> = Vec::new();
+    for p in &summary.platforms {
+        match by.iter_mut().find(|(m, _)| *m == p.method) {
+            Some((_, names)) => names.push(&p.name),
+            None => by.push((p.method.clone(), vec![&p.name])),
+        }
+    }
+    if by.len() == 1 {
+        return format!("method {}", by[0].0);
+    }
+    by.iter()
+        .map(|(m, names)| format!("method {m} ({})", names.join(", ")))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The summary tables: per platform, and the routes against the experts (Tables 8–9).
