@@ -198,10 +198,17 @@ pub fn platform_samples(
     let platform = loaded.with_method(method);
     let epsg = rasters.dem.grid.epsg;
     let edges = platform.table.slope_edges_deg.clone();
+    let classes = crate::terrain::raster::SlopeClassing {
+        edges: &edges,
+        mode: platform.table.slope_mode,
+    };
     let mut hasher = sha2::Sha256::new();
     for p in [&config_path, &run.resolve(&run.site)] {
         hasher.update(std::fs::read(p).map_err(|e| crate::Error::io(p, e))?);
     }
+    // The method can come from the run (`--paper`): the same config file under another method
+    // is another table.
+    hasher.update(method.as_str().as_bytes());
     let mut samples = Vec::new();
     let mut recordings = Vec::new();
     let mut attempted = std::collections::BTreeSet::new();
@@ -219,7 +226,7 @@ pub fn platform_samples(
         samples.extend(r.samples.iter().cloned());
         if let Some(a) = &rec.attempts {
             let path = run.resolve(a);
-            for (lc, class) in attempted_classes(&path, epsg, rasters, &edges, site)? {
+            for (lc, class) in attempted_classes(&path, epsg, rasters, &classes, site)? {
                 attempted.insert((lc, class));
             }
         }
@@ -230,7 +237,7 @@ pub fn platform_samples(
         &mut samples,
         site,
         rasters,
-        &edges,
+        &classes,
         platform.extra_cleaning() && platform.table.drop_mixed_land_cover,
     )?;
     Ok(PlatformSamples {
@@ -255,7 +262,7 @@ pub fn attempted_classes(
     path: &Path,
     epsg: u32,
     rasters: &mut crate::terrain::raster::SiteRasters,
-    edges: &[f64],
+    classes: &crate::terrain::raster::SlopeClassing,
     site: &crate::config::SiteConfig,
 ) -> Result<Vec<(u8, i32)>> {
     let cols = crate::io::columns::read_numeric_columns(path, &["lat", "lon", "heading_deg"], &[])?
@@ -268,7 +275,7 @@ pub fn attempted_classes(
     let xy = crate::geo_crs::wgs84_to(epsg, &lon_lat).map_err(|e| crate::Error::gdal(path, e))?;
     let mut out = Vec::new();
     for (k, &(x, y)) in xy.iter().enumerate() {
-        if let Ok(t) = rasters.class_at(x, y, cols[2][k], edges, site)? {
+        if let Ok(t) = rasters.class_at(x, y, cols[2][k], classes, site)? {
             out.push((t.land_cover, t.slope_class));
         }
     }
@@ -318,6 +325,7 @@ pub fn table_from_samples(
             },
             attempted: &data.attempted,
             config_hash: data.config_hash.clone(),
+            slope_mode: p.table.slope_mode,
         },
     );
     Ok((bins, table))

@@ -15,6 +15,44 @@ pub enum Aggregate {
     Median,
 }
 
+/// Which slope a sample (and a map cell, per heading) is classed by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SlopeMode {
+    /// The slope along the direction of travel, atan(∇z · ĥ): driving across a 20° slope is
+    /// level (class 0). locomap's reading, the default.
+    #[default]
+    AlongHeading,
+    /// The terrain's slope atan(|∇z|) with the sign of the motion (up or down the slope): the
+    /// literal reading of the paper ("the positive or negative slope is used"); driving across a
+    /// 20° slope is ±20°.
+    TerrainSigned,
+}
+
+impl SlopeMode {
+    /// The tangent a slope class is looked up by, from the gradient and the heading's unit
+    /// vector (east, north).
+    #[inline]
+    pub fn tangent(self, (gx, gy): (f64, f64), (east, north): (f64, f64)) -> f64 {
+        let along = gx * east + gy * north;
+        match self {
+            SlopeMode::AlongHeading => along,
+            SlopeMode::TerrainSigned => {
+                let t = gx.hypot(gy);
+                if along < 0.0 { -t } else { t }
+            }
+        }
+    }
+
+    /// The name used in configs and files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SlopeMode::AlongHeading => "along_heading",
+            SlopeMode::TerrainSigned => "terrain_signed",
+        }
+    }
+}
+
 /// How features are scaled into [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -39,6 +77,8 @@ pub struct TableConfig {
     pub extrapolate: bool,
     /// Cost of a class that stays unknown after filling, default 1.
     pub fallback_cost: f64,
+    /// Which slope classes a sample: along its heading (default) or the terrain's, signed.
+    pub slope_mode: SlopeMode,
     /// Drop samples whose window starts or ends on another land cover than its centre
     /// (boundary windows mix two classes), default true.
     pub drop_mixed_land_cover: bool,
@@ -53,6 +93,7 @@ impl Default for TableConfig {
             slope_edges_deg: paper::slope_edges_deg(),
             extrapolate: true,
             fallback_cost: 1.0,
+            slope_mode: SlopeMode::AlongHeading,
             drop_mixed_land_cover: true,
         }
     }

@@ -126,3 +126,34 @@ fn paper_constants_are_the_defaults() {
     assert_eq!(p.window.period_s, 1.0);
     assert!(p.cost.limits.values().all(|&l| l == 0.95));
 }
+
+#[test]
+fn both_slope_readings() {
+    // A 20° slope rising to the east (∂z/∂x = tan 20°).
+    let g = (20f64.to_radians().tan(), 0.0);
+    let deg = |m: SlopeMode, (e, n): (f64, f64)| m.tangent(g, (e, n)).atan().to_degrees();
+    let (north, east, west) = ((0.0, 1.0), (1.0, 0.0), (-1.0, 0.0));
+    // Driving across it (north): level along the heading, the full slope (uphill sign) read
+    // literally.
+    assert!(deg(SlopeMode::AlongHeading, north).abs() < 1e-12);
+    assert!((deg(SlopeMode::TerrainSigned, north) - 20.0).abs() < 1e-9);
+    // Up and down the fall line both readings agree.
+    for m in [SlopeMode::AlongHeading, SlopeMode::TerrainSigned] {
+        assert!((deg(m, east) - 20.0).abs() < 1e-9);
+        assert!((deg(m, west) + 20.0).abs() < 1e-9);
+    }
+    // Bearing 330°, 60° off the downhill fall line (west): −atan(tan 20° · cos 60°) vs −20°.
+    let h = (330f64.to_radians().sin(), 330f64.to_radians().cos());
+    let along = deg(SlopeMode::AlongHeading, h);
+    assert!((along + (20f64.to_radians().tan() * 0.5).atan().to_degrees()).abs() < 1e-9);
+    assert!((deg(SlopeMode::TerrainSigned, h) + 20.0).abs() < 1e-9);
+    // The config key.
+    let d = tempfile::tempdir().unwrap();
+    let text = format!("{MINIMAL}\n[table]\nslope_mode = \"terrain_signed\"\n");
+    let cfg = PlatformConfig::load(&write(d.path(), "p.toml", &text)).unwrap();
+    assert_eq!(cfg.table.slope_mode, SlopeMode::TerrainSigned);
+    assert_eq!(
+        PlatformConfig::generic().table.slope_mode,
+        SlopeMode::AlongHeading
+    );
+}

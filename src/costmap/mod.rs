@@ -190,9 +190,15 @@ pub fn write_layers(
                         ),
                     ));
                 }
-                let display = cell_costs(&lookup, &dirs, code, is_blocked, (gx, gy), |k, cost| {
-                    bands[k][o] = cost
-                });
+                let display = cell_costs(
+                    &lookup,
+                    &dirs,
+                    table.slope_mode,
+                    code,
+                    is_blocked,
+                    (gx, gy),
+                    |k, cost| bands[k][o] = cost,
+                );
                 bands[n][o] = display;
                 sum += display as f64;
                 data_cells += 1;
@@ -251,6 +257,7 @@ fn create_writers(
     let meta = [
         ("PLATFORM", table.platform.clone()),
         ("CONFIG_HASH", table.config_hash.clone()),
+        ("SLOPE_MODE", table.slope_mode.as_str().to_string()),
         (
             "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
             (0..n)
@@ -321,14 +328,15 @@ fn grid_mismatch(
 fn cell_costs(
     lookup: &CostLookup,
     dirs: &[(f64, f64)],
+    mode: crate::config::SlopeMode,
     code: u8,
     is_blocked: bool,
     (gx, gy): (f64, f64),
     mut set: impl FnMut(usize, f32),
 ) -> f32 {
     let (mut max_up, mut max_all) = (f32::NAN, 0.0f32);
-    for (k, &(sx, cy)) in dirs.iter().enumerate() {
-        let tan = gx * sx + gy * cy;
+    for (k, &dir) in dirs.iter().enumerate() {
+        let tan = mode.tangent((gx, gy), dir);
         let cost = if is_blocked {
             1.0
         } else {

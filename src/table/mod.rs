@@ -89,6 +89,9 @@ pub struct CostTable {
     pub fallback_cost: f64,
     /// SHA-256 of the platform config, the site legend and the recordings' names.
     pub config_hash: String,
+    /// Which slope its classes mean (maps must read the DEM the same way).
+    #[serde(default)]
+    pub slope_mode: crate::config::SlopeMode,
 }
 
 impl CostTable {
@@ -185,6 +188,8 @@ pub struct TableInputs<'a> {
     pub attempted: &'a BTreeSet<(u8, i32)>,
     /// Hash of the configs and recordings the table came from.
     pub config_hash: String,
+    /// Which slope the samples were classed by.
+    pub slope_mode: crate::config::SlopeMode,
 }
 
 /// Costs the bins with at least ε samples and fills the rest.
@@ -240,6 +245,7 @@ pub fn build_table(
         extrapolate: inputs.rules.extrapolate,
         fallback_cost: inputs.rules.fallback_cost,
         config_hash: inputs.config_hash.clone(),
+        slope_mode: inputs.slope_mode,
     }
 }
 
@@ -290,6 +296,7 @@ pub fn fill_partial(
         extrapolate: rules.extrapolate,
         fallback_cost: rules.fallback_cost,
         config_hash: String::new(),
+        slope_mode: crate::config::SlopeMode::AlongHeading,
     }
 }
 

@@ -8,7 +8,7 @@ use crate::io::geotiff::{
     GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
 };
 use crate::sample::{DropReason, Sample, TerrainClass};
-use crate::terrain::{directional_slope_deg, horn_gradient, slope_class};
+use crate::terrain::{horn_gradient, slope_class};
 use gdal::Dataset;
 use gdal::raster::GdalType;
 use std::collections::HashMap;
@@ -128,14 +128,14 @@ impl SiteRasters {
         Ok(Some((dz_dx, dz_dy)))
     }
 
-    /// Land-cover code and directional slope at a position for a heading; `Err(reason)` when it
-    /// is off a raster or on nodata.
+    /// Land-cover code and slope (read by `mode`) at a position for a heading; `Err(reason)`
+    /// when it is off a raster or on nodata.
     pub fn class_at(
         &mut self,
         x: f64,
         y: f64,
         heading_deg: f64,
-        edges: &[f64],
+        classes: &SlopeClassing,
         site: &SiteConfig,
     ) -> Result<std::result::Result<TerrainClass, DropReason>> {
         let (Some((dc, dr)), Some((lc_c, lc_r))) = (
@@ -160,13 +160,27 @@ impl SiteRasters {
         if heading_deg.is_nan() {
             return Ok(Err(DropReason::Stationary));
         }
-        let s = directional_slope_deg(gx, gy, heading_deg);
+        let h = heading_deg.to_radians();
+        let s = classes
+            .mode
+            .tangent((gx, gy), (h.sin(), h.cos()))
+            .atan()
+            .to_degrees();
         Ok(Ok(TerrainClass {
             land_cover: code,
             slope_deg: s,
-            slope_class: slope_class(s, edges),
+            slope_class: slope_class(s, classes.edges),
         }))
     }
+}
+
+/// How slopes become classes: the class edges and which slope is read.
+#[derive(Debug, Clone, Copy)]
+pub struct SlopeClassing<'a> {
+    /// Slope-class edges [deg].
+    pub edges: &'a [f64],
+    /// Along the heading, or the terrain's slope signed by the motion.
+    pub mode: crate::config::SlopeMode,
 }
 
 /// What classification did.
@@ -191,13 +205,13 @@ pub fn classify_samples(
     samples: &mut [Sample],
     site: &SiteConfig,
     rasters: &mut SiteRasters,
-    edges: &[f64],
+    classes: &SlopeClassing,
     drop_mixed: bool,
 ) -> Result<ClassifyReport> {
     let mut rep = ClassifyReport::default();
     let candidates = samples.iter().filter(|s| s.kept()).count();
     for s in samples.iter_mut().filter(|s| s.kept()) {
-        match rasters.class_at(s.x, s.y, s.heading_deg, edges, site)? {
+        match rasters.class_at(s.x, s.y, s.heading_deg, classes, site)? {
             Ok(t) => {
                 let mut mixed = false;
                 for &(x, y) in s.ends.iter().filter(|_| drop_mixed) {
@@ -548,7 +562,10 @@ mod tests {
             &mut samples,
             &s,
             &mut r,
-            &crate::config::paper::slope_edges_deg(),
+            &SlopeClassing {
+                edges: &crate::config::paper::slope_edges_deg(),
+                mode: crate::config::SlopeMode::AlongHeading,
+            },
             true,
         )
         .unwrap();
@@ -568,7 +585,10 @@ mod tests {
             &mut far,
             &s,
             &mut r,
-            &crate::config::paper::slope_edges_deg(),
+            &SlopeClassing {
+                edges: &crate::config::paper::slope_edges_deg(),
+                mode: crate::config::SlopeMode::AlongHeading,
+            },
             true,
         )
         .unwrap_err();
