@@ -44,6 +44,7 @@ impl PlatformConfig {
         }
         self.features.enabled = vec![FeatureName::Velocity, FeatureName::Smoothness];
         self.features.smoothness_method = SmoothnessMethod::Sal;
+        self.features.velocity_estimator = super::VelocityEstimator::PathLength;
         self.features.sal_band_hz = paper::SAL_BAND_HZ;
         self.window.period_s = paper::PERIOD_S;
         self.window.before = None;

@@ -123,6 +123,18 @@ impl WindowConfig {
     }
 }
 
+/// How the velocity feature is estimated from a window's GNSS fixes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocityEstimator {
+    /// Path length of the fixes over the window's duration (the paper's distance over time):
+    /// position noise adds length (+7 % at 1.5 m/s with 2 cm white noise at 20 Hz).
+    PathLength,
+    /// The speed of a least-squares straight line through the window's fixes (x and y against
+    /// t): white noise averages out instead of adding length (locomap's default).
+    LineFit,
+}
+
 /// Which smoothness measure to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -139,6 +151,8 @@ pub enum SmoothnessMethod {
 pub struct FeatureConfig {
     /// Features computed for this platform.
     pub enabled: Vec<FeatureName>,
+    /// How speed over ground is estimated from the window's fixes.
+    pub velocity_estimator: VelocityEstimator,
     /// SAL over a fixed band (the paper) or the reference SPARC.
     pub smoothness_method: SmoothnessMethod,
     /// SAL band [Hz], default [20, 35].
@@ -156,6 +170,7 @@ impl Default for FeatureConfig {
         Self {
             // The paper's two features; stability (beyond the paper) when a platform enables it.
             enabled: vec![FeatureName::Velocity, FeatureName::Smoothness],
+            velocity_estimator: VelocityEstimator::LineFit,
             smoothness_method: SmoothnessMethod::Sal,
             sal_band_hz: paper::SAL_BAND_HZ,
             sparc_cutoff_hz: 10.0,

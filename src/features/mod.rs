@@ -62,7 +62,7 @@ pub fn make_features(cfg: &FeatureConfig) -> Vec<Box<dyn Feature>> {
         .iter()
         .map(|f| -> Box<dyn Feature> {
             match f {
-                FeatureName::Velocity => Box::new(velocity::Velocity),
+                FeatureName::Velocity => Box::new(velocity::Velocity(cfg.velocity_estimator)),
                 FeatureName::Smoothness => Box::new(smoothness::Smoothness::new(cfg)),
                 FeatureName::Stability => Box::new(stability::Stability),
             }
