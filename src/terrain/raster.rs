@@ -558,17 +558,12 @@ mod tests {
             at(x0 - 50.0, y0 - 100.0),   // west of the raster
             at(x0 + 1000.0, y0 - 100.0), // road
         ];
-        let rep = classify_samples(
-            &mut samples,
-            &s,
-            &mut r,
-            &SlopeClassing {
-                edges: &crate::config::paper::slope_edges_deg(),
-                mode: crate::config::SlopeMode::AlongHeading,
-            },
-            true,
-        )
-        .unwrap();
+        let edges = crate::config::paper::slope_edges_deg();
+        let along = SlopeClassing {
+            edges: &edges,
+            mode: crate::config::SlopeMode::AlongHeading,
+        };
+        let rep = classify_samples(&mut samples, &s, &mut r, &along, true).unwrap();
         assert_eq!((rep.classified, rep.nodata, rep.off_raster), (2, 1, 1));
         let t = samples[0].terrain.unwrap();
         assert_eq!(t.land_cover, 1);
@@ -581,17 +576,7 @@ mod tests {
         assert_eq!(samples[1].dropped, Some(DropReason::Nodata));
         assert_eq!(samples[2].dropped, Some(DropReason::OffRaster));
         let mut far = vec![at(0.0, 0.0); 3];
-        let e = classify_samples(
-            &mut far,
-            &s,
-            &mut r,
-            &SlopeClassing {
-                edges: &crate::config::paper::slope_edges_deg(),
-                mode: crate::config::SlopeMode::AlongHeading,
-            },
-            true,
-        )
-        .unwrap_err();
+        let e = classify_samples(&mut far, &s, &mut r, &along, true).unwrap_err();
         assert!(
             e.to_string().contains("none of the 3 samples lies on"),
             "{e}"
