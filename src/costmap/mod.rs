@@ -166,6 +166,7 @@ pub fn write_layers(
             hh,
         } = block;
         let z = read_window::<f32>(&dem, dem_path, 1, hc0, hr0, hw, hh)?;
+        crate::terrain::dem::check_window(dem_path, &z, (hc0, hr0), hw, dem_nd.map(f64::from))?;
         let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
         let g = horn_gradient(&z, hw, hh, grid.cell_m, dem_nd);
         let mut bands: Vec<Vec<f32>> = (0..=n).map(|_| vec![NODATA; bw * bh]).collect();

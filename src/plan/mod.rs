@@ -53,7 +53,10 @@ impl LayeredMap {
     }
 
     /// Reads a `locomap map` GeoTIFF (its `max_uphill` band is skipped) or any single-band cost
-    /// raster (used for every heading).
+    /// raster (used for every heading). Every cell must be a finite cost ≥ 0 or nodata (the
+    /// band's nodata value, or NaN): A* with negative or infinite steps is neither admissible
+    /// nor optimal, so such a map is refused with the band, the cell and the value, as is a map
+    /// without any cost at all.
     pub fn read(path: &Path) -> Result<Self> {
         let names = band_descriptions(path)?;
         let mut layers = Vec::new();
@@ -64,6 +67,27 @@ impl LayeredMap {
             }
             let b = read_band::<f32>(path, k + 1)?;
             let nd = b.nodata.map(|v| v as f32);
+            let bad = b
+                .values
+                .iter()
+                .position(|&v| nd != Some(v) && !v.is_nan() && !(v.is_finite() && v >= 0.0));
+            if let Some(i) = bad {
+                return Err(Error::input(
+                    path,
+                    format!(
+                        "band {} ({name}), cell (col {}, row {})",
+                        k + 1,
+                        i % b.grid.cols,
+                        i / b.grid.cols
+                    ),
+                    format!(
+                        "cost {} is not a finite value ≥ 0 (nor the band's nodata, {}); a cost \
+                         map for planning needs costs ≥ 0",
+                        b.values[i],
+                        nd.map_or("none declared".to_string(), |v| v.to_string())
+                    ),
+                ));
+            }
             grid = Some(b.grid);
             layers.push(
                 b.values
@@ -79,6 +103,17 @@ impl LayeredMap {
             );
         }
         let grid = grid.ok_or_else(|| Error::input(path, "bands", "no cost band"))?;
+        if layers
+            .iter()
+            .all(|l: &Vec<f32>| l.iter().all(|v| v.is_nan()))
+        {
+            return Err(Error::input(
+                path,
+                "every band",
+                "no cell holds a cost: every cell is nodata or NaN (is this the right file, or \
+                 does it need a nodata value declared?)",
+            ));
+        }
         Ok(Self::from_layers(grid, layers))
     }
 

@@ -117,7 +117,10 @@ impl SiteRasters {
             let r = (row as i64 + dr).clamp(0, g.rows as i64 - 1) as usize;
             let c = (col as i64 + dc).clamp(0, g.cols as i64 - 1) as usize;
             match self.dem.get(c, r)? {
-                Some(v) => z[k] = v as f64,
+                Some(v) => {
+                    super::dem::check_elevation(&self.dem.path, (c, r), v as f64, None)?;
+                    z[k] = v as f64
+                }
                 None => return Ok(None),
             }
         }
@@ -368,6 +371,7 @@ pub fn write_terrain(
             hh,
         } = block;
         let z = read_window::<f32>(&ds, dem_path, 1, hc0, hr0, hw, hh)?;
+        super::dem::check_window(dem_path, &z, (hc0, hr0), hw, nodata)?;
         let g = horn_gradient(&z, hw, hh, grid.cell_m, nodata.map(|v| v as f32));
         let mut bands: Vec<Vec<f32>> = (0..4).map(|_| Vec::with_capacity(bw * bh)).collect();
         for r in 0..bh {

@@ -1,0 +1,76 @@
+//! What a DEM cell may hold: a finite elevation in [−11 000, 9 000] m (the deepest ocean trench
+//! to above the highest summit), the band's nodata value, or NaN (nodata by the convention of
+//! floating-point rasters; the Horn kernel treats it so). Anything else (inf, −32768 fill without
+//! a nodata tag) would spread into its neighbours' gradients, so it is refused with the file, the
+//! cell and the value.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// Lowest elevation accepted [m].
+pub const MIN_ELEVATION_M: f64 = -11_000.0;
+/// Highest elevation accepted [m].
+pub const MAX_ELEVATION_M: f64 = 9_000.0;
+
+/// Checks one elevation of `path` at (col, row); `nodata` is the band's declared nodata.
+#[inline]
+pub fn check_elevation(
+    path: &Path,
+    (col, row): (usize, usize),
+    z: f64,
+    nodata: Option<f64>,
+) -> Result<()> {
+    if z.is_nan() || nodata == Some(z) {
+        return Ok(());
+    }
+    if z.is_finite() && (MIN_ELEVATION_M..=MAX_ELEVATION_M).contains(&z) {
+        return Ok(());
+    }
+    Err(Error::input(
+        path,
+        format!("cell (col {col}, row {row})"),
+        format!(
+            "elevation {z} is not a finite value in [{MIN_ELEVATION_M}, {MAX_ELEVATION_M}] m \
+             and not the band's nodata ({}); declare it as nodata (gdal_edit.py -a_nodata) or \
+             fix the DEM",
+            nodata.map_or("none declared".to_string(), |v| v.to_string())
+        ),
+    ))
+}
+
+/// Checks a window of `w` columns read at (c0, r0).
+pub fn check_window(
+    path: &Path,
+    z: &[f32],
+    (c0, r0): (usize, usize),
+    w: usize,
+    nodata: Option<f64>,
+) -> Result<()> {
+    let nd = nodata.map(|v| v as f32 as f64);
+    for (i, &v) in z.iter().enumerate() {
+        check_elevation(path, (c0 + i % w, r0 + i / w), v as f64, nd)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn elevations_outside_the_earth_or_not_finite_are_refused() {
+        let p = Path::new("dem.tif");
+        assert!(check_window(p, &[100.0, -9999.0, 8848.0], (0, 0), 3, Some(-9999.0)).is_ok());
+        let err = check_window(p, &[100.0, f32::INFINITY], (10, 5), 2, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("dem.tif") && err.contains("cell (col 11, row 5)"),
+            "{err}"
+        );
+        assert!(err.contains("inf"), "{err}");
+        assert!(check_window(p, &[-32768.0], (0, 0), 1, None).is_err());
+        assert!(check_window(p, &[f32::NAN], (0, 0), 1, None).is_ok());
+        assert!(check_window(p, &[9500.0], (0, 0), 1, None).is_err());
+    }
+}
