@@ -102,10 +102,20 @@ fn run_writes_report_summary_and_every_platform_and_reruns_byte_identical() {
         }
         assert!(out_dir.join(name).join("layers.tif").is_file(), "{name}");
         let route = &p["routes"][0];
-        assert!(
-            route["planned"].is_object() || route["problem"].is_string(),
-            "{name}: a route or the reason there is none"
-        );
+        // Tracked, wheeled and legged plan; Ackermann's roads and paths on slopes were never
+        // driven (fallback cost 1) and its measured costs off the dirt road saturate, so it
+        // reports why there is no route (docs/method.md).
+        if name == "ackermann" {
+            assert!(
+                route["planned"].is_null() && route["problem"].is_string(),
+                "{name}: expected the reason there is no route, got {route}"
+            );
+        } else {
+            assert!(
+                route["planned"].is_object(),
+                "{name}: expected a route, got {route}"
+            );
+        }
     }
     let files = tree(&out_dir);
     assert!(

@@ -46,7 +46,7 @@ fn demo() -> &'static Demo {
 #[test]
 fn recovered_tables_match_the_truth_on_measured_classes() {
     let d = demo();
-    let mut worst = 0.0f64;
+    let (mut worst, mut worst_filled) = (0.0f64, 0.0f64);
     for (t, c) in &d.tables {
         println!(
             "{:<10} measured MAE {:.3} over {} classes; filled MAE {:.3} over {}",
@@ -58,9 +58,24 @@ fn recovered_tables_match_the_truth_on_measured_classes() {
             t.table.platform,
             c.measured_n
         );
+        // A NaN must fail, not vanish in a max().
+        assert!(
+            c.measured_mae.is_finite() && c.filled_mae.is_finite(),
+            "{}: MAE {} / {}",
+            t.table.platform,
+            c.measured_mae,
+            c.filled_mae
+        );
         worst = worst.max(c.measured_mae);
+        worst_filled = worst_filled.max(c.filled_mae);
     }
+    // Observed (seed 42): measured 0.041 (tracked), filled 0.162 (wheeled, legged); tolerances
+    // below twice that.
     assert!(worst <= 0.05, "measured-class MAE {worst:.3} > 0.05");
+    assert!(
+        worst_filled <= 0.30,
+        "filled-class MAE {worst_filled:.3} > 0.30"
+    );
 }
 
 #[test]

@@ -83,21 +83,27 @@ fn scaling_inverts_where_lower_is_worse() {
 #[test]
 fn bins_count_aggregate_and_marginals() {
     let mut s = Vec::new();
+    // 1.0, 1.1, …, 1.8 and one fast outlier 5.0: mean 1.76, median 1.45, so the two
+    // aggregates tell each other apart.
     for k in 0..10 {
-        s.push(sample(1, 0, [1.0 + 0.1 * k as f64, -2.0, 0.01]));
+        let v = if k == 9 { 5.0 } else { 1.0 + 0.1 * k as f64 };
+        s.push(sample(1, 0, [v, -2.0, 0.01]));
     }
     s.push(sample(2, 1, [0.2, -2.5, 0.02]));
     s.push(sample(2, 1, [2.0, -1.5, 0.04]));
     let sc = Scaling::fit(&s, &F).unwrap();
     let b = bin_samples(&s, &sc, crate::config::Aggregate::Mean);
     assert_eq!(b.cells[&(1, 0)].n, 10);
-    assert!((b.cells[&(1, 0)].raw[0] - 1.45).abs() < 1e-12);
+    assert!((b.cells[&(1, 0)].raw[0] - 1.76).abs() < 1e-12);
+    let mean_l = b.cells[&(1, 0)].l[0];
+    assert!((mean_l - sc.normalise(FeatureName::Velocity, 1.76)).abs() < 1e-12);
     assert_eq!(b.by_land_cover[&2].n, 2);
     assert_eq!(b.by_slope_class[&0].n, 10);
     assert_eq!(b.overall.n, 12);
     let med = bin_samples(&s, &sc, crate::config::Aggregate::Median);
     let l = med.cells[&(1, 0)].l[0];
     assert!((l - sc.normalise(FeatureName::Velocity, 1.45)).abs() < 1e-12);
+    assert!((l - mean_l).abs() > 0.05, "median {l} vs mean {mean_l}");
 }
 
 #[test]

@@ -80,12 +80,21 @@ pub fn compare_with_truth(table: &CostTable, truth: &Path) -> Result<TruthCompar
         };
         let traversable = text[2][r] == "true";
         let true_cost = if traversable {
-            let l: Vec<f64> = table
-                .features
-                .iter()
-                .zip(raw_text)
-                .map(|(f, col)| scaling.normalise(*f, col[r].parse().unwrap_or(f64::NAN)))
-                .collect();
+            let mut l = Vec::with_capacity(table.features.len());
+            for ((f, col), name) in table.features.iter().zip(raw_text).zip(&names[3..]) {
+                let v = col[r].parse::<f64>().ok().filter(|v| v.is_finite());
+                let Some(v) = v else {
+                    return Err(Error::input(
+                        truth,
+                        format!("row {} (line {}), column `{name}`", r + 1, r + 2),
+                        format!(
+                            "`{}` is not a number (a traversable class needs its raw features)",
+                            col[r]
+                        ),
+                    ));
+                };
+                l.push(scaling.normalise(*f, v));
+            }
             model.cost(&l)
         } else {
             1.0
