@@ -61,6 +61,27 @@ pub struct Count {
     pub n: usize,
 }
 
+/// Counts with a name, the zero ones left out.
+pub fn counts<T: AsRef<str>>(v: impl IntoIterator<Item = (T, usize)>) -> Vec<Count> {
+    v.into_iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(w, n)| Count {
+            what: w.as_ref().to_string(),
+            n,
+        })
+        .collect()
+}
+
+/// A table's cells by provenance (measured, interpolated, …), the empty ones left out.
+pub fn provenance_counts(table: &CostTable) -> Vec<Count> {
+    counts(
+        table
+            .provenance_counts()
+            .into_iter()
+            .map(|(p, n)| (p.as_str(), n)),
+    )
+}
+
 /// "gap 142, intervention 229", or "none".
 pub fn join_counts(counts: &[Count]) -> String {
     if counts.is_empty() {

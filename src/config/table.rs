@@ -44,6 +44,14 @@ impl SlopeMode {
         }
     }
 
+    /// The slope [deg] a sample with this heading [deg clockwise from north] is classed by.
+    pub fn slope_deg(self, gradient: (f64, f64), heading_deg: f64) -> f64 {
+        let h = heading_deg.to_radians();
+        self.tangent(gradient, (h.sin(), h.cos()))
+            .atan()
+            .to_degrees()
+    }
+
     /// The name used in configs and files.
     pub fn as_str(self) -> &'static str {
         match self {

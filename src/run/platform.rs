@@ -7,8 +7,8 @@ use crate::error::Result;
 use crate::pipeline::{self, PlatformTable};
 use crate::plan::{self, LayeredMap, PlanOptions, compare, geojson_io};
 use crate::summary::{
-    Count, ExpertRow, MapSummary, PlannedRoute, PlatformRun, PlatformSummary, RouteSummary,
-    TruthSummary, ValidationSummary, join_counts,
+    ExpertRow, MapSummary, PlannedRoute, PlatformRun, PlatformSummary, RouteSummary, TruthSummary,
+    ValidationSummary, join_counts,
 };
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
@@ -23,17 +23,6 @@ pub struct PlatformDirs {
     pub table_dir: PathBuf,
     /// Final output folder.
     pub out_dir: PathBuf,
-}
-
-/// Counts with a name, the zero ones left out.
-fn counts<T: AsRef<str>>(v: impl IntoIterator<Item = (T, usize)>) -> Vec<Count> {
-    v.into_iter()
-        .filter(|(_, n)| *n > 0)
-        .map(|(w, n)| Count {
-            what: w.as_ref().to_string(),
-            n,
-        })
-        .collect()
 }
 
 /// Wall time since the last lap (stage timings for `-v`; never written into a file).
@@ -86,7 +75,7 @@ pub fn run_platform(
         c.nodata,
         lap.take()
     ));
-    let dropped = counts(dropped.iter().map(|(r, n)| (r.as_str(), *n)));
+    let dropped = crate::summary::counts(dropped.iter().map(|(r, n)| (r.as_str(), *n)));
 
     bar.set_message("cost table");
     let t = pipeline::platform_table(data, site)?;
@@ -97,12 +86,7 @@ pub fn run_platform(
         &t.data.samples,
         t.data.epsg,
     )?;
-    let classes = counts(
-        t.table
-            .provenance_counts()
-            .into_iter()
-            .map(|(p, n)| (p.as_str(), n)),
-    );
+    let classes = crate::summary::provenance_counts(&t.table);
     log(format!(
         "cost table: {} [{:.2} s]",
         join_counts(&classes),

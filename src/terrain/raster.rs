@@ -163,12 +163,7 @@ impl SiteRasters {
         if heading_deg.is_nan() {
             return Ok(Err(DropReason::Stationary));
         }
-        let h = heading_deg.to_radians();
-        let s = classes
-            .mode
-            .tangent((gx, gy), (h.sin(), h.cos()))
-            .atan()
-            .to_degrees();
+        let s = classes.mode.slope_deg((gx, gy), heading_deg);
         Ok(Ok(TerrainClass {
             land_cover: code,
             slope_deg: s,

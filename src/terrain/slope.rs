@@ -99,8 +99,7 @@ impl Gradient {
 
 /// `atan(∇z · ĥ)` in degrees for the heading ĥ = (sin h, cos h).
 pub fn directional_slope_deg(dz_dx: f64, dz_dy: f64, heading_deg: f64) -> f64 {
-    let h = heading_deg.to_radians();
-    (dz_dx * h.sin() + dz_dy * h.cos()).atan().to_degrees()
+    crate::config::SlopeMode::AlongHeading.slope_deg((dz_dx, dz_dy), heading_deg)
 }
 
 /// Hillshade in [0, 1] of cell `i` (sun from the north-west, 45° high).

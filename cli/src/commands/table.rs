@@ -52,13 +52,8 @@ enum Action {
 }
 
 /// "measured 12, interpolated 3, ..." of a table.
-pub fn provenance_line(t: &CostTable) -> String {
-    t.provenance_counts()
-        .iter()
-        .filter(|(_, n)| *n > 0)
-        .map(|(p, n)| format!("{} {n}", p.as_str()))
-        .collect::<Vec<_>>()
-        .join(", ")
+fn provenance_line(t: &CostTable) -> String {
+    locomap::summary::join_counts(&locomap::summary::provenance_counts(t))
 }
 
 /// Builds and writes the table (or fills one) and prints its provenance counts.
