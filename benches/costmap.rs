@@ -12,7 +12,7 @@ fn bench(c: &mut Criterion) {
     let table =
         locomap::table::io::read_cost_table_json(&root.join("cost_tables/tracked/cost_table.json"))
             .unwrap();
-    let lookup = CostLookup::new(&table);
+    let lookup = CostLookup::new(&table, locomap::config::UnknownCost::Impassable);
     let n = 1_000_000usize;
     let gx: Vec<f64> = (0..n)
         .map(|i| ((i * 7919) % 1000) as f64 / 1000.0 - 0.5)
@@ -56,6 +56,7 @@ fn bench(c: &mut Criterion) {
                 &MapOptions {
                     headings: 8,
                     uint8: None,
+                    unknown: locomap::config::UnknownCost::Impassable,
                     preview: false,
                     progress: None,
                 },

@@ -70,7 +70,10 @@ pub fn recording_samples(
         platform.window.before_s(),
         platform.window.after_s(),
     );
-    if platform.extra_cleaning() && platform.platform.max_speed_mps > 0.0 {
+    if platform.extra_cleaning()
+        && platform.table.drop_implausible_speed
+        && platform.platform.max_speed_mps > 0.0
+    {
         clean::mask_implausible_speed(&mut samples, platform.platform.max_speed_mps);
     }
     Ok(RecordingSamples {
@@ -326,6 +329,7 @@ pub fn table_from_samples(
             attempted: &data.attempted,
             config_hash: data.config_hash.clone(),
             slope_mode: p.table.slope_mode,
+            method: p.method,
         },
     );
     Ok((bins, table))

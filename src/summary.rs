@@ -129,8 +129,13 @@ pub struct MapSummary {
     pub rows: usize,
     /// Cells without data.
     pub nodata_cells: usize,
-    /// Mean of the max_uphill display band.
+    /// Mean of the max_uphill display band where it is a cost.
     pub mean_max_uphill: f64,
+    /// Cell-headings (of cells with data) that are impassable [%].
+    pub impassable_pct: f64,
+    /// Cell-headings (of cells with data) whose class was never driven and that the map marks
+    /// unknown [%].
+    pub unknown_pct: f64,
 }
 
 /// One route of a platform.

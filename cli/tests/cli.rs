@@ -446,7 +446,9 @@ fn plan_and_compare_on_a_demo_map() {
         summary["length_m"].as_f64().unwrap() > 500.0 && summary["cost"].as_f64().unwrap() > 0.0
     );
     use locomap::plan::geojson_io::read_line_on;
-    let grid = locomap::plan::LayeredMap::read(&layers).unwrap().grid;
+    let grid = locomap::plan::LayeredMap::read(&layers, locomap::config::UnknownCost::Impassable)
+        .unwrap()
+        .grid;
     let line = read_line_on(&route, &grid).unwrap();
     assert_eq!(line.reprojected_from, None);
     let line = line.points;
@@ -487,7 +489,7 @@ fn plan_and_compare_on_a_demo_map() {
     let text = std::fs::read_to_string(&table).unwrap();
     let self_row = text.lines().nth(2).unwrap();
     assert!(
-        self_row.starts_with("route,") && self_row.ends_with(",0.0,0.00,0"),
+        self_row.starts_with("route,") && self_row.ends_with(",0.0,0.00,0,0"),
         "{self_row}"
     );
     // A goal outside the map is a flag error; a start in the lake says where to go instead.

@@ -86,6 +86,7 @@ fn run_writes_report_summary_and_every_platform_and_reruns_byte_identical() {
         assert!(p["samples"].as_u64() > p["kept"].as_u64(), "{name}");
         assert!(p["validation"]["segments"].as_u64().unwrap() >= 3, "{name}");
         assert!(
+            // Observed 0.017–0.036 (seed 42).
             p["truth"]["measured_mae"].as_f64().unwrap() < 0.05,
             "{name}"
         );

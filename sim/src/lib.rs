@@ -97,8 +97,42 @@ pub fn demo_grid() -> Result<GridSpec> {
     })
 }
 
+/// How the simulated GNSS position noise behaves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GnssNoise {
+    /// RTK-like noise correlated in time: AR(1), τ = 3 s, σ = 2 cm (the demo's).
+    #[default]
+    Correlated,
+    /// White noise, σ = 2 cm per fix: what inflates a path-length velocity (+7 % at 1.5 m/s).
+    White,
+}
+
+/// What to simulate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimOptions {
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// Also write the full-length Parquet recordings.
+    pub full_recordings: bool,
+    /// The GNSS noise model.
+    pub gnss_noise: GnssNoise,
+}
+
 /// Builds the world for `seed` and writes it under `out` (see `write::write_world` for the layout).
 pub fn simulate(out: &Path, seed: u64, full_recordings: bool) -> Result<WorldSummary> {
+    simulate_with(
+        out,
+        &SimOptions {
+            seed,
+            full_recordings,
+            gnss_noise: GnssNoise::Correlated,
+        },
+    )
+}
+
+/// [`simulate`] with every option.
+pub fn simulate_with(out: &Path, opts: &SimOptions) -> Result<WorldSummary> {
+    let seed = opts.seed;
     let grid = demo_grid()?;
     let site = site::build(seed, grid);
     let grad = horn_gradient(&site.dem, grid.cols, grid.rows, grid.cell_m, None);
@@ -121,16 +155,7 @@ pub fn simulate(out: &Path, seed: u64, full_recordings: bool) -> Result<WorldSum
                 .collect()
         })
         .collect();
-    write_world(
-        out,
-        seed,
-        &site,
-        &grad,
-        &behaviours,
-        &routes,
-        &drives,
-        full_recordings,
-    )
+    write_world(out, opts, &site, &grad, &behaviours, &routes, &drives)
 }
 
 /// The two planned recording routes (local metres), shared by all platforms like the paper's

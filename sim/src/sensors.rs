@@ -279,10 +279,13 @@ pub fn imu(states: &[State], p: &Behaviour, rng: &mut Xoshiro256PlusPlus) -> Vec
 }
 
 /// GNSS fixes (t, u, v, z) in local metres at 20 Hz with noise, jumps and dropouts.
-/// `height` gives the terrain elevation at (u, v). Returns the fixes and the number of dropouts.
+/// `height` gives the terrain elevation at (u, v); `white` makes the 2 cm position noise white
+/// instead of correlated (the same random draws, so the rest of the world is unchanged).
+/// Returns the fixes and the number of dropouts.
 pub fn gnss(
     states: &[State],
     height: impl Fn(f64, f64) -> f64,
+    white: bool,
     rng: &mut Xoshiro256PlusPlus,
 ) -> (Vec<[f64; 4]>, usize) {
     let mut out = Vec::with_capacity(states.len() / 5 + 1);
@@ -292,7 +295,7 @@ pub fn gnss(
     let dt = 0.05;
     // RTK noise is correlated in time (multipath, atmosphere): AR(1) with τ = 3 s, sd 2 cm,
     // so it does not inflate the path length the way white noise at 20 Hz would.
-    let rho = (-dt / 3.0f64).exp();
+    let rho = if white { 0.0 } else { (-dt / 3.0f64).exp() };
     let innov = 0.02 * (1.0 - rho * rho).sqrt();
     let (mut nu, mut nv) = (0.02 * gauss(rng), 0.02 * gauss(rng));
     for s in states.iter().step_by(5) {

@@ -105,17 +105,16 @@ pub fn geojson_line(epsg: u32, pts: &[(f64, f64)], props: &[(&str, String)]) -> 
 }
 
 /// Writes everything under `out`.
-#[allow(clippy::too_many_arguments)]
 pub fn write_world(
     out: &Path,
-    seed: u64,
+    opts: &super::SimOptions,
     site: &Site,
     grad: &Gradient,
     behaviours: &[Behaviour],
     routes: &[Vec<(f64, f64)>],
     drives: &[Vec<Drive>],
-    full_recordings: bool,
 ) -> Result<WorldSummary> {
+    let seed = opts.seed;
     let legend = site::legend();
     write_site(out, seed, site, &legend)?;
     for (name, text) in PLATFORM_CONFIGS {
@@ -133,7 +132,8 @@ pub fn write_world(
             .unwrap_or(site.places.village),
         task_to: super::find_near(site, grad, code::DR, site.places.alpine_pasture, 100.0)
             .unwrap_or(site.places.alpine_pasture),
-        full_recordings,
+        full_recordings: opts.full_recordings,
+        white_gnss_noise: opts.gnss_noise == super::GnssNoise::White,
     };
     let traversable: Vec<(u8, &str)> = legend
         .iter()
@@ -227,6 +227,7 @@ struct World<'a> {
     task_from: (f64, f64),
     task_to: (f64, f64),
     full_recordings: bool,
+    white_gnss_noise: bool,
 }
 
 impl World<'_> {
@@ -288,7 +289,8 @@ impl World<'_> {
             seed ^ 0xABCD ^ ((pi as u64) << 20) ^ ri as u64,
         ));
         let imu = super::sensors::imu(&d.states, b, &mut rng);
-        let (fixes, _dropouts) = super::sensors::gnss(&d.states, height, &mut rng);
+        let (fixes, _dropouts) =
+            super::sensors::gnss(&d.states, height, self.white_gnss_noise, &mut rng);
         let xy: Vec<(f64, f64)> = fixes.iter().map(|f| to_xy(f[1], f[2])).collect();
         let ll = locomap::geo_crs::to_wgs84(grid.epsg, &xy).map_err(|e| Error::gdal(pdir, e))?;
         let mut gnss_rows: Vec<Vec<f64>> = fixes

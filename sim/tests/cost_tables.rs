@@ -69,8 +69,8 @@ fn recovered_tables_match_the_truth_on_measured_classes() {
         worst = worst.max(c.measured_mae);
         worst_filled = worst_filled.max(c.filled_mae);
     }
-    // Observed (seed 42): measured 0.041 (tracked), filled 0.162 (wheeled, legged); tolerances
-    // below twice that.
+    // Observed (seed 42): measured 0.036 (tracked), filled 0.122 (legged); tolerances below
+    // twice that.
     assert!(worst <= 0.05, "measured-class MAE {worst:.3} > 0.05");
     assert!(
         worst_filled <= 0.30,
@@ -93,17 +93,13 @@ fn tables_follow_the_rules() {
                 assert_eq!(cell.provenance, Provenance::Blocked);
                 assert_eq!(cell.cost, 1.0);
             } else if cell.n >= table.min_samples {
-                assert_eq!(cell.provenance, Provenance::Measured, "{cell:?}");
+                assert!(cell.provenance.is_measured(), "{cell:?}");
             } else {
-                assert_ne!(cell.provenance, Provenance::Measured);
+                assert!(!cell.provenance.is_measured(), "{cell:?}");
             }
         }
         // The scaling maps the training range onto [0, 1]: every measured L lies inside.
-        for cell in table
-            .cells
-            .iter()
-            .filter(|c| c.provenance == Provenance::Measured)
-        {
+        for cell in table.cells.iter().filter(|c| c.provenance.is_measured()) {
             assert!(
                 cell.l
                     .as_ref()
@@ -349,16 +345,18 @@ fn planned_routes_differ_between_platforms_the_way_their_tables_say() {
             &MapOptions {
                 headings: 8,
                 uint8: None,
+                unknown: locomap::config::UnknownCost::Impassable,
                 preview: false,
                 progress: None,
             },
         )
         .unwrap();
-        let map = LayeredMap::read(&out).unwrap();
+        let map = LayeredMap::read(&out, locomap::config::UnknownCost::Impassable).unwrap();
         let r = &d.run.platforms[0].routes[0];
         let cell = |xy: [f64; 2]| {
             let (c, row) = map.grid.cell_of(xy[0], xy[1]).unwrap();
-            locomap::plan::nearest_passable(&map, row * map.grid.cols + c, 1.0, 50).unwrap()
+            locomap::plan::nearest_passable(&map, row * map.grid.cols + c, f64::INFINITY, 50)
+                .unwrap()
         };
         let route =
             astar(&map, cell(r.from), cell(r.to), &PlanOptions::default()).expect("a route");

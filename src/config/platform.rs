@@ -95,7 +95,9 @@ pub struct WindowConfig {
     /// A gap is a time step longer than this many nominal sensor periods (default 3).
     pub gap_periods: f64,
     /// A sample whose net displacement over its window, divided by the window's duration, is
-    /// below this [m/s] is standing still and dropped as `stationary` (default 0.1).
+    /// below this [m/s] is standing still and dropped as `stationary` (default 0.1; 0 turns the
+    /// rule off, docs/method.md). A window without any displacement has no heading and is
+    /// dropped whatever this is.
     pub min_speed_mps: f64,
 }
 
@@ -131,8 +133,12 @@ pub enum VelocityEstimator {
     /// position noise adds length (+7 % at 1.5 m/s with 2 cm white noise at 20 Hz).
     PathLength,
     /// The speed of a least-squares straight line through the window's fixes (x and y against
-    /// t): white noise averages out instead of adding length (locomap's default).
+    /// t): white noise averages out instead of adding length.
     LineFit,
+    /// The receiver's own speed (GNSS column `speed_mps`, Doppler-based on most receivers),
+    /// averaged over the window, where the recording carries it; else the line fit
+    /// (locomap's default).
+    Receiver,
 }
 
 /// Which smoothness measure to compute.
@@ -170,7 +176,7 @@ impl Default for FeatureConfig {
         Self {
             // The paper's two features; stability (beyond the paper) when a platform enables it.
             enabled: vec![FeatureName::Velocity, FeatureName::Smoothness],
-            velocity_estimator: VelocityEstimator::LineFit,
+            velocity_estimator: VelocityEstimator::Receiver,
             smoothness_method: SmoothnessMethod::Sal,
             sal_band_hz: paper::SAL_BAND_HZ,
             sparc_cutoff_hz: 10.0,

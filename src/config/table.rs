@@ -88,8 +88,11 @@ pub struct TableConfig {
     /// Which slope classes a sample: along its heading (default) or the terrain's, signed.
     pub slope_mode: SlopeMode,
     /// Drop samples whose window starts or ends on another land cover than its centre
-    /// (boundary windows mix two classes), default true.
+    /// (boundary windows mix two classes), default true (docs/method.md, "The cleaning rules").
     pub drop_mixed_land_cover: bool,
+    /// Drop samples faster than 1.25 × `platform.max_speed_mps` (GNSS jumps), default false:
+    /// on the demo it raised the held-out error (docs/method.md, "The cleaning rules").
+    pub drop_implausible_speed: bool,
 }
 
 impl Default for TableConfig {
@@ -103,6 +106,7 @@ impl Default for TableConfig {
             fallback_cost: 1.0,
             slope_mode: SlopeMode::AlongHeading,
             drop_mixed_land_cover: true,
+            drop_implausible_speed: false,
         }
     }
 }
@@ -148,15 +152,78 @@ impl CostConfig {
 pub struct MapConfig {
     /// Number of heading layers: 4, 8 or 16, default 8.
     pub headings: usize,
-    /// Cells at or above this cost are never entered by the planner, default 1.
-    pub impassable_threshold: f64,
+    /// What a never-driven (fallback) class is on the map: `"impassable"` (the default) or a
+    /// cost in [0, 1] that the map writes for it.
+    pub unknown: UnknownCost,
 }
 
 impl Default for MapConfig {
     fn default() -> Self {
         Self {
             headings: 8,
-            impassable_threshold: 1.0,
+            unknown: UnknownCost::Impassable,
+        }
+    }
+}
+
+/// The cost of never-driven classes on a map: `"impassable"` or a number.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum UnknownCost {
+    /// Never entered (the default).
+    #[default]
+    Impassable,
+    /// Drivable at this cost.
+    Cost(f64),
+}
+
+impl UnknownCost {
+    /// `impassable` or a number (as `--unknown` and the config write it).
+    pub fn parse(s: &str) -> Option<Self> {
+        if s == "impassable" {
+            return Some(Self::Impassable);
+        }
+        s.parse::<f64>()
+            .ok()
+            .filter(|c| (0.0..=1.0).contains(c))
+            .map(Self::Cost)
+    }
+}
+
+impl std::fmt::Display for UnknownCost {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Impassable => f.write_str("impassable"),
+            Self::Cost(c) => write!(f, "{c}"),
+        }
+    }
+}
+
+impl Serialize for UnknownCost {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            Self::Impassable => s.serialize_str("impassable"),
+            Self::Cost(c) => s.serialize_f64(*c),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for UnknownCost {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Word(String),
+            Number(f64),
+        }
+        let bad = || {
+            serde::de::Error::custom(
+                "expected \"impassable\" or a cost in [0, 1] for never-driven classes",
+            )
+        };
+        match Raw::deserialize(d)? {
+            Raw::Word(w) => Self::parse(&w).ok_or_else(bad),
+            Raw::Number(c) if (0.0..=1.0).contains(&c) => Ok(Self::Cost(c)),
+            Raw::Number(_) => Err(bad()),
         }
     }
 }
@@ -226,12 +293,6 @@ impl MapConfig {
                 self.headings
             ));
         }
-        c.range(
-            "map.impassable_threshold",
-            self.impassable_threshold,
-            0.0,
-            1.0,
-        );
     }
 }
 

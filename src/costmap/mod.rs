@@ -1,54 +1,80 @@
 //! Layered, direction-dependent cost maps (METHOD.md §9, the paper's §4.3 and Fig. 6).
 //!
 //! One Float32 band per heading (N, NE, … for 8): per cell the directional slope of the Horn
-//! gradient along that heading gives the slope class, the table gives the cost; blocked land
-//! cover costs 1; nodata stays nodata. A last band, `max_uphill`, is the largest cost over the
-//! headings that climb (all headings on flat cells): the paper's display layer. The map is
+//! gradient along that heading gives the slope class, the table gives the cost in [0, 1], or
+//! one of two reserved values: [`IMPASSABLE`] (blocked land cover, not traversable, over a
+//! safety limit) and [`UNKNOWN`] (a never-driven class, unless `map.unknown` gives a cost);
+//! nodata stays nodata (docs/formats.md, "Layered cost map"). A last band, `max_uphill`, is the
+//! largest value over the headings that climb (all headings on flat cells): the paper's display
+//! layer. The map is
 //! computed and written block by block (256 × 256 with a one-cell halo), so memory stays flat in
 //! the raster size. Classes are found by comparing the directional *tangent* with the tangents
 //! of the class edges (precomputed), so no cell-heading needs an `atan`.
 
+use crate::config::UnknownCost;
 use crate::error::{Error, Result};
 use crate::io::geotiff::{
     GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
 };
-use crate::table::CostTable;
+use crate::table::{CostTable, Passability};
 use crate::terrain::horn_gradient;
 use crate::terrain::raster::{HaloBlock, halo_blocks};
 use std::path::Path;
 
+/// Name of the display band (the paper's Fig. 6 layer); every other band is a heading.
+pub const DISPLAY_BAND: &str = "max_uphill";
 /// Nodata of the Float32 layers.
 pub const NODATA: f32 = -9999.0;
-/// Nodata of the optional UInt8 copy (costs scale to 0–254).
+/// A cell-heading that is never entered (blocked land cover, attempted but not traversable, a
+/// feature over its safety limit). Above every cost, so QGIS ramps show it as the dearest.
+pub const IMPASSABLE: f32 = 2.0;
+/// A cell-heading whose class was never driven (fallback), when `map.unknown = "impassable"`:
+/// between the costs and [`IMPASSABLE`]; the planner treats it as impassable unless
+/// `plan --unknown C` prices it.
+pub const UNKNOWN: f32 = 1.5;
+/// Version of the layer layout, written as `LAYOUT` into the map's metadata.
+pub const LAYOUT: &str = "locomap-layers-2";
+/// Largest cost of the UInt8 copy (cost × 253).
+pub const MAX_COST_U8: u8 = 253;
+/// Impassable (and unknown) in the UInt8 copy: ROS costmap_2d's "lethal".
+pub const IMPASSABLE_U8: u8 = 254;
+/// Nodata of the UInt8 copy.
 pub const NODATA_U8: u8 = 255;
 
-/// Cost lookup for one cell: land cover × slope class → cost, by tangent thresholds.
+/// Cost lookup for one cell: land cover × slope class → map value, by tangent thresholds.
 pub struct CostLookup {
     /// tan of the inner class edges, increasing.
     edge_tangents: Vec<f64>,
     /// Slope class of each interval between the edges (lowest first).
     classes: Vec<i32>,
-    /// costs[code][interval]; 1 for codes the table does not know.
+    /// values[code][interval]: a cost, [`IMPASSABLE`] or [`UNKNOWN`]; impassable for codes the
+    /// table does not know.
     costs: Vec<Vec<f32>>,
     /// Whether the table has a column for the code.
     known: Vec<bool>,
 }
 
 impl CostLookup {
-    /// The lookup of a cost table (codes it lacks cost 1).
-    pub fn new(table: &CostTable) -> Self {
+    /// The lookup of a cost table: passable classes at their cost, impassable ones (and codes
+    /// the table lacks) [`IMPASSABLE`], never-driven ones [`UNKNOWN`] or the `unknown` cost.
+    pub fn new(table: &CostTable, unknown: UnknownCost) -> Self {
         let e = &table.slope_edges_deg;
         let edge_tangents = e[1..e.len() - 1]
             .iter()
             .map(|d| d.to_radians().tan())
             .collect();
         let classes = crate::terrain::slope_classes(e);
-        let mut costs = vec![vec![1.0f32; classes.len()]; 256];
+        let mut costs = vec![vec![IMPASSABLE; classes.len()]; 256];
         let mut known = vec![false; 256];
         for lc in &table.land_covers {
             known[lc.code as usize] = true;
             for (k, &c) in classes.iter().enumerate() {
-                costs[lc.code as usize][k] = table.cost(lc.code, c) as f32;
+                costs[lc.code as usize][k] = match (table.passability(lc.code, c), unknown) {
+                    (Passability::Passable, _) => table.cost(lc.code, c) as f32,
+                    (Passability::Impassable, _) => IMPASSABLE,
+                    (Passability::Unknown, UnknownCost::Impassable) => UNKNOWN,
+                    (Passability::Unknown, UnknownCost::Cost(v)) => v as f32,
+                };
             }
         }
         Self {
@@ -89,8 +115,13 @@ pub struct MapSummary {
     pub cells: usize,
     /// Cells without data (DEM or land-cover nodata).
     pub nodata_cells: usize,
-    /// Mean of the display band over data cells.
+    /// Mean of the display band over the data cells where it is a cost (not impassable or
+    /// unknown).
     pub mean_max_uphill: f64,
+    /// Cell-headings written as [`IMPASSABLE`] and as [`UNKNOWN`] (data cells only).
+    pub impassable_cell_headings: usize,
+    /// See `impassable_cell_headings`.
+    pub unknown_cell_headings: usize,
     /// The display band and hillshade, decimated, when [`MapOptions::preview`] asked for it.
     pub preview: Option<Preview>,
 }
@@ -112,8 +143,10 @@ pub struct Preview {
 pub struct MapOptions<'a> {
     /// Heading layers: 4, 8 or 16.
     pub headings: usize,
-    /// Also write a UInt8 copy (0–254, 255 = nodata) here.
+    /// Also write a UInt8 copy (cost × 253, 254 = impassable or unknown, 255 = nodata) here.
     pub uint8: Option<&'a Path>,
+    /// What never-driven classes are on the map (`map.unknown`).
+    pub unknown: UnknownCost,
     /// Also return a decimated display band with hillshade ([`MapSummary::preview`]).
     pub preview: bool,
     /// Advanced by one per block written (its length is set here).
@@ -145,15 +178,16 @@ pub fn write_layers(
     }
     let dem_nd = nodata_of(&dem, dem_path, 1)?.map(|v| v as f32);
     let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
-    let lookup = CostLookup::new(table);
+    let lookup = CostLookup::new(table, opts.unknown);
     let headings = crate::heading::Headings::new(n);
     let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
-    let (mut w, mut w8) = create_writers(out, opts.uint8, &grid, headings, table)?;
+    let (mut w, mut w8) = create_writers(out, opts.uint8, &grid, headings, table, opts.unknown)?;
     // Preview: every `stride`-th cell, at most ~1000 px on the long side.
     let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
     let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview { pw * ph } else { 0 }];
-    let (mut nodata_cells, mut sum, mut data_cells) = (0usize, 0.0f64, 0usize);
+    let (mut nodata_cells, mut sum, mut costed_cells) = (0usize, 0.0f64, 0usize);
+    let (mut impassable, mut unknown) = (0usize, 0usize);
     for block in halo_blocks(&grid, opts.progress) {
         let HaloBlock {
             c0,
@@ -198,11 +232,17 @@ pub fn write_layers(
                     code,
                     is_blocked,
                     (gx, gy),
-                    |k, cost| bands[k][o] = cost,
+                    |k, cost| {
+                        bands[k][o] = cost;
+                        impassable += (cost == IMPASSABLE) as usize;
+                        unknown += (cost == UNKNOWN) as usize;
+                    },
                 );
                 bands[n][o] = display;
-                sum += display as f64;
-                data_cells += 1;
+                if display <= 1.0 {
+                    sum += display as f64;
+                    costed_cells += 1;
+                }
                 let (gr, gc) = (r0 + r, c0 + c);
                 if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
                     preview[(gr / stride) * pw + gc / stride] =
@@ -228,11 +268,13 @@ pub fn write_layers(
         headings: n,
         cells: grid.cols * grid.rows,
         nodata_cells,
-        mean_max_uphill: if data_cells > 0 {
-            sum / data_cells as f64
+        mean_max_uphill: if costed_cells > 0 {
+            sum / costed_cells as f64
         } else {
             f64::NAN
         },
+        impassable_cell_headings: impassable,
+        unknown_cell_headings: unknown,
         preview: opts.preview.then_some(Preview {
             cells: preview,
             cols: pw,
@@ -242,23 +284,28 @@ pub fn write_layers(
     })
 }
 
-/// The Float32 writer of the layers (band names = headings, then `max_uphill`; metadata:
-/// platform, table hash, heading bearings) and the optional UInt8 writer with the same layout.
+/// The Float32 writer of the layers (band names = headings, then `max_uphill`; metadata: the
+/// layout and its reserved values, platform, method, table hash, heading bearings) and the
+/// optional UInt8 writer with the same bands and its own reserved values.
 fn create_writers(
     out: &Path,
     uint8: Option<&Path>,
     grid: &GridSpec,
     headings: crate::heading::Headings,
     table: &CostTable,
+    unknown: UnknownCost,
 ) -> Result<(TiledWriter<f32>, Option<TiledWriter<u8>>)> {
     let n = headings.count();
     let mut names: Vec<String> = (0..n).map(|k| headings.name(k)).collect();
-    names.push("max_uphill".into());
+    names.push(DISPLAY_BAND.into());
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let meta = [
+    let common = [
+        ("LAYOUT", LAYOUT.to_string()),
         ("PLATFORM", table.platform.clone()),
+        ("METHOD", table.method.as_str().to_string()),
         ("CONFIG_HASH", table.config_hash.clone()),
         ("SLOPE_MODE", table.slope_mode.as_str().to_string()),
+        ("UNKNOWN_CLASSES", unknown.to_string()),
         (
             "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
             (0..n)
@@ -267,6 +314,10 @@ fn create_writers(
                 .join(","),
         ),
     ];
+    let mut meta = common.to_vec();
+    meta.push(("COST_RANGE", "0,1".into()));
+    meta.push(("IMPASSABLE_VALUE", IMPASSABLE.to_string()));
+    meta.push(("UNKNOWN_VALUE", UNKNOWN.to_string()));
     let w = TiledWriter::<f32>::create(
         out,
         grid,
@@ -278,16 +329,27 @@ fn create_writers(
         },
     )?;
     let w8 = match uint8 {
-        Some(p) => Some(TiledWriter::<u8>::create(
-            p,
-            grid,
-            &name_refs,
-            &WriteOptions {
-                nodata: Some(NODATA_U8 as f64),
-                metadata: &meta,
-                ..Default::default()
-            },
-        )?),
+        Some(p) => {
+            let mut meta8 = common.to_vec();
+            meta8.push((
+                "COST_RANGE",
+                format!("0,{MAX_COST_U8} (cost × {MAX_COST_U8})"),
+            ));
+            meta8.push((
+                "IMPASSABLE_VALUE",
+                format!("{IMPASSABLE_U8} (also unknown)"),
+            ));
+            Some(TiledWriter::<u8>::create(
+                p,
+                grid,
+                &name_refs,
+                &WriteOptions {
+                    nodata: Some(NODATA_U8 as f64),
+                    metadata: &meta8,
+                    ..Default::default()
+                },
+            )?)
+        }
         None => None,
     };
     Ok((w, w8))
@@ -339,7 +401,7 @@ fn cell_costs(
     for (k, &dir) in dirs.iter().enumerate() {
         let tan = mode.tangent((gx, gy), dir);
         let cost = if is_blocked {
-            1.0
+            IMPASSABLE
         } else {
             lookup.cost(code, tan)
         };
@@ -356,14 +418,16 @@ fn cell_costs(
     if max_up.is_nan() { max_all } else { max_up }
 }
 
-/// A Float32 layer as UInt8: cost × 254, nodata 255.
+/// A Float32 layer as UInt8: cost × 253, impassable and unknown 254, nodata 255.
 fn to_uint8(band: &[f32]) -> Vec<u8> {
     band.iter()
         .map(|&x| {
             if x == NODATA {
                 NODATA_U8
+            } else if x > 1.0 {
+                IMPASSABLE_U8
             } else {
-                (x.clamp(0.0, 1.0) * 254.0).round() as u8
+                (x.clamp(0.0, 1.0) * MAX_COST_U8 as f32).round() as u8
             }
         })
         .collect()

@@ -1,6 +1,6 @@
 use super::*;
 use crate::io::geotiff::{Band, read_band, write_bands};
-use crate::table::{FillRules, LandCover, fill_partial};
+use crate::table::{FillRules, LandCover, Provenance, fill_partial};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// A plane rising 0.14 m/m to the east (8.0°), forest west of column 300, lake east of it, a
@@ -65,8 +65,9 @@ fn world(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf, CostTable) {
             blocked: true,
         },
     ];
-    let known: BTreeMap<(u8, i32), f64> =
-        (-3..=3).map(|c| ((1u8, c), 0.3 + 0.1 * c as f64)).collect();
+    let known: BTreeMap<(u8, i32), (f64, Provenance)> = (-3..=3)
+        .map(|c| ((1u8, c), (0.3 + 0.1 * c as f64, Provenance::Measured)))
+        .collect();
     let t = fill_partial(
         &lcs,
         &crate::config::paper::slope_edges_deg(),
@@ -95,6 +96,7 @@ fn layers_follow_the_heading_and_the_rules() {
         &MapOptions {
             headings: 8,
             uint8: Some(&u8_out),
+            unknown: UnknownCost::Impassable,
             preview: true,
             progress: None,
         },
@@ -130,8 +132,8 @@ fn layers_follow_the_heading_and_the_rules() {
     );
     let lake = 150 * 600 + 450;
     assert!(
-        (0..9).all(|k| band(k)[lake] == 1.0),
-        "blocked land cover costs 1 in every layer"
+        (0..9).all(|k| band(k)[lake] == IMPASSABLE),
+        "blocked land cover is impassable in every layer"
     );
     let hole = 51 * 600 + 101;
     assert!(
@@ -141,8 +143,16 @@ fn layers_follow_the_heading_and_the_rules() {
     let around = 51 * 600 + 99; // its 3×3 window touches the hole: Horn replaces, not nodata
     assert!(e[around] != NODATA);
     let b8 = read_band::<u8>(&u8_out, 3).unwrap();
-    assert_eq!(b8.values[i], (0.4f32 * 254.0).round() as u8);
+    assert_eq!(b8.values[i], (0.4f32 * 253.0).round() as u8);
     assert_eq!(b8.values[hole], NODATA_U8);
+    assert_eq!(b8.values[lake], IMPASSABLE_U8);
+    let meta = |k| crate::io::geotiff::metadata_item(&out, k).unwrap();
+    assert_eq!(meta("LAYOUT").as_deref(), Some(LAYOUT));
+    assert_eq!(meta("IMPASSABLE_VALUE").as_deref(), Some("2"));
+    // The planner reads the mark: the lake is never entered, the forest is.
+    let map = crate::plan::LayeredMap::read(&out, UnknownCost::Impassable).unwrap();
+    assert_eq!(map.cost(2, lake), f32::INFINITY);
+    assert!((map.cost(2, i) - 0.4).abs() < 1e-6);
     assert_eq!(b8.nodata, Some(255.0));
 }
 
@@ -150,7 +160,7 @@ fn layers_follow_the_heading_and_the_rules() {
 fn lookup_compares_tangents_with_the_class_edges() {
     let dir = tempfile::tempdir().unwrap();
     let (_, _, t) = world(dir.path());
-    let l = CostLookup::new(&t);
+    let l = CostLookup::new(&t, UnknownCost::Impassable);
     let at = |deg: f64| l.cost(1, deg.to_radians().tan());
     assert!((at(0.0) - 0.3).abs() < 1e-6);
     assert!((at(3.0) - 0.4).abs() < 1e-6, "closed-open: 3° is class +1");
@@ -163,7 +173,51 @@ fn lookup_compares_tangents_with_the_class_edges() {
     assert!((at(60.0) - 0.6).abs() < 1e-6);
     assert_eq!(
         l.cost(99, 0.0),
-        1.0,
-        "a land cover the table does not know costs 1"
+        IMPASSABLE,
+        "a land cover the table does not know is impassable"
+    );
+}
+
+/// Cost 1 is not impassable: a saturated class plans at 1, an over-limit or blocked one never,
+/// a never-driven one is unknown unless `map.unknown` gives it a cost.
+#[test]
+fn passability_is_the_class_property_not_cost_1() {
+    let lcs = [LandCover {
+        code: 1,
+        abbr: "M".into(),
+        name: "meadow".into(),
+        blocked: false,
+    }];
+    let known: BTreeMap<(u8, i32), (f64, Provenance)> = [
+        ((1u8, 0), (0.4, Provenance::Measured)),
+        ((1, 1), (1.0, Provenance::Saturated)),
+        ((1, 2), (1.0, Provenance::OverLimit)),
+    ]
+    .into_iter()
+    .collect();
+    let rules = FillRules {
+        extrapolate: false,
+        fallback_cost: 1.0,
+    };
+    let edges = crate::config::paper::slope_edges_deg();
+    let t = fill_partial(&lcs, &edges, &known, &BTreeSet::new(), rules);
+    assert_eq!(t.cell(1, 1).unwrap().provenance, Provenance::Saturated);
+    assert_eq!(t.cell(1, -3).unwrap().provenance, Provenance::Fallback);
+    let at = |l: &CostLookup, deg: f64| l.cost(1, deg.to_radians().tan());
+    let l = CostLookup::new(&t, UnknownCost::Impassable);
+    assert_eq!(at(&l, 0.0), 0.4);
+    assert_eq!(at(&l, 5.0), 1.0, "saturated: drivable at cost 1");
+    assert_eq!(at(&l, 12.0), IMPASSABLE, "over its safety limit");
+    assert_eq!(at(&l, -25.0), UNKNOWN, "never driven");
+    let priced = CostLookup::new(&t, UnknownCost::Cost(0.7));
+    assert!((at(&priced, -25.0) - 0.7).abs() < 1e-6);
+    assert_eq!(
+        at(&priced, 12.0),
+        IMPASSABLE,
+        "a price for unknown is not one for over-limit"
+    );
+    assert_eq!(
+        to_uint8(&[0.0, 1.0, IMPASSABLE, UNKNOWN, NODATA]),
+        [0, MAX_COST_U8, IMPASSABLE_U8, IMPASSABLE_U8, NODATA_U8]
     );
 }

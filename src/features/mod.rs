@@ -36,6 +36,8 @@ pub struct Window<'a> {
     pub x: &'a [f64],
     /// Northings of the fixes [m].
     pub y: &'a [f64],
+    /// The receiver's speed at the fixes [m/s], when recorded.
+    pub receiver_speed: Option<&'a [f64]>,
     /// IMU times of the window [s].
     pub imu_t: &'a [f64],
     /// Roll, pitch and yaw rates [rad/s].
@@ -87,6 +89,8 @@ pub struct Track {
     pub x: Vec<f64>,
     /// Northings in the site CRS [m].
     pub y: Vec<f64>,
+    /// The receiver's speed over ground [m/s], when the recording carries it.
+    pub speed_mps: Option<Vec<f64>>,
     /// Rows, duplicates and gaps of the GNSS stream.
     pub stats: StreamStats,
 }
@@ -181,6 +185,7 @@ pub fn extract(
                     gnss_t: &track.t[g0..g1],
                     x: &track.x[g0..g1],
                     y: &track.y[g0..g1],
+                    receiver_speed: track.speed_mps.as_ref().map(|s| &s[g0..g1]),
                     imu_t: &imu.t[i0..i1],
                     gyro: [&imu.gx[i0..i1], &imu.gy[i0..i1], &imu.gz[i0..i1]],
                     roll: imu.roll.as_ref().map(|r| &r[i0..i1]),
@@ -239,6 +244,7 @@ impl Track {
             t: gnss.t.clone(),
             x: xy.iter().map(|p| p.0).collect(),
             y: xy.iter().map(|p| p.1).collect(),
+            speed_mps: gnss.speed_mps.clone(),
             stats: gnss.stats.clone(),
         })
     }

@@ -6,7 +6,13 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 fn track(t: Vec<f64>, x: Vec<f64>, y: Vec<f64>) -> Track {
     let stats = stream_stats(&t, t.len(), 0, 3.0);
-    Track { t, x, y, stats }
+    Track {
+        t,
+        x,
+        y,
+        speed_mps: None,
+        stats,
+    }
 }
 
 fn imu(t: Vec<f64>, gx: Vec<f64>, gy: Vec<f64>, gz: Vec<f64>) -> Imu {

@@ -1,7 +1,8 @@
 //! Velocity [m/s] of a window from its GNSS fixes (METHOD.md §2), by the configured estimator:
-//! the path length over the duration (the paper's), or the speed of a least-squares line through
-//! the fixes (the default), which GNSS noise does not inflate. Lower is worse; the table inverts
-//! it at normalisation.
+//! the path length over the duration (the paper's), the speed of a least-squares line through
+//! the fixes, which white GNSS noise does not inflate, or the receiver's own speed where the
+//! recording has it (the default; the line fit where it has not). Lower is worse; the table
+//! inverts it at normalisation.
 
 use super::{Feature, Sensor, Window};
 use crate::config::{FeatureName, VelocityEstimator};
@@ -20,6 +21,10 @@ impl Feature for Velocity {
         match self.0 {
             VelocityEstimator::PathLength => path_length_speed(w.gnss_t, w.x, w.y),
             VelocityEstimator::LineFit => line_fit_speed(w.gnss_t, w.x, w.y),
+            VelocityEstimator::Receiver => match w.receiver_speed {
+                Some(s) => s.iter().sum::<f64>() / s.len() as f64,
+                None => line_fit_speed(w.gnss_t, w.x, w.y),
+            },
         }
     }
 }

@@ -324,6 +324,12 @@ pub fn read_band<T: GdalType + Copy>(path: &Path, index: usize) -> Result<Raster
     })
 }
 
+/// A dataset-level metadata item of `path` (default domain), if set.
+pub fn metadata_item(path: &Path, key: &str) -> Result<Option<String>> {
+    use gdal::Metadata;
+    Ok(open_raster(path)?.metadata_item(key, ""))
+}
+
 /// Band descriptions of `path`, in order.
 pub fn band_descriptions(path: &Path) -> Result<Vec<String>> {
     let ds = open_raster(path)?;

@@ -45,12 +45,24 @@ pub fn length_m(line: &[(f64, f64)]) -> f64 {
 /// A named polyline (an expert path, or the planned route) in the map's CRS.
 pub type NamedLine = (String, Vec<(f64, f64)>);
 
-/// Cost of a polyline on the map and how many of its samples fell on nodata or off the map
-/// (those count as cost 1).
-pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> (f64, usize) {
+/// What a polyline costs on a map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathCost {
+    /// Σ C(t_i) d_i.
+    pub cost: f64,
+    /// Samples on nodata or off the map (counted as cost 1).
+    pub off_map: usize,
+    /// Samples on cells impassable in the path's heading (counted as cost 1, the paper's "not
+    /// traversable").
+    pub impassable: usize,
+}
+
+/// Cost of a polyline on the map, with how many of its samples fell off the map, on nodata or
+/// on impassable cells (those count as cost 1).
+pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> PathCost {
     let pts = resample(line, map.grid.cell_m / 2.0);
     let headings = crate::heading::Headings::new(map.headings);
-    let mut bad = 0;
+    let (mut bad, mut blocked) = (0, 0);
     let mut cost_at = |k: usize, (x, y): (f64, f64)| -> f64 {
         match map.grid.cell_of(x, y) {
             Some((c, r)) => {
@@ -58,7 +70,11 @@ pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> (f64, usize) {
                 if v.is_finite() {
                     v
                 } else {
-                    bad += 1;
+                    if v.is_nan() {
+                        bad += 1;
+                    } else {
+                        blocked += 1;
+                    }
                     1.0
                 }
             }
@@ -78,7 +94,11 @@ pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> (f64, usize) {
         let k = headings.layer_of(dx, dy);
         total += d * (cost_at(k, w[0]) + cost_at(k, w[1])) / 2.0;
     }
-    (total, bad)
+    PathCost {
+        cost: total,
+        off_map: bad,
+        impassable: blocked,
+    }
 }
 
 /// Discrete Fréchet distance between two paths after resampling both to `spacing` metres.
@@ -107,6 +127,8 @@ pub struct PathRow {
     pub ape_pct: f64,
     /// Samples of the path on nodata or off the map (counted as cost 1).
     pub off_map_samples: usize,
+    /// Samples of the path on impassable cells (counted as cost 1).
+    pub impassable_samples: usize,
 }
 
 /// The planned route (first row) and every expert path, on the same map.
@@ -116,30 +138,33 @@ pub fn compare_paths(
     experts: &[(String, Vec<(f64, f64)>)],
     spacing: f64,
 ) -> Vec<PathRow> {
-    let (pc, pbad) = path_cost(map, planned);
+    let p = path_cost(map, planned);
     let mut rows = vec![PathRow {
         name: "planned".into(),
         length_m: length_m(planned),
-        cost: pc,
+        cost: p.cost,
         frechet_m: 0.0,
         ape_pct: 0.0,
-        off_map_samples: pbad,
+        off_map_samples: p.off_map,
+        impassable_samples: p.impassable,
     }];
     for (name, line) in experts {
-        let (c, bad) = path_cost(map, line);
+        let e = path_cost(map, line);
         rows.push(PathRow {
             name: name.clone(),
             length_m: length_m(line),
-            cost: c,
+            cost: e.cost,
             frechet_m: frechet_m(planned, line, spacing),
-            ape_pct: ape_pct(c, pc),
-            off_map_samples: bad,
+            ape_pct: ape_pct(e.cost, p.cost),
+            off_map_samples: e.off_map,
+            impassable_samples: e.impassable,
         });
     }
     rows
 }
 
-/// Writes the rows as CSV (`path, length_m, cost, frechet_m, ape_pct, off_map_samples`).
+/// Writes the rows as CSV (`path, length_m, cost, frechet_m, ape_pct, off_map_samples,
+/// impassable_samples`).
 pub fn write_rows(path: &std::path::Path, rows: &[PathRow]) -> crate::Result<()> {
     use crate::io::table::{TableColumn, write_table};
     write_table(
@@ -153,6 +178,10 @@ pub fn write_rows(path: &std::path::Path, rows: &[PathRow]) -> crate::Result<()>
             TableColumn::int(
                 "off_map_samples",
                 rows.iter().map(|r| r.off_map_samples as i64).collect(),
+            ),
+            TableColumn::int(
+                "impassable_samples",
+                rows.iter().map(|r| r.impassable_samples as i64).collect(),
             ),
         ],
     )

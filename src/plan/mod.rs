@@ -1,6 +1,7 @@
 //! Planning on layered cost maps (METHOD.md §10): A* over cells, 8-connected (16 optional), the
-//! step a → b with heading d costing `dist · (C_d(a) + C_d(b)) / 2` (+ a distance weight), cells at
-//! or above the impassable threshold in that heading, or nodata, never entered.
+//! step a → b with heading d costing `dist · (C_d(a) + C_d(b)) / 2` (+ a distance weight), cells
+//! impassable in that heading (the map's own mark, or an optional threshold), or nodata, never
+//! entered.
 //!
 //! The heuristic is a lower bound on the path length to the goal (octile distance with 8
 //! neighbours, the straight line with 16) times the cheapest cost per metre any step can have
@@ -16,8 +17,9 @@ pub mod geojson_io;
 
 pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, resolve_endpoint};
 
+use crate::config::UnknownCost;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{GridSpec, band_descriptions, read_band};
+use crate::io::geotiff::{GridSpec, band_descriptions, metadata_item, read_band};
 use std::path::Path;
 
 /// A map loaded for planning: one layer per heading (or one for every heading).
@@ -31,7 +33,7 @@ pub struct LayeredMap {
     pub grid: GridSpec,
     /// Number of heading layers (1: the same cost in every direction).
     pub headings: usize,
-    /// Costs, cell-major and heading-minor; NaN for nodata.
+    /// Costs, cell-major and heading-minor; +∞ for impassable, NaN for nodata.
     pub costs: Vec<f32>,
 }
 
@@ -52,17 +54,22 @@ impl LayeredMap {
         }
     }
 
-    /// Reads a `locomap map` GeoTIFF (its `max_uphill` band is skipped) or any single-band cost
-    /// raster (used for every heading). Every cell must be a finite cost ≥ 0 or nodata (the
-    /// band's nodata value, or NaN): A* with negative or infinite steps is neither admissible
-    /// nor optimal, so such a map is refused with the band, the cell and the value, as is a map
-    /// without any cost at all.
-    pub fn read(path: &Path) -> Result<Self> {
+    /// Reads a `locomap map` GeoTIFF (its heading bands by name, `max_uphill` skipped) or any
+    /// single-band cost raster (used for every heading). Every cell must be a finite cost ≥ 0
+    /// or nodata (the band's nodata value, or NaN): A* with negative or infinite steps is
+    /// neither admissible nor optimal, so such a map is refused with the band, the cell and the
+    /// value, as is a map without any cost at all.
+    ///
+    /// In a locomap map (metadata `LAYOUT`), [`crate::costmap::IMPASSABLE`] cells become
+    /// impassable (+∞ here) and [`crate::costmap::UNKNOWN`] ones (never-driven classes) take
+    /// `unknown`: impassable, or a cost. Any other raster's values are all costs.
+    pub fn read(path: &Path, unknown: UnknownCost) -> Result<Self> {
         let names = band_descriptions(path)?;
+        let ours = metadata_item(path, "LAYOUT")?.is_some_and(|l| l == crate::costmap::LAYOUT);
         let mut layers = Vec::new();
         let mut grid = None;
         for (k, name) in names.iter().enumerate() {
-            if name == "max_uphill" {
+            if name == crate::costmap::DISPLAY_BAND {
                 continue;
             }
             let b = read_band::<f32>(path, k + 1)?;
@@ -89,12 +96,20 @@ impl LayeredMap {
                 ));
             }
             grid = Some(b.grid);
+            let unknown_cost = match unknown {
+                UnknownCost::Impassable => f32::INFINITY,
+                UnknownCost::Cost(c) => c as f32,
+            };
             layers.push(
                 b.values
                     .into_iter()
                     .map(|v| {
                         if nd == Some(v) || v.is_nan() {
                             f32::NAN
+                        } else if ours && v == crate::costmap::IMPASSABLE {
+                            f32::INFINITY
+                        } else if ours && v == crate::costmap::UNKNOWN {
+                            unknown_cost
                         } else {
                             v
                         }
@@ -144,7 +159,8 @@ impl LayeredMap {
 pub struct PlanOptions {
     /// 8 or 16 neighbours.
     pub neighbours: usize,
-    /// Cells at or above this cost (in the step's heading) are never entered.
+    /// Cells at or above this cost (in the step's heading) are never entered; +∞ (the
+    /// default) enters every finite cost. A locomap map marks its impassable cells itself.
     pub impassable: f64,
     /// Added to every step per metre (prefers shorter routes).
     pub distance_weight: f64,
@@ -154,7 +170,7 @@ impl Default for PlanOptions {
     fn default() -> Self {
         Self {
             neighbours: 8,
-            impassable: 1.0,
+            impassable: f64::INFINITY,
             distance_weight: 0.0,
         }
     }

@@ -24,7 +24,9 @@ fn random_map(rng: &mut Xoshiro256PlusPlus, layers: usize) -> LayeredMap {
                     if u < 0.08 {
                         f32::NAN
                     } else if u < 0.2 {
-                        1.0
+                        f32::INFINITY
+                    } else if u < 0.25 {
+                        1.0 // saturated: passable at cost 1
                     } else {
                         rng.gen_range(0.0..0.99) as f32
                     }
@@ -91,20 +93,15 @@ fn astar_cost_equals_a_dijkstra_oracle() {
 
 #[test]
 fn never_enters_impassable_or_nodata_cells() {
-    // A wall of cost-1 cells with one nodata gap: the route goes around the end.
+    // A wall of impassable cells with one nodata gap: the route goes around the end.
     let (cols, rows) = (10, 8);
     let mut cost = vec![0.2f32; cols * rows];
     for r in 0..7 {
-        cost[r * cols + 5] = if r == 3 { f32::NAN } else { 1.0 };
+        cost[r * cols + 5] = if r == 3 { f32::NAN } else { f32::INFINITY };
     }
     let map = LayeredMap::from_layers(grid(cols, rows), vec![cost.clone()]);
     let route = astar(&map, 3 * cols + 1, 3 * cols + 8, &PlanOptions::default()).unwrap();
-    assert!(
-        route
-            .cells
-            .iter()
-            .all(|&i| cost[i].is_finite() && cost[i] < 1.0)
-    );
+    assert!(route.cells.iter().all(|&i| cost[i].is_finite()));
     assert!(
         route.cells.iter().any(|&i| i / cols == 7),
         "around the end of the wall"
@@ -162,7 +159,7 @@ fn uphill_and_downhill_cost_differently() {
         up.cost,
         down.cost
     );
-    let (c_up, _) = path_cost(&map, &[(5.0, 1.0), (5.0, 59.0)]);
+    let c_up = path_cost(&map, &[(5.0, 1.0), (5.0, 59.0)]).cost;
     assert!(
         (c_up - 58.0 * 0.8).abs() < 1e-4,
         "polyline cost uses the heading's layer: {c_up}"

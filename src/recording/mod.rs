@@ -62,6 +62,8 @@ pub struct Gnss {
     pub lon: Vec<f64>,
     /// Altitudes [m].
     pub alt: Vec<f64>,
+    /// The receiver's own speed over ground [m/s] (optional column `speed_mps`), when recorded.
+    pub speed_mps: Option<Vec<f64>>,
     /// Rows, duplicates and gaps.
     pub stats: StreamStats,
 }
@@ -116,11 +118,25 @@ pub struct Intervention {
     pub reason: String,
 }
 
-/// Reads a GNSS file (columns `t, lat, lon, alt`, renamable).
+/// Reads a GNSS file (columns `t, lat, lon, alt`, optional `speed_mps`, renamable). A receiver
+/// speed must be finite and ≥ 0 on every row.
 pub fn read_gnss(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Gnss> {
     let names = ["t", "lat", "lon", "alt"];
     let file_names: Vec<&str> = names.iter().map(|n| opts.file_name(n)).collect();
-    let mut cols = read_numeric_columns(path, &file_names, &[])?.required;
+    let speed_name = opts.file_name("speed_mps");
+    let read = read_numeric_columns(path, &file_names, &[speed_name])?;
+    let mut cols = read.required;
+    let speed = read.optional.into_iter().next().flatten();
+    if let Some(r) = speed.as_ref().and_then(|s| s.iter().position(|v| *v < 0.0)) {
+        return Err(Error::input(
+            path,
+            format!("{}, column `{speed_name}`", table::row_place(path, r)),
+            format!(
+                "{} is a negative speed (the receiver's speed over ground is ≥ 0)",
+                speed.as_ref().map_or(0.0, |s| s[r])
+            ),
+        ));
+    }
     let rows = cols[0].len();
     scale(&mut cols[0], opts.seconds());
     for (k, (lo, hi)) in [(1usize, (-90.0, 90.0)), (2, (-180.0, 180.0))] {
@@ -146,6 +162,7 @@ pub fn read_gnss(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Gn
         lat,
         lon,
         alt,
+        speed_mps: speed.map(|s| select(s, &keep)),
         stats,
     })
 }

@@ -1,10 +1,11 @@
-//! The cost map preview: the `max_uphill` display band in green → red over a hillshade, nodata
-//! white, with a colour bar and a scale bar (the paper's Fig. 6).
+//! The cost map preview: the `max_uphill` display band in green → red over a hillshade,
+//! impassable near black, never-driven (unknown) violet, nodata white, with a colour bar and a
+//! scale bar (the paper's Fig. 6).
 
 use crate::costmap::Preview;
 use crate::error::{Error, Result};
 use crate::io::PendingFile;
-use crate::report::table_png::cost_colour;
+use crate::report::table_png::{IMPASSABLE_COLOUR, UNKNOWN_COLOUR, map_value_colour};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -24,7 +25,7 @@ pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Resu
     let panel = 240;
     let pending = PendingFile::new(path)?;
     {
-        let root = BitMapBackend::new(pending.path(), ((w + panel) as u32, h.max(360) as u32))
+        let root = BitMapBackend::new(pending.path(), ((w + panel) as u32, h.max(420) as u32))
             .into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(path, e))?;
         for r in 0..h {
@@ -33,7 +34,7 @@ pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Resu
                 if cost.is_nan() {
                     continue;
                 }
-                let base = cost_colour(cost as f64);
+                let base = map_value_colour(cost);
                 let s = 0.55 + 0.6 * shade as f64;
                 let m = |v: u8| ((v as f64 * s).clamp(0.0, 255.0)) as u8;
                 root.draw_pixel(
@@ -59,15 +60,28 @@ pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Resu
         )
         .map_err(|e| err(path, e))?;
         super::draw_cost_bar(&root, (x, 74), 200, false, path)?;
+        for (k, (colour, label)) in [
+            (IMPASSABLE_COLOUR, "impassable"),
+            (UNKNOWN_COLOUR, "never driven (unknown)"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let y = 294 + 24 * k as i32;
+            root.draw(&Rectangle::new([(x, y), (x + 24, y + 16)], colour.filled()))
+                .map_err(|e| err(path, e))?;
+            root.draw_text(label, &body.color(&BLACK), (x + 32, y))
+                .map_err(|e| err(path, e))?;
+        }
         let bar_m = [100.0, 200.0, 500.0, 1000.0, 2000.0, 5000.0]
             .into_iter()
             .rev()
             .find(|m| m / px_m <= 180.0)
             .unwrap_or(100.0);
         let len = (bar_m / px_m) as i32;
-        root.draw(&Rectangle::new([(x, 300), (x + len, 306)], BLACK.filled()))
+        root.draw(&Rectangle::new([(x, 360), (x + len, 366)], BLACK.filled()))
             .map_err(|e| err(path, e))?;
-        root.draw_text(&format!("{bar_m:.0} m"), &body.color(&BLACK), (x, 314))
+        root.draw_text(&format!("{bar_m:.0} m"), &body.color(&BLACK), (x, 374))
             .map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }

@@ -170,6 +170,7 @@ fn label(column: &str) -> String {
         "frechet_m" => "Fréchet to planned [m]",
         "ape_pct" => "cost APE [%]",
         "off_map_samples" => "samples off the map",
+        "impassable_samples" => "samples on impassable cells",
         "velocity_raw" => "velocity raw mean [m/s]",
         "smoothness_raw" => "smoothness raw mean (SAL/SPARC, no unit)",
         "stability_raw" => "stability raw mean (sd of roll) [rad]",

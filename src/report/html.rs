@@ -44,7 +44,7 @@ fn f1(x: f64) -> String {
 fn cost_table(doc: &mut Doc, t: &CostTable) {
     let _ = writeln!(
         doc.html,
-        "<table><caption>Table 6: cost table (0 = easiest, 1 = impassable)</caption><tr><th>slope class</th><th>range [deg]</th>"
+        "<table><caption>Table 6: cost table (0 = easiest, 1 = dearest; B, NT, L impassable; s saturated, drivable at 1)</caption><tr><th>slope class</th><th>range [deg]</th>"
     );
     for lc in &t.land_covers {
         let _ = write!(
@@ -70,10 +70,11 @@ fn cost_table(doc: &mut Doc, t: &CostTable) {
             let (text, bg) = match cell.provenance {
                 Provenance::Blocked => ("B".to_string(), "#bbbbbb".to_string()),
                 Provenance::NotTraversable => ("NT".to_string(), "#555555".to_string()),
+                Provenance::OverLimit => ("L".to_string(), "#555555".to_string()),
                 p => {
                     let col = crate::report::table_png::cost_colour(cell.cost);
                     let mix = |v: u8| {
-                        if p == Provenance::Measured {
+                        if p.is_measured() {
                             v
                         } else {
                             (v as f64 * 0.45 + 255.0 * 0.55) as u8
@@ -87,7 +88,10 @@ fn cost_table(doc: &mut Doc, t: &CostTable) {
                     )
                 }
             };
-            let fg = if cell.provenance == Provenance::NotTraversable {
+            let fg = if matches!(
+                cell.provenance,
+                Provenance::NotTraversable | Provenance::OverLimit
+            ) {
                 "#fff"
             } else {
                 "#000"
@@ -110,7 +114,7 @@ fn cost_table(doc: &mut Doc, t: &CostTable) {
         .join("\n");
     let _ = writeln!(
         doc.md,
-        "**Table 6: cost table (0 = easiest, 1 = impassable)**\n\n{body}\n"
+        "**Table 6: cost table (0 = easiest, 1 = dearest; B, NT, L impassable; s saturated, drivable at 1)**\n\n{body}\n"
     );
     doc.para(
         "Plain: measured (at least ε samples). i: interpolated, e: extrapolated, f: fallback (paler in the HTML), \
@@ -144,7 +148,9 @@ pub fn write_report(
     doc.para(&format!(
         "Run config {}, site {} ({}), locomap {}; tables built by {}. (Method \"paper\" is the paper's \
          configuration exactly, \"locomap\" the documented defaults.) Cost 0 is the easiest ground a \
-         platform drove, 1 impassable; directions are map headings (N = up).",
+         platform drove, 1 the dearest it drove; impassable ground (blocked land cover, attempted \
+         but not traversable, over a safety limit) and, by default, never-driven classes are \
+         never planned through; directions are map headings (N = up).",
         summary.config.display(),
         site.site.name,
         site.site.crs,
@@ -198,7 +204,8 @@ fn summary_section(doc: &mut Doc, summary: &RunSummary) {
     let header: Vec<String> = [
         "platform",
         "samples kept / total",
-        "classes measured / filled / blocked",
+        "classes measured / filled / blocked or NT",
+        "map impassable / unknown [% cell-headings]",
         "validation: combined error vs C_p [%] (paper's definition)",
         "hold-outs: mean ± sd [%]",
         "truth MAE (measured classes)",
@@ -214,7 +221,14 @@ fn summary_section(doc: &mut Doc, summary: &RunSummary) {
                 format!("{} / {}", p.kept, p.samples),
                 format!(
                     "{} / {} / {}",
-                    classes_of(p, &[Provenance::Measured]),
+                    classes_of(
+                        p,
+                        &[
+                            Provenance::Measured,
+                            Provenance::Saturated,
+                            Provenance::OverLimit
+                        ]
+                    ),
                     classes_of(
                         p,
                         &[
@@ -225,6 +239,7 @@ fn summary_section(doc: &mut Doc, summary: &RunSummary) {
                     ),
                     classes_of(p, &[Provenance::Blocked, Provenance::NotTraversable])
                 ),
+                format!("{} / {}", f1(p.map.impassable_pct), f1(p.map.unknown_pct)),
                 f1(p.validation.error_vs_predicted_pct),
                 format!(
                     "{} ± {} ({} hold-outs)",

@@ -68,15 +68,15 @@ pub fn write_routes_png(
                     continue;
                 };
                 let i = r * g.cols + c;
-                let vals: Vec<f32> = (0..map.headings)
-                    .map(|k| map.cost(k, i))
-                    .filter(|v| v.is_finite())
-                    .collect();
-                if vals.is_empty() {
+                let all: Vec<f32> = (0..map.headings).map(|k| map.cost(k, i)).collect();
+                let vals: Vec<f32> = all.iter().copied().filter(|v| v.is_finite()).collect();
+                let base = if !vals.is_empty() {
+                    cost_colour((vals.iter().sum::<f32>() / vals.len() as f32) as f64)
+                } else if all.contains(&f32::INFINITY) {
+                    crate::report::table_png::IMPASSABLE_COLOUR
+                } else {
                     continue;
-                }
-                let mean = vals.iter().sum::<f32>() / vals.len() as f32;
-                let base = cost_colour(mean as f64);
+                };
                 let m = |v: u8| (v as f64 * 0.45 + 255.0 * 0.55) as u8;
                 root.draw_pixel(
                     (px as i32, py as i32),

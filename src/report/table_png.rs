@@ -20,6 +20,24 @@ pub fn cost_colour(c: f64) -> RGBColor {
     RGBColor((40.0 + 215.0 * r) as u8, (60.0 + 150.0 * g) as u8, 50)
 }
 
+/// Colour of a layered-map value: a cost on the green → red ramp, [`crate::costmap::UNKNOWN`]
+/// (never driven) violet, [`crate::costmap::IMPASSABLE`] (and +∞, the planner's impassable)
+/// near black.
+pub fn map_value_colour(v: f32) -> RGBColor {
+    if v == crate::costmap::UNKNOWN {
+        UNKNOWN_COLOUR
+    } else if v > 1.0 {
+        IMPASSABLE_COLOUR
+    } else {
+        cost_colour(v as f64)
+    }
+}
+
+/// See [`map_value_colour`].
+pub const UNKNOWN_COLOUR: RGBColor = RGBColor(150, 110, 190);
+/// See [`map_value_colour`].
+pub const IMPASSABLE_COLOUR: RGBColor = RGBColor(45, 45, 55);
+
 fn pale(c: RGBColor) -> RGBColor {
     let m = |v: u8| (v as f64 * 0.45 + 255.0 * 0.55) as u8;
     RGBColor(m(c.0), m(c.1), m(c.2))
@@ -77,9 +95,15 @@ pub fn write_cost_table_png(path: &Path, table: &CostTable) -> Result<()> {
                 let (fill, text, colour) = match cell.provenance {
                     Provenance::Blocked => (RGBColor(170, 170, 170), "B".to_string(), BLACK),
                     Provenance::NotTraversable => (RGBColor(90, 20, 20), "NT".to_string(), WHITE),
+                    Provenance::OverLimit => (RGBColor(90, 20, 20), "L".to_string(), WHITE),
                     Provenance::Measured => {
                         (cost_colour(cell.cost), format!("{:.2}", cell.cost), BLACK)
                     }
+                    Provenance::Saturated => (
+                        cost_colour(cell.cost),
+                        format!("{:.2}{}", cell.cost, marker(Provenance::Saturated)),
+                        BLACK,
+                    ),
                     p => (
                         pale(cost_colour(cell.cost)),
                         format!("{:.2}{}", cell.cost, marker(p)),
@@ -96,11 +120,11 @@ pub fn write_cost_table_png(path: &Path, table: &CostTable) -> Result<()> {
             }
         }
         let y = top + nrow * ch + 16;
-        let legend = "solid: measured (≥ ε samples);  pale + i / e / f: interpolated / extrapolated / fallback";
+        let legend = "solid: measured (≥ ε samples; s: F ≥ 1 capped, drivable at 1);  pale + i / e / f: interpolated / extrapolated / fallback (never driven)";
         root.draw_text(legend, &small.color(&BLACK), (10, y))
             .map_err(|e| err(path, e))?;
         root.draw_text(
-            "B: blocked land cover (cost 1);  NT: attempted but not traversable (cost 1)",
+            "impassable on the map: B blocked land cover, NT attempted but not traversable, L over a safety limit ρ; f unless map.unknown gives a cost",
             &small.color(&BLACK),
             (10, y + 18),
         )

@@ -194,6 +194,7 @@ fn map_step(
         &crate::costmap::MapOptions {
             headings: t.data.platform.map.headings,
             uint8: None,
+            unknown: t.data.platform.map.unknown,
             preview: true,
             progress: None,
         },
@@ -201,12 +202,16 @@ fn map_step(
     if let Some(p) = &m.preview {
         crate::report::costmap_png::write_costmap_png(preview, p, &t.table.platform)?;
     }
+    let data_cell_headings = (m.cells - m.nodata_cells) * m.headings;
+    let share = |n: usize| 100.0 * n as f64 / data_cell_headings.max(1) as f64;
     Ok(MapSummary {
         headings: m.headings,
         cols: m.grid.cols,
         rows: m.grid.rows,
         nodata_cells: m.nodata_cells,
         mean_max_uphill: m.mean_max_uphill,
+        impassable_pct: share(m.impassable_cell_headings),
+        unknown_pct: share(m.unknown_cell_headings),
     })
 }
 
@@ -222,22 +227,23 @@ fn plan_routes(
     layers: &Path,
     progress: &Progress,
 ) -> Result<Vec<RouteSummary>> {
-    let opts = PlanOptions {
-        impassable: t.data.platform.map.impassable_threshold,
-        ..PlanOptions::default()
-    };
+    let opts = PlanOptions::default();
+    let unknown = t.data.platform.map.unknown;
     let unsampled = t
         .table
         .cells
         .iter()
-        .filter(|c| c.provenance == crate::table::Provenance::Fallback && c.cost >= 1.0)
+        .filter(|c| c.provenance == crate::table::Provenance::Fallback)
         .count();
-    let no_route = format!(
-        "no route: every way crosses cells of cost ≥ {} (impassable) for this platform; {unsampled} of its \
-         classes were never driven and have the fallback cost 1",
-        opts.impassable
-    );
-    let map = LayeredMap::read(layers)?;
+    let no_route = if unknown == crate::config::UnknownCost::Impassable && unsampled > 0 {
+        format!(
+            "no route: every way crosses impassable cells for this platform; {unsampled} of its \
+             classes were never driven and are impassable (map.unknown = \"impassable\")"
+        )
+    } else {
+        "no route: every way crosses impassable cells for this platform".to_string()
+    };
+    let map = LayeredMap::read(layers, unknown)?;
     let mut out = Vec::new();
     for r in &p.routes {
         let experts = read_experts(run, &r.experts, &map, progress.log)?;

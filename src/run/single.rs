@@ -152,6 +152,8 @@ pub struct MapJob<'a> {
     pub headings: usize,
     /// Also write a UInt8 copy here.
     pub uint8: Option<&'a Path>,
+    /// What never-driven classes are on the map.
+    pub unknown: crate::config::UnknownCost,
     /// Preview PNG.
     pub preview: &'a Path,
     /// Advanced once per raster block.
@@ -179,6 +181,7 @@ pub fn map(job: MapJob) -> Result<MapSummary> {
         &crate::costmap::MapOptions {
             headings: job.headings,
             uint8: job.uint8,
+            unknown: job.unknown,
             preview: true,
             progress: job.progress,
         },
@@ -201,6 +204,8 @@ pub struct PlanJob<'a> {
     pub crs: Option<&'a str>,
     /// Planner settings.
     pub options: PlanOptions,
+    /// What the map's never-driven cells cost (impassable, or a cost).
+    pub unknown: crate::config::UnknownCost,
     /// Move an endpoint on impassable ground to the nearest passable cell.
     pub snap: bool,
     /// Also write the route in WGS84 here.
@@ -228,7 +233,7 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             message: format!("{}: expected 8 or 16", opts.neighbours),
         });
     }
-    let map = LayeredMap::read(job.map)?;
+    let map = LayeredMap::read(job.map, job.unknown)?;
     let g = map.grid;
     let mut pts = [job.from, job.to];
     if let Some(c) = job.crs {
@@ -259,13 +264,23 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
     }
     let route = plan::astar(&map, cells[0], cells[1], opts).ok_or_else(|| {
         Error::NoResult(format!(
-            "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: every way is blocked by cells at or above cost {} or nodata",
+            "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: every way is blocked by \
+             impassable{} cells or nodata{}",
             job.from.0,
             job.from.1,
             job.to.0,
             job.to.1,
             job.map.display(),
-            opts.impassable
+            if job.unknown == crate::config::UnknownCost::Impassable {
+                " or never-driven (unknown)"
+            } else {
+                ""
+            },
+            if opts.impassable.is_finite() {
+                format!(" (and cells of cost ≥ {})", opts.impassable)
+            } else {
+                String::new()
+            }
         ))
     })?;
     let line = route.line(&g);
@@ -307,13 +322,15 @@ pub fn compare(
     png: Option<&Path>,
     out: &Path,
 ) -> Result<CompareReport> {
+    use crate::config::UnknownCost;
     if spacing.is_nan() || spacing <= 0.0 {
         return Err(Error::Flag {
             flag: "--spacing".into(),
             message: format!("{spacing}: must be > 0"),
         });
     }
-    let map = LayeredMap::read(map_path)?;
+    // Never-driven cells count like impassable ones (cost 1, and counted) on the paths.
+    let map = LayeredMap::read(map_path, UnknownCost::Impassable)?;
     let mut reprojected = Vec::new();
     let mut read = |path: &Path| -> Result<Vec<(f64, f64)>> {
         let line = geojson_io::read_line_on(path, &map.grid)?;

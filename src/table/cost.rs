@@ -1,5 +1,6 @@
 //! The cost function (Eq. 6–7): `F = Σ w_l L_l`; `C = 1` if any `L_l ≥ ρ_l`, else `min(F, 1)`.
 
+use super::Provenance;
 use crate::config::{CostConfig, FeatureName};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -48,13 +49,24 @@ impl CostModel {
 
     /// Cost of normalised feature values `l` (in `self.features` order).
     pub fn cost(&self, l: &[f64]) -> f64 {
+        self.evaluate(l).0
+    }
+
+    /// Cost of `l` and which case of Eq. 6 gave it: [`Provenance::OverLimit`] (a feature at or
+    /// above its ρ: cost 1, impassable), [`Provenance::Saturated`] (F ≥ 1 capped to 1,
+    /// traversable) or [`Provenance::Measured`] (F < 1).
+    pub fn evaluate(&self, l: &[f64]) -> (f64, Provenance) {
         if l.iter()
             .zip(&self.limits)
             .any(|(v, rho)| rho.is_some_and(|r| *v >= r))
         {
-            return 1.0;
+            return (1.0, Provenance::OverLimit);
         }
         let f: f64 = l.iter().zip(&self.weights).map(|(v, w)| v * w).sum();
-        f.clamp(0.0, 1.0)
+        if f >= 1.0 {
+            (1.0, Provenance::Saturated)
+        } else {
+            (f.max(0.0), Provenance::Measured)
+        }
     }
 }

@@ -2,7 +2,8 @@
 //!
 //! Rules, in order, for one column (classes lowest first):
 //! 1. a blocked land cover costs 1 in every class (`blocked`), measured or not;
-//! 2. measured classes keep their cost (`measured`);
+//! 2. measured classes keep their cost (`measured`; `saturated` when F reached 1, `over_limit`
+//!    when a feature reached its safety limit ρ: see [`Provenance::passability`]);
 //! 3. an unmeasured class marked "attempted but not traversable" costs 1, and so does every
 //!    unmeasured class beyond it on the same side of 0° (steeper) (`not_traversable`);
 //! 4. an unknown class between two known ones (measured or not-traversable) is interpolated
@@ -10,6 +11,10 @@
 //! 5. past the last known class, if extrapolation is on, the line through the two nearest known
 //!    classes on that side is extended and clamped to [0, 1] (`extrapolated`);
 //! 6. whatever is still unknown gets the fallback cost (`fallback`).
+//!
+//! Filling needs a measurement: a class whose two anchors (for 4 or 5) are both
+//! not-traversable marks is not filled from them but falls back (6), so it stays unknown to the
+//! map rather than becoming drivable at the marks' cost 1 (docs/method.md, "What cost 1 means").
 
 use serde::{Deserialize, Serialize};
 
@@ -19,6 +24,10 @@ use serde::{Deserialize, Serialize};
 pub enum Provenance {
     /// At least ε samples.
     Measured,
+    /// Measured, with F ≥ 1 capped to cost 1 (Eq. 6's third case): traversable at cost 1.
+    Saturated,
+    /// Measured, with a feature at or above its safety limit ρ (Eq. 6's first case): impassable.
+    OverLimit,
     /// Between two known classes of its column.
     Interpolated,
     /// Past the last known class, from the two nearest.
@@ -33,8 +42,10 @@ pub enum Provenance {
 
 impl Provenance {
     /// Every provenance, in table order.
-    pub const ALL: [Provenance; 6] = [
+    pub const ALL: [Provenance; 8] = [
         Provenance::Measured,
+        Provenance::Saturated,
+        Provenance::OverLimit,
         Provenance::Interpolated,
         Provenance::Extrapolated,
         Provenance::Blocked,
@@ -46,6 +57,8 @@ impl Provenance {
     pub fn as_str(self) -> &'static str {
         match self {
             Provenance::Measured => "measured",
+            Provenance::Saturated => "saturated",
+            Provenance::OverLimit => "over_limit",
             Provenance::Interpolated => "interpolated",
             Provenance::Extrapolated => "extrapolated",
             Provenance::Blocked => "blocked",
@@ -59,6 +72,31 @@ impl Provenance {
         Self::ALL.into_iter().find(|p| p.as_str() == s)
     }
 
+    /// Whether a class of this provenance can be driven (METHOD.md §6): blocked land cover,
+    /// attempted-but-not-traversable and over-limit classes are impassable, never-driven
+    /// (fallback) classes unknown (impassable unless the map's `unknown` gives them a cost),
+    /// everything else passable at its cost (a saturated class at cost 1).
+    pub fn passability(self) -> Passability {
+        match self {
+            Provenance::Blocked | Provenance::NotTraversable | Provenance::OverLimit => {
+                Passability::Impassable
+            }
+            Provenance::Fallback => Passability::Unknown,
+            Provenance::Measured
+            | Provenance::Saturated
+            | Provenance::Interpolated
+            | Provenance::Extrapolated => Passability::Passable,
+        }
+    }
+
+    /// Whether the cost comes from enough samples of the class itself.
+    pub fn is_measured(self) -> bool {
+        matches!(
+            self,
+            Provenance::Measured | Provenance::Saturated | Provenance::OverLimit
+        )
+    }
+
     /// Whether the cost was filled in rather than measured or given by a rule of the site.
     pub fn is_filled(self) -> bool {
         matches!(
@@ -66,6 +104,17 @@ impl Provenance {
             Provenance::Interpolated | Provenance::Extrapolated | Provenance::Fallback
         )
     }
+}
+
+/// Whether a class can be driven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Passability {
+    /// Drivable at the class's cost.
+    Passable,
+    /// Never entered.
+    Impassable,
+    /// Never driven and not filled: impassable unless the user gives such classes a cost.
+    Unknown,
 }
 
 /// Filling settings.
@@ -113,6 +162,7 @@ pub fn fill_column(
         .enumerate()
         .filter_map(|(k, v)| v.map(|(c, _)| (k, c)))
         .collect();
+    let measured = |k: usize| out[k].is_some_and(|(_, p)| p == Provenance::Measured);
     let mut filled = out.clone();
     for k in 0..n {
         if out[k].is_some() {
@@ -121,10 +171,10 @@ pub fn fill_column(
         let left: Vec<&(usize, f64)> = anchors.iter().filter(|a| a.0 < k).collect();
         let right: Vec<&(usize, f64)> = anchors.iter().filter(|a| a.0 > k).collect();
         filled[k] = match (left.last(), right.first()) {
-            (Some(&&(i, a)), Some(&&(j, b))) => {
+            (Some(&&(i, a)), Some(&&(j, b))) => (measured(i) || measured(j)).then(|| {
                 let u = (k - i) as f64 / (j - i) as f64;
-                Some((a + u * (b - a), Provenance::Interpolated))
-            }
+                (a + u * (b - a), Provenance::Interpolated)
+            }),
             _ if rules.extrapolate => {
                 // The two nearest known classes on the side towards the column's data.
                 let two: Option<((usize, f64), (usize, f64))> = if left.len() >= 2 {
@@ -134,11 +184,12 @@ pub fn fill_column(
                 } else {
                     None
                 };
-                two.map(|((i, a), (j, b))| {
-                    let slope = (b - a) / (j as f64 - i as f64);
-                    let v = b + slope * (k as f64 - j as f64);
-                    (v.clamp(0.0, 1.0), Provenance::Extrapolated)
-                })
+                two.filter(|((i, _), (j, _))| measured(*i) || measured(*j))
+                    .map(|((i, a), (j, b))| {
+                        let slope = (b - a) / (j as f64 - i as f64);
+                        let v = b + slope * (k as f64 - j as f64);
+                        (v.clamp(0.0, 1.0), Provenance::Extrapolated)
+                    })
             }
             _ => None,
         };
@@ -211,6 +262,27 @@ mod tests {
         assert!((f[4].0 - 0.65).abs() < 1e-12 && f[4].1 == Provenance::Interpolated);
         // Downhill −3 extrapolates from −2 and −1 (flat line).
         assert!((f[0].0 - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn marks_alone_fill_nothing() {
+        // Attempts failed steep up and steep down, the flat was never driven: unknown, not
+        // drivable at the marks' cost 1.
+        let mut attempted = [false; 7];
+        attempted[0] = true;
+        attempted[6] = true;
+        let f = fill_column(&CLASSES, &[None; 7], &attempted, false, RULES);
+        assert_eq!(f[0], (1.0, Provenance::NotTraversable));
+        assert_eq!(f[3], (1.0, Provenance::Fallback));
+        // Two marks on one side extrapolate nothing either.
+        let mut up = [false; 7];
+        up[5] = true;
+        let g = fill_column(&CLASSES, &[None; 7], &up, false, RULES);
+        assert_eq!(
+            (g[5].1, g[6].1),
+            (Provenance::NotTraversable, Provenance::NotTraversable)
+        );
+        assert_eq!(g[3], (1.0, Provenance::Fallback));
     }
 
     proptest! {

@@ -150,6 +150,8 @@ pub fn read_cost_table_json(path: &Path) -> Result<CostTable> {
 pub fn marker(p: Provenance) -> &'static str {
     match p {
         Provenance::Measured => "",
+        Provenance::Saturated => "s",
+        Provenance::OverLimit => "L",
         Provenance::Interpolated => "i",
         Provenance::Extrapolated => "e",
         Provenance::Fallback => "f",
@@ -199,6 +201,7 @@ pub fn cost_table_markdown(table: &CostTable) -> String {
                 Some(cell) => match cell.provenance {
                     Provenance::Blocked => "B".to_string(),
                     Provenance::NotTraversable => "NT".to_string(),
+                    Provenance::OverLimit => "L".to_string(),
                     Provenance::Measured => format!("{:.2}", cell.cost),
                     p => format!("{:.2} {}", cell.cost, marker(p)),
                 },
@@ -209,8 +212,10 @@ pub fn cost_table_markdown(table: &CostTable) -> String {
         s.push('\n');
     }
     s.push_str(
-        "\nPlain: measured (≥ ε samples). i: interpolated, e: extrapolated, f: fallback, \
-         B: blocked land cover (1), NT: attempted but not traversable (1).\n",
+        "\nPlain: measured (≥ ε samples). s: saturated (measured, F ≥ 1 capped to 1; \
+         drivable), i: interpolated, e: extrapolated, f: fallback (never driven; impassable on \
+         the map unless `map.unknown` gives a cost). Impassable: B blocked land cover, NT \
+         attempted but not traversable, L a feature at or above its safety limit ρ.\n",
     );
     s
 }
@@ -218,8 +223,9 @@ pub fn cost_table_markdown(table: &CostTable) -> String {
 /// A partial table read for filling: known costs and "not traversable" marks.
 #[derive(Debug, Clone, Default)]
 pub struct PartialTable {
-    /// Known costs by (land-cover code, slope class).
-    pub known: BTreeMap<(u8, i32), f64>,
+    /// Known costs by (land-cover code, slope class), with their provenance: measured,
+    /// saturated or over-limit (a row saying so; plain costs are measured).
+    pub known: BTreeMap<(u8, i32), (f64, Provenance)>,
     /// Classes marked "attempted but not traversable".
     pub attempted: BTreeSet<(u8, i32)>,
     /// Land covers named in the file (codes), in first-seen order.
@@ -326,7 +332,9 @@ fn edges_from_columns(
 /// Reads a long-format table (`land_cover`, `slope_class`, `cost`, optional `provenance`).
 /// `land_cover` is a legend abbreviation or code; an empty `cost` is unknown. Cells whose
 /// provenance says they were filled are read as unknown and filled again; `not_traversable`
-/// with an empty cost marks the class as attempted.
+/// (with or without a cost) marks the class as attempted; `saturated` and `over_limit` keep
+/// their cost and provenance (drivable at 1, impassable); `blocked` rows are read as unknown
+/// (blocking is the legend's, and refills the whole column).
 ///
 /// Long: one pass over the rows with a message per column that can be wrong.
 pub fn read_partial(
@@ -403,11 +411,13 @@ pub fn read_partial(
             ));
         }
         let p = prov.as_ref().map(|p| p[r].as_str()).unwrap_or("");
-        let filled_before = Provenance::parse(p).is_some_and(|p| p.is_filled());
-        if costs[r].is_empty() || filled_before {
-            if p == Provenance::NotTraversable.as_str() {
-                out.attempted.insert((lc.code, sc));
-            }
+        let given = Provenance::parse(p);
+        if given == Some(Provenance::NotTraversable) {
+            out.attempted.insert((lc.code, sc));
+            continue;
+        }
+        let read_again = given.is_some_and(|p| p.is_filled() || p == Provenance::Blocked);
+        if costs[r].is_empty() || read_again {
             continue;
         }
         let c: f64 = costs[r].parse().map_err(|_| {
@@ -424,7 +434,11 @@ pub fn read_partial(
                 format!("{c} is outside [0, 1]"),
             ));
         }
-        if out.known.insert((lc.code, sc), c).is_some() {
+        let kind = match given {
+            Some(k @ (Provenance::Saturated | Provenance::OverLimit)) => k,
+            _ => Provenance::Measured,
+        };
+        if out.known.insert((lc.code, sc), (c, kind)).is_some() {
             return Err(Error::input(
                 path,
                 place("slope_class"),

@@ -10,7 +10,7 @@ pub mod truth;
 
 pub use bins::{Bin, Bins, bin_samples};
 pub use cost::CostModel;
-pub use fill::{FillRules, Provenance, fill_column};
+pub use fill::{FillRules, Passability, Provenance, fill_column};
 pub use normalise::{FeatureScale, Scaling};
 
 use crate::config::{Aggregate, FeatureName, LegendEntry};
@@ -92,6 +92,9 @@ pub struct CostTable {
     /// Which slope its classes mean (maps must read the DEM the same way).
     #[serde(default)]
     pub slope_mode: crate::config::SlopeMode,
+    /// The method that built it (`locomap` or `paper`).
+    #[serde(default)]
+    pub method: crate::config::Method,
 }
 
 impl CostTable {
@@ -100,6 +103,12 @@ impl CostTable {
         let lc = self.land_covers.iter().position(|l| l.code == land_cover)?;
         let k = self.slope_classes.iter().position(|&c| c == slope_class)?;
         self.cells.get(lc * self.slope_classes.len() + k)
+    }
+
+    /// Whether a class can be driven; impassable for a land cover the table does not know.
+    pub fn passability(&self, land_cover: u8, slope_class: i32) -> Passability {
+        self.cell(land_cover, slope_class)
+            .map_or(Passability::Impassable, |c| c.provenance.passability())
     }
 
     /// Cost of a class; 1 for a land cover the table does not know.
@@ -190,6 +199,8 @@ pub struct TableInputs<'a> {
     pub config_hash: String,
     /// Which slope the samples were classed by.
     pub slope_mode: crate::config::SlopeMode,
+    /// The method the samples were processed by.
+    pub method: crate::config::Method,
 }
 
 /// Costs the bins with at least ε samples and fills the rest.
@@ -206,18 +217,22 @@ pub fn build_table(
             .iter()
             .map(|&c| bins.cells.get(&(lc.code, c)))
             .collect();
-        let known: Vec<Option<f64>> = bins_here
+        let evaluated: Vec<Option<(f64, Provenance)>> = bins_here
             .iter()
             .map(|b| {
                 b.filter(|b| b.n >= inputs.min_samples)
-                    .map(|b| model.cost(&b.l))
+                    .map(|b| model.evaluate(&b.l))
             })
             .collect();
+        let known: Vec<Option<f64>> = evaluated.iter().map(|e| e.map(|e| e.0)).collect();
         let attempted: Vec<bool> = classes
             .iter()
             .map(|&c| inputs.attempted.contains(&(lc.code, c)))
             .collect();
-        let filled = fill_column(&classes, &known, &attempted, lc.blocked, inputs.rules);
+        let filled = with_measured_kinds(
+            fill_column(&classes, &known, &attempted, lc.blocked, inputs.rules),
+            &evaluated,
+        );
         for (k, &c) in classes.iter().enumerate() {
             let b = bins_here[k];
             cells.push(TableCell {
@@ -246,30 +261,49 @@ pub fn build_table(
         fallback_cost: inputs.rules.fallback_cost,
         config_hash: inputs.config_hash.clone(),
         slope_mode: inputs.slope_mode,
+        method: inputs.method,
     }
 }
 
-/// Fills a hand-edited table: `known` costs per (land cover, class), everything else unknown.
-/// Measured cells keep their cost; the same rules fill the rest.
+/// The filled column with each measured class's own case of Eq. 6 (`evaluated`) as its
+/// provenance: filling sees saturated and over-limit classes as known costs of 1, the map must
+/// tell them apart.
+fn with_measured_kinds(
+    mut filled: Vec<(f64, Provenance)>,
+    evaluated: &[Option<(f64, Provenance)>],
+) -> Vec<(f64, Provenance)> {
+    for (f, e) in filled.iter_mut().zip(evaluated) {
+        if let (Some(e), Provenance::Measured) = (e, f.1) {
+            *f = *e;
+        }
+    }
+    filled
+}
+
+/// Fills a hand-edited table: `known` costs per (land cover, class) with their provenance
+/// (measured, saturated or over-limit), everything else unknown. Known cells keep their cost;
+/// the same rules fill the rest.
 pub fn fill_partial(
     land_covers: &[LandCover],
     slope_edges_deg: &[f64],
-    known: &std::collections::BTreeMap<(u8, i32), f64>,
+    known: &std::collections::BTreeMap<(u8, i32), (f64, Provenance)>,
     attempted: &BTreeSet<(u8, i32)>,
     rules: FillRules,
 ) -> CostTable {
     let classes = crate::terrain::slope_classes(slope_edges_deg);
     let mut cells = Vec::new();
     for lc in land_covers {
-        let k: Vec<Option<f64>> = classes
+        let evaluated: Vec<Option<(f64, Provenance)>> = classes
             .iter()
             .map(|&c| known.get(&(lc.code, c)).copied())
             .collect();
+        let k: Vec<Option<f64>> = evaluated.iter().map(|e| e.map(|e| e.0)).collect();
         let a: Vec<bool> = classes
             .iter()
             .map(|&c| attempted.contains(&(lc.code, c)))
             .collect();
-        let filled = fill_column(&classes, &k, &a, lc.blocked, rules);
+        let filled =
+            with_measured_kinds(fill_column(&classes, &k, &a, lc.blocked, rules), &evaluated);
         for (i, &c) in classes.iter().enumerate() {
             cells.push(TableCell {
                 land_cover: lc.code,
@@ -297,6 +331,7 @@ pub fn fill_partial(
         fallback_cost: rules.fallback_cost,
         config_hash: String::new(),
         slope_mode: crate::config::SlopeMode::AlongHeading,
+        method: crate::config::Method::Locomap,
     }
 }
 

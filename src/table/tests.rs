@@ -152,6 +152,7 @@ fn build_table_costs_sufficient_bins_and_fills_the_rest() {
             attempted: &Default::default(),
             config_hash: String::new(),
             slope_mode: crate::config::SlopeMode::AlongHeading,
+            method: crate::config::Method::Locomap,
         },
     );
     let c0 = t.cell(1, 0).unwrap();

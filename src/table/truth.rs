@@ -123,7 +123,7 @@ pub fn compare_with_truth(table: &CostTable, truth: &Path) -> Result<TruthCompar
             e.len(),
         )
     };
-    let (measured_mae, measured_n) = mae(&|c| c.provenance == Provenance::Measured);
+    let (measured_mae, measured_n) = mae(&|c| c.provenance.is_measured());
     let (filled_mae, filled_n) = mae(&|c| {
         matches!(
             c.provenance,

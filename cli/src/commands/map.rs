@@ -20,9 +20,14 @@ pub struct Args {
     /// Heading layers: 4, 8 or 16.
     #[arg(long, default_value_t = 8)]
     headings: usize,
-    /// Also write a UInt8 copy (cost × 254, 255 = nodata) for costmap-style consumers.
+    /// Also write a UInt8 copy (cost × 253, 254 = impassable, 255 = nodata) for costmap-style
+    /// consumers.
     #[arg(long)]
     uint8: Option<PathBuf>,
+    /// Never-driven classes: `impassable` (marked unknown on the map, priced by `plan
+    /// --unknown`) or a cost in [0, 1] written for them.
+    #[arg(long, default_value = "impassable", value_parser = super::parse_unknown)]
+    unknown: locomap::config::UnknownCost,
     /// Preview PNG (default: the output name with .png).
     #[arg(long)]
     preview: Option<PathBuf>,
@@ -38,6 +43,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         out: &a.out,
         headings: a.headings,
         uint8: a.uint8.as_deref(),
+        unknown: a.unknown,
         preview: &preview,
         progress: Some(&bar),
     })?;
@@ -50,7 +56,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
 
 fn print(out: &Path, s: &locomap::costmap::MapSummary, preview: &Path) {
     println!(
-        "{}: {} heading layers + max_uphill, {} x {} cells of {} m (EPSG:{}), {} nodata cells, mean max_uphill cost {:.3}; preview {}",
+        "{}: {} heading layers + max_uphill, {} x {} cells of {} m (EPSG:{}), {} nodata cells, mean max_uphill cost {:.3}, cell-headings impassable {:.1} %, unknown {:.1} %; preview {}",
         out.display(),
         s.headings,
         s.grid.cols,
@@ -59,6 +65,13 @@ fn print(out: &Path, s: &locomap::costmap::MapSummary, preview: &Path) {
         s.grid.epsg,
         s.nodata_cells,
         s.mean_max_uphill,
+        share(s, s.impassable_cell_headings),
+        share(s, s.unknown_cell_headings),
         preview.display()
     );
+}
+
+/// `n` as a percentage of the map's cell-headings with data.
+fn share(s: &locomap::costmap::MapSummary, n: usize) -> f64 {
+    100.0 * n as f64 / ((s.cells - s.nodata_cells) * s.headings).max(1) as f64
 }

@@ -107,3 +107,9 @@ impl Command {
         }
     }
 }
+
+/// `--unknown`: `impassable` or a cost in [0, 1].
+pub fn parse_unknown(s: &str) -> Result<locomap::config::UnknownCost, String> {
+    locomap::config::UnknownCost::parse(s)
+        .ok_or_else(|| format!("`{s}`: expected `impassable` or a cost in [0, 1]"))
+}

@@ -24,9 +24,13 @@ pub struct Args {
     /// 8 or 16 neighbours (16 adds knight moves).
     #[arg(long, default_value_t = 8)]
     neighbours: usize,
-    /// Cells at or above this cost are never entered.
-    #[arg(long, default_value_t = 1.0)]
-    impassable: f64,
+    /// Also never enter cells at or above this cost (for foreign cost rasters that mark
+    /// impassable ground by a value; a locomap map marks it itself).
+    #[arg(long)]
+    impassable: Option<f64>,
+    /// Never-driven (unknown) cells of a locomap map: `impassable`, or the cost to plan them at.
+    #[arg(long, default_value = "impassable", value_parser = super::parse_unknown)]
+    unknown: locomap::config::UnknownCost,
     /// Extra cost per metre, preferring shorter routes.
     #[arg(long, default_value_t = 0.0)]
     distance_weight: f64,
@@ -71,9 +75,10 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         crs: a.crs.as_deref(),
         options: PlanOptions {
             neighbours: a.neighbours,
-            impassable: a.impassable,
+            impassable: a.impassable.unwrap_or(f64::INFINITY),
             distance_weight: a.distance_weight,
         },
+        unknown: a.unknown,
         snap: a.snap,
         wgs84: a.wgs84.as_deref(),
         out: &a.out,

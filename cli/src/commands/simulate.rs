@@ -17,11 +17,32 @@ pub struct Args {
     /// Skip the full-length Parquet recordings (rasters, samples, truth and experts only).
     #[arg(long)]
     no_recordings: bool,
+    /// GNSS position noise: `correlated` (RTK-like, AR(1) τ = 3 s, the demo's) or `white`
+    /// (σ = 2 cm per fix, which inflates a path-length velocity).
+    #[arg(long, value_enum, default_value = "correlated")]
+    gnss_noise: NoiseArg,
+}
+
+/// `--gnss-noise`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum NoiseArg {
+    Correlated,
+    White,
 }
 
 /// Writes the world and prints what it holds.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
-    let s = locomap_sim::simulate(&a.out, a.seed, !a.no_recordings)?;
+    let s = locomap_sim::simulate_with(
+        &a.out,
+        &locomap_sim::SimOptions {
+            seed: a.seed,
+            full_recordings: !a.no_recordings,
+            gnss_noise: match a.gnss_noise {
+                NoiseArg::Correlated => locomap_sim::GnssNoise::Correlated,
+                NoiseArg::White => locomap_sim::GnssNoise::White,
+            },
+        },
+    )?;
     if !g.quiet {
         print_world(&a.out, &s);
     }
