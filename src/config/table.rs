@@ -217,7 +217,7 @@ impl<'de> Deserialize<'de> for UnknownCost {
         }
         let bad = || {
             serde::de::Error::custom(
-                "expected \"impassable\" or a cost in [0, 1] for never-driven classes",
+                "`unknown` (never-driven classes): expected \"impassable\" or a cost in [0, 1]",
             )
         };
         match Raw::deserialize(d)? {

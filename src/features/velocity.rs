@@ -200,4 +200,34 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn receiver_speed_wins_where_recorded() {
+        let t: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
+        let x: Vec<f64> = t.iter().map(|t| 2.0 * t).collect();
+        let y = vec![0.0; t.len()];
+        let speed = vec![0.5; t.len()];
+        let w = |receiver: Option<&[f64]>| -> f64 {
+            let g = [&t[..], &t[..], &t[..]];
+            let win = Window {
+                gnss_t: &t,
+                x: &x,
+                y: &y,
+                receiver_speed: receiver,
+                imu_t: &t,
+                gyro: g,
+                roll: None,
+                imu_rate_hz: 20.0,
+            };
+            Velocity(VelocityEstimator::Receiver).compute(&win)
+        };
+        assert!(
+            (w(Some(&speed)) - 0.5).abs() < 1e-12,
+            "the receiver's 0.5 m/s"
+        );
+        assert!(
+            (w(None) - 2.0).abs() < 1e-9,
+            "no receiver speed: the line fit's 2 m/s"
+        );
+    }
 }

@@ -135,3 +135,23 @@ fn interventions_are_checked() {
         .to_string();
     assert!(e.contains("row 1") && e.contains("before t_start"), "{e}");
 }
+
+#[test]
+fn receiver_speed_is_read_when_present() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        &dir,
+        "g.csv",
+        "t,lat,lon,alt,speed_mps\n0,47,14,1,1.5\n1,47,14,1,1.5\n1,47,14,1,9\n2,47,14,1,1.25\n",
+    );
+    let g = read_gnss(&p, &ReadOptions::default(), 3.0).unwrap();
+    // The repeated time's row goes, with its speed.
+    assert_eq!(g.speed_mps, Some(vec![1.5, 1.5, 1.25]));
+    let q = write(&dir, "h.csv", "t,lat,lon,alt\n0,47,14,1\n1,47,14,1\n");
+    assert_eq!(
+        read_gnss(&q, &ReadOptions::default(), 3.0)
+            .unwrap()
+            .speed_mps,
+        None
+    );
+}

@@ -53,7 +53,7 @@ pub fn write_routes_png(
             pending.path(),
             (
                 w + panel,
-                h.max(96 + 22 * lines.len() as u32 + 44 + 24 + 130),
+                h.max(96 + 22 * lines.len() as u32 + 44 + 24 + 130 + 30),
             ),
         )
         .into_drawing_area();
@@ -141,6 +141,16 @@ pub fn write_routes_png(
         root.draw_text("cost (background)", &body.color(&BLACK), (x, y))
             .map_err(|e| err(path, e))?;
         super::draw_cost_bar(&root, (x, y + 24), 120, true, path)?;
+        let y = y + 24 + 120 + 12;
+        let c = crate::report::table_png::IMPASSABLE_COLOUR;
+        let m = |v: u8| (v as f64 * 0.45 + 255.0 * 0.55) as u8;
+        root.draw(&Rectangle::new(
+            [(x, y), (x + 24, y + 14)],
+            RGBColor(m(c.0), m(c.1), m(c.2)).filled(),
+        ))
+        .map_err(|e| err(path, e))?;
+        root.draw_text("impassable", &body.color(&BLACK), (x + 32, y))
+            .map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }
     super::compress_png(pending.path(), path)?;
