@@ -68,10 +68,7 @@ impl LayeredMap {
         let ours = metadata_item(path, "LAYOUT")?.is_some_and(|l| l == crate::costmap::LAYOUT);
         let mut layers = Vec::new();
         let mut grid = None;
-        for (k, name) in names.iter().enumerate() {
-            if name == crate::costmap::DISPLAY_BAND {
-                continue;
-            }
+        for (k, name) in heading_bands(path, &names)? {
             let b = read_band::<f32>(path, k + 1)?;
             let nd = b.nodata.map(|v| v as f32);
             let bad = b
@@ -152,6 +149,47 @@ impl LayeredMap {
             .fold(f32::INFINITY, |a, &b| a.min(b))
             .max(0.0) as f64
     }
+}
+
+/// The cost bands of a map as (0-based band index, name), in heading order: the display band
+/// is skipped, bands named by compass point (`N`, `NE`, …) are put in bearing order whatever
+/// their order in the file; a single band, or bands without heading names, are taken in file
+/// order (one band: the same cost in every direction).
+fn heading_bands<'a>(path: &Path, names: &'a [String]) -> Result<Vec<(usize, &'a String)>> {
+    let bands: Vec<(usize, &String)> = names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.as_str() != crate::costmap::DISPLAY_BAND)
+        .collect();
+    let headings = crate::heading::Headings::new(bands.len());
+    let order: Vec<Option<usize>> = bands
+        .iter()
+        .map(|(_, n)| (0..bands.len()).find(|&k| headings.name(k) == **n))
+        .collect();
+    if bands.len() > 1 && order.iter().any(Option::is_some) {
+        if let Some(j) = order.iter().position(Option::is_none) {
+            return Err(Error::input(
+                path,
+                format!("band {} ({})", bands[j].0 + 1, bands[j].1),
+                format!(
+                    "is not a heading of a {}-heading map (expected the names {})",
+                    bands.len(),
+                    (0..bands.len())
+                        .map(|k| headings.name(k))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+        let mut sorted: Vec<(usize, (usize, &String))> =
+            order.iter().map(|k| k.unwrap_or(0)).zip(bands).collect();
+        sorted.sort_by_key(|(k, _)| *k);
+        if sorted.windows(2).any(|w| w[0].0 == w[1].0) {
+            return Err(Error::input(path, "band names", "a heading appears twice"));
+        }
+        return Ok(sorted.into_iter().map(|(_, b)| b).collect());
+    }
+    Ok(bands)
 }
 
 /// Planner settings.

@@ -182,3 +182,57 @@ fn frechet_and_ape_known_answers() {
     // The paper's Table 9, Rovo3, Expert 1: 545.08 against the planned 516.76.
     assert!((ape_pct(545.08, 516.76) - 5.48).abs() < 0.005);
 }
+
+/// Bands are read by name: a map whose heading bands come in another order plans the same.
+#[test]
+fn heading_bands_are_read_by_name() {
+    use crate::io::geotiff::{Band, write_bands};
+    let dir = tempfile::tempdir().unwrap();
+    let g = GridSpec {
+        epsg: 32633,
+        ..grid(3, 3)
+    };
+    let value = |v: f32| vec![v; 9];
+    let (e, n, w, s, up) = (value(0.3), value(0.1), value(0.4), value(0.2), value(0.9));
+    let path = dir.path().join("m.tif");
+    let bands = [
+        ("E", &e),
+        ("max_uphill", &up),
+        ("N", &n),
+        ("W", &w),
+        ("S", &s),
+    ];
+    let bands: Vec<Band<f32>> = bands
+        .iter()
+        .map(|(d, v)| Band {
+            description: d,
+            values: v,
+        })
+        .collect();
+    write_bands(&path, &g, &bands, &Default::default()).unwrap();
+    let map = LayeredMap::read(&path, UnknownCost::Impassable).unwrap();
+    assert_eq!(map.headings, 4);
+    let got: Vec<f32> = (0..4).map(|k| map.cost(k, 4)).collect();
+    assert_eq!(
+        got,
+        [0.1, 0.3, 0.2, 0.4],
+        "N, E, S, W whatever the file order"
+    );
+    // A band that is not a heading of the map is refused, naming it.
+    let odd = dir.path().join("odd.tif");
+    let bands: Vec<Band<f32>> = [("N", &n), ("E", &e), ("uphill", &s), ("W", &w)]
+        .iter()
+        .map(|(d, v)| Band {
+            description: d,
+            values: v,
+        })
+        .collect();
+    write_bands(&odd, &g, &bands, &Default::default()).unwrap();
+    let err = LayeredMap::read(&odd, UnknownCost::Impassable)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("band 3 (uphill)") && err.contains("N, E, S, W"),
+        "{err}"
+    );
+}
