@@ -445,7 +445,7 @@ fn plan_and_compare_on_a_demo_map() {
     assert!(
         summary["length_m"].as_f64().unwrap() > 500.0 && summary["cost"].as_f64().unwrap() > 0.0
     );
-    use locomap::plan::geojson_io::read_line_on;
+    use locomap::plan::paths::read_line_on;
     let grid = locomap::plan::LayeredMap::read(&layers, locomap::config::UnknownCost::Impassable)
         .unwrap()
         .grid;
@@ -506,4 +506,194 @@ fn plan_and_compare_on_a_demo_map() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--to: (0.0, 0.0) is outside the map"));
+}
+
+/// Expert paths from GPX (route and track), KML, GeoPackage and Shapefile, written by GDAL's
+/// own ogr2ogr from the GeoJSON, compare exactly like the GeoJSON; a GPX track of two segments
+/// that join end to end is one path, a MultiLineString whose parts do not join is two; a route
+/// is written as GeoPackage and GPX by extension.
+#[test]
+fn paths_in_any_vector_format_compare_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
+    let ok = |out: std::process::Output| {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    ok(run(&[
+        "map",
+        "--site",
+        "rasters/seetal/site.toml",
+        "--table",
+        "cost_tables/wheeled/cost_table.json",
+        "--out",
+        &d("layers.tif"),
+    ]));
+    for route in ["route.geojson", "route.gpkg", "route.gpx"] {
+        ok(run(&[
+            "plan",
+            "--map",
+            &d("layers.tif"),
+            "--from",
+            "469163,5215971",
+            "--to",
+            "469600,5216300",
+            "--out",
+            &d(route),
+        ]));
+    }
+    let expert = format!("{ROOT}/recordings/wheeled/experts/expert_1.geojson");
+    let ogr = |args: &[&str]| {
+        let out = std::process::Command::new("ogr2ogr")
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "ogr2ogr {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    ogr(&[
+        "-f",
+        "GPX",
+        &d("rte.gpx"),
+        &expert,
+        "-t_srs",
+        "EPSG:4326",
+        "-dsco",
+        "GPX_USE_EXTENSIONS=YES",
+    ]);
+    ogr(&[
+        "-f",
+        "GPX",
+        &d("trk.gpx"),
+        &expert,
+        "-t_srs",
+        "EPSG:4326",
+        "-lco",
+        "FORCE_GPX_TRACK=YES",
+        "-dsco",
+        "GPX_USE_EXTENSIONS=YES",
+    ]);
+    ogr(&["-f", "KML", &d("expert.kml"), &expert]);
+    ogr(&["-f", "GPKG", &d("expert.gpkg"), &expert]);
+    ogr(&["-f", "ESRI Shapefile", &d("expert.shp"), &expert]);
+    // The same path as a MultiLineString of two parts sharing a vertex, and of two that do not.
+    let raw: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&expert).unwrap()).unwrap();
+    let coords = raw["features"][0]["geometry"]["coordinates"]
+        .as_array()
+        .unwrap()
+        .clone();
+    let half = coords.len() / 2;
+    let multi = |a: &[serde_json::Value], b: &[serde_json::Value]| {
+        serde_json::json!({
+            "type": "FeatureCollection",
+            "crs": raw["crs"],
+            "features": [{"type": "Feature", "properties": {},
+                "geometry": {"type": "MultiLineString", "coordinates": [a, b]}}]
+        })
+        .to_string()
+    };
+    std::fs::write(
+        d("joined.geojson"),
+        multi(&coords[..=half], &coords[half..]),
+    )
+    .unwrap();
+    std::fs::write(
+        d("apart.geojson"),
+        multi(&coords[..half], &coords[half + 1..]),
+    )
+    .unwrap();
+    ogr(&[
+        "-f",
+        "GPX",
+        &d("segments.gpx"),
+        &d("joined.geojson"),
+        "-t_srs",
+        "EPSG:4326",
+        "-lco",
+        "FORCE_GPX_TRACK=YES",
+    ]);
+    let files = [
+        &expert,
+        &d("rte.gpx"),
+        &d("trk.gpx"),
+        &d("expert.kml"),
+        &d("expert.gpkg"),
+        &d("expert.shp"),
+        &d("joined.geojson"),
+        &d("segments.gpx"),
+        &d("apart.geojson"),
+    ];
+    let (layers, planned_gpkg, csv_out) = (d("layers.tif"), d("route.gpkg"), d("routes.csv"));
+    let mut args = vec![
+        "compare",
+        "--map",
+        &layers,
+        "--planned",
+        &planned_gpkg,
+        "--experts",
+    ];
+    args.extend(files.iter().map(|s| s.as_str()));
+    args.extend(["--out", &csv_out]);
+    let stdout = ok(run(&args));
+    assert!(stdout.contains("apart.geojson: holds 2 paths"), "{stdout}");
+    assert!(
+        stdout.contains("joined.geojson: 2 parts joined end to end"),
+        "{stdout}"
+    );
+    let text = std::fs::read_to_string(&csv_out).unwrap();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let num = |r: &[String], k: usize| r[k].parse::<f64>().unwrap();
+    // Row 0 is the planned route (read back from the GeoPackage), row 1 the GeoJSON expert.
+    let reference = &rows[1];
+    for r in &rows[2..9] {
+        for (k, what) in [(1, "length"), (2, "cost"), (3, "Fréchet")] {
+            assert!(
+                (num(r, k) - num(reference, k)).abs() <= 0.1,
+                "{} {what}: {} vs GeoJSON {}",
+                r[0],
+                r[k],
+                reference[k]
+            );
+        }
+    }
+    assert_eq!(
+        rows.len(),
+        11,
+        "planned, 8 single paths, 2 from apart.geojson: {text}"
+    );
+    assert!(
+        rows[9][0].contains("part 1 of 2") && rows[10][0].contains("part 2 of 2"),
+        "{text}"
+    );
+    // The GPX and GeoPackage routes are the GeoJSON route.
+    let grid = locomap::plan::LayeredMap::read(
+        &dir.path().join("layers.tif"),
+        locomap::config::UnknownCost::Impassable,
+    )
+    .unwrap()
+    .grid;
+    let read = |f: &str| locomap::plan::paths::read_line_on(&dir.path().join(f), &grid).unwrap();
+    let (a, b, c) = (read("route.geojson"), read("route.gpkg"), read("route.gpx"));
+    assert_eq!(a.points.len(), b.points.len());
+    for ((p, q), r) in a.points.iter().zip(&b.points).zip(&c.points) {
+        assert!((p.0 - q.0).abs() < 0.01 && (p.1 - q.1).abs() < 0.01);
+        assert!(
+            (p.0 - r.0).abs() < 0.05 && (p.1 - r.1).abs() < 0.05,
+            "GPX {r:?} vs {p:?}"
+        );
+    }
+    assert_eq!(c.reprojected_from, Some(4326));
 }

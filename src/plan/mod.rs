@@ -14,6 +14,7 @@
 pub mod compare;
 mod endpoint;
 pub mod geojson_io;
+pub mod paths;
 
 pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, resolve_endpoint};
 

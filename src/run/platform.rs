@@ -295,19 +295,20 @@ fn read_experts(
     let mut experts = Vec::new();
     for e in paths {
         let path = run.resolve(e);
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let line = geojson_io::read_line_on(&path, &map.grid)?;
-        if let Some(from) = line.reprojected_from {
+        let lines = plan::paths::read_paths_on(&path, &map.grid)?;
+        if let Some(from) = lines[0].reprojected_from {
             log(format!(
                 "{}: reprojected from EPSG:{from} to EPSG:{}",
                 path.display(),
                 map.grid.epsg
             ));
         }
-        experts.push((name, line.points));
+        if lines.len() > 1 {
+            log(format!("{}: {} paths", path.display(), lines.len()));
+        } else if let Some(n) = &lines[0].note {
+            log(format!("{}: {n}", path.display()));
+        }
+        experts.extend(lines.into_iter().map(|l| (l.name, l.points)));
     }
     Ok(experts)
 }

@@ -7,7 +7,7 @@ use crate::costmap::MapSummary;
 use crate::error::{Error, Result};
 use crate::io::geotiff::GridSpec;
 use crate::pipeline::{self, PlatformTable, RecordingSamples, Validation};
-use crate::plan::{self, LayeredMap, PlanOptions, Route, compare, geojson_io};
+use crate::plan::{self, LayeredMap, PlanOptions, Route, compare};
 use crate::recording::ReadOptions;
 use crate::table::{self, CostTable, FillRules, LandCover};
 use indicatif::ProgressBar;
@@ -290,10 +290,10 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         ("neighbours", serde_json::json!(opts.neighbours)),
         ("map", serde_json::json!(job.map.display().to_string())),
     ]);
-    geojson_io::write_line(job.out, g.epsg, &line, &properties)?;
+    plan::paths::write_route(job.out, g.epsg, &line, &properties)?;
     if let Some(w) = job.wgs84 {
         let ll = crate::geo_crs::to_wgs84(g.epsg, &line).map_err(|e| Error::gdal(w, e))?;
-        geojson_io::write_line(w, 4326, &ll, &properties)?;
+        plan::paths::write_route(w, 4326, &ll, &properties)?;
     }
     Ok(PlanReport {
         route,
@@ -308,6 +308,8 @@ pub struct CompareReport {
     pub rows: Vec<compare::PathRow>,
     /// Paths that came in another CRS and were reprojected: (file, its EPSG).
     pub reprojected: Vec<(PathBuf, u32)>,
+    /// How files were read: "holds 3 paths", "2 parts joined end to end" (file, what).
+    pub notes: Vec<(PathBuf, String)>,
     /// The map's EPSG (what they were reprojected to).
     pub map_epsg: u32,
 }
@@ -331,22 +333,23 @@ pub fn compare(
     }
     // Never-driven cells count like impassable ones (cost 1, and counted) on the paths.
     let map = LayeredMap::read(map_path, UnknownCost::Impassable)?;
-    let mut reprojected = Vec::new();
-    let mut read = |path: &Path| -> Result<Vec<(f64, f64)>> {
-        let line = geojson_io::read_line_on(path, &map.grid)?;
-        if let Some(from) = line.reprojected_from {
+    let (mut reprojected, mut notes) = (Vec::new(), Vec::new());
+    let mut read = |path: &Path| -> Result<Vec<plan::paths::MapPath>> {
+        let paths = plan::paths::read_paths_on(path, &map.grid)?;
+        if let Some(from) = paths[0].reprojected_from {
             reprojected.push((path.to_path_buf(), from));
         }
-        Ok(line.points)
+        if paths.len() > 1 {
+            notes.push((path.to_path_buf(), format!("holds {} paths", paths.len())));
+        } else if let Some(n) = &paths[0].note {
+            notes.push((path.to_path_buf(), n.clone()));
+        }
+        Ok(paths)
     };
-    let p = read(planned)?;
+    let p = read(planned)?.swap_remove(0).points;
     let mut lines = Vec::new();
     for e in experts {
-        let name = e
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        lines.push((name, read(e)?));
+        lines.extend(read(e)?.into_iter().map(|m| (m.name, m.points)));
     }
     let rows = compare::compare_paths(&map, &p, &lines, spacing);
     compare::write_rows(out, &rows)?;
@@ -362,6 +365,7 @@ pub fn compare(
     Ok(CompareReport {
         rows,
         reprojected,
+        notes,
         map_epsg: map.grid.epsg,
     })
 }

@@ -10,10 +10,11 @@ pub struct Args {
     /// Layered map the costs are read from.
     #[arg(long)]
     map: PathBuf,
-    /// Planned route (GeoJSON LineString).
+    /// Planned route (its first path; GeoJSON, GeoPackage, GPX, … as `plan` writes them).
     #[arg(long)]
     planned: PathBuf,
-    /// Expert paths (GeoJSON LineStrings).
+    /// Expert paths in any vector format GDAL reads (GeoJSON, GPX, KML, GeoPackage,
+    /// Shapefile, …); a file may hold several.
     #[arg(long, num_args = 1.., required = true)]
     experts: Vec<PathBuf>,
     /// Resampling spacing for the Fréchet distance [m].
@@ -44,6 +45,9 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
                 path.display(),
                 r.map_epsg
             );
+        }
+        for (path, what) in &r.notes {
+            println!("{}: {what}", path.display());
         }
         for row in &r.rows {
             println!(

@@ -44,7 +44,8 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
-    /// Output GeoJSON (LineString in the map's CRS).
+    /// Output route by extension: .geojson (LineString in the map's CRS), .gpkg (layer
+    /// `route`), .gpx (a route in WGS84).
     #[arg(long)]
     out: PathBuf,
 }
