@@ -38,6 +38,29 @@ pub struct RecordingSamples {
     pub epsg: u32,
 }
 
+/// Refuses an IMU whose nominal rate cannot resolve the SAL band: below twice the band's upper
+/// edge (Nyquist), the band's upper part is not in the spectrum at all and SAL measures whatever
+/// is left. Only when smoothness is computed by SAL (SPARC picks its own cut-off).
+pub fn check_imu_rate(imu: &recording::Imu, cfg: &crate::config::FeatureConfig) -> Result<()> {
+    let rate = 1.0 / imu.stats.period_s;
+    let [lo, hi] = cfg.sal_band_hz;
+    let sal = cfg.enabled.contains(&FeatureName::Smoothness)
+        && cfg.smoothness_method == SmoothnessMethod::Sal;
+    if sal && rate < 2.0 * hi {
+        return Err(crate::Error::input(
+            &imu.path,
+            "column `t`",
+            format!(
+                "the IMU runs at {rate:.1} Hz (median step {:.4} s), too slow for the SAL band                  {lo}–{hi} Hz: it needs at least {:.0} Hz (twice the band's upper edge). Record                  faster, or set features.sal_band_hz below {:.1} Hz in the platform config",
+                imu.stats.period_s,
+                2.0 * hi,
+                rate / 2.0
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Reads one recording, projects it into `epsg` (without one: the UTM zone of its first fix),
 /// extracts features and masks interventions.
 pub fn recording_samples(
@@ -49,6 +72,7 @@ pub fn recording_samples(
     let gap = platform.window.gap_periods;
     let gnss = recording::read_gnss(files.gnss, &files.options, gap)?;
     let imu = recording::read_imu(files.imu, &files.options, gap)?;
+    check_imu_rate(&imu, &platform.features)?;
     recording::check_overlap(&gnss, &imu)?;
     let epsg = epsg.unwrap_or_else(|| crate::geo_crs::utm_epsg(gnss.lon[0], gnss.lat[0]));
     let track = Track::from_gnss(&gnss, epsg)?;
