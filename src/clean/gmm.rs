@@ -34,6 +34,13 @@ pub struct GaussianMixture {
     pub scaling: Vec<(f64, f64)>,
 }
 
+impl Component {
+    /// The covariance Σ = L Lᵀ.
+    pub fn covariance(&self) -> DMatrix<f64> {
+        &self.chol_l * self.chol_l.transpose()
+    }
+}
+
 impl GaussianMixture {
     /// Mixture density of a raw feature vector (in z units when fitted z-scored).
     pub fn density(&self, raw: &[f64]) -> f64 {

@@ -152,3 +152,107 @@ fn interventions_mask_overlapping_windows() {
     );
     assert_eq!(other, s);
 }
+
+/// Closed-form oracles for the mixture, not sharing its code: with one component EM's answer is
+/// the sample mean and (biased) covariance, so the density must equal the bivariate normal pdf
+/// written out here; with two well-separated components the means, covariances and weights of
+/// the generating mixture come back.
+#[test]
+fn mixture_density_is_the_closed_form_bivariate_normal() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    let g = Normal::new(0.0, 1.0).unwrap();
+    // x = 1 + 0.3 e1, y = −2 + 0.2 (0.6 e1 + 0.8 e2): correlated, ρ = 0.6.
+    let rows: Vec<Vec<f64>> = (0..5_000)
+        .map(|_| {
+            let (a, b) = (g.sample(&mut rng), g.sample(&mut rng));
+            vec![1.0 + 0.3 * a, -2.0 + 0.2 * (0.6 * a + 0.8 * b)]
+        })
+        .collect();
+    let cfg = GmmConfig {
+        zscore: false,
+        ..Default::default()
+    };
+    let m = fit_mixture(&rows, &["a", "b"], &cfg).unwrap();
+    let n = rows.len() as f64;
+    let (mx, my) = (
+        rows.iter().map(|r| r[0]).sum::<f64>() / n,
+        rows.iter().map(|r| r[1]).sum::<f64>() / n,
+    );
+    let c = |i: usize, j: usize, mi: f64, mj: f64| {
+        rows.iter().map(|r| (r[i] - mi) * (r[j] - mj)).sum::<f64>() / n
+    };
+    // linfa regularises the covariance by 1e-6 on the diagonal.
+    let (sxx, syy, sxy) = (
+        c(0, 0, mx, mx) + 1e-6,
+        c(1, 1, my, my) + 1e-6,
+        c(0, 1, mx, my),
+    );
+    let pdf = |x: f64, y: f64| {
+        let det = sxx * syy - sxy * sxy;
+        let (dx, dy) = (x - mx, y - my);
+        let q = (syy * dx * dx - 2.0 * sxy * dx * dy + sxx * dy * dy) / det;
+        (-0.5 * q).exp() / (std::f64::consts::TAU * det.sqrt())
+    };
+    for (x, y) in [
+        (1.0, -2.0),
+        (1.3, -1.9),
+        (0.5, -2.3),
+        (1.6, -2.4),
+        (2.0, -1.0),
+    ] {
+        let (got, want) = (m.density(&[x, y]), pdf(x, y));
+        // Observed agreement ~1e-9 relative (EM's convergence); tolerance 1e-6.
+        assert!(
+            (got / want - 1.0).abs() < 1e-6,
+            "({x}, {y}): mixture {got} vs closed form {want}"
+        );
+    }
+    // Two components: 30 % at (0, 0) with sd (0.1, 0.2), 70 % at (3, 1) with sd (0.3, 0.1).
+    let rows: Vec<Vec<f64>> = (0..6_000)
+        .map(|i| {
+            let (a, b) = (g.sample(&mut rng), g.sample(&mut rng));
+            if i % 10 < 3 {
+                vec![0.1 * a, 0.2 * b]
+            } else {
+                vec![3.0 + 0.3 * a, 1.0 + 0.1 * b]
+            }
+        })
+        .collect();
+    let m = fit_mixture(
+        &rows,
+        &["a", "b"],
+        &GmmConfig {
+            components: 2,
+            zscore: false,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut comps: Vec<&gmm::Component> = m.components.iter().collect();
+    comps.sort_by(|a, b| a.mean[0].total_cmp(&b.mean[0]));
+    let truth = [(0.3, [0.0, 0.0], [0.1, 0.2]), (0.7, [3.0, 1.0], [0.3, 0.1])];
+    for (c, (w, mean, sd)) in comps.iter().zip(truth) {
+        let cov = c.covariance();
+        // Sampling error at n ≈ 1 800–4 200: mean ± 3 sd/√n < 0.02, sd within ~5 %.
+        assert!((c.weight - w).abs() < 0.02, "weight {} vs {w}", c.weight);
+        for k in 0..2 {
+            assert!(
+                (c.mean[k] - mean[k]).abs() < 0.02,
+                "mean {} vs {}",
+                c.mean[k],
+                mean[k]
+            );
+            assert!(
+                (cov[(k, k)].sqrt() / sd[k] - 1.0).abs() < 0.05,
+                "sd {} vs {}",
+                cov[(k, k)].sqrt(),
+                sd[k]
+            );
+        }
+        assert!(
+            cov[(0, 1)].abs() < 0.003,
+            "independent axes: {}",
+            cov[(0, 1)]
+        );
+    }
+}

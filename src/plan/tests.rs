@@ -236,3 +236,144 @@ fn heading_bands_are_read_by_name() {
         "{err}"
     );
 }
+
+/// On a 500 × 500 map (250 000 cells, so the radix heap's f32 keys are exercised), A*'s cost
+/// equals an independent Dijkstra (pathfinding) over the same step costs, and the returned path
+/// re-costed here step by step from the stored cell costs (not through `step_cost`) equals
+/// `route.cost` to 1e-9 relative.
+#[test]
+fn astar_on_a_large_map_is_optimal_and_its_cost_adds_up() {
+    let (cols, rows) = (500usize, 500usize);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+    let layers: Vec<Vec<f32>> = (0..8)
+        .map(|_| {
+            (0..cols * rows)
+                .map(|_| {
+                    let u: f64 = rng.gen_range(0.0..1.0);
+                    if u < 0.05 {
+                        f32::INFINITY
+                    } else if u < 0.07 {
+                        f32::NAN
+                    } else {
+                        // Close to the minimum, so the heuristic is tight and an
+                        // inadmissible one (e.g. × 1.5) shows.
+                        rng.gen_range(0.5..1.0) as f32
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let map = LayeredMap::from_layers(grid(cols, rows), layers);
+    let opts = PlanOptions::default();
+    let (s, g) = (3 * cols + 4, (rows - 5) * cols + cols - 7);
+    let route = astar(&map, s, g, &opts).expect("a route across the map");
+    // Re-cost: step a → b in the layer of its heading, dist · (C(a) + C(b)) / 2.
+    let mut total = 0.0;
+    for w in route.cells.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (dc, dr) = (
+            (b % cols) as i32 - (a % cols) as i32,
+            (b / cols) as i32 - (a / cols) as i32,
+        );
+        assert!(
+            dc.abs() <= 1 && dr.abs() <= 1 && (dc, dr) != (0, 0),
+            "a king move"
+        );
+        let k = crate::heading::Headings::new(8).layer_of(dc as f64, -dr as f64);
+        let (ca, cb) = (map.cost(k, a) as f64, map.cost(k, b) as f64);
+        assert!(
+            ca.is_finite() && cb.is_finite(),
+            "never through impassable or nodata"
+        );
+        total += ((dc * dc + dr * dr) as f64).sqrt() * map.grid.cell_m * (ca + cb) / 2.0;
+    }
+    assert!(
+        (total / route.cost - 1.0).abs() < 1e-9,
+        "re-costed {total} vs route.cost {}",
+        route.cost
+    );
+    let oracle = pathfinding::prelude::dijkstra(
+        &s,
+        |&a| {
+            MOVES16[..8]
+                .iter()
+                .filter_map(|&(dc, dr)| {
+                    let c = step_cost(&map, a, dc, dr, &opts)?;
+                    let b = ((a / cols) as i32 + dr) as usize * cols
+                        + ((a % cols) as i32 + dc) as usize;
+                    Some((b, (c * 1e9).round() as u64))
+                })
+                .collect::<Vec<_>>()
+        },
+        |&a| a == g,
+    )
+    .expect("Dijkstra finds it too");
+    let best = oracle.1 as f64 / 1e9;
+    // The f32 keys order the search only: A* may be at most their rounding (6e-8) above optimal;
+    // observed equal to 1e-12.
+    assert!(
+        route.cost >= best - 1e-6 && route.cost <= best * (1.0 + 1e-7),
+        "A* {} vs Dijkstra {best}",
+        route.cost
+    );
+}
+
+/// The discrete Fréchet distance by the textbook dynamic programme (Eiter & Mannila 1994),
+/// written out here: ca[i][j] = max(d(a_i, b_j), min(ca[i−1][j], ca[i−1][j−1], ca[i][j−1])).
+fn frechet_dp(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
+    let d = |i: usize, j: usize| (a[i].0 - b[j].0).hypot(a[i].1 - b[j].1);
+    let mut ca = vec![vec![0.0f64; b.len()]; a.len()];
+    for i in 0..a.len() {
+        for j in 0..b.len() {
+            let prev = match (i, j) {
+                (0, 0) => 0.0,
+                (0, _) => ca[0][j - 1],
+                (_, 0) => ca[i - 1][0],
+                _ => ca[i - 1][j].min(ca[i - 1][j - 1]).min(ca[i][j - 1]),
+            };
+            ca[i][j] = d(i, j).max(prev);
+        }
+    }
+    ca[a.len() - 1][b.len() - 1]
+}
+
+/// `frechet_m` equals the DP oracle on random polylines (resampled alike), a path against its
+/// reverse included, and resampling keeps the spacing and both ends.
+#[test]
+fn frechet_matches_a_dynamic_programming_oracle() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(31);
+    let mut line = |n: usize| -> Vec<(f64, f64)> {
+        let (mut x, mut y) = (rng.gen_range(0.0..50.0), rng.gen_range(0.0..50.0));
+        (0..n)
+            .map(|_| {
+                x += rng.gen_range(-8.0..12.0);
+                y += rng.gen_range(-8.0..12.0);
+                (x, y)
+            })
+            .collect()
+    };
+    for case in 0..40 {
+        let a = line(2 + case % 7);
+        let b = if case % 5 == 0 {
+            a.iter().rev().copied().collect()
+        } else {
+            line(2 + (case * 3) % 9)
+        };
+        let spacing = [1.0, 2.5, 0.7][case % 3];
+        let (ra, rb) = (resample(&a, spacing), resample(&b, spacing));
+        let (got, want) = (frechet_m(&a, &b, spacing), frechet_dp(&ra, &rb));
+        assert!((got - want).abs() < 1e-9, "case {case}: {got} vs DP {want}");
+        if case % 5 == 0 {
+            // Walking a path against its reverse, both ends must be held apart at some moment.
+            let ends = (a[0].0 - a[a.len() - 1].0).hypot(a[0].1 - a[a.len() - 1].1);
+            assert!(got >= ends - 1e-9, "case {case}: {got} < end gap {ends}");
+        }
+        for w in ra.windows(2).take(ra.len().saturating_sub(2)) {
+            let step = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+            // Along a straight piece the step is the spacing; across a vertex the chord is
+            // shorter, never longer.
+            assert!(step <= spacing + 1e-9, "case {case}: resampled step {step}");
+        }
+        assert_eq!((ra[0], *ra.last().unwrap()), (a[0], *a.last().unwrap()));
+    }
+}
