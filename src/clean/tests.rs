@@ -256,3 +256,23 @@ fn mixture_density_is_the_closed_form_bivariate_normal() {
         );
     }
 }
+
+/// A platform limited to 2 m/s: samples faster than 1.25 × 2 = 2.5 m/s are implausible (2.5
+/// itself is not), a sample dropped earlier keeps its first reason and is not counted.
+#[test]
+fn implausible_speed_marks_only_what_exceeds_the_margin() {
+    let speeds = [1.0, 2.4, 2.5, 2.500_001, 3.0, 9.0];
+    let mut s: Vec<Sample> = speeds
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| sample(i as f64, v, -2.0, 0.02))
+        .collect();
+    s[5].drop_for(DropReason::Gap);
+    assert_eq!(mask_implausible_speed(&mut s, 2.0), 2);
+    let reasons: Vec<Option<DropReason>> = s.iter().map(|x| x.dropped).collect();
+    use DropReason::{Gap, ImplausibleSpeed as Fast};
+    assert_eq!(
+        reasons,
+        [None, None, None, Some(Fast), Some(Fast), Some(Gap)]
+    );
+}

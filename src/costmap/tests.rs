@@ -221,3 +221,109 @@ fn passability_is_the_class_property_not_cost_1() {
         [0, MAX_COST_U8, IMPASSABLE_U8, IMPASSABLE_U8, NODATA_U8]
     );
 }
+
+/// `CostLookup` (tangents against precomputed edge tangents) agrees with the class found the
+/// slow way, `slope_class` of the directional slope in degrees (atan written out here), on
+/// random gradients for 4, 8 and 16 headings.
+#[test]
+fn lookup_agrees_with_the_class_of_the_directional_slope() {
+    use rand::{Rng, SeedableRng};
+    let dir = tempfile::tempdir().unwrap();
+    let (_, _, t) = world(dir.path());
+    let l = CostLookup::new(&t, UnknownCost::Impassable);
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(41);
+    for n in [4usize, 8, 16] {
+        for _ in 0..5_000 {
+            let (gx, gy): (f64, f64) = (rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5));
+            let k = rng.gen_range(0..n);
+            let h = (360.0 * k as f64 / n as f64).to_radians();
+            let tan = gx * h.sin() + gy * h.cos();
+            let deg = tan.atan().to_degrees();
+            let class = crate::terrain::slope_class(deg, &t.slope_edges_deg);
+            let want = t.cost(1, class) as f32;
+            // Within 1e-9° of an edge the two roundings may disagree; skip those.
+            if t.slope_edges_deg.iter().any(|e| (e - deg).abs() < 1e-9) {
+                continue;
+            }
+            assert_eq!(l.cost(1, tan), want, "{n} headings, {deg}° → class {class}");
+        }
+    }
+}
+
+/// On a rough DEM spanning several 256-cell blocks, cells on both sides of the block
+/// boundaries get the cost of the Horn gradient computed here from their 3×3 window.
+#[test]
+fn cells_on_block_boundaries_match_an_independent_horn() {
+    use rand::{Rng, SeedableRng};
+    let dir = tempfile::tempdir().unwrap();
+    let (_, lp, t) = world(dir.path());
+    let g = crate::io::geotiff::read_band::<u8>(&lp, 1).unwrap().grid;
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(43);
+    let dem: Vec<f32> = (0..g.cols * g.rows)
+        .map(|_| rng.gen_range(0.0..1.5f32))
+        .collect();
+    let dp = dir.path().join("rough.tif");
+    write_bands(
+        &dp,
+        &g,
+        &[Band {
+            description: "z",
+            values: &dem,
+        }],
+        &WriteOptions {
+            nodata: Some(NODATA as f64),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let out = dir.path().join("layers.tif");
+    write_layers(
+        &dp,
+        &lp,
+        &[2],
+        &t,
+        &out,
+        &MapOptions {
+            headings: 8,
+            uint8: None,
+            unknown: UnknownCost::Impassable,
+            preview: false,
+            progress: None,
+        },
+    )
+    .unwrap();
+    let bands: Vec<Vec<f32>> = (1..=8)
+        .map(|b| read_band::<f32>(&out, b).unwrap().values)
+        .collect();
+    let z = |c: usize, r: usize| dem[r * g.cols + c] as f64;
+    let mut checked = 0;
+    for r in [1, 100, 254, 255, 256, 257, 298] {
+        for c in [1, 254, 255, 256, 257, 298] {
+            // a b c / d e f / g h i, the top row to the north.
+            let (a, b, cc) = (z(c - 1, r - 1), z(c, r - 1), z(c + 1, r - 1));
+            let (d, f) = (z(c - 1, r), z(c + 1, r));
+            let (gg, h, i) = (z(c - 1, r + 1), z(c, r + 1), z(c + 1, r + 1));
+            let dzdx = ((cc + 2.0 * f + i) - (a + 2.0 * d + gg)) / (8.0 * g.cell_m);
+            let dzdy = ((a + 2.0 * b + cc) - (gg + 2.0 * h + i)) / (8.0 * g.cell_m);
+            for (k, band) in bands.iter().enumerate() {
+                let hd = (45.0 * k as f64).to_radians();
+                let deg = (dzdx * hd.sin() + dzdy * hd.cos()).atan().to_degrees();
+                if t.slope_edges_deg.iter().any(|e| (e - deg).abs() < 1e-3) {
+                    continue; // f32 DEM: too close to an edge to tell
+                }
+                let want = if c >= 300 {
+                    IMPASSABLE // the lake
+                } else {
+                    t.cost(1, crate::terrain::slope_class(deg, &t.slope_edges_deg)) as f32
+                };
+                assert_eq!(
+                    band[r * g.cols + c],
+                    want,
+                    "cell ({c}, {r}) heading {k}: {deg}°"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 300, "{checked} cell-headings checked");
+}

@@ -112,3 +112,88 @@ fn segments_at_cost_1_on_both_sides_are_counted() {
     assert!((c.vs_predicted - 2.5 / 15.0).abs() < 1e-12);
     assert!(combined(&[]).vs_predicted.is_nan());
 }
+
+/// Eq. 9 on a hand-computed segment: three samples 0, 3 and 7 m along a line, velocity 1.0,
+/// 0.5 and 1.5 m/s scaled over [0, 2] (inverted: L = 0.5, 0.75, 0.25), cost = L (w = 1), the
+/// table's class at 0.6. C_a = 0·0.5 + 3·0.75 + 4·0.25 = 3.25, C_p = 0.6·7 = 4.2, errors
+/// 0.95 / 4.2 = 22.619 % vs C_p and 0.95 / 3.25 = 29.231 % vs C_a.
+#[test]
+fn scoring_matches_a_hand_computed_segment() {
+    use crate::config::{FeatureName, ValidationConfig};
+    use crate::sample::{Sample, TerrainClass};
+    use crate::table::{CostModel, FeatureScale, FillRules, LandCover, Provenance, Scaling};
+    let sample = |x: f64, v: f64| Sample {
+        recording: 0,
+        t: x,
+        x,
+        y: 0.0,
+        heading_deg: 90.0,
+        values: [v, f64::NAN, f64::NAN],
+        dropped: None,
+        terrain: Some(TerrainClass {
+            land_cover: 1,
+            slope_deg: 0.0,
+            slope_class: 0,
+        }),
+        ends: [(x, 0.0); 2],
+    };
+    let samples = vec![sample(0.0, 1.0), sample(3.0, 0.5), sample(7.0, 1.5)];
+    let lcs = [LandCover {
+        code: 1,
+        abbr: "M".into(),
+        name: "meadow".into(),
+        blocked: false,
+    }];
+    let known = [((1u8, 0i32), (0.6, Provenance::Measured))]
+        .into_iter()
+        .collect();
+    let mut table = crate::table::fill_partial(
+        &lcs,
+        &crate::config::paper::slope_edges_deg(),
+        &known,
+        &Default::default(),
+        FillRules {
+            extrapolate: false,
+            fallback_cost: 1.0,
+        },
+    );
+    table.scaling = Some(Scaling {
+        features: vec![FeatureScale {
+            feature: FeatureName::Velocity,
+            min: 0.0,
+            max: 2.0,
+            inverted: true,
+        }],
+    });
+    table.model = Some(CostModel {
+        profile: "v".into(),
+        features: vec![FeatureName::Velocity],
+        weights: vec![1.0],
+        limits: vec![None],
+    });
+    let h = HoldOut {
+        segments: vec![Segment {
+            description: 0,
+            samples: vec![0, 1, 2],
+            length_m: 7.0,
+        }],
+        unmatched: Vec::new(),
+    };
+    let cfg = ValidationConfig {
+        segments: vec![crate::config::SegmentDescription {
+            description: "M, no slope".into(),
+            land_covers: vec!["M".into()],
+            slope: crate::config::SlopeSign::None,
+            min_classes: 1,
+        }],
+        ..Default::default()
+    };
+    let s = &score(&samples, &h, &table, &cfg)[0];
+    assert_eq!(s.description, "M, no slope");
+    assert!((s.actual - 3.25).abs() < 1e-12, "C_a {}", s.actual);
+    assert!((s.predicted - 4.2).abs() < 1e-12, "C_p {}", s.predicted);
+    assert!((100.0 * s.error_vs_predicted() - 22.619).abs() < 1e-3);
+    assert!((100.0 * s.error_vs_actual() - 29.231).abs() < 1e-3);
+    let along: Vec<f64> = s.profile.iter().map(|p| p.along_m).collect();
+    assert_eq!(along, [0.0, 3.0, 7.0]);
+}
