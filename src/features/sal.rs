@@ -159,4 +159,44 @@ mod tests {
             -1.0
         );
     }
+
+    /// Against an independent numpy implementation (`scripts/sal_reference.py`, committed with
+    /// its output): white noise, a chirp, two tones and IMU-like windows at 100, 200 and 400 Hz,
+    /// even and odd lengths, two SAL bands and two SPARC settings. Observed agreement ~1e-13;
+    /// tolerance 1e-9.
+    #[test]
+    fn matches_the_numpy_reference() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/sal_reference.json"
+        );
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let cases = doc["cases"].as_array().unwrap();
+        assert_eq!(cases.len(), 24);
+        let mut s = SpectralArcLength::new(4);
+        let mut worst = 0.0f64;
+        for c in cases {
+            let name = c["name"].as_str().unwrap();
+            let fs = c["fs_hz"].as_f64().unwrap();
+            let x: Vec<f64> = c["signal"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            let got = [
+                ("sal_20_35", s.sal(&x, fs, [20.0, 35.0])),
+                ("sal_10_45", s.sal(&x, fs, [10.0, 45.0])),
+                ("sparc_10_005", s.sparc(&x, fs, 10.0, 0.05)),
+                ("sparc_40_01", s.sparc(&x, fs, 40.0, 0.1)),
+            ];
+            for (key, v) in got {
+                let want = c[key].as_f64().unwrap();
+                worst = worst.max((v - want).abs());
+                assert!((v - want).abs() < 1e-9, "{name} {key}: {v} vs numpy {want}");
+            }
+        }
+        println!("largest difference to numpy: {worst:e}");
+    }
 }
