@@ -62,8 +62,10 @@ mod tests {
     #[test]
     fn round_trip_through_utm() {
         let p = wgs84_to(32633, &[(14.6, 47.1)]).unwrap()[0];
+        // `echo "14.6 47.1" | gdaltransform -s_srs EPSG:4326 -t_srs EPSG:32633 -output_xy`
+        // gives 469646.573022039 5216354.46100938; observed equal to 1e-9 m, tolerance 1 mm.
         assert!(
-            (p.0 - 469_560.0).abs() < 500.0 && (p.1 - 5_216_500.0).abs() < 2_000.0,
+            (p.0 - 469_646.573_022_039).abs() < 1e-3 && (p.1 - 5_216_354.461_009_38).abs() < 1e-3,
             "{p:?}"
         );
         let back = to_wgs84(32633, &[p]).unwrap()[0];

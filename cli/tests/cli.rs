@@ -442,9 +442,19 @@ fn plan_and_compare_on_a_demo_map() {
         String::from_utf8_lossy(&out.stderr)
     );
     let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
-    assert!(
-        summary["length_m"].as_f64().unwrap() > 500.0 && summary["cost"].as_f64().unwrap() > 0.0
+    let (length, cost) = (
+        summary["length_m"].as_f64().unwrap(),
+        summary["cost"].as_f64().unwrap(),
     );
+    // No route is shorter than the straight line, 547.2 m (observed 776.3 m, 1.42 × it; bound
+    // 1.8 ×), and none costs less than the table's cheapest class (0.45 per metre; observed
+    // 0.66) or more than 1 per metre.
+    let straight = (469_600.0f64 - 469_163.0).hypot(5_216_300.0 - 5_215_971.0);
+    assert!(
+        length >= straight && length < 1.8 * straight,
+        "length {length}"
+    );
+    assert!(cost > 0.45 * length && cost < length, "cost {cost}");
     use locomap::plan::paths::read_line_on;
     let grid = locomap::plan::LayeredMap::read(&layers, locomap::config::UnknownCost::Impassable)
         .unwrap()
@@ -506,6 +516,63 @@ fn plan_and_compare_on_a_demo_map() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--to: (0.0, 0.0) is outside the map"));
+    // The lake (469030, 5216990): without --snap the error says where the nearest passable cell
+    // is; with it the start moves there and says so.
+    let lake = [
+        "plan",
+        "--map",
+        layers.to_str().unwrap(),
+        "--from",
+        "469030,5216990",
+    ];
+    let rest = ["--to", "469600,5216300", "--out", route.to_str().unwrap()];
+    let out = run(&[&lake[..], &rest[..]].concat());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--from") && err.contains("impassable") && err.contains("--snap"),
+        "{err}"
+    );
+    let out = run(&[&lake[..], &["--snap"], &rest[..]].concat());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && err.contains("moved to the nearest passable cell"),
+        "{err}"
+    );
+    // Fréchet against a path that is the route shifted 10 m east: exactly 10 m.
+    let pts = read_line_on(&ll, &grid).unwrap().points;
+    let shifted: Vec<[f64; 2]> = pts.iter().map(|p| [p.0 + 10.0, p.1]).collect();
+    let shifted_path = dir.path().join("shifted.geojson");
+    let doc = serde_json::json!({
+        "type": "FeatureCollection",
+        "crs": {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}},
+        "features": [{"type": "Feature", "properties": {},
+            "geometry": {"type": "LineString", "coordinates": shifted}}]
+    });
+    std::fs::write(&shifted_path, doc.to_string()).unwrap();
+    let out = run(&[
+        "compare",
+        "--map",
+        layers.to_str().unwrap(),
+        "--planned",
+        ll.to_str().unwrap(),
+        "--experts",
+        shifted_path.to_str().unwrap(),
+        "--out",
+        table.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&table).unwrap();
+    let row: Vec<&str> = text.lines().nth(2).unwrap().split(',').collect();
+    assert_eq!(row[0], "shifted");
+    assert!(
+        (row[3].parse::<f64>().unwrap() - 10.0).abs() < 0.05,
+        "{text}"
+    );
 }
 
 /// Expert paths from GPX (route and track), KML, GeoPackage and Shapefile, written by GDAL's
@@ -696,4 +763,141 @@ fn paths_in_any_vector_format_compare_alike() {
         );
     }
     assert_eq!(c.reprojected_from, Some(4326));
+}
+
+/// `locomap terrain` equals `gdaldem slope|aspect -alg Horn -compute_edges` (GDAL's own tool) on
+/// a rough DEM with nodata holes: inside, on an edge, in a corner, and next to cells whose
+/// neighbours are nodata; edges and corners included (aspect compared where the slope exceeds
+/// 0.5°).
+#[test]
+fn terrain_equals_gdaldem_horn_with_edges() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let (cols, rows) = (41usize, 33usize);
+    // Relief plus deterministic roughness in [−1.5, 1.5) (a sine hash, no RNG needed).
+    let rough = |i: usize| ((i as f64 * 12.9898).sin() * 43_758.545_3).fract() * 1.5;
+    let mut z: Vec<f64> = (0..rows * cols)
+        .map(|i| {
+            let (c, r) = ((i % cols) as f64, (i / cols) as f64);
+            30.0 + 3.0 * (c / 5.0).sin() * (r / 4.0).cos() + 0.8 * c - 0.5 * r + rough(i)
+        })
+        .collect();
+    for (c, r) in [
+        (10, 10),
+        (11, 10),
+        (20, 0),
+        (0, 15),
+        (40, 32),
+        (0, 0),
+        (25, 20),
+    ] {
+        z[r * cols + c] = -9999.0;
+    }
+    let mut asc = format!(
+        "ncols {cols}\nnrows {rows}\nxllcorner 500000\nyllcorner 5200000\ncellsize 2\nNODATA_value -9999\n"
+    );
+    for r in 0..rows {
+        let row: Vec<String> = (0..cols)
+            .map(|c| format!("{:.4}", z[r * cols + c]))
+            .collect();
+        asc.push_str(&row.join(" "));
+        asc.push('\n');
+    }
+    std::fs::write(d("dem.asc"), asc).unwrap();
+    let tool = |prog: &str, args: &[&str]| {
+        let out = Command::new(prog).args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{prog} {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    tool(
+        "gdal_translate",
+        &[
+            "-q",
+            "-a_srs",
+            "EPSG:32633",
+            "-ot",
+            "Float32",
+            &d("dem.asc"),
+            &d("dem.tif"),
+        ],
+    );
+    for what in ["slope", "aspect"] {
+        tool(
+            "gdaldem",
+            &[
+                what,
+                "-q",
+                "-alg",
+                "Horn",
+                "-compute_edges",
+                &d("dem.tif"),
+                &d(&format!("g_{what}.tif")),
+            ],
+        );
+    }
+    let out = locomap()
+        .args(["terrain", "--dem", &d("dem.tif"), "--out", &d("ours.tif")])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let band = |f: &str, b: usize| {
+        locomap::io::geotiff::read_band::<f32>(std::path::Path::new(&d(f)), b).unwrap()
+    };
+    let (gs, ga, os, oa) = (
+        band("g_slope.tif", 1),
+        band("g_aspect.tif", 1),
+        band("ours.tif", 1),
+        band("ours.tif", 2),
+    );
+    let nd = |b: &locomap::io::geotiff::RasterData<f32>, i: usize| {
+        b.values[i].is_nan() || b.nodata.is_some_and(|n| b.values[i] == n as f32)
+    };
+    // Observed 7.4e-5° and 1.1e-3° (GDAL computes in single precision; at 900 m elevations
+    // the same kernel differs by 2e-3° and 2e-2°, so the DEM sits near 30 m).
+    const SLOPE_TOL: f32 = 1.5e-4;
+    const ASPECT_TOL: f32 = 2.2e-3;
+    let (mut worst_slope, mut worst_aspect) = (0.0f32, 0.0f32);
+    for i in 0..rows * cols {
+        assert_eq!(
+            nd(&gs, i),
+            nd(&os, i),
+            "cell ({}, {}): nodata differs",
+            i % cols,
+            i / cols
+        );
+        if nd(&gs, i) {
+            continue;
+        }
+        let ds = (gs.values[i] - os.values[i]).abs();
+        worst_slope = worst_slope.max(ds);
+        assert!(
+            ds < SLOPE_TOL,
+            "cell ({}, {}): slope {} vs gdaldem {}",
+            i % cols,
+            i / cols,
+            os.values[i],
+            gs.values[i]
+        );
+        if gs.values[i] > 0.5 {
+            let da = (ga.values[i] - oa.values[i]).abs();
+            let da = da.min(360.0 - da);
+            worst_aspect = worst_aspect.max(da);
+            assert!(
+                da < ASPECT_TOL,
+                "cell ({}, {}): aspect {} vs gdaldem {}",
+                i % cols,
+                i / cols,
+                oa.values[i],
+                ga.values[i]
+            );
+        }
+    }
+    println!("worst slope {worst_slope:e}°, aspect {worst_aspect:e}°");
 }

@@ -289,8 +289,9 @@ fn validation_scores_every_segment_and_repeats() {
             let last = s.profile.last().unwrap();
             assert!((last.along_m - s.length_m).abs() < 1e-9);
         }
-        // A cost table is useful here: combined errors stay well below the paper's 20–25 %.
-        assert!(m < 0.25, "{}: mean combined error {m}", t.table.platform);
+        // Observed (seed 42): mean combined errors 3.9–6.3 % over the repeats; tolerance
+        // about twice the largest.
+        assert!(m < 0.13, "{}: mean combined error {m}", t.table.platform);
     }
 }
 

@@ -67,7 +67,8 @@ fn finds_planted_outliers_per_sensor() {
         assert_eq!(s[150 + k * 150].dropped, Some(DropReason::GmmImu));
     }
     let clean_dropped = s.iter().filter(|x| !x.kept()).count() - 20;
-    assert!(clean_dropped < 200, "{clean_dropped} clean samples dropped");
+    // Observed 39 of 2 000 (λ = 0.01 drops ~0.7 % per 1-D sensor, more in 2-D); bound twice that.
+    assert!(clean_dropped < 80, "{clean_dropped} clean samples dropped");
 }
 
 #[test]

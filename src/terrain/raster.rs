@@ -95,40 +95,34 @@ impl SiteRasters {
         Ok(Self { dem, land_cover })
     }
 
-    /// Horn gradient (dz/dx east, dz/dy north) at DEM cell (col, row); `None` if any cell of the
-    /// 3×3 neighbourhood is nodata. Borders replicate the edge cells, as in [`horn_gradient`].
+    /// Horn gradient (dz/dx east, dz/dy north) at DEM cell (col, row), by the one kernel
+    /// [`super::slope::horn_at`] the maps use; `None` if any cell of the 3×3 neighbourhood
+    /// (within the raster) is nodata: a sample's gradient is never guessed from a replaced
+    /// neighbour.
     pub fn gradient_at(&mut self, col: usize, row: usize) -> Result<Option<(f64, f64)>> {
         let g = self.dem.grid;
-        let mut z = [0.0f64; 9];
-        for (k, (dr, dc)) in [
-            (-1i64, -1i64),
-            (-1, 0),
-            (-1, 1),
-            (0, -1),
-            (0, 0),
-            (0, 1),
-            (1, -1),
-            (1, 0),
-            (1, 1),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let r = (row as i64 + dr).clamp(0, g.rows as i64 - 1) as usize;
-            let c = (col as i64 + dc).clamp(0, g.cols as i64 - 1) as usize;
-            match self.dem.get(c, r)? {
-                Some(v) => {
-                    super::dem::check_elevation(&self.dem.path, (c, r), v as f64, None)?;
-                    z[k] = v as f64
+        // The 3×3 cells within the raster, row-major from (col − 1, row − 1); the kernel also
+        // reads nothing else (its edge extrapolation uses these).
+        let (c0, r0) = (col.saturating_sub(1), row.saturating_sub(1));
+        let (c1, r1) = ((col + 1).min(g.cols - 1), (row + 1).min(g.rows - 1));
+        let mut z = [[0.0f64; 3]; 3];
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                match self.dem.get(c, r)? {
+                    Some(v) => {
+                        super::dem::check_elevation(&self.dem.path, (c, r), v as f64, None)?;
+                        z[r - r0][c - c0] = v as f64
+                    }
+                    None => return Ok(None),
                 }
-                None => return Ok(None),
             }
         }
-        let inv = 1.0 / (8.0 * g.cell_m);
-        let [a, b, c, d, _, f, gg, h, i] = z;
-        let dz_dx = ((c + 2.0 * f + i) - (a + 2.0 * d + gg)) * inv;
-        let dz_dy = ((a + 2.0 * b + c) - (gg + 2.0 * h + i)) * inv;
-        Ok(Some((dz_dx, dz_dy)))
+        Ok(super::slope::horn_at(
+            |c, r| Some(z[r - r0][c - c0]),
+            (col, row),
+            (g.cols, g.rows),
+            g.cell_m,
+        ))
     }
 
     /// Land-cover code and slope (read by `mode`) at a position for a heading; `Err(reason)`

@@ -1,8 +1,12 @@
 //! Horn's 3×3 gradient of a DEM and the slope quantities derived from it.
 //!
 //! Horn (1981), "Hill shading and the reflectance map": the gradient at a cell is a weighted
-//! difference of its eight neighbours (weights 1-2-1). Borders replicate the edge cells; a
-//! nodata neighbour is replaced by the centre value; a nodata centre gives NaN.
+//! difference of its eight neighbours (weights 1-2-1). Edges and nodata follow `gdaldem
+//! -compute_edges` (GDAL's `GDALGeneric3x3Processing`), so maps, samples and `gdaldem` agree: a
+//! neighbour beyond the raster's edge is extrapolated linearly, 2·z(edge) − z(inner), except
+//! along the first and last row, where a neighbour beyond the side edge repeats the edge column;
+//! a nodata neighbour (or an extrapolation from one) takes the centre's value; a nodata centre
+//! gives NaN. One kernel, [`horn_at`], for every caller.
 
 use rayon::prelude::*;
 
@@ -18,8 +22,57 @@ pub struct Gradient {
     pub dz_dy: Vec<f32>,
 }
 
+/// Horn gradient (dz/dx east, dz/dy north) of cell (c, r) of a `cols` × `rows` north-up DEM
+/// with square cells of `cell_m` metres, `z(c, r)` giving the elevation or `None` for nodata.
+/// `None` when the centre is nodata. Edges and nodata neighbours as in the module header.
+#[inline]
+pub fn horn_at(
+    z: impl Fn(usize, usize) -> Option<f64>,
+    (c, r): (usize, usize),
+    (cols, rows): (usize, usize),
+    cell_m: f64,
+) -> Option<(f64, f64)> {
+    let centre = z(c, r)?;
+    let extrapolate = |edge: Option<f64>, inner: Option<f64>| Some(2.0 * edge? - inner?);
+    let tiny = cols < 2 || rows < 2; // nothing to extrapolate from: repeat the edge
+    let edge_row = r == 0 || r + 1 == rows;
+    let at = |dc: i64, dr: i64| -> f64 {
+        let (cc, rr) = (c as i64 + dc, r as i64 + dr);
+        let clamp_c = cc.clamp(0, cols as i64 - 1) as usize;
+        let clamp_r = rr.clamp(0, rows as i64 - 1) as usize;
+        let v = if tiny {
+            z(clamp_c, clamp_r)
+        } else if rr < 0 || rr >= rows as i64 {
+            let inner = if rr < 0 { r + 1 } else { r - 1 };
+            extrapolate(z(clamp_c, r), z(clamp_c, inner))
+        } else if (cc < 0 || cc >= cols as i64) && !edge_row {
+            let inner = if cc < 0 { c + 1 } else { c - 1 };
+            extrapolate(z(c, rr as usize), z(inner, rr as usize))
+        } else {
+            z(clamp_c, rr as usize)
+        };
+        v.unwrap_or(centre)
+    };
+    let (a, b, cc_, d, f, g, h, i) = (
+        at(-1, -1),
+        at(0, -1),
+        at(1, -1),
+        at(-1, 0),
+        at(1, 0),
+        at(-1, 1),
+        at(0, 1),
+        at(1, 1),
+    );
+    let inv = 1.0 / (8.0 * cell_m);
+    Some((
+        ((cc_ + 2.0 * f + i) - (a + 2.0 * d + g)) * inv,
+        ((a + 2.0 * b + cc_) - (g + 2.0 * h + i)) * inv,
+    ))
+}
+
 /// Horn gradient of a row-major, north-up DEM with square cells of `cell_m` metres.
-/// `nodata` cells (and NaN) give NaN gradients.
+/// `nodata` cells (and NaN) give NaN gradients. Interior cells take a fast path with the same
+/// arithmetic as [`horn_at`], which edge cells use.
 pub fn horn_gradient(
     z: &[f32],
     cols: usize,
@@ -38,11 +91,23 @@ pub fn horn_gradient(
         .for_each(|(r, (gx_row, gy_row))| {
             let rn = r.saturating_sub(1);
             let rs = (r + 1).min(rows - 1);
+            let edge_row = r == 0 || r + 1 == rows;
             for c in 0..cols {
                 let centre = z[r * cols + c];
                 if is_nd(centre) {
                     gx_row[c] = f32::NAN;
                     gy_row[c] = f32::NAN;
+                    continue;
+                }
+                if edge_row || c == 0 || c + 1 == cols {
+                    let get = |cc: usize, rr: usize| {
+                        let v = z[rr * cols + cc];
+                        (!is_nd(v)).then_some(v as f64)
+                    };
+                    let (gx, gy) =
+                        horn_at(get, (c, r), (cols, rows), cell_m).unwrap_or((f64::NAN, f64::NAN));
+                    gx_row[c] = gx as f32;
+                    gy_row[c] = gy as f32;
                     continue;
                 }
                 let cw = c.saturating_sub(1);
@@ -173,5 +238,35 @@ mod tests {
         let g = horn_gradient(&z, 5, 5, 1.0, Some(-9999.0));
         assert!(g.dz_dx[12].is_nan());
         assert!(g.dz_dx[13].is_finite());
+    }
+
+    /// The fast interior path of `horn_gradient` and the kernel `horn_at` (which samples and
+    /// edges use) agree on every cell of a rough DEM with nodata, so there is one policy.
+    #[test]
+    fn raster_and_kernel_agree_everywhere() {
+        let (cols, rows) = (23usize, 17usize);
+        let mut z: Vec<f32> = (0..cols * rows)
+            .map(|i| (((i as f64 * 12.9898).sin() * 43_758.545_3).fract() * 4.0) as f32)
+            .collect();
+        for i in [0, 5, 40, 41, 100, cols * rows - 1] {
+            z[i] = -9999.0;
+        }
+        let g = horn_gradient(&z, cols, rows, 2.0, Some(-9999.0));
+        let get = |c: usize, r: usize| {
+            let v = z[r * cols + c];
+            (v != -9999.0).then_some(v as f64)
+        };
+        for r in 0..rows {
+            for c in 0..cols {
+                let i = r * cols + c;
+                match horn_at(get, (c, r), (cols, rows), 2.0) {
+                    None => assert!(g.dz_dx[i].is_nan()),
+                    Some((gx, gy)) => {
+                        assert!((g.dz_dx[i] as f64 - gx).abs() < 1e-6, "({c}, {r})");
+                        assert!((g.dz_dy[i] as f64 - gy).abs() < 1e-6, "({c}, {r})");
+                    }
+                }
+            }
+        }
     }
 }
