@@ -73,8 +73,8 @@ fn recovered_tables_match_the_truth_on_measured_classes() {
     // twice that.
     assert!(worst <= 0.05, "measured-class MAE {worst:.3} > 0.05");
     assert!(
-        worst_filled <= 0.30,
-        "filled-class MAE {worst_filled:.3} > 0.30"
+        worst_filled <= 0.24,
+        "filled-class MAE {worst_filled:.3} > 0.24"
     );
 }
 

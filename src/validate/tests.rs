@@ -197,3 +197,97 @@ fn scoring_matches_a_hand_computed_segment() {
     let along: Vec<f64> = s.profile.iter().map(|p| p.along_m).collect();
     assert_eq!(along, [0.0, 3.0, 7.0]);
 }
+
+/// Segment selection on a hand-made drive: 30 samples 1 m apart, the first 15 on meadow (M) on
+/// the level with a time gap after sample 6, the last 15 on forest (F) uphill. "M, no slope"
+/// must come from one of the two meadow runs (the gap splits them), "F, positive slope" from the
+/// forest without touching the meadow segment, and "F, negative slope" has no stretch.
+#[test]
+fn segments_are_drawn_from_matching_runs_and_never_touch() {
+    use crate::config::{SegmentDescription, SiteConfig, SlopeSign, ValidationConfig};
+    use crate::sample::{Sample, TerrainClass};
+    let site: SiteConfig = toml::from_str(
+        r##"
+        [site]
+        name = "t"
+        dem = "dem.tif"
+        land_cover = "lc.tif"
+        crs = "EPSG:32633"
+        [[legend]]
+        code = 1
+        abbr = "M"
+        name = "meadow"
+        color = "#00ff00"
+        [[legend]]
+        code = 2
+        abbr = "F"
+        name = "forest"
+        color = "#006600"
+        "##,
+    )
+    .unwrap();
+    let samples: Vec<Sample> = (0..30)
+        .map(|i| {
+            let meadow = i < 15;
+            Sample {
+                recording: 0,
+                // A 5 s gap between samples 6 and 7.
+                t: i as f64 + if i >= 7 { 5.0 } else { 0.0 },
+                x: i as f64,
+                y: 0.0,
+                heading_deg: 90.0,
+                values: [1.0, -2.0, 0.01],
+                dropped: None,
+                terrain: Some(TerrainClass {
+                    land_cover: if meadow { 1 } else { 2 },
+                    slope_deg: if meadow { 0.0 } else { 6.0 },
+                    slope_class: if meadow { 0 } else { 1 },
+                }),
+                ends: [(i as f64, 0.0); 2],
+            }
+        })
+        .collect();
+    let seg = |description: &str, lc: &str, slope| SegmentDescription {
+        description: description.into(),
+        land_covers: vec![lc.into()],
+        slope,
+        min_classes: 1,
+    };
+    let cfg = ValidationConfig {
+        max_length_m: 6.0,
+        segments: vec![
+            seg("M, no slope", "M", SlopeSign::None),
+            seg("F, positive slope", "F", SlopeSign::Positive),
+            seg("F, negative slope", "F", SlopeSign::Negative),
+        ],
+        ..Default::default()
+    };
+    for seed in 0..50 {
+        let h = select_segments(&samples, &cfg, &site, 1.0, seed);
+        assert_eq!(h.unmatched, [2], "seed {seed}");
+        let (m, f) = (&h.segments[0], &h.segments[1]);
+        let inside =
+            |s: &Segment, lo: usize, hi: usize| s.samples.iter().all(|&i| (lo..=hi).contains(&i));
+        assert!(
+            inside(m, 0, 6) || inside(m, 7, 14),
+            "seed {seed}: {:?} crosses the gap",
+            m.samples
+        );
+        assert!(inside(f, 15, 29), "seed {seed}: {:?}", f.samples);
+        for s in [m, f] {
+            assert!(
+                s.samples.windows(2).all(|w| w[1] == w[0] + 1),
+                "consecutive"
+            );
+            assert!(s.samples.len() >= MIN_SEGMENT_SAMPLES && s.length_m <= 6.0 + 1e-9);
+            assert!(
+                (s.length_m - (s.samples.len() - 1) as f64).abs() < 1e-9,
+                "1 m apart"
+            );
+        }
+        assert!(
+            f.samples[0] > m.samples[m.samples.len() - 1] + 1,
+            "seed {seed}: segments touch"
+        );
+    }
+}
