@@ -13,6 +13,8 @@ pub mod exit_code {
     pub const BAD_INPUT: i32 = 1;
     /// Nothing to do or no result: no route exists, nothing matched.
     pub const NO_RESULT: i32 = 2;
+    /// The command would need more memory than is available (or than `--max-memory` allows).
+    pub const TOO_BIG: i32 = 3;
     /// Reading or writing failed for a reason outside the input (disk, permissions, GDAL).
     pub const IO: i32 = 4;
 }
@@ -45,6 +47,24 @@ pub enum Error {
         flag: String,
         /// What is wrong and what was expected.
         message: String,
+    },
+    /// The work would allocate more memory than is available: refused before it starts.
+    #[error(
+        "{what} needs about {} of memory, more than the {} {limit_source}; {way_out}",
+        crate::memory::human(*estimate),
+        crate::memory::human(*limit)
+    )]
+    TooBig {
+        /// What would be allocated, e.g. "planning on map.tif (20000 × 20000 cells, 8 headings)".
+        what: String,
+        /// Estimated peak allocation [bytes].
+        estimate: u64,
+        /// The limit [bytes].
+        limit: u64,
+        /// Where the limit comes from: "available" or "allowed by --max-memory".
+        limit_source: String,
+        /// How to make it fit.
+        way_out: String,
     },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
@@ -80,6 +100,7 @@ impl Error {
                 exit_code::BAD_INPUT
             }
             Error::NoResult(_) => exit_code::NO_RESULT,
+            Error::TooBig { .. } => exit_code::TOO_BIG,
             Error::Io { .. } | Error::Gdal { .. } => exit_code::IO,
         }
     }

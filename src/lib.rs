@@ -16,6 +16,7 @@ pub mod features;
 pub mod geo_crs;
 pub mod heading;
 pub mod io;
+pub mod memory;
 pub mod pipeline;
 pub mod plan;
 pub mod recording;

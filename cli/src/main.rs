@@ -1,6 +1,6 @@
 //! The `locomap` command line: parse, dispatch to the subcommand, print the error chain once,
-//! exit with a documented code (0 ok, 1 bad input, 2 no result, 4 I/O). Each subcommand lives
-//! in `commands/` with its flags and an `exec` that calls one library function.
+//! exit with a documented code (0 ok, 1 bad input, 2 no result, 3 too big, 4 I/O). Each
+//! subcommand lives in `commands/` with its flags and an `exec` that calls one library function.
 
 #![warn(missing_docs)]
 

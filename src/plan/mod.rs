@@ -130,6 +130,30 @@ impl LayeredMap {
         Ok(Self::from_layers(grid, layers))
     }
 
+    /// Refuses a map whose planning would not fit in memory (`crate::memory::plan_bytes`)
+    /// against `max` bytes or, without it, the memory available: exit 3 with the estimate and
+    /// the way out, instead of an allocation failure halfway.
+    pub fn check_memory(path: &Path, max: Option<u64>) -> Result<()> {
+        let ds = crate::io::geotiff::open_raster(path)?;
+        let (cols, rows) = ds.raster_size();
+        let headings = band_descriptions(path)?
+            .iter()
+            .filter(|n| n.as_str() != crate::costmap::DISPLAY_BAND)
+            .count()
+            .max(1);
+        let cells = (cols * rows) as u64;
+        crate::memory::check(
+            format!(
+                "planning on {} ({cols} × {rows} cells, {headings} heading layers)",
+                path.display()
+            ),
+            crate::memory::plan_bytes(cells, headings as u64),
+            max,
+            "plan on a window of the map (gdal_translate -srcwin COL ROW WIDTH HEIGHT), or on a \
+             map with fewer headings (locomap map --headings 4)",
+        )
+    }
+
     /// The layer index for a step (dc, dr) in grid units (row grows southwards).
     #[inline]
     pub fn layer_of(&self, dc: i32, dr: i32) -> usize {

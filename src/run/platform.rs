@@ -243,6 +243,7 @@ fn plan_routes(
     } else {
         "no route: every way crosses impassable cells for this platform".to_string()
     };
+    LayeredMap::check_memory(layers, None)?;
     let map = LayeredMap::read(layers, unknown)?;
     let mut out = Vec::new();
     for r in &p.routes {

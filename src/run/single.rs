@@ -206,6 +206,8 @@ pub struct PlanJob<'a> {
     pub options: PlanOptions,
     /// What the map's never-driven cells cost (impassable, or a cost).
     pub unknown: crate::config::UnknownCost,
+    /// Refuse maps whose planning would need more bytes than this (default: what is available).
+    pub max_memory: Option<u64>,
     /// Move an endpoint on impassable ground to the nearest passable cell.
     pub snap: bool,
     /// Also write the route in WGS84 here.
@@ -233,6 +235,7 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             message: format!("{}: expected 8 or 16", opts.neighbours),
         });
     }
+    LayeredMap::check_memory(job.map, job.max_memory)?;
     let map = LayeredMap::read(job.map, job.unknown)?;
     let g = map.grid;
     let mut pts = [job.from, job.to];

@@ -31,6 +31,10 @@ pub struct Args {
     /// Never-driven (unknown) cells of a locomap map: `impassable`, or the cost to plan them at.
     #[arg(long, default_value = "impassable", value_parser = super::parse_unknown)]
     unknown: locomap::config::UnknownCost,
+    /// Refuse (exit 3) when planning would need more memory than this, e.g. 8G or 500M
+    /// (default: the memory available).
+    #[arg(long, value_parser = super::parse_memory)]
+    max_memory: Option<u64>,
     /// Extra cost per metre, preferring shorter routes.
     #[arg(long, default_value_t = 0.0)]
     distance_weight: f64,
@@ -80,6 +84,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             distance_weight: a.distance_weight,
         },
         unknown: a.unknown,
+        max_memory: a.max_memory,
         snap: a.snap,
         wgs84: a.wgs84.as_deref(),
         out: &a.out,

@@ -1,0 +1,94 @@
+//! Memory budgets: what a command will allocate, estimated from the input's size before it
+//! starts, against the memory available (`MemAvailable` of /proc/meminfo) or `--max-memory`. A
+//! command that would not fit is refused with the estimate, the limit and the way out (exit 3)
+//! instead of aborting on an allocation failure halfway.
+
+use crate::error::{Error, Result};
+
+/// Bytes the system can give a process without swapping (Linux `MemAvailable`), if known.
+pub fn available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// A size such as `8G`, `500M`, `64K` or `123456` (bytes; powers of 1024).
+pub fn parse_size(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (num, unit) = match s.find(|c: char| c.is_ascii_alphabetic()) {
+        Some(i) => (&s[..i], s[i..].to_ascii_uppercase()),
+        None => (s, String::new()),
+    };
+    let factor: u64 = match unit.trim_end_matches("IB").trim_end_matches('B') {
+        "" => 1,
+        "K" => 1 << 10,
+        "M" => 1 << 20,
+        "G" => 1 << 30,
+        "T" => 1 << 40,
+        _ => return None,
+    };
+    let v: f64 = num.trim().parse().ok()?;
+    (v.is_finite() && v > 0.0).then_some((v * factor as f64) as u64)
+}
+
+/// `n` bytes for people: "12.8 GB", "640 MB".
+pub fn human(n: u64) -> String {
+    let gb = n as f64 / (1u64 << 30) as f64;
+    if gb >= 1.0 {
+        format!("{gb:.1} GiB")
+    } else {
+        format!("{:.0} MiB", n as f64 / (1u64 << 20) as f64)
+    }
+}
+
+/// Refuses `estimate` bytes when they exceed `max` (from `--max-memory`) or, without it, the
+/// memory available; passes when neither is known.
+pub fn check(what: String, estimate: u64, max: Option<u64>, way_out: &str) -> Result<()> {
+    let (limit, source) = match max {
+        Some(m) => (m, "allowed by --max-memory"),
+        None => match available() {
+            Some(a) => (a, "available"),
+            None => return Ok(()),
+        },
+    };
+    if estimate > limit {
+        return Err(Error::TooBig {
+            what,
+            estimate,
+            limit,
+            limit_source: source.into(),
+            way_out: way_out.into(),
+        });
+    }
+    Ok(())
+}
+
+/// Peak bytes of planning on a `cells`-cell map with `headings` cost layers: the band read
+/// (4 B/cell), the layers and their interleaved copy (2 × 4 B/cell/heading), the search's node
+/// table (16 B/cell) and its open list (8 B per entry, at most one per cell in practice).
+pub fn plan_bytes(cells: u64, headings: u64) -> u64 {
+    cells * (4 + 8 * headings + 16 + 8)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_and_print() {
+        assert_eq!(parse_size("8G"), Some(8 << 30));
+        assert_eq!(parse_size("500M"), Some(500 << 20));
+        assert_eq!(parse_size("1.5GiB"), Some(3 << 29));
+        assert_eq!(parse_size("4096"), Some(4096));
+        assert_eq!(parse_size("lots"), None);
+        assert_eq!(parse_size("-1G"), None);
+        assert_eq!(human(12 << 30), "12.0 GiB");
+        // The 20 000² 8-heading map: 36.8 GB, beyond a 24 GB machine.
+        assert!(plan_bytes(20_000 * 20_000, 8) > 36_000_000_000);
+        let e = check("planning".into(), 10 << 30, Some(1 << 30), "use a window").unwrap_err();
+        assert_eq!(e.exit_code(), crate::error::exit_code::TOO_BIG);
+        assert!(e.to_string().contains("10.0 GiB") && e.to_string().contains("--max-memory"));
+        assert!(check("planning".into(), 1 << 20, Some(1 << 30), "").is_ok());
+    }
+}
