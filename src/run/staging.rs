@@ -47,8 +47,10 @@ impl Staging {
         Ok(path)
     }
 
-    /// Moves every staged file into its final folder (each move atomic; files of earlier runs
-    /// that this run did not produce stay).
+    /// Moves every staged file into its final folder (each move atomic), then removes the files
+    /// of earlier runs that belong to a numbered or named family this run writes but did not
+    /// write this time ([`is_generated`]: a validation figure of a segment that no longer exists,
+    /// the files of a route no longer in the config). Other files stay.
     pub fn commit(mut self) -> Result<()> {
         for (dir, final_dir) in &self.dirs {
             std::fs::create_dir_all(final_dir).map_err(|e| Error::io(final_dir, e))?;
@@ -58,14 +60,34 @@ impl Staging {
                 .collect::<std::io::Result<_>>()
                 .map_err(|e| Error::io(dir.path(), e))?;
             names.sort();
-            for n in names {
-                let to = final_dir.join(&n);
-                std::fs::rename(dir.path().join(&n), &to).map_err(|e| Error::io(&to, e))?;
+            for n in &names {
+                let to = final_dir.join(n);
+                std::fs::rename(dir.path().join(n), &to).map_err(|e| Error::io(&to, e))?;
+            }
+            let existing = std::fs::read_dir(final_dir).map_err(|e| Error::io(final_dir, e))?;
+            for e in existing.flatten() {
+                let n = e.file_name();
+                if is_generated(&n.to_string_lossy()) && !names.contains(&n) {
+                    let p = e.path();
+                    std::fs::remove_file(&p).map_err(|err| Error::io(&p, err))?;
+                }
             }
         }
         self.created.clear();
         Ok(())
     }
+}
+
+/// Whether `name` is one of the families of files a run writes per segment or per route:
+/// `validation_<k>.png`, `route_<name>.geojson`, `routes_<name>.csv`, `routes_<name>.png`.
+pub fn is_generated(name: &str) -> bool {
+    let numbered = name
+        .strip_prefix("validation_")
+        .and_then(|r| r.strip_suffix(".png"))
+        .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()));
+    let route = (name.starts_with("route_") && name.ends_with(".geojson"))
+        || (name.starts_with("routes_") && (name.ends_with(".csv") || name.ends_with(".png")));
+    numbered || route
 }
 
 impl Drop for Staging {
@@ -74,5 +96,43 @@ impl Drop for Staging {
         for d in self.created.iter().rev() {
             let _ = std::fs::remove_dir(d);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run that writes fewer validation figures than the last one leaves none of the old ones
+    /// behind; files it does not generate stay.
+    #[test]
+    fn commit_removes_stale_generated_files_only() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("tables");
+        std::fs::create_dir_all(&out).unwrap();
+        for f in [
+            "validation_1.png",
+            "validation_7.png",
+            "routes_old.csv",
+            "notes.txt",
+        ] {
+            std::fs::write(out.join(f), "old").unwrap();
+        }
+        let mut s = Staging::default();
+        let dir = s.stage(&out).unwrap();
+        std::fs::write(dir.join("validation_1.png"), "new").unwrap();
+        std::fs::write(dir.join("cost_table.csv"), "new").unwrap();
+        s.commit().unwrap();
+        let mut left: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["cost_table.csv", "notes.txt", "validation_1.png"]);
+        assert_eq!(
+            std::fs::read_to_string(out.join("validation_1.png")).unwrap(),
+            "new"
+        );
+        assert!(is_generated("validation_12.png") && !is_generated("validation_x.png"));
     }
 }
