@@ -69,6 +69,10 @@ impl LayeredMap {
         let ours = metadata_item(path, "LAYOUT")?.is_some_and(|l| l == crate::costmap::LAYOUT);
         let mut layers = Vec::new();
         let mut grid = None;
+        let unknown_cost = match unknown {
+            UnknownCost::Impassable => f32::INFINITY,
+            UnknownCost::Cost(c) => c as f32,
+        };
         for (k, name) in heading_bands(path, &names)? {
             let b = read_band::<f32>(path, k + 1)?;
             let nd = b.nodata.map(|v| v as f32);
@@ -94,10 +98,6 @@ impl LayeredMap {
                 ));
             }
             grid = Some(b.grid);
-            let unknown_cost = match unknown {
-                UnknownCost::Impassable => f32::INFINITY,
-                UnknownCost::Cost(c) => c as f32,
-            };
             layers.push(
                 b.values
                     .into_iter()
@@ -136,11 +136,8 @@ impl LayeredMap {
     pub fn check_memory(path: &Path, max: Option<u64>) -> Result<()> {
         let ds = crate::io::geotiff::open_raster(path)?;
         let (cols, rows) = ds.raster_size();
-        let headings = band_descriptions(path)?
-            .iter()
-            .filter(|n| n.as_str() != crate::costmap::DISPLAY_BAND)
-            .count()
-            .max(1);
+        let names = band_descriptions(path)?;
+        let headings = heading_bands(path, &names)?.len().max(1);
         let cells = (cols * rows) as u64;
         crate::memory::check(
             format!(

@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::io::PendingFile;
 use crate::plan::LayeredMap;
-use crate::report::table_png::cost_colour;
+use crate::report::table_png::{IMPASSABLE_COLOUR, cost_colour, pale};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -73,16 +73,12 @@ pub fn write_routes_png(
                 let base = if !vals.is_empty() {
                     cost_colour((vals.iter().sum::<f32>() / vals.len() as f32) as f64)
                 } else if all.contains(&f32::INFINITY) {
-                    crate::report::table_png::IMPASSABLE_COLOUR
+                    IMPASSABLE_COLOUR
                 } else {
                     continue;
                 };
-                let m = |v: u8| (v as f64 * 0.45 + 255.0 * 0.55) as u8;
-                root.draw_pixel(
-                    (px as i32, py as i32),
-                    &RGBColor(m(base.0), m(base.1), m(base.2)),
-                )
-                .map_err(|e| err(path, e))?;
+                root.draw_pixel((px as i32, py as i32), &pale(base))
+                    .map_err(|e| err(path, e))?;
             }
         }
         let to_px = |&(x, y): &(f64, f64)| (((x - x0) * scale) as i32, ((y1 - y) * scale) as i32);
@@ -142,11 +138,9 @@ pub fn write_routes_png(
             .map_err(|e| err(path, e))?;
         super::draw_cost_bar(&root, (x, y + 24), 120, true, path)?;
         let y = y + 24 + 120 + 12;
-        let c = crate::report::table_png::IMPASSABLE_COLOUR;
-        let m = |v: u8| (v as f64 * 0.45 + 255.0 * 0.55) as u8;
         root.draw(&Rectangle::new(
             [(x, y), (x + 24, y + 14)],
-            RGBColor(m(c.0), m(c.1), m(c.2)).filled(),
+            pale(IMPASSABLE_COLOUR).filled(),
         ))
         .map_err(|e| err(path, e))?;
         root.draw_text("impassable", &body.color(&BLACK), (x + 32, y))

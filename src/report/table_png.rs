@@ -38,7 +38,8 @@ pub const UNKNOWN_COLOUR: RGBColor = RGBColor(150, 110, 190);
 /// See [`map_value_colour`].
 pub const IMPASSABLE_COLOUR: RGBColor = RGBColor(45, 45, 55);
 
-fn pale(c: RGBColor) -> RGBColor {
+/// `c` mixed 45 : 55 with white (filled cells, map backgrounds under routes).
+pub(crate) fn pale(c: RGBColor) -> RGBColor {
     let m = |v: u8| (v as f64 * 0.45 + 255.0 * 0.55) as u8;
     RGBColor(m(c.0), m(c.1), m(c.2))
 }
