@@ -19,7 +19,7 @@ fn bench(c: &mut Criterion) {
             (0..cols * rows)
                 .map(|i| {
                     let b = base[(i / cols / 16) * (cols / 16) + (i % cols) / 16];
-                    if (i * 2654435761usize + k) % 50 == 0 {
+                    if (i * 2654435761usize + k).is_multiple_of(50) {
                         1.0
                     } else {
                         (b + 0.05 * k as f32).min(0.95)

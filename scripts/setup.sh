@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what locomap's build needs on Debian/Ubuntu: a Rust toolchain (must be present),
-# pkg-config and GDAL's development files (libgdal-dev, which brings PROJ). As root it runs apt;
+# pkg-config, GDAL's development files (libgdal-dev, which brings PROJ) and SQLite's (libsqlite3-dev). As root it runs apt;
 # otherwise it prints the exact command to run.
 set -euo pipefail
 
@@ -12,6 +12,9 @@ fi
 missing=()
 command -v pkg-config >/dev/null 2>&1 || missing+=(pkg-config)
 if ! pkg-config --exists gdal 2>/dev/null; then missing+=(libgdal-dev); fi
+# rusqlite (rosbag2 .db3 bags) links the system SQLite, the one GDAL uses: a second, bundled
+# copy would interpose GDAL's sqlite3 symbols with other compile options (GeoPackage breaks).
+if ! pkg-config --exists sqlite3 2>/dev/null; then missing+=(libsqlite3-dev); fi
 command -v gdalinfo >/dev/null 2>&1 || missing+=(gdal-bin)
 
 if [ ${#missing[@]} -gt 0 ]; then

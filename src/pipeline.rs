@@ -6,21 +6,58 @@ use crate::config::{FeatureName, PlatformConfig, SmoothnessMethod};
 use crate::error::Result;
 use crate::features::{self, Track};
 use crate::io::table::{TableColumn, write_table};
+use crate::recording::bag::{BagReport, BagTopics};
 use crate::recording::{self, ReadOptions, StreamStats};
 use crate::sample::{DropReason, Sample, drop_counts};
 use std::path::Path;
 
+/// Where a recording's GNSS and IMU streams are.
+#[derive(Debug, Clone)]
+pub enum Streams<'a> {
+    /// A GNSS and an IMU table (CSV or Parquet).
+    Tables {
+        /// GNSS file.
+        gnss: &'a Path,
+        /// IMU file.
+        imu: &'a Path,
+    },
+    /// A ROS bag and its topics.
+    Bag {
+        /// The bag (file or ROS 2 bag folder).
+        path: &'a Path,
+        /// Which topics.
+        topics: BagTopics,
+    },
+}
+
 /// The files of one recording.
 #[derive(Debug, Clone)]
 pub struct RecordingFiles<'a> {
-    /// GNSS file.
-    pub gnss: &'a Path,
-    /// IMU file.
-    pub imu: &'a Path,
+    /// The GNSS and IMU streams.
+    pub streams: Streams<'a>,
     /// Operator-intervention file.
     pub interventions: Option<&'a Path>,
-    /// Units and column names.
+    /// Units and column names (of tables).
     pub options: ReadOptions,
+}
+
+/// Reads a recording's GNSS and IMU streams, with what a bag's reader noticed (None for tables).
+pub fn read_streams(
+    files: &RecordingFiles,
+    gap_periods: f64,
+) -> Result<(recording::Gnss, recording::Imu, Option<BagReport>)> {
+    match &files.streams {
+        Streams::Tables { gnss, imu } => Ok((
+            recording::read_gnss(gnss, &files.options, gap_periods)?,
+            recording::read_imu(imu, &files.options, gap_periods)?,
+            None,
+        )),
+        Streams::Bag { path, topics } => {
+            let bag = recording::bag::Bag::open(path)?;
+            let s = recording::bag::read(&bag, topics, gap_periods)?;
+            Ok((s.gnss, s.imu, Some(s.report)))
+        }
+    }
 }
 
 /// Samples of one recording before the GMM filter (gaps and interventions marked).
@@ -32,6 +69,8 @@ pub struct RecordingSamples {
     pub gnss: StreamStats,
     /// What the IMU reader saw.
     pub imu: StreamStats,
+    /// What the bag reader noticed (recordings from a bag).
+    pub bag: Option<BagReport>,
     /// Intervention intervals read.
     pub interventions: usize,
     /// CRS of the sample positions.
@@ -51,7 +90,9 @@ pub fn check_imu_rate(imu: &recording::Imu, cfg: &crate::config::FeatureConfig) 
             &imu.path,
             "column `t`",
             format!(
-                "the IMU runs at {rate:.1} Hz (median step {:.4} s), too slow for the SAL band                  {lo}–{hi} Hz: it needs at least {:.0} Hz (twice the band's upper edge). Record                  faster, or set features.sal_band_hz below {:.1} Hz in the platform config",
+                "the IMU runs at {rate:.1} Hz (median step {:.4} s), too slow for the SAL band \
+                 {lo}–{hi} Hz: it needs at least {:.0} Hz (twice the band's upper edge). Record \
+                 faster, or set features.sal_band_hz below {:.1} Hz in the platform config",
                 imu.stats.period_s,
                 2.0 * hi,
                 rate / 2.0
@@ -70,8 +111,7 @@ pub fn recording_samples(
     recording: usize,
 ) -> Result<RecordingSamples> {
     let gap = platform.window.gap_periods;
-    let gnss = recording::read_gnss(files.gnss, &files.options, gap)?;
-    let imu = recording::read_imu(files.imu, &files.options, gap)?;
+    let (gnss, imu, bag) = read_streams(files, gap)?;
     check_imu_rate(&imu, &platform.features)?;
     recording::check_overlap(&gnss, &imu)?;
     let epsg = epsg.unwrap_or_else(|| crate::geo_crs::utm_epsg(gnss.lon[0], gnss.lat[0]));
@@ -104,6 +144,7 @@ pub fn recording_samples(
         samples,
         gnss: gnss.stats,
         imu: imu.stats,
+        bag,
         interventions: interventions.len(),
         epsg,
     })
@@ -241,11 +282,28 @@ pub fn platform_samples(
     let mut attempted = std::collections::BTreeSet::new();
     for (i, rec) in entry.recordings.iter().enumerate() {
         hasher.update(rec.name.as_bytes());
-        let (gnss, imu) = (run.resolve(&rec.gnss), run.resolve(&rec.imu));
+        let resolved = |p: &Option<std::path::PathBuf>| p.as_ref().map(|p| run.resolve(p));
+        let (gnss, imu, bag) = (resolved(&rec.gnss), resolved(&rec.imu), resolved(&rec.bag));
         let interventions = rec.interventions.as_ref().map(|p| run.resolve(p));
+        let streams = match (&bag, &gnss, &imu) {
+            (Some(path), _, _) => Streams::Bag {
+                path,
+                topics: BagTopics {
+                    gnss: rec.gnss_topic.clone(),
+                    imu: rec.imu_topic.clone(),
+                    velocity: rec.velocity_topic.clone(),
+                },
+            },
+            (None, Some(gnss), Some(imu)) => Streams::Tables { gnss, imu },
+            _ => {
+                return Err(crate::Error::Invalid(format!(
+                    "recording {:?}: needs a bag or gnss and imu files",
+                    rec.name
+                )));
+            }
+        };
         let files = RecordingFiles {
-            gnss: &gnss,
-            imu: &imu,
+            streams,
             interventions: interventions.as_deref(),
             options: ReadOptions::from_entry(rec),
         };

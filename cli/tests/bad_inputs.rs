@@ -50,6 +50,15 @@ enum FileSpec {
     Parquet {
         parquet_from_csv: String,
     },
+    /// A binary repository file (a bag), its first `keep_bytes` bytes, ASCII strings replaced
+    /// by strings of the same length.
+    Binary {
+        binary_from: String,
+        #[serde(default)]
+        keep_bytes: Option<usize>,
+        #[serde(default)]
+        replace_bytes: Vec<(String, String)>,
+    },
 }
 
 fn expand(s: &str, dir: &Path) -> String {
@@ -114,6 +123,27 @@ fn write_file(dir: &Path, name: &str, spec: &FileSpec) {
                 })
                 .collect();
             write_table(&path, &columns).unwrap();
+        }
+        FileSpec::Binary {
+            binary_from,
+            keep_bytes,
+            replace_bytes,
+        } => {
+            let mut bytes = std::fs::read(Path::new(ROOT).join(binary_from)).unwrap();
+            if let Some(n) = keep_bytes {
+                bytes.truncate(*n);
+            }
+            for (a, b) in replace_bytes {
+                assert_eq!(a.len(), b.len(), "{name}: replacements keep the length");
+                let hits: Vec<usize> = (0..bytes.len().saturating_sub(a.len() - 1))
+                    .filter(|&i| bytes[i..].starts_with(a.as_bytes()))
+                    .collect();
+                assert!(!hits.is_empty(), "{name}: `{a}` not in {binary_from}");
+                for i in hits {
+                    bytes[i..i + b.len()].copy_from_slice(b.as_bytes());
+                }
+            }
+            std::fs::write(&path, bytes).unwrap();
         }
     }
 }

@@ -901,3 +901,98 @@ fn terrain_equals_gdaldem_horn_with_edges() {
     }
     println!("worst slope {worst_slope:e}°, aspect {worst_aspect:e}°");
 }
+
+/// `features` on every fixture bag writes the same samples, byte for byte (Parquet: full f64),
+/// as on the CSV pair the fixture script wrote beside them; `ingest` writes recordings that read
+/// back to the same samples, and a run config may name a bag directly.
+#[test]
+fn bags_give_the_samples_of_their_csv_pair() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let bags = format!("{root}/tests/fixtures/bags");
+    let dir = tempfile::tempdir().unwrap();
+    // 15 s of driving is too short for the GMM filter: the tracked platform without it.
+    let platform = dir.path().join("tracked.toml");
+    let text = std::fs::read_to_string(format!("{root}/platforms/tracked.toml")).unwrap();
+    std::fs::write(&platform, text.replace("[gmm]", "[gmm]\nenabled = false")).unwrap();
+    let features = |out: &str, inputs: &[String]| {
+        let path = dir.path().join(out);
+        let o = locomap()
+            .arg("features")
+            .args(inputs)
+            .args(["--platform", platform.to_str().unwrap()])
+            .args(["--out", path.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(path).unwrap()
+    };
+    let csv = features(
+        "csv.parquet",
+        &[
+            "--gnss".into(),
+            format!("{bags}/drive_gnss.csv"),
+            "--imu".into(),
+            format!("{bags}/drive_imu.csv"),
+        ],
+    );
+    assert!(csv.len() > 1000);
+    for bag in [
+        "drive.bag",
+        "drive_bz2.bag",
+        "drive_lz4.bag",
+        "drive_db3",
+        "drive_mcap",
+        "drive_mcap_zstd",
+        "drive_lz4.mcap",
+    ] {
+        let got = features(
+            &format!("{bag}.parquet"),
+            &["--bag".into(), format!("{bags}/{bag}")],
+        );
+        assert!(got == csv, "{bag}: samples differ from the CSV pair's");
+    }
+    let ingested = dir.path().join("ingested");
+    let o = locomap()
+        .args(["ingest", "--bag", &format!("{bags}/drive_mcap_zstd")])
+        .args(["--out", ingested.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("/imu/data") && stdout.contains("1500"),
+        "{stdout}"
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/fix_velocity"));
+    let back = features(
+        "ingested.parquet",
+        &[
+            "--gnss".into(),
+            ingested.join("gnss.parquet").display().to_string(),
+            "--imu".into(),
+            ingested.join("imu.parquet").display().to_string(),
+        ],
+    );
+    assert!(back == csv, "ingested recordings give other samples");
+    let names: Vec<String> = std::fs::read_dir(&ingested)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    let run = dir.path().join("run.toml");
+    std::fs::write(
+        &run,
+        format!(
+            "site = \"{root}/rasters/seetal/site.toml\"\noutput = \"out\"\n[[platform]]\n\
+             name = \"tracked\"\nconfig = \"{}\"\n[[platform.recording]]\nname = \"day1\"\n\
+             bag = \"{bags}/drive_mcap\"\nimu_topic = \"/imu/data\"\n",
+            platform.display()
+        ),
+    )
+    .unwrap();
+    let o = locomap()
+        .args(["check", run.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

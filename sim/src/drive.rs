@@ -308,7 +308,7 @@ impl Driver<'_> {
         let mut heading = 0.0;
         while s < total {
             if check
-                && self.out.states.len() % 1000 == 0
+                && self.out.states.len().is_multiple_of(1000)
                 && driven_m(&self.out.states) > MAX_ROUTE_M + 200.0
             {
                 return Ok(self

@@ -34,10 +34,25 @@ pub enum AngleUnit {
 pub struct RecordingEntry {
     /// Recording name (unique within the platform).
     pub name: String,
-    /// GNSS file (CSV or Parquet): t, lat, lon, alt.
-    pub gnss: PathBuf,
-    /// IMU file (CSV or Parquet): t, gx, gy, gz, ax, ay, az.
-    pub imu: PathBuf,
+    /// GNSS file (CSV or Parquet): t, lat, lon, alt (or give a `bag`).
+    #[serde(default)]
+    pub gnss: Option<PathBuf>,
+    /// IMU file (CSV or Parquet): t, gx, gy, gz, ax, ay, az (or give a `bag`).
+    #[serde(default)]
+    pub imu: Option<PathBuf>,
+    /// A ROS 1 bag, an MCAP or .db3 file, or a ROS 2 bag folder, instead of `gnss` and `imu`.
+    #[serde(default)]
+    pub bag: Option<PathBuf>,
+    /// The bag's `sensor_msgs/NavSatFix` topic (default: the only one).
+    #[serde(default)]
+    pub gnss_topic: Option<String>,
+    /// The bag's `sensor_msgs/Imu` topic (default: the only one).
+    #[serde(default)]
+    pub imu_topic: Option<String>,
+    /// The bag's `geometry_msgs/TwistWithCovarianceStamped` topic for the receiver's speed
+    /// (default: the only one, if any).
+    #[serde(default)]
+    pub velocity_topic: Option<String>,
     /// Operator-intervention intervals (CSV: t_start, t_end, reason).
     #[serde(default)]
     pub interventions: Option<PathBuf>,
@@ -184,6 +199,24 @@ impl RunConfig {
                         "platform[{i}].recording[{j}].name = {:?}: duplicate",
                         r.name
                     ));
+                }
+                let topics =
+                    r.gnss_topic.is_some() || r.imu_topic.is_some() || r.velocity_topic.is_some();
+                match (&r.bag, &r.gnss, &r.imu) {
+                    (Some(_), None, None) => {}
+                    (None, Some(_), Some(_)) if !topics => {}
+                    (None, Some(_), Some(_)) => c.fail(format!(
+                        "platform[{i}].recording[{j}]: gnss_topic, imu_topic and velocity_topic \
+                         choose topics of a `bag`; this recording has gnss and imu files"
+                    )),
+                    (Some(_), _, _) => c.fail(format!(
+                        "platform[{i}].recording[{j}]: give either a `bag` or the `gnss` and \
+                         `imu` files, not both"
+                    )),
+                    (None, _, _) => c.fail(format!(
+                        "platform[{i}].recording[{j}]: needs a `bag`, or both a `gnss` and an \
+                         `imu` file"
+                    )),
                 }
             }
             for (j, r) in p.routes.iter().enumerate() {

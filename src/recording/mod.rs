@@ -13,6 +13,47 @@ use crate::io::columns::{self as table, read_numeric_columns};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+pub mod bag;
+
+/// Where a stream's rows come from, for error messages: a table's time column (row numbers as
+/// the file counts them) or a bag topic (message numbers on that topic, 1-based).
+#[derive(Debug, Clone, Copy)]
+pub enum Place<'a> {
+    /// A CSV or Parquet file.
+    Table {
+        /// The file.
+        path: &'a Path,
+    },
+    /// A topic of a bag; `index[r]` is row r's message number on the topic (0-based).
+    Topic {
+        /// The topic.
+        topic: &'a str,
+        /// Message number of each row.
+        index: &'a [usize],
+    },
+}
+
+impl Place<'_> {
+    /// Row `r`, field `column`.
+    fn at(&self, r: usize, column: &str) -> String {
+        match self {
+            Place::Table { path } => format!("{}, column `{column}`", table::row_place(path, r)),
+            Place::Topic { topic, index } => format!(
+                "topic `{topic}`, message {}, field `{column}`",
+                index.get(r).map_or(r, |i| *i) + 1
+            ),
+        }
+    }
+
+    /// The whole column `column`.
+    fn column(&self, column: &str) -> String {
+        match self {
+            Place::Table { .. } => format!("column `{column}`"),
+            Place::Topic { topic, .. } => format!("topic `{topic}`, field `{column}`"),
+        }
+    }
+}
+
 /// How a recording's files are laid out: units and column names.
 #[derive(Debug, Clone, Default)]
 pub struct ReadOptions {
@@ -137,18 +178,52 @@ pub fn read_gnss(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Gn
             ),
         ));
     }
-    let rows = cols[0].len();
     scale(&mut cols[0], opts.seconds());
+    let cols: [Vec<f64>; 4] = cols.try_into().expect("four required columns");
+    let names = [file_names[0], file_names[1], file_names[2], file_names[3]];
+    let place = Place::Table { path };
+    gnss_streams(path, &place, names, cols, speed, gap_periods)
+}
+
+/// A GNSS stream from columns already in canonical units (`t` [s], `lat`, `lon`, `alt`), with the
+/// checks every source gets: latitudes and longitudes in range, time sorted, repeated times
+/// dropped and counted.
+pub fn gnss_from_columns(
+    path: &Path,
+    place: &Place,
+    cols: [Vec<f64>; 4],
+    speed: Option<Vec<f64>>,
+    gap_periods: f64,
+) -> Result<Gnss> {
+    gnss_streams(
+        path,
+        place,
+        ["t", "lat", "lon", "alt"],
+        cols,
+        speed,
+        gap_periods,
+    )
+}
+
+fn gnss_streams(
+    path: &Path,
+    place: &Place,
+    names: [&str; 4],
+    cols: [Vec<f64>; 4],
+    speed: Option<Vec<f64>>,
+    gap_periods: f64,
+) -> Result<Gnss> {
+    let rows = cols[0].len();
     for (k, (lo, hi)) in [(1usize, (-90.0, 90.0)), (2, (-180.0, 180.0))] {
         if let Some(r) = cols[k].iter().position(|v| *v < lo || *v > hi) {
             return Err(Error::input(
                 path,
-                format!("{}, column `{}`", table::row_place(path, r), file_names[k]),
+                place.at(r, names[k]),
                 format!("{} is outside [{lo}, {hi}] degrees", cols[k][r]),
             ));
         }
     }
-    let keep = check_time(path, file_names[0], &cols[0])?;
+    let keep = check_time(path, place, names[0], &cols[0])?;
     let duplicate_times = rows - keep.len();
     let mut cols: Vec<Vec<f64>> = cols.into_iter().map(|c| select(c, &keep)).collect();
     let alt = cols.pop().unwrap_or_default();
@@ -174,7 +249,6 @@ pub fn read_imu(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Imu
     let read = read_numeric_columns(path, &file_names, &[opts.file_name("roll")])?;
     let mut cols = read.required;
     let mut roll = read.optional.into_iter().next().flatten();
-    let rows = cols[0].len();
     scale(&mut cols[0], opts.seconds());
     if opts.gyro_unit == AngleUnit::Deg {
         for c in &mut cols[1..4] {
@@ -184,7 +258,35 @@ pub fn read_imu(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Imu
             scale(r, std::f64::consts::PI / 180.0);
         }
     }
-    let keep = check_time(path, file_names[0], &cols[0])?;
+    let cols: [Vec<f64>; 7] = cols.try_into().expect("seven required columns");
+    let mut names = ["t"; 7];
+    names.copy_from_slice(&file_names);
+    imu_streams(path, &Place::Table { path }, names, cols, roll, gap_periods)
+}
+
+/// An IMU stream from columns already in canonical units (`t` [s], `gx, gy, gz` [rad/s],
+/// `ax, ay, az` [m/s²], optional `roll` [rad]): time sorted, repeated times dropped and counted.
+pub fn imu_from_columns(
+    path: &Path,
+    place: &Place,
+    cols: [Vec<f64>; 7],
+    roll: Option<Vec<f64>>,
+    gap_periods: f64,
+) -> Result<Imu> {
+    let names = ["t", "gx", "gy", "gz", "ax", "ay", "az"];
+    imu_streams(path, place, names, cols, roll, gap_periods)
+}
+
+fn imu_streams(
+    path: &Path,
+    place: &Place,
+    names: [&str; 7],
+    cols: [Vec<f64>; 7],
+    roll: Option<Vec<f64>>,
+    gap_periods: f64,
+) -> Result<Imu> {
+    let rows = cols[0].len();
+    let keep = check_time(path, place, names[0], &cols[0])?;
     let duplicate_times = rows - keep.len();
     let mut cols: Vec<Vec<f64>> = cols.into_iter().map(|c| select(c, &keep)).collect();
     let roll = roll.map(|r| select(r, &keep));
@@ -267,11 +369,11 @@ fn select(v: Vec<f64>, keep: &[usize]) -> Vec<f64> {
 }
 
 /// Rows to keep: refuses time running backwards; drops rows repeating the previous time.
-fn check_time(path: &Path, column: &str, t: &[f64]) -> Result<Vec<usize>> {
+fn check_time(path: &Path, place: &Place, column: &str, t: &[f64]) -> Result<Vec<usize>> {
     if t.len() < 2 {
         return Err(Error::input(
             path,
-            format!("column `{column}`"),
+            place.column(column),
             format!("{} row(s); a recording needs at least 2", t.len()),
         ));
     }
@@ -281,9 +383,9 @@ fn check_time(path: &Path, column: &str, t: &[f64]) -> Result<Vec<usize>> {
         if t[r] < t[r - 1] {
             return Err(Error::input(
                 path,
-                format!("{}, column `{column}`", table::row_place(path, r)),
+                place.at(r, column),
                 format!(
-                    "time {} is earlier than the previous row's {}; the file must be sorted by time",
+                    "time {} is earlier than the previous row's {}; the rows must be sorted by time (locomap does not re-sort them)",
                     t[r],
                     t[r - 1]
                 ),
@@ -296,7 +398,7 @@ fn check_time(path: &Path, column: &str, t: &[f64]) -> Result<Vec<usize>> {
     if keep.len() < 2 {
         return Err(Error::input(
             path,
-            format!("column `{column}`"),
+            place.column(column),
             "every row has the same time".to_string(),
         ));
     }

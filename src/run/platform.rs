@@ -75,6 +75,11 @@ pub fn run_platform(
         c.nodata,
         lap.take()
     ));
+    for (name, r) in &data.recordings {
+        for w in r.bag.iter().flat_map(|b| &b.warnings) {
+            log(format!("recording {name}: warning: {w}"));
+        }
+    }
     let dropped = crate::summary::counts(dropped.iter().map(|(r, n)| (r.as_str(), *n)));
 
     bar.set_message("cost table");

@@ -3,19 +3,44 @@
 use super::Global;
 use locomap::Error;
 use locomap::config::{AngleUnit, TimeUnit};
+use locomap::pipeline::Streams;
 use locomap::recording::ReadOptions;
+use locomap::recording::bag::BagTopics;
 use locomap::run::single::{FeaturesJob, features};
 use std::path::PathBuf;
 
 /// Flags of `locomap features`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// GNSS file (CSV or Parquet): t, lat, lon, alt.
-    #[arg(long)]
-    gnss: PathBuf,
+    /// GNSS file (CSV or Parquet): t, lat, lon, alt [, speed_mps].
+    #[arg(
+        long,
+        required_unless_present = "bag",
+        conflicts_with = "bag",
+        requires = "imu"
+    )]
+    gnss: Option<PathBuf>,
     /// IMU file (CSV or Parquet): t, gx, gy, gz, ax, ay, az [, roll].
+    #[arg(
+        long,
+        required_unless_present = "bag",
+        conflicts_with = "bag",
+        requires = "gnss"
+    )]
+    imu: Option<PathBuf>,
+    /// A ROS bag instead of --gnss/--imu (ROS 1 .bag, .mcap, .db3 or a ROS 2 bag folder), e.g.
+    /// --bag tests/fixtures/bags/drive.bag.
     #[arg(long)]
-    imu: PathBuf,
+    bag: Option<PathBuf>,
+    /// The bag's sensor_msgs/NavSatFix topic (default: the only one).
+    #[arg(long, requires = "bag")]
+    gnss_topic: Option<String>,
+    /// The bag's sensor_msgs/Imu topic (default: the only one).
+    #[arg(long, requires = "bag")]
+    imu_topic: Option<String>,
+    /// The bag's geometry_msgs/TwistWithCovarianceStamped topic (default: the only one, if any).
+    #[arg(long, requires = "bag")]
+    velocity_topic: Option<String>,
     /// Operator interventions (CSV or Parquet: t_start, t_end [, reason]).
     #[arg(long)]
     interventions: Option<PathBuf>,
@@ -76,10 +101,26 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             .insert(canonical.trim().into(), name.trim().into());
     }
     let spinner = crate::progress::spinner(g.quiet, "features");
+    let streams = match (&a.bag, &a.gnss, &a.imu) {
+        (Some(path), _, _) => Streams::Bag {
+            path,
+            topics: BagTopics {
+                gnss: a.gnss_topic.clone(),
+                imu: a.imu_topic.clone(),
+                velocity: a.velocity_topic.clone(),
+            },
+        },
+        (None, Some(gnss), Some(imu)) => Streams::Tables { gnss, imu },
+        _ => {
+            return Err(Error::Flag {
+                flag: "--gnss/--imu".into(),
+                message: "give --gnss and --imu, or --bag".into(),
+            });
+        }
+    };
     let rec = features(
         FeaturesJob {
-            gnss: &a.gnss,
-            imu: &a.imu,
+            streams,
             interventions: a.interventions.as_deref(),
             platform: a.platform.as_deref(),
             site: a.site.as_deref(),
@@ -89,6 +130,9 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         &|step| spinner.set_message(step.to_string()),
     )?;
     spinner.finish_and_clear();
+    for w in rec.bag.iter().flat_map(|b| &b.warnings) {
+        eprintln!("locomap: warning: {w}");
+    }
     if !g.quiet {
         println!(
             "{}: {} (EPSG:{}; GNSS {} rows, {} repeated times, {} gaps; IMU {} rows, {} repeated times, {} gaps; {} interventions)",

@@ -5,6 +5,7 @@ mod check;
 mod compare;
 mod demo;
 mod features;
+mod ingest;
 mod map;
 mod plan;
 mod run;
@@ -44,6 +45,14 @@ pub enum Command {
     /// Example: locomap features --gnss recordings/sample/gnss.csv --imu recordings/sample/imu.csv
     /// --platform platforms/tracked.toml --site rasters/seetal/site.toml --out /tmp/samples.csv
     Features(features::Args),
+    /// A ROS bag's GNSS and IMU topics as Parquet recordings (ROS 1 .bag, MCAP, .db3, or a ROS 2
+    /// bag folder); lists the bag's topics first.
+    ///
+    /// Writes gnss.parquet (t, lat, lon, alt [, speed_mps]) and imu.parquet (t, gx, gy, gz, ax,
+    /// ay, az [, roll]).
+    ///
+    /// Example: locomap ingest --bag tests/fixtures/bags/drive_mcap --out /tmp/drive
+    Ingest(ingest::Args),
     /// Horn slope, aspect and gradient bands of a DEM (for inspection in QGIS).
     ///
     /// Writes a tiled GeoTIFF with bands slope_deg, aspect_deg, dz_dx, dz_dy.
@@ -96,6 +105,7 @@ impl Command {
             Command::Simulate(a) => simulate::exec(a, g),
             Command::Demo(a) => demo::exec(a, g),
             Command::Features(a) => features::exec(a, g),
+            Command::Ingest(a) => ingest::exec(a, g),
             Command::Terrain(a) => terrain::exec(a, g),
             Command::Table(a) => table::exec(a, g),
             Command::Validate(a) => validate::exec(a, g),
