@@ -23,6 +23,7 @@ pub mod recording;
 pub mod report;
 pub mod run;
 pub mod sample;
+pub mod site;
 pub mod stats;
 pub mod summary;
 pub mod table;

@@ -95,6 +95,7 @@ pub fn read_raw(path: &Path) -> Result<RawPaths> {
         out.push(RawFeature {
             name: name.unwrap_or_else(|| format!("feature {}", k + 1)),
             parts: lines,
+            attribute: None,
         });
     }
     Ok(RawPaths {

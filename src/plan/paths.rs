@@ -19,6 +19,8 @@ pub struct RawFeature {
     pub name: String,
     /// Its LineString (one part) or MultiLineString parts.
     pub parts: Vec<Vec<(f64, f64)>>,
+    /// The value of the attribute asked for (see [`read_lines`]), when it has one.
+    pub attribute: Option<String>,
 }
 
 /// Every line feature of a file, before any CRS handling.
@@ -60,7 +62,7 @@ pub fn read_paths_on(path: &Path, map: &GridSpec) -> Result<Vec<MapPath>> {
     let raw = if ext == "geojson" || ext == "json" {
         super::geojson_io::read_raw(path)?
     } else {
-        read_ogr(path)?
+        read_ogr(path, "name")?
     };
     if raw.features.is_empty() {
         return Err(Error::input(
@@ -225,9 +227,15 @@ fn extension(path: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// Line features of every layer of a vector file GDAL reads (GeoJSON without a `crs` member is
+/// WGS84 there, as RFC 7946 says), each with the text of its attribute `field`.
+pub fn read_lines(path: &Path, field: &str) -> Result<RawPaths> {
+    read_ogr(path, field)
+}
+
 /// Line features of every layer of a file GDAL's vector drivers read, with the CRS of the
-/// first layer that has lines (every such layer must share it).
-fn read_ogr(path: &Path) -> Result<RawPaths> {
+/// first layer that has lines (every such layer must share it) and each feature's `field`.
+fn read_ogr(path: &Path, field: &str) -> Result<RawPaths> {
     use gdal::vector::{LayerAccess, OGRwkbGeometryType, geometry_type_flatten};
     std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     let ds = gdal::Dataset::open_ex(
@@ -263,7 +271,16 @@ fn read_ogr(path: &Path) -> Result<RawPaths> {
                 .and_then(|i| f.field_as_string(i).ok().flatten())
                 .filter(|n| !n.is_empty())
                 .unwrap_or_else(|| format!("{lname} #{}", f.fid().unwrap_or(0)));
-            features.push(RawFeature { name, parts });
+            let attribute = f
+                .field_index(field)
+                .ok()
+                .and_then(|i| f.field_as_string(i).ok().flatten())
+                .filter(|v| !v.is_empty());
+            features.push(RawFeature {
+                name,
+                parts,
+                attribute,
+            });
         }
         if found {
             let code = match &layer_srs {

@@ -10,6 +10,7 @@ mod map;
 mod plan;
 mod run;
 mod simulate;
+mod site;
 mod table;
 mod terrain;
 mod validate;
@@ -96,6 +97,9 @@ pub enum Command {
     Run(run::Args),
     /// Check configs without running anything (platform, site or run config).
     Check(check::Args),
+    /// A site from off-the-shelf rasters: `locomap site init --dem DEM --land-cover LC
+    /// --preset worldcover|corine [--ways ROADS] --out site.toml`.
+    Site(site::Args),
 }
 
 impl Command {
@@ -114,6 +118,7 @@ impl Command {
             Command::Compare(a) => compare::exec(a, g),
             Command::Run(a) => run::exec(a, g),
             Command::Check(a) => check::exec(a, g),
+            Command::Site(a) => site::exec(a, g),
         }
     }
 }

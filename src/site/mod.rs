@@ -1,0 +1,559 @@
+//! `locomap site init`: a site config from off-the-shelf rasters. The land cover (ESA
+//! WorldCover, CORINE, or any coded raster with a mapping) is put on the DEM's grid by GDAL
+//! (`gdalwarp`: cropped to the DEM, reprojected; nearest neighbour when the land cover is as
+//! coarse as the DEM or coarser, the mode of the covered cells when it is finer), recoded to the
+//! paper's classes through an editable mapping, and road layers are burnt in (`ways`). Every file
+//! is written beside the site config, all or none.
+
+pub mod presets;
+pub mod ways;
+
+use crate::config::{LegendEntry, SiteConfig, SiteInfo};
+use crate::error::{Error, Result};
+use crate::io::geotiff::{Band, GridSpec, WriteOptions, open_projected, open_raster, write_bands};
+use presets::{MappingRow, Preset, WayRow};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What `site init` is given.
+#[derive(Debug, Clone)]
+pub struct SiteInit {
+    /// The DEM (projected, metres; or geographic with `reproject`).
+    pub dem: PathBuf,
+    /// The land-cover raster (any CRS, any grid).
+    pub land_cover: PathBuf,
+    /// The product, for its mapping (unless `mapping` is given).
+    pub preset: Option<Preset>,
+    /// An edited mapping CSV (`code,name,abbr`).
+    pub mapping: Option<PathBuf>,
+    /// A line layer of ways (OpenStreetMap highways) to burn in.
+    pub ways: Option<PathBuf>,
+    /// An edited way mapping CSV (`value,abbr,width_m`).
+    pub ways_mapping: Option<PathBuf>,
+    /// The ways' attribute holding the way type (OpenStreetMap: `highway`).
+    pub way_field: String,
+    /// Warp a geographic DEM to its UTM zone (written as `dem_utm.tif`).
+    pub reproject: bool,
+    /// Site name (default: the output folder's name).
+    pub name: Option<String>,
+    /// The site config to write; the other files go beside it.
+    pub out: PathBuf,
+    /// Replace an existing site config and its files.
+    pub force: bool,
+}
+
+/// What `site init` did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteInitReport {
+    /// The DEM grid.
+    pub grid: GridSpec,
+    /// The land cover's CRS (EPSG).
+    pub land_cover_epsg: u32,
+    /// Its cell size measured in the DEM's CRS [m].
+    pub land_cover_cell_m: f64,
+    /// `near` or `mode`.
+    pub resampling: &'static str,
+    /// Cells per source code (after warping), and the class each became.
+    pub codes: Vec<(u16, usize, String)>,
+    /// DEM cells without land cover (outside the land-cover raster, or its nodata).
+    pub no_land_cover: usize,
+    /// Ways burnt per class.
+    pub ways: Vec<WaysBurnt>,
+    /// Way features skipped, by their value (no mapping row, or no value).
+    pub ways_skipped: Vec<(String, usize)>,
+    /// Files written (final places).
+    pub written: Vec<PathBuf>,
+}
+
+/// Ways of one class burnt in: (abbr, features, cells set).
+pub type WaysBurnt = (String, usize, usize);
+
+/// Ways burnt per class, and the skipped features by value.
+type WaysResult = (Vec<WaysBurnt>, Vec<(String, usize)>);
+
+const WARPED_NODATA: u16 = 65535;
+
+/// Builds the site: see the module documentation.
+pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
+    let out_dir = match job.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if job.out.exists() && !job.force {
+        return Err(Error::Flag {
+            flag: "--out".into(),
+            message: format!(
+                "{} exists; choose another file or pass --force to replace it and its files",
+                job.out.display()
+            ),
+        });
+    }
+    let legend = presets::target_legend();
+    let warped_dem;
+    let dem_src: &Path = if job.reproject {
+        warped_dem = crate::terrain::raster::warp_to_utm(&job.dem)?;
+        warped_dem.path()
+    } else {
+        &job.dem
+    };
+    let (_, grid) = open_projected(dem_src)?;
+    let (lc_epsg, lc_cell) = land_cover_cell(&job.land_cover, grid.epsg)?;
+    let resampling = if lc_cell < grid.cell_m * 0.999 {
+        "mode"
+    } else {
+        "near"
+    };
+    let scratch = tempfile::tempdir().map_err(|e| Error::io(&out_dir, e))?;
+    let warped = scratch.path().join("land_cover_on_dem.tif");
+    warp_land_cover(&job.land_cover, &grid, resampling, &warped)?;
+    let raw = crate::io::geotiff::read_band::<u16>(&warped, 1)?.values;
+
+    let mut counts: BTreeMap<u16, usize> = BTreeMap::new();
+    for &c in &raw {
+        *counts.entry(c).or_default() += 1;
+    }
+    let present: Vec<u16> = counts
+        .keys()
+        .copied()
+        .filter(|&c| c != WARPED_NODATA)
+        .collect();
+    let mapping = match (&job.mapping, job.preset) {
+        (Some(p), _) => read_mapping(p)?,
+        (None, Some(preset)) => preset.mapping(&present),
+        (None, None) => {
+            return Err(Error::Flag {
+                flag: "--preset".into(),
+                message: "give --preset worldcover|corine, or --mapping FILE.csv (columns \
+                          code,name,abbr) for another product"
+                    .into(),
+            });
+        }
+    };
+    let mapping_source = job
+        .mapping
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| format!("the {} preset", job.preset.map_or("", Preset::name)));
+    let grid_codes = !present.is_empty() && present.iter().all(|&c| c <= 48);
+    let nodata_codes: &[u16] = job.preset.map_or(&[0], |p| p.nodata_codes(grid_codes));
+    let code_of = |abbr: &str| legend.iter().find(|e| e.abbr == abbr).map(|e| e.code);
+    let mut recode: BTreeMap<u16, u8> = BTreeMap::new();
+    for row in &mapping {
+        let target = code_of(&row.abbr).ok_or_else(|| {
+            Error::input(
+                Path::new(&mapping_source),
+                format!("code {}", row.code),
+                format!(
+                    "class {:?} is not in the site legend ({})",
+                    row.abbr,
+                    legend
+                        .iter()
+                        .map(|e| e.abbr.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?;
+        recode.insert(row.code, target);
+    }
+    let unmapped: Vec<String> = present
+        .iter()
+        .filter(|c| !recode.contains_key(c) && !nodata_codes.contains(c))
+        .map(|c| format!("{c} ({} cells)", counts[c]))
+        .collect();
+    if !unmapped.is_empty() {
+        return Err(Error::input(
+            &job.land_cover,
+            "its codes",
+            format!(
+                "{} not in {mapping_source}; add a row (code,name,abbr) for each to the mapping \
+                 and pass it with --mapping",
+                unmapped.join(", ")
+            ),
+        ));
+    }
+    let mut codes: Vec<u8> = raw
+        .iter()
+        .map(|c| recode.get(c).copied().unwrap_or(0))
+        .collect();
+    let report_codes = present
+        .iter()
+        .map(|c| {
+            let class = recode
+                .get(c)
+                .and_then(|t| legend.iter().find(|e| e.code == *t))
+                .map_or("no data".to_string(), |e| e.abbr.clone());
+            (*c, counts[c], class)
+        })
+        .collect();
+    let no_land_cover = codes.iter().filter(|&&c| c == 0).count();
+
+    let way_rows = match &job.ways_mapping {
+        Some(p) => read_ways_mapping(p)?,
+        None => presets::osm_ways(),
+    };
+    let (ways_burnt, ways_skipped) = match &job.ways {
+        Some(w) => burn_ways(w, &job.way_field, &way_rows, &legend, &grid, &mut codes)?,
+        None => (Vec::new(), Vec::new()),
+    };
+
+    // Stage everything, then move it in.
+    let staging = tempfile::Builder::new()
+        .prefix(".locomap-site-")
+        .tempdir_in(&out_dir)
+        .map_err(|e| Error::io(&out_dir, e))?;
+    let mut files: Vec<(PathBuf, String)> = Vec::new();
+    let palette: Vec<(u8, u8, u8, u8)> = legend
+        .iter()
+        .filter_map(|e| e.rgb().map(|(r, g, b)| (e.code, r, g, b)))
+        .collect();
+    write_bands(
+        &staging.path().join("land_cover.tif"),
+        &grid,
+        &[Band {
+            description: "land_cover",
+            values: &codes,
+        }],
+        &WriteOptions {
+            nodata: Some(0.0),
+            palette: Some(&palette),
+            metadata: &[(
+                "LOCOMAP_SOURCE",
+                format!(
+                    "{} ({resampling}, mapping: {mapping_source})",
+                    job.land_cover.display()
+                ),
+            )],
+        },
+    )?;
+    files.push((
+        staging.path().join("land_cover.tif"),
+        "land_cover.tif".into(),
+    ));
+    let mapping_csv = staging.path().join("land_cover_mapping.csv");
+    write_text(&mapping_csv, &mapping_text(&mapping))?;
+    files.push((mapping_csv, "land_cover_mapping.csv".into()));
+    if job.ways.is_some() {
+        let p = staging.path().join("ways_mapping.csv");
+        write_text(&p, &ways_mapping_text(&way_rows))?;
+        files.push((p, "ways_mapping.csv".into()));
+    }
+    let dem_entry = if job.reproject {
+        let p = staging.path().join("dem_utm.tif");
+        std::fs::copy(dem_src, &p).map_err(|e| Error::io(&p, e))?;
+        files.push((p, "dem_utm.tif".into()));
+        PathBuf::from("dem_utm.tif")
+    } else {
+        relative_to(&job.dem, &out_dir)
+    };
+    let name = job.name.clone().unwrap_or_else(|| {
+        std::fs::canonicalize(&out_dir)
+            .ok()
+            .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .unwrap_or_else(|| "site".into())
+    });
+    let cfg = SiteConfig {
+        site: SiteInfo {
+            name,
+            description: format!(
+                "DEM {}, land cover {} ({})",
+                job.dem.display(),
+                job.land_cover.display(),
+                mapping_source
+            ),
+            dem: dem_entry,
+            land_cover: PathBuf::from("land_cover.tif"),
+            crs: format!("EPSG:{}", grid.epsg),
+        },
+        legend: legend.clone(),
+        base_dir: PathBuf::new(),
+    };
+    let text = format!(
+        "# Written by `locomap site init`; the legend is the paper's classes (edit the mapping\n\
+         # CSVs beside this file and re-run with --mapping / --ways-mapping to change them).\n{}",
+        toml::to_string(&cfg).map_err(|e| Error::Invalid(format!("site config: {e}")))?
+    );
+    let site_tmp = staging.path().join("site.toml");
+    write_text(&site_tmp, &text)?;
+    let site_name = job
+        .out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "site.toml".into());
+    files.push((site_tmp, site_name));
+    let mut written = Vec::new();
+    for (from, name) in files {
+        let to = out_dir.join(&name);
+        std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
+        written.push(to);
+    }
+    Ok(SiteInitReport {
+        grid,
+        land_cover_epsg: lc_epsg,
+        land_cover_cell_m: lc_cell,
+        resampling,
+        codes: report_codes,
+        no_land_cover,
+        ways: ways_burnt,
+        ways_skipped,
+        written,
+    })
+}
+
+/// The land cover's EPSG and its cell size in the DEM's CRS: the area of its centre cell
+/// transformed there, as a square's side.
+fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
+    let ds = open_raster(path)?;
+    let gt = ds
+        .geo_transform()
+        .map_err(|_| Error::input(path, "georeferencing", "the raster has no geotransform"))?;
+    let srs = ds
+        .spatial_ref()
+        .map_err(|_| Error::input(path, "CRS", "the raster declares no CRS"))?;
+    let epsg = srs
+        .auth_code()
+        .ok()
+        .and_then(|c| u32::try_from(c).ok())
+        .ok_or_else(|| Error::input(path, "CRS", "the CRS has no EPSG code"))?;
+    let (cols, rows) = ds.raster_size();
+    let (c, r) = ((cols / 2) as f64, (rows / 2) as f64);
+    let at = |c: f64, r: f64| (gt[0] + c * gt[1] + r * gt[2], gt[3] + c * gt[4] + r * gt[5]);
+    let pts = [at(c, r), at(c + 1.0, r), at(c, r + 1.0)];
+    let p = crate::geo_crs::transform(epsg, dem_epsg, &pts).map_err(|e| Error::gdal(path, e))?;
+    let (ux, uy) = (p[1].0 - p[0].0, p[1].1 - p[0].1);
+    let (vx, vy) = (p[2].0 - p[0].0, p[2].1 - p[0].1);
+    Ok((epsg, (ux * vy - uy * vx).abs().sqrt()))
+}
+
+/// `gdalwarp` of the land cover onto the DEM grid (UInt16, 65535 outside).
+fn warp_land_cover(src: &Path, grid: &GridSpec, resampling: &str, out: &Path) -> Result<()> {
+    let min_y = grid.max_y - grid.rows as f64 * grid.cell_m;
+    let max_x = grid.min_x + grid.cols as f64 * grid.cell_m;
+    let o = std::process::Command::new("gdalwarp")
+        .args(["-q", "-of", "GTiff", "-ot", "UInt16", "-r", resampling])
+        .args(["-t_srs", &format!("EPSG:{}", grid.epsg)])
+        .arg("-te")
+        .args([grid.min_x, min_y, max_x, grid.max_y].map(|v| format!("{v}")))
+        .arg("-ts")
+        .args([grid.cols, grid.rows].map(|v| v.to_string()))
+        .args(["-dstnodata", &WARPED_NODATA.to_string()])
+        .args(["-co", "TILED=YES", "-co", "COMPRESS=DEFLATE"])
+        .arg(src)
+        .arg(out)
+        .output()
+        .map_err(|e| Error::io(Path::new("gdalwarp"), e))?;
+    if !o.status.success() {
+        return Err(Error::input(
+            src,
+            "warping onto the DEM grid",
+            format!(
+                "gdalwarp failed: {}",
+                String::from_utf8_lossy(&o.stderr).trim()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Burns every way feature with a mapped value, narrow classes first (P, DR, then RO).
+fn burn_ways(
+    path: &Path,
+    field: &str,
+    rows: &[WayRow],
+    legend: &[LegendEntry],
+    grid: &GridSpec,
+    codes: &mut [u8],
+) -> Result<WaysResult> {
+    if let Some(r) = rows
+        .iter()
+        .find(|r| !["P", "DR", "RO"].contains(&r.abbr.as_str()))
+    {
+        return Err(Error::Flag {
+            flag: "--ways-mapping".into(),
+            message: format!(
+                "way value {:?} has class {:?}; a way is RO, DR or P",
+                r.value, r.abbr
+            ),
+        });
+    }
+    let raw = crate::plan::paths::read_lines(path, field)?;
+    if raw.features.is_empty() {
+        return Err(Error::input(
+            path,
+            "its layers",
+            format!(
+                "hold no line geometry{}",
+                raw.other_geometry
+                    .map(|g| format!(" (found {g})"))
+                    .unwrap_or_default()
+            ),
+        ));
+    }
+    let Some(epsg) = raw.epsg else {
+        return Err(Error::input(path, "its layers", "declare no CRS"));
+    };
+    let mut skipped: BTreeMap<String, usize> = BTreeMap::new();
+    let mut burnt: Vec<WaysBurnt> = Vec::new();
+    for class in ["P", "DR", "RO"] {
+        let code = legend
+            .iter()
+            .find(|e| e.abbr == class)
+            .map(|e| e.code)
+            .unwrap_or(0);
+        let (mut features, mut cells) = (0, 0);
+        for f in &raw.features {
+            let Some(row) = f
+                .attribute
+                .as_ref()
+                .and_then(|v| rows.iter().find(|r| &r.value == v))
+            else {
+                continue;
+            };
+            if row.abbr != class {
+                continue;
+            }
+            features += 1;
+            for part in &f.parts {
+                let pts = crate::geo_crs::transform(epsg, grid.epsg, part)
+                    .map_err(|e| Error::gdal(path, e))?;
+                cells += ways::burn_line(codes, grid, &pts, row.width_m, code);
+            }
+        }
+        burnt.push((class.to_string(), features, cells));
+    }
+    for f in &raw.features {
+        let known = f
+            .attribute
+            .as_ref()
+            .is_some_and(|v| rows.iter().any(|r| &r.value == v));
+        if !known {
+            let v = f
+                .attribute
+                .clone()
+                .unwrap_or_else(|| format!("(no {field})"));
+            *skipped.entry(v).or_default() += 1;
+        }
+    }
+    Ok((burnt, skipped.into_iter().collect()))
+}
+
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
+
+fn mapping_text(rows: &[MappingRow]) -> String {
+    let mut s = String::from("code,name,abbr\n");
+    for r in rows {
+        s.push_str(&format!(
+            "{},{},{}\n",
+            r.code,
+            r.name.replace(',', " "),
+            r.abbr
+        ));
+    }
+    s
+}
+
+fn ways_mapping_text(rows: &[WayRow]) -> String {
+    let mut s = String::from("value,abbr,width_m\n");
+    for r in rows {
+        s.push_str(&format!("{},{},{}\n", r.value, r.abbr, r.width_m));
+    }
+    s
+}
+
+/// CSV rows of `path` (header first), each split on commas, with their line numbers.
+fn csv_rows(path: &Path, header: &str) -> Result<Vec<(usize, Vec<String>)>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.trim() == header => {}
+        other => {
+            return Err(Error::input(
+                path,
+                "line 1",
+                format!(
+                    "the header must be `{header}`, found `{}`",
+                    other.map_or("", |(_, h)| h)
+                ),
+            ));
+        }
+    }
+    let width = header.split(',').count();
+    let mut out = Vec::new();
+    for (i, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<String> = line.split(',').map(|c| c.trim().to_string()).collect();
+        if cells.len() != width {
+            return Err(Error::input(
+                path,
+                format!("line {}", i + 1),
+                format!("{} fields, expected {width} ({header})", cells.len()),
+            ));
+        }
+        out.push((i + 1, cells));
+    }
+    Ok(out)
+}
+
+/// An edited land-cover mapping (`code,name,abbr`).
+pub fn read_mapping(path: &Path) -> Result<Vec<MappingRow>> {
+    let mut rows = Vec::new();
+    for (line, c) in csv_rows(path, "code,name,abbr")? {
+        let code = c[0].parse::<u16>().map_err(|_| {
+            Error::input(
+                path,
+                format!("line {line}, field `code`"),
+                format!("{:?} is not a code 0–65534", c[0]),
+            )
+        })?;
+        if rows.iter().any(|r: &MappingRow| r.code == code) {
+            return Err(Error::input(
+                path,
+                format!("line {line}, field `code`"),
+                format!("code {code} is listed twice"),
+            ));
+        }
+        rows.push(MappingRow {
+            code,
+            name: c[1].clone(),
+            abbr: c[2].clone(),
+        });
+    }
+    Ok(rows)
+}
+
+/// An edited way mapping (`value,abbr,width_m`).
+pub fn read_ways_mapping(path: &Path) -> Result<Vec<WayRow>> {
+    let mut rows = Vec::new();
+    for (line, c) in csv_rows(path, "value,abbr,width_m")? {
+        let width_m = c[2]
+            .parse::<f64>()
+            .ok()
+            .filter(|w| w.is_finite() && *w > 0.0)
+            .ok_or_else(|| {
+                Error::input(
+                    path,
+                    format!("line {line}, field `width_m`"),
+                    format!("{:?} is not a width > 0 in metres", c[2]),
+                )
+            })?;
+        rows.push(WayRow {
+            value: c[0].clone(),
+            abbr: c[1].clone(),
+            width_m,
+        });
+    }
+    Ok(rows)
+}
+
+/// `path` relative to `dir` (both made absolute first), for a config that moves with its folder.
+fn relative_to(path: &Path, dir: &Path) -> PathBuf {
+    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    pathdiff::diff_paths(abs(path), abs(dir)).unwrap_or_else(|| abs(path))
+}
+
+#[cfg(test)]
+mod tests;

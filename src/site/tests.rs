@@ -1,0 +1,259 @@
+//! `site init` on rasters written here through GDAL: a WorldCover-coded tile in EPSG:4326 over a
+//! UTM DEM (coarser: nearest neighbour), a CORINE-coded one in EPSG:3035 finer than the DEM
+//! (mode), and a road layer in WGS84. Expected values come from the source rasters read at the
+//! DEM cells' centres (nearest) or counted per DEM cell (mode), not from the code under test.
+
+use super::*;
+use crate::io::geotiff::read_band;
+
+/// A 2 m DEM, 300 × 200 cells, in EPSG:32633 near the demo site.
+fn dem(dir: &Path, cell_m: f64, cols: usize, rows: usize) -> (PathBuf, GridSpec) {
+    let g = GridSpec {
+        min_x: 469_000.0,
+        max_y: 5_216_800.0,
+        cell_m,
+        cols,
+        rows,
+        epsg: 32633,
+    };
+    let v: Vec<f32> = (0..cols * rows)
+        .map(|i| 1200.0 + 0.05 * (i % cols) as f32)
+        .collect();
+    let p = dir.join("dem.tif");
+    write_bands(
+        &p,
+        &g,
+        &[Band {
+            description: "dem",
+            values: &v,
+        }],
+        &WriteOptions::default(),
+    )
+    .unwrap();
+    (p, g)
+}
+
+fn job(dir: &Path, dem: PathBuf, lc: PathBuf, preset: Preset) -> SiteInit {
+    SiteInit {
+        dem,
+        land_cover: lc,
+        preset: Some(preset),
+        mapping: None,
+        ways: None,
+        ways_mapping: None,
+        way_field: "highway".into(),
+        reproject: false,
+        name: None,
+        out: dir.join("site").join("site.toml"),
+        force: false,
+    }
+}
+
+#[test]
+fn worldcover_in_wgs84_goes_onto_the_utm_dem_by_nearest_neighbour() {
+    let dir = tempfile::tempdir().unwrap();
+    let (dem_path, g) = dem(dir.path(), 2.0, 300, 200);
+    // WorldCover-like tile: 0.0001° cells (≈ 7.6 × 11 m here) covering the DEM and more.
+    let lc_grid = GridSpec {
+        min_x: 14.590,
+        max_y: 47.105,
+        cell_m: 0.0001,
+        cols: 200,
+        rows: 150,
+        epsg: 4326,
+    };
+    let code_at = |c: usize, r: usize| -> u8 {
+        match (c / 20 + r / 20) % 4 {
+            0 => 10,
+            1 => 30,
+            2 => 80,
+            _ => 60,
+        }
+    };
+    let lc: Vec<u8> = (0..lc_grid.cols * lc_grid.rows)
+        .map(|i| code_at(i % lc_grid.cols, i / lc_grid.cols))
+        .collect();
+    let lc_path = dir.path().join("worldcover.tif");
+    write_bands(
+        &lc_path,
+        &lc_grid,
+        &[Band {
+            description: "Map",
+            values: &lc,
+        }],
+        &WriteOptions {
+            nodata: Some(0.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.path().join("site")).unwrap();
+    let r = init(&job(dir.path(), dem_path, lc_path, Preset::WorldCover)).unwrap();
+    assert_eq!(r.resampling, "near");
+    assert!(
+        (r.land_cover_cell_m - 8.5).abs() < 1.5,
+        "{}",
+        r.land_cover_cell_m
+    );
+    let out = read_band::<u8>(&dir.path().join("site/land_cover.tif"), 1).unwrap();
+    // Expected: the WorldCover cell under each DEM cell centre, recoded by the preset.
+    let centres: Vec<(f64, f64)> = (0..g.cols * g.rows)
+        .map(|i| g.cell_centre(i % g.cols, i / g.cols))
+        .collect();
+    let lonlat = crate::geo_crs::to_wgs84(32633, &centres).unwrap();
+    let target = |wc: u8| match wc {
+        10 => 1,  // NF
+        30 => 8,  // LV
+        80 => 12, // L
+        60 => 7,  // DV
+        _ => 0,
+    };
+    let wrong = lonlat
+        .iter()
+        .zip(&out.values)
+        .filter(|((lon, lat), got)| {
+            let (c, r) = lc_grid.cell_of(*lon, *lat).unwrap();
+            target(code_at(c, r)) != **got
+        })
+        .count();
+    // Cells whose centre falls within floating-point reach of a source cell edge may go either way.
+    assert!(
+        wrong * 1000 <= out.values.len(),
+        "{wrong} of {} cells differ",
+        out.values.len()
+    );
+    assert_eq!(r.no_land_cover, 0);
+    let site = SiteConfig::load(&dir.path().join("site/site.toml")).unwrap();
+    assert_eq!(site.site.crs, "EPSG:32633");
+    crate::terrain::raster::SiteRasters::open(&site).unwrap();
+    let mapping = std::fs::read_to_string(dir.path().join("site/land_cover_mapping.csv")).unwrap();
+    assert!(
+        mapping.starts_with("code,name,abbr\n10,Tree cover,NF\n"),
+        "{mapping}"
+    );
+    // A second init over it is refused without --force.
+    let again = init(&job(
+        dir.path(),
+        dir.path().join("dem.tif"),
+        dir.path().join("worldcover.tif"),
+        Preset::WorldCover,
+    ));
+    assert!(again.unwrap_err().to_string().contains("--force"));
+}
+
+#[test]
+fn corine_finer_than_the_dem_takes_the_mode_and_roads_are_burnt_in() {
+    let dir = tempfile::tempdir().unwrap();
+    // A 20 m DEM, 40 × 30 cells; CORINE grid codes at 5 m in EPSG:3035.
+    let (dem_path, g) = dem(dir.path(), 20.0, 40, 30);
+    let corners = crate::geo_crs::transform(
+        32633,
+        3035,
+        &[
+            (g.min_x - 200.0, g.max_y + 200.0),
+            (g.min_x + 1000.0, g.max_y - 800.0),
+        ],
+    )
+    .unwrap();
+    let lc_grid = GridSpec {
+        min_x: corners[0].0.floor(),
+        max_y: corners[0].1.ceil(),
+        cell_m: 5.0,
+        cols: 320,
+        rows: 300,
+        epsg: 3035,
+    };
+    // Stripes 3 cells of 23 (coniferous forest) then 1 of 18 (pastures): a DEM cell holds ~16 of
+    // them, so its mode is 23 everywhere, never 18.
+    let lc: Vec<u8> = (0..lc_grid.cols * lc_grid.rows)
+        .map(|i| if (i % lc_grid.cols) % 4 == 3 { 18 } else { 24 })
+        .collect();
+    let lc_path = dir.path().join("clc.tif");
+    write_bands(
+        &lc_path,
+        &lc_grid,
+        &[Band {
+            description: "clc",
+            values: &lc,
+        }],
+        &WriteOptions {
+            nodata: Some(48.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // Two ways in WGS84 GeoJSON: a track along the DEM's row 10 and a primary road along column 30,
+    // and one proposed road that is not burnt.
+    let ll = |x: f64, y: f64| crate::geo_crs::to_wgs84(32633, &[(x, y)]).unwrap()[0];
+    let y10 = g.cell_centre(0, 10).1;
+    let x30 = g.cell_centre(30, 0).0;
+    let track = [ll(g.min_x, y10), ll(g.min_x + 800.0, y10)];
+    let primary = [ll(x30, g.max_y), ll(x30, g.max_y - 600.0)];
+    let line = |pts: &[(f64, f64)], hw: &str| {
+        format!(
+            r#"{{"type":"Feature","properties":{{"highway":"{hw}"}},"geometry":{{"type":"LineString","coordinates":[[{},{}],[{},{}]]}}}}"#,
+            pts[0].0, pts[0].1, pts[1].0, pts[1].1
+        )
+    };
+    let ways = dir.path().join("ways.geojson");
+    std::fs::write(
+        &ways,
+        format!(
+            r#"{{"type":"FeatureCollection","features":[{},{},{}]}}"#,
+            line(&track, "track"),
+            line(&primary, "primary"),
+            line(&track, "proposed")
+        ),
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.path().join("site")).unwrap();
+    let mut j = job(dir.path(), dem_path, lc_path, Preset::Corine);
+    j.ways = Some(ways);
+    let r = init(&j).unwrap();
+    assert_eq!(r.resampling, "mode");
+    let out = read_band::<u8>(&dir.path().join("site/land_cover.tif"), 1)
+        .unwrap()
+        .values;
+    let at = |c: usize, r: usize| out[r * g.cols + c];
+    // Grid code 24 is 312 coniferous forest → NF (1); track → DR (3); primary (9 m) → RO (5).
+    assert_eq!(at(5, 20), 1);
+    assert_eq!(at(5, 10), 3);
+    assert_eq!(at(30, 20), 5);
+    assert_eq!(at(30, 10), 5, "the road is burnt after the track");
+    assert!(!out.contains(&8), "pastures never win the mode");
+    assert_eq!(r.ways_skipped, vec![("proposed".to_string(), 1)]);
+    let dr = r.ways.iter().find(|w| w.0 == "DR").unwrap();
+    assert_eq!((dr.1, dr.2), (1, 40));
+    let site = SiteConfig::load(&dir.path().join("site/site.toml")).unwrap();
+    crate::terrain::raster::SiteRasters::open(&site).unwrap();
+}
+
+#[test]
+fn codes_outside_the_mapping_are_named_with_their_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let (dem_path, g) = dem(dir.path(), 10.0, 20, 20);
+    let lc: Vec<u8> = (0..400).map(|i| if i < 10 { 77 } else { 10 }).collect();
+    let lc_path = dir.path().join("lc.tif");
+    write_bands(
+        &lc_path,
+        &g,
+        &[Band {
+            description: "lc",
+            values: &lc,
+        }],
+        &WriteOptions::default(),
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.path().join("site")).unwrap();
+    let e = init(&job(dir.path(), dem_path, lc_path, Preset::WorldCover))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("lc.tif") && e.contains("77 (10 cells)") && e.contains("--mapping"),
+        "{e}"
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path().join("site")).unwrap().count(),
+        0
+    );
+}
