@@ -1,9 +1,17 @@
 //! MCAP files through the `mcap` crate (chunks uncompressed, zstd or lz4), memory-mapped and
-//! read in one linear pass. Messages may be CDR (ROS 2) or ROS 1 serialised, per channel.
+//! read in one linear pass by its sans-I/O reader. Messages may be CDR (ROS 2) or ROS 1
+//! serialised, per channel.
+//!
+//! The crate's own iterators are not used: they set no record-length limit inside chunks, so a
+//! damaged length field in a chunk makes them reserve exabytes and abort the process (found by
+//! `damaged_bags_never_panic`). Driving the reader here sets the limit to the largest chunk,
+//! and messages reach the sink without a copy.
 
 use super::messages::Encoding;
 use super::{MessageSink, TopicInfo};
 use crate::error::{Error, Result};
+use mcap::records::{Record, op};
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -37,76 +45,158 @@ fn encoding(path: &Path, topic: &str, message_encoding: &str) -> Result<Encoding
     }
 }
 
+/// A channel as the file declares it.
+struct Channel {
+    topic: String,
+    schema_id: u16,
+    message_encoding: String,
+}
+
+/// What one pass over the data section saw.
+#[derive(Default)]
+struct Scan {
+    channels: BTreeMap<u16, Channel>,
+    schemas: BTreeMap<u16, String>,
+}
+
+impl Scan {
+    fn msg_type(&self, c: &Channel) -> String {
+        self.schemas.get(&c.schema_id).cloned().unwrap_or_default()
+    }
+}
+
+/// The largest record a chunk of this file can hold: its largest chunk's uncompressed size
+/// (refused when more than could be allocated), or the file's size.
+fn record_limit(path: &Path, bytes: &[u8]) -> Result<usize> {
+    let memory = crate::memory::available().unwrap_or(u64::MAX).min(1 << 36);
+    let mut limit = bytes.len() as u64;
+    let Ok(records) = mcap::read::LinearReader::new(bytes) else {
+        return Ok(bytes.len()); // the pass below reports what is wrong with the file
+    };
+    for (k, rec) in records.enumerate() {
+        let Ok(rec) = rec else { break };
+        if let Record::Chunk { header, .. } = rec {
+            if header.uncompressed_size > memory {
+                return Err(Error::input(
+                    path,
+                    format!("record {}", k + 1),
+                    format!(
+                        "a chunk claims {} bytes uncompressed, more than could be held ({}): \
+                         the file is damaged",
+                        header.uncompressed_size,
+                        crate::memory::human(memory)
+                    ),
+                ));
+            }
+            limit = limit.max(header.uncompressed_size);
+        }
+    }
+    Ok(limit as usize)
+}
+
+/// One pass over the data section: schemas and channels are collected, each message is given
+/// to `on_message(scan, channel_id, log_time, data)`. Ends at the data end record (the summary
+/// repeats what the data section declared).
+fn scan(
+    path: &Path,
+    bytes: &[u8],
+    on_message: &mut dyn FnMut(&Scan, u16, u64, &[u8]) -> Result<()>,
+) -> Result<Scan> {
+    let limit = record_limit(path, bytes)?;
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default().with_record_length_limit(limit),
+    );
+    let mut rest = bytes;
+    let mut seen = Scan::default();
+    while let Some(event) = reader.next_event() {
+        match event.map_err(|e| damaged(path, e))? {
+            LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { data, opcode } => match opcode {
+                op::MESSAGE => {
+                    // Message header: channel id u16, sequence u32, log time u64, publish time u64.
+                    if data.len() < 22 {
+                        return Err(damaged(path, "a message record shorter than its header"));
+                    }
+                    let channel = u16::from_le_bytes([data[0], data[1]]);
+                    let log_time = u64::from_le_bytes(data[6..14].try_into().expect("8 bytes"));
+                    on_message(&seen, channel, log_time, &data[22..])?;
+                }
+                op::SCHEMA | op::CHANNEL => match mcap::parse_record(opcode, data) {
+                    Ok(Record::Schema { header, .. }) => {
+                        seen.schemas.insert(header.id, header.name);
+                    }
+                    Ok(Record::Channel(c)) => {
+                        seen.channels.insert(
+                            c.id,
+                            Channel {
+                                topic: c.topic,
+                                schema_id: c.schema_id,
+                                message_encoding: c.message_encoding,
+                            },
+                        );
+                    }
+                    Ok(_) => {}
+                    Err(e) => return Err(damaged(path, e)),
+                },
+                op::DATA_END => break,
+                _ => {}
+            },
+        }
+    }
+    Ok(seen)
+}
+
 pub(super) fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
     let bytes = map(path)?;
-    let mut stream = mcap::read::RawMessageStream::new(&bytes).map_err(|e| damaged(path, e))?;
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
-    for m in stream.by_ref() {
-        let m = m.map_err(|e| damaged(path, e))?;
-        *counts.entry(m.header.channel_id).or_default() += 1;
-    }
-    // Channels with messages as the data section declared them; channels without messages
-    // are known only from the summary section (when the file has one).
-    let mut channels: BTreeMap<u16, (String, String, String)> = BTreeMap::new();
-    let describe = |c: &mcap::Channel<'_>| {
-        let msg_type = c
-            .schema
-            .as_ref()
-            .map(|s| s.name.clone())
-            .unwrap_or_default();
-        (c.topic.clone(), msg_type, c.message_encoding.clone())
-    };
-    if let Ok(Some(summary)) = mcap::read::Summary::read(&bytes) {
-        for (id, c) in &summary.channels {
-            channels.insert(*id, describe(c));
-        }
-    }
-    for id in counts.keys() {
-        if let Some(c) = stream.get_channel(*id) {
-            channels.insert(*id, describe(&c));
-        }
-    }
+    let seen = scan(path, &bytes, &mut |_, channel, _, _| {
+        *counts.entry(channel).or_default() += 1;
+        Ok(())
+    })?;
     let mut by_topic: BTreeMap<String, TopicInfo> = BTreeMap::new();
-    for (id, (topic, msg_type, message_encoding)) in channels {
-        let encoding = encoding(path, &topic, &message_encoding).unwrap_or(Encoding::Cdr);
+    for (id, c) in &seen.channels {
+        let encoding = encoding(path, &c.topic, &c.message_encoding).unwrap_or(Encoding::Cdr);
         by_topic
-            .entry(topic.clone())
+            .entry(c.topic.clone())
             .or_insert(TopicInfo {
-                name: topic,
-                msg_type,
+                name: c.topic.clone(),
+                msg_type: seen.msg_type(c),
                 count: 0,
                 encoding,
             })
-            .count += counts.get(&id).copied().unwrap_or(0);
+            .count += counts.get(id).copied().unwrap_or(0);
     }
     Ok(by_topic.into_values().collect())
 }
 
 pub(super) fn for_each(path: &Path, wanted: &[&str], sink: &mut MessageSink) -> Result<()> {
     let bytes = map(path)?;
-    let mut stream = mcap::read::RawMessageStream::new(&bytes).map_err(|e| damaged(path, e))?;
     // Channel id → the wanted topic it carries (resolved once per channel).
     let mut route: Vec<Option<Option<usize>>> = vec![None; u16::MAX as usize + 1];
-    while let Some(m) = stream.next() {
-        let m = m.map_err(|e| damaged(path, e))?;
-        let id = m.header.channel_id as usize;
-        let k = match route[id] {
+    scan(path, &bytes, &mut |seen, channel, log_time, data| {
+        let k = match route[channel as usize] {
             Some(k) => k,
             None => {
-                let ch = stream
-                    .get_channel(m.header.channel_id)
-                    .ok_or_else(|| damaged(path, format!("a message on unknown channel {id}")))?;
-                let k = wanted.iter().position(|w| *w == ch.topic);
+                let c = seen.channels.get(&channel).ok_or_else(|| {
+                    damaged(path, format!("a message on undeclared channel {channel}"))
+                })?;
+                let k = wanted.iter().position(|w| *w == c.topic);
                 if k.is_some() {
-                    encoding(path, &ch.topic, &ch.message_encoding)?;
+                    encoding(path, &c.topic, &c.message_encoding)?;
                 }
-                route[id] = Some(k);
+                route[channel as usize] = Some(k);
                 k
             }
         };
-        if let Some(k) = k {
-            sink(k, m.header.log_time, &m.data)?;
+        match k {
+            Some(k) => sink(k, log_time, data),
+            None => Ok(()),
         }
-    }
+    })?;
     Ok(())
 }

@@ -181,3 +181,45 @@ fn a_file_that_is_no_bag_is_named() {
         "{e}"
     );
 }
+
+/// Damaged bags (bytes overwritten at pseudo-random places, one copy per place) are read or
+/// refused, never a panic: the storage crates' own parsers meet them first.
+#[test]
+fn damaged_bags_never_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for name in [
+        "drive_lz4.bag",
+        "drive_bz2.bag",
+        "drive.bag",
+        "drive_mcap_zstd/drive_mcap_zstd.mcap",
+        "drive_lz4.mcap",
+        "edge_cases.mcap",
+    ] {
+        let bytes = std::fs::read(fixture(name)).unwrap();
+        for k in 0..60 {
+            let mut b = bytes.clone();
+            // Early bytes (headers, the first chunk's records) are the fragile part: half the
+            // damage lands in the first 4 KiB.
+            let span = if k % 2 == 0 { 4096 } else { b.len() };
+            let at = (next() as usize) % span.min(b.len());
+            for j in 0..4 {
+                if at + j < b.len() {
+                    b[at + j] = next() as u8;
+                }
+            }
+            let path = dir.path().join(format!("damaged_{k}"));
+            std::fs::write(&path, &b).unwrap();
+            let result = std::panic::catch_unwind(|| {
+                let _ = Bag::open(&path).and_then(|bag| read(&bag, &BagTopics::default(), 5.0));
+            });
+            assert!(result.is_ok(), "{name}: damage at byte {at} panicked");
+        }
+    }
+}
