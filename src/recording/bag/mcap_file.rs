@@ -94,13 +94,16 @@ fn record_limit(path: &Path, bytes: &[u8]) -> Result<usize> {
     Ok(limit as usize)
 }
 
+/// Receives (what the scan has seen so far, channel id, log time [ns], message bytes).
+type OnMessage<'s> = dyn FnMut(&Scan, u16, u64, &[u8]) -> Result<()> + 's;
+
 /// One pass over the data section: schemas and channels are collected, each message is given
 /// to `on_message(scan, channel_id, log_time, data)`. Ends at the data end record (the summary
 /// repeats what the data section declared).
 fn scan(
     path: &Path,
     bytes: &[u8],
-    on_message: &mut dyn FnMut(&Scan, u16, u64, &[u8]) -> Result<()>,
+    on_message: &mut OnMessage,
 ) -> Result<Scan> {
     let limit = record_limit(path, bytes)?;
     let mut reader = LinearReader::new_with_options(
