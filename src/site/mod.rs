@@ -90,6 +90,17 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
     }
     let legend = presets::target_legend();
     let warped_dem;
+    if !job.reproject
+        && let Ok(srs) = open_raster(&job.dem)?.spatial_ref()
+        && srs.is_geographic()
+    {
+        return Err(Error::input(
+            &job.dem,
+            "CRS",
+            "the DEM is in geographic coordinates (degrees); pass --reproject to warp it to its \
+             UTM zone (written as dem_utm.tif beside the site config)",
+        ));
+    }
     let dem_src: &Path = if job.reproject {
         warped_dem = crate::terrain::raster::warp_to_utm(&job.dem)?;
         warped_dem.path()

@@ -257,3 +257,51 @@ fn codes_outside_the_mapping_are_named_with_their_cells() {
         0
     );
 }
+
+#[test]
+fn a_geographic_dem_is_warped_to_utm_only_on_request() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = GridSpec {
+        min_x: 14.59,
+        max_y: 47.105,
+        cell_m: 0.0001,
+        cols: 100,
+        rows: 80,
+        epsg: 4326,
+    };
+    let dem_values: Vec<f32> = (0..g.cols * g.rows)
+        .map(|i| 1000.0 + i as f32 * 0.01)
+        .collect();
+    let lc: Vec<u8> = vec![10; g.cols * g.rows];
+    let (dem_path, lc_path) = (dir.path().join("dem_wgs84.tif"), dir.path().join("wc.tif"));
+    let dem_band = Band {
+        description: "dem",
+        values: &dem_values,
+    };
+    write_bands(&dem_path, &g, &[dem_band], &WriteOptions::default()).unwrap();
+    let lc_band = Band {
+        description: "lc",
+        values: &lc,
+    };
+    write_bands(&lc_path, &g, &[lc_band], &WriteOptions::default()).unwrap();
+    std::fs::create_dir_all(dir.path().join("site")).unwrap();
+    let mut j = job(dir.path(), dem_path, lc_path, Preset::WorldCover);
+    let e = init(&j).unwrap_err().to_string();
+    assert!(
+        e.contains("dem_wgs84.tif") && e.contains("geographic"),
+        "{e}"
+    );
+    j.reproject = true;
+    let r = init(&j).unwrap();
+    assert_eq!(r.grid.epsg, 32633);
+    let site = SiteConfig::load(&dir.path().join("site/site.toml")).unwrap();
+    assert_eq!(site.site.dem, PathBuf::from("dem_utm.tif"));
+    crate::terrain::raster::SiteRasters::open(&site).unwrap();
+    let out = read_band::<u8>(&dir.path().join("site/land_cover.tif"), 1)
+        .unwrap()
+        .values;
+    // Tree cover everywhere inside the warped DEM's footprint; the UTM grid's corners lie
+    // outside the lon/lat rectangle and have no land cover.
+    assert!(out.iter().all(|&c| c == 1 || c == 0));
+    assert!(out.iter().filter(|&&c| c == 1).count() * 10 > out.len() * 8);
+}

@@ -100,11 +100,7 @@ type OnMessage<'s> = dyn FnMut(&Scan, u16, u64, &[u8]) -> Result<()> + 's;
 /// One pass over the data section: schemas and channels are collected, each message is given
 /// to `on_message(scan, channel_id, log_time, data)`. Ends at the data end record (the summary
 /// repeats what the data section declared).
-fn scan(
-    path: &Path,
-    bytes: &[u8],
-    on_message: &mut OnMessage,
-) -> Result<Scan> {
+fn scan(path: &Path, bytes: &[u8], on_message: &mut OnMessage) -> Result<Scan> {
     let limit = record_limit(path, bytes)?;
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default().with_record_length_limit(limit),
