@@ -247,8 +247,9 @@ def write_mcap_lz4(name):
 
 
 def write_misc(name):
-    """A small MCAP (uncompressed, bare file) for the edge cases: an IMU without orientation
-    (orientation_covariance[0] = -1), a NavSatFix topic without messages, a second Imu topic."""
+    """A small MCAP (uncompressed, bare file) for the edge cases: the first 3 s, an IMU without
+    orientation (orientation_covariance[0] = -1), a second NavSatFix topic without messages, and
+    the velocity as a geometry_msgs/TwistStamped on /vel (0.8 s late, as in the drive)."""
     store = get_typestore(Stores.ROS2_HUMBLE)
     msgs, *_ = messages(store, ros1=False)
     path = OUT / name
@@ -265,9 +266,16 @@ def write_misc(name):
             return channels[topic]
 
         channel("/empty_fix", "sensor_msgs/msg/NavSatFix")
+        TwistStamped = store.types["geometry_msgs/msg/TwistStamped"]
+        stamp_ns = lambda m: m.header.stamp.sec * 10**9 + m.header.stamp.nanosec  # noqa: E731
+        first = stamp_ns(msgs[0][3])
         for topic, msgtype, t, m in msgs:
-            if topic == "/fix_velocity" or t > msgs[0][2] + 3 * 10**9:
+            if stamp_ns(m) > first + 3 * 10**9:
                 continue
+            if topic == "/fix_velocity":
+                # As nmea_navsat_driver publishes it: a TwistStamped on /vel, no covariance.
+                topic, msgtype = "/vel", "geometry_msgs/msg/TwistStamped"
+                m = TwistStamped(header=m.header, twist=m.twist.twist)
             if topic == "/imu/data":
                 m.orientation_covariance[0] = -1.0
             w.add_message(channel(topic, msgtype), log_time=t, data=bytes(store.serialize_cdr(m, msgtype)), publish_time=t)

@@ -10,6 +10,22 @@ fn srs(epsg: u32) -> Result<SpatialRef, gdal::errors::GdalError> {
     Ok(s)
 }
 
+/// The EPSG code of a CRS: its authority code when the authority is EPSG, else the code GDAL
+/// identifies (a GeoTIFF or layer whose WKT lacks the code, or names another authority).
+pub fn epsg_of(srs: &gdal::spatial_ref::SpatialRef) -> Option<u32> {
+    let code = |s: &gdal::spatial_ref::SpatialRef| {
+        (s.auth_name().as_deref() == Some("EPSG"))
+            .then(|| s.auth_code().ok())
+            .flatten()
+            .and_then(|c| u32::try_from(c).ok())
+    };
+    code(srs).or_else(|| {
+        let mut s = srs.clone();
+        s.auto_identify_epsg().ok()?;
+        code(&s)
+    })
+}
+
 /// Points from EPSG `from` to EPSG `to` (traditional GIS axis order on both sides).
 pub fn transform(
     from: u32,

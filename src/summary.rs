@@ -50,6 +50,10 @@ pub struct PlatformSummary {
     pub table_dir: PathBuf,
     /// Final folder of the map and routes.
     pub output_dir: PathBuf,
+    /// What the readers warned about (a bag's stamps far from its receive times, a velocity
+    /// topic left out), per recording; absent when there is nothing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// A count with its name.
@@ -212,6 +216,9 @@ pub fn summary_table(s: &RunSummary) -> String {
             join_counts(&p.dropped)
         );
         let _ = writeln!(o, "  classes      {}", join_counts(&p.classes));
+        for w in &p.warnings {
+            let _ = writeln!(o, "  warning      {w}");
+        }
         let v = &p.validation;
         if v.segments == 0 {
             let _ = writeln!(

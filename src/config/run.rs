@@ -49,8 +49,8 @@ pub struct RecordingEntry {
     /// The bag's `sensor_msgs/Imu` topic (default: the only one).
     #[serde(default)]
     pub imu_topic: Option<String>,
-    /// The bag's `geometry_msgs/TwistWithCovarianceStamped` topic for the receiver's speed
-    /// (default: the only one, if any).
+    /// The bag's velocity topic (`geometry_msgs/TwistWithCovarianceStamped` or `TwistStamped`)
+    /// for the receiver's speed (default: the only one, if any).
     #[serde(default)]
     pub velocity_topic: Option<String>,
     /// Operator-intervention intervals (CSV: t_start, t_end, reason).

@@ -293,9 +293,17 @@ pub fn open_projected(path: &Path) -> Result<(Dataset, GridSpec)> {
             format!("cells must be square, got {} × {}", gt[1], -gt[5]),
         ));
     }
-    let epsg = srs
-        .auth_code()
-        .map_err(|_| Error::input(path, "CRS", "the CRS has no EPSG code"))? as u32;
+    let epsg = crate::geo_crs::epsg_of(&srs).ok_or_else(|| {
+        Error::input(
+            path,
+            "CRS",
+            format!(
+                "the CRS ({}) has no EPSG code GDAL can identify; assign one (gdal_edit -a_srs \
+                 EPSG:<code>)",
+                srs.name().unwrap_or_default()
+            ),
+        )
+    })?;
     let (cols, rows) = ds.raster_size();
     Ok((
         ds,

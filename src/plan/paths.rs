@@ -284,7 +284,7 @@ fn read_ogr(path: &Path, field: &str) -> Result<RawPaths> {
         }
         if found {
             let code = match &layer_srs {
-                Some(srs) => epsg_of(srs).ok_or_else(|| {
+                Some(srs) => crate::geo_crs::epsg_of(srs).ok_or_else(|| {
                     Error::input(
                         path,
                         format!("layer {lname}"),
@@ -328,21 +328,6 @@ fn points_of(g: &gdal::vector::Geometry) -> Vec<(f64, f64)> {
     let mut pts = Vec::new();
     g.get_points(&mut pts);
     pts.into_iter().map(|(x, y, _)| (x, y)).collect()
-}
-
-/// The EPSG code of a layer's CRS: its authority code, or the one GDAL identifies.
-fn epsg_of(srs: &gdal::spatial_ref::SpatialRef) -> Option<u32> {
-    let code = |s: &gdal::spatial_ref::SpatialRef| {
-        (s.auth_name().as_deref() == Some("EPSG"))
-            .then(|| s.auth_code().ok())
-            .flatten()
-            .and_then(|c| u32::try_from(c).ok())
-    };
-    code(srs).or_else(|| {
-        let mut s = srs.clone();
-        s.auto_identify_epsg().ok()?;
-        code(&s)
-    })
 }
 
 /// Writes a route by the extension of `path`: GeoJSON (`.geojson`, `.json`) and GeoPackage

@@ -75,10 +75,18 @@ pub fn run_platform(
         c.nodata,
         lap.take()
     ));
-    for (name, r) in &data.recordings {
-        for w in r.bag.iter().flat_map(|b| &b.warnings) {
-            log(format!("recording {name}: warning: {w}"));
-        }
+    let warnings: Vec<String> = data
+        .recordings
+        .iter()
+        .flat_map(|(name, r)| {
+            r.bag
+                .iter()
+                .flat_map(|b| &b.warnings)
+                .map(move |w| format!("recording {name}: {w}"))
+        })
+        .collect();
+    for w in &warnings {
+        log(format!("warning: {w}"));
     }
     let dropped = crate::summary::counts(dropped.iter().map(|(r, n)| (r.as_str(), *n)));
 
@@ -152,6 +160,7 @@ pub fn run_platform(
             truth,
             table_dir: dirs.table_dir.clone(),
             output_dir: dirs.out_dir.clone(),
+            warnings,
         },
         table: t.table,
     })

@@ -321,11 +321,13 @@ fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
     let srs = ds
         .spatial_ref()
         .map_err(|_| Error::input(path, "CRS", "the raster declares no CRS"))?;
-    let epsg = srs
-        .auth_code()
-        .ok()
-        .and_then(|c| u32::try_from(c).ok())
-        .ok_or_else(|| Error::input(path, "CRS", "the CRS has no EPSG code"))?;
+    let epsg = crate::geo_crs::epsg_of(&srs).ok_or_else(|| {
+        Error::input(
+            path,
+            "CRS",
+            "the CRS has no EPSG code GDAL can identify; assign one (gdal_edit -a_srs EPSG:<code>)",
+        )
+    })?;
     let (cols, rows) = ds.raster_size();
     let (c, r) = ((cols / 2) as f64, (rows / 2) as f64);
     let at = |c: f64, r: f64| (gt[0] + c * gt[1] + r * gt[2], gt[3] + c * gt[4] + r * gt[5]);

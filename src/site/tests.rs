@@ -305,3 +305,24 @@ fn a_geographic_dem_is_warped_to_utm_only_on_request() {
     assert!(out.iter().all(|&c| c == 1 || c == 0));
     assert!(out.iter().filter(|&&c| c == 1).count() * 10 > out.len() * 8);
 }
+
+/// A DEM whose CRS was assigned as a PROJ string (as some national products are written) is
+/// read as the EPSG CRS it equals.
+#[test]
+fn a_crs_given_as_a_proj_string_is_read_as_its_epsg_code() {
+    let dir = tempfile::tempdir().unwrap();
+    let (dem_path, _) = dem(dir.path(), 10.0, 20, 20);
+    let bare = dir.path().join("dem_proj.tif");
+    let o = std::process::Command::new("gdal_translate")
+        .args([
+            "-q",
+            "-a_srs",
+            "+proj=utm +zone=33 +datum=WGS84 +units=m +no_defs",
+        ])
+        .arg(&dem_path)
+        .arg(&bare)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(open_projected(&bare).unwrap().1.epsg, 32633);
+}

@@ -38,7 +38,8 @@ pub struct Args {
     /// The bag's sensor_msgs/Imu topic (default: the only one).
     #[arg(long, requires = "bag")]
     imu_topic: Option<String>,
-    /// The bag's geometry_msgs/TwistWithCovarianceStamped topic (default: the only one, if any).
+    /// The bag's velocity topic, TwistWithCovarianceStamped or TwistStamped (default: the only
+    /// one, if any).
     #[arg(long, requires = "bag")]
     velocity_topic: Option<String>,
     /// Operator interventions (CSV or Parquet: t_start, t_end [, reason]).

@@ -21,8 +21,8 @@ pub struct Args {
     /// The sensor_msgs/Imu topic, e.g. --imu-topic /imu/data (default: the only one).
     #[arg(long)]
     imu_topic: Option<String>,
-    /// The geometry_msgs/TwistWithCovarianceStamped topic of the receiver's velocity, e.g.
-    /// --velocity-topic /fix_velocity (default: the only one, if any), written as speed_mps.
+    /// The receiver's velocity topic (geometry_msgs/TwistWithCovarianceStamped or TwistStamped),
+    /// e.g. --velocity-topic /fix_velocity (default: the only one, if any), written as speed_mps.
     #[arg(long)]
     velocity_topic: Option<String>,
     /// Platform config whose window.gap_periods and SAL band apply (the method's defaults

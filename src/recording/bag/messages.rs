@@ -6,8 +6,8 @@
 //! Hand-written because the layouts are fixed and small, and the one CDR crate (`cdr`, serde) is
 //! unmaintained since 2021 and allocates every `frame_id`; this reader allocates nothing, which
 //! the ≥ 1 M IMU messages/s target needs. Layouts: `sensor_msgs/NavSatFix`, `sensor_msgs/Imu`,
-//! `geometry_msgs/TwistWithCovarianceStamped` (ROS 2 `common_interfaces`, identical in ROS 1
-//! but for the header's `seq`).
+//! `geometry_msgs/TwistWithCovarianceStamped` and `geometry_msgs/TwistStamped` (ROS 2
+//! `common_interfaces`, identical in ROS 1 but for the header's `seq`).
 
 /// How a message's bytes are laid out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -187,6 +187,15 @@ pub fn twist_with_covariance_stamped(bytes: &[u8], encoding: Encoding) -> Decode
     let linear = r.vector3("twist.twist.linear")?;
     r.vector3("twist.twist.angular")?;
     r.skip_f64s(36, "twist.covariance")?;
+    Ok(Velocity { stamp, linear })
+}
+
+/// Decodes a `geometry_msgs/TwistStamped` (what `nmea_navsat_driver` publishes on `/vel`).
+pub fn twist_stamped(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
+    let mut r = Reader::new(bytes, encoding)?;
+    let stamp = r.header()?;
+    let linear = r.vector3("twist.linear")?;
+    r.vector3("twist.angular")?;
     Ok(Velocity { stamp, linear })
 }
 
@@ -371,6 +380,11 @@ mod tests {
         let v = twist_with_covariance_stamped(&b, Encoding::Ros1).unwrap();
         assert_eq!(v.stamp, Stamp { sec: 10, nsec: 5 });
         assert_eq!(v.speed(), 5.0);
+        // Without the covariance it is a TwistStamped; with it, the TwistStamped reader stops
+        // early but reads the same velocity.
+        let bare = &b[..b.len() - 36 * 8];
+        assert_eq!(twist_stamped(bare, Encoding::Ros1).unwrap(), v);
+        assert!(twist_with_covariance_stamped(bare, Encoding::Ros1).is_err());
     }
 
     /// Big-endian CDR flips every primitive; a quaternion of 90° about x gives roll π/2.

@@ -80,8 +80,8 @@ pub struct BagTopics {
     pub gnss: Option<String>,
     /// The `sensor_msgs/Imu` topic (None: the only one in the bag).
     pub imu: Option<String>,
-    /// A `geometry_msgs/TwistWithCovarianceStamped` topic for the receiver's speed (None: the
-    /// only one, if there is exactly one; else no receiver speed).
+    /// A `geometry_msgs/TwistWithCovarianceStamped` or `TwistStamped` topic for the receiver's
+    /// speed (None: the only one with covariance, else the only one without; else none).
     pub velocity: Option<String>,
 }
 
@@ -120,7 +120,8 @@ pub const STAMP_LAG_WARN_S: f64 = 0.5;
 
 const NAV_SAT_FIX: &str = "sensor_msgs/NavSatFix";
 const IMU: &str = "sensor_msgs/Imu";
-const TWIST: &str = "geometry_msgs/TwistWithCovarianceStamped";
+const TWIST_COV: &str = "geometry_msgs/TwistWithCovarianceStamped";
+const TWIST: &str = "geometry_msgs/TwistStamped";
 
 impl Bag {
     /// Opens a bag: a ROS 1 `.bag`, an `.mcap` or `.db3` file, or a ROS 2 bag folder.
@@ -280,16 +281,23 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         bag,
         &list,
         topics.gnss.as_deref(),
-        NAV_SAT_FIX,
+        &[NAV_SAT_FIX],
         "--gnss-topic",
     )?;
-    let imu_topic = choose(bag, &list, topics.imu.as_deref(), IMU, "--imu-topic")?;
+    let imu_topic = choose(bag, &list, topics.imu.as_deref(), &[IMU], "--imu-topic")?;
     let velocity_topic = match &topics.velocity {
-        Some(v) => Some(choose(bag, &list, Some(v), TWIST, "--velocity-topic")?),
-        None => {
-            let twists: Vec<&TopicInfo> = list.iter().filter(|t| t.short_type() == TWIST).collect();
-            (twists.len() == 1).then(|| twists[0].clone())
-        }
+        Some(v) => Some(choose(
+            bag,
+            &list,
+            Some(v),
+            &[TWIST_COV, TWIST],
+            "--velocity-topic",
+        )?),
+        // The only velocity topic with covariance, else the only one without.
+        None => [TWIST_COV, TWIST].iter().find_map(|ty| {
+            let of_type: Vec<&TopicInfo> = list.iter().filter(|t| t.short_type() == *ty).collect();
+            (of_type.len() == 1).then(|| of_type[0].clone())
+        }),
     };
     for t in [&gnss_topic, &imu_topic].into_iter().chain(&velocity_topic) {
         if t.count == 0 {
@@ -310,6 +318,9 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         .map(|t| t.encoding)
         .collect();
 
+    let velocity_stamped_only = velocity_topic
+        .as_ref()
+        .is_some_and(|v| v.short_type() == TWIST);
     let mut fixes = Vec::with_capacity(gnss_topic.count as usize);
     let mut imus = Vec::with_capacity(imu_topic.count as usize);
     let mut velocities = Vec::new();
@@ -337,8 +348,12 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
                 m.stamp
             }
             _ => {
-                let m =
-                    messages::twist_with_covariance_stamped(bytes, encodings[2]).map_err(fail)?;
+                let m = if velocity_stamped_only {
+                    messages::twist_stamped(bytes, encodings[2])
+                } else {
+                    messages::twist_with_covariance_stamped(bytes, encodings[2])
+                }
+                .map_err(fail)?;
                 velocities.push(m);
                 m.stamp
             }
@@ -445,14 +460,16 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
     Ok(BagStreams { gnss, imu, report })
 }
 
-/// The topic of `want_type` to read: the one named (which must have that type) or the only one.
+/// The topic of a type in `want` to read: the one named (which must have such a type) or the
+/// only one of the first type.
 fn choose(
     bag: &Bag,
     list: &[TopicInfo],
     named: Option<&str>,
-    want_type: &str,
+    want: &[&str],
     flag: &str,
 ) -> Result<TopicInfo> {
+    let want_type = want.join(" or ");
     if let Some(name) = named {
         let Some(t) = list.iter().find(|t| t.name == name) else {
             return Err(Error::input(
@@ -461,7 +478,7 @@ fn choose(
                 format!("is not in the bag; its topics: {}", topic_names(list)),
             ));
         };
-        if t.short_type() != want_type {
+        if !want.contains(&t.short_type().as_str()) {
             return Err(Error::input(
                 &bag.path,
                 format!("topic `{name}`"),
@@ -473,10 +490,7 @@ fn choose(
         }
         return Ok(t.clone());
     }
-    let of_type: Vec<&TopicInfo> = list
-        .iter()
-        .filter(|t| t.short_type() == want_type)
-        .collect();
+    let of_type: Vec<&TopicInfo> = list.iter().filter(|t| t.short_type() == want[0]).collect();
     match of_type.as_slice() {
         [one] => Ok((*one).clone()),
         [] => Err(Error::input(

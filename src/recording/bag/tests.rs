@@ -126,7 +126,16 @@ fn an_imu_without_orientation_has_no_roll_and_empty_or_wrong_topics_are_named() 
     };
     let s = read(&bag, &topics, 5.0).unwrap();
     assert!(s.imu.roll.is_none());
-    assert!(s.gnss.speed_mps.is_none());
+    // The only velocity topic is a TwistStamped (/vel): its speeds are the CSV pair's.
+    let csv = read_gnss(&fixture("drive_gnss.csv"), &ReadOptions::default(), 5.0).unwrap();
+    let speed = s.gnss.speed_mps.as_deref().unwrap();
+    assert!(speed.len() > 50);
+    same_bits(
+        speed,
+        &csv.speed_mps.unwrap()[..speed.len()],
+        "edge_cases: /vel speed",
+    );
+    assert_eq!(s.report.topics[2].1, "/vel");
     let empty = BagTopics {
         gnss: Some("/empty_fix".into()),
         ..Default::default()
