@@ -32,14 +32,14 @@ pub struct Args {
     /// --bag tests/fixtures/bags/drive.bag.
     #[arg(long)]
     bag: Option<PathBuf>,
-    /// The bag's sensor_msgs/NavSatFix topic (default: the only one).
+    /// The bag's sensor_msgs/NavSatFix topic, e.g. --gnss-topic /fix (default: the only one).
     #[arg(long, requires = "bag")]
     gnss_topic: Option<String>,
-    /// The bag's sensor_msgs/Imu topic (default: the only one).
+    /// The bag's sensor_msgs/Imu topic, e.g. --imu-topic /imu/data (default: the only one).
     #[arg(long, requires = "bag")]
     imu_topic: Option<String>,
-    /// The bag's velocity topic, TwistWithCovarianceStamped or TwistStamped (default: the only
-    /// one, if any).
+    /// The bag's velocity topic, TwistWithCovarianceStamped or TwistStamped, e.g.
+    /// --velocity-topic /vel (default: the only one, if any).
     #[arg(long, requires = "bag")]
     velocity_topic: Option<String>,
     /// Operator interventions (CSV or Parquet: t_start, t_end [, reason]).
