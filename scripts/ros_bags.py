@@ -293,6 +293,9 @@ def main():
     write_ros2("drive_db3", StoragePlugin.SQLITE3, None)
     write_ros2("drive_mcap", StoragePlugin.MCAP, None)
     write_ros2("drive_mcap_zstd", StoragePlugin.MCAP, CompressionMode.STORAGE)
+    # rosbag2's own compression (not the storage's): every message, or the whole file, zstd.
+    write_ros2("drive_db3_message_zstd", StoragePlugin.SQLITE3, CompressionMode.MESSAGE)
+    write_ros2("drive_mcap_file_zstd", StoragePlugin.MCAP, CompressionMode.FILE)
     write_mcap_lz4("drive_lz4.mcap")
     write_misc("edge_cases.mcap")
     for p in sorted(OUT.rglob("*")):

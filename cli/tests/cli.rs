@@ -944,6 +944,8 @@ fn bags_give_the_samples_of_their_csv_pair() {
         "drive_mcap",
         "drive_mcap_zstd",
         "drive_lz4.mcap",
+        "drive_db3_message_zstd",
+        "drive_mcap_file_zstd",
     ] {
         let got = features(
             &format!("{bag}.parquet"),

@@ -69,8 +69,24 @@ pub struct Bag {
     pub path: PathBuf,
     /// The storage kind.
     pub storage: Storage,
-    /// Its storage files, in recording order (several for a split ROS 2 bag).
+    /// Its storage files, in recording order (several for a split ROS 2 bag); for a bag
+    /// compressed file by file, their decompressed copies.
     pub files: Vec<PathBuf>,
+    /// rosbag2's own compression (`compression_mode` in metadata.yaml).
+    pub compression: Rosbag2Compression,
+    /// Holds the decompressed copies of a file-compressed bag while the bag is open.
+    _decompressed: Option<std::sync::Arc<tempfile::TempDir>>,
+}
+
+/// rosbag2's own compression, over the storage's (zstd is the only format rosbag2 ships).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rosbag2Compression {
+    /// None.
+    None,
+    /// Every message's bytes are a zstd frame.
+    Message,
+    /// Every storage file is one zstd stream (`*.db3.zstd`, `*.mcap.zstd`).
+    File,
 }
 
 /// Which topics to read.
@@ -134,6 +150,8 @@ impl Bag {
             path: path.to_path_buf(),
             storage,
             files: vec![path.to_path_buf()],
+            compression: Rosbag2Compression::None,
+            _decompressed: None,
         })
     }
 
@@ -155,18 +173,27 @@ impl Bag {
             message: format!("not a rosbag2 metadata file: {e}"),
         })?;
         let info = meta.rosbag2_bagfile_information;
-        if !info.compression_mode.is_empty() && info.compression_mode != "none" {
-            return Err(Error::input(
-                &meta_path,
-                "key `compression_mode`",
-                format!(
-                    "{:?} ({}) compression of the whole bag is not read; convert the bag to \
-                     storage-level compression with `ros2 bag convert` (MCAP chunks with zstd or \
-                     lz4 are read)",
-                    info.compression_mode, info.compression_format
-                ),
-            ));
-        }
+        let compression = match info.compression_mode.to_ascii_lowercase().as_str() {
+            "" | "none" => Rosbag2Compression::None,
+            mode @ ("message" | "file") if info.compression_format == "zstd" => {
+                if mode == "message" {
+                    Rosbag2Compression::Message
+                } else {
+                    Rosbag2Compression::File
+                }
+            }
+            _ => {
+                return Err(Error::input(
+                    &meta_path,
+                    "key `compression_mode`",
+                    format!(
+                        "{:?} compression in format {:?} is not read (rosbag2's zstd, by message \
+                         or by file, is); convert the bag with `ros2 bag convert`",
+                        info.compression_mode, info.compression_format
+                    ),
+                ));
+            }
+        };
         if info.relative_file_paths.is_empty() {
             return Err(Error::input(
                 &meta_path,
@@ -174,11 +201,21 @@ impl Bag {
                 "lists no storage file".to_string(),
             ));
         }
-        let files: Vec<PathBuf> = info
+        let mut files: Vec<PathBuf> = info
             .relative_file_paths
             .iter()
             .map(|f| dir.join(f))
             .collect();
+        let mut decompressed = None;
+        if compression == Rosbag2Compression::File {
+            let tmp = tempfile::tempdir().map_err(|e| Error::io(dir, e))?;
+            for (k, f) in files.iter_mut().enumerate() {
+                let copy = tmp.path().join(format!("{k}_{}", file_stem_of(f)));
+                decompress_file(f, &copy)?;
+                *f = copy;
+            }
+            decompressed = Some(std::sync::Arc::new(tmp));
+        }
         let storage = sniff(&files[0])?;
         for f in &files[1..] {
             if sniff(f)? != storage {
@@ -193,6 +230,8 @@ impl Bag {
             path: dir.to_path_buf(),
             storage,
             files,
+            compression,
+            _decompressed: decompressed,
         })
     }
 
@@ -216,8 +255,27 @@ impl Bag {
         Ok(all)
     }
 
-    /// Calls `sink(k, bag_time_ns, bytes)` for every message on `wanted[k]`, in storage order.
+    /// Calls `sink(k, bag_time_ns, bytes)` for every message on `wanted[k]`, in storage order
+    /// (decompressed first in a bag compressed message by message).
     fn for_each(&self, wanted: &[&str], sink: &mut MessageSink) -> Result<()> {
+        if self.compression == Rosbag2Compression::Message {
+            let mut inner = |k: usize, t: u64, bytes: &[u8]| -> Result<()> {
+                let plain = zstd::stream::decode_all(bytes).map_err(|e| {
+                    Error::input(
+                        &self.path,
+                        format!("topic `{}`", wanted[k]),
+                        format!("a message is not the zstd frame metadata.yaml promises: {e}"),
+                    )
+                })?;
+                sink(k, t, &plain)
+            };
+            return self.for_each_stored(wanted, &mut inner);
+        }
+        self.for_each_stored(wanted, sink)
+    }
+
+    /// [`Self::for_each`] on the stored bytes.
+    fn for_each_stored(&self, wanted: &[&str], sink: &mut MessageSink) -> Result<()> {
         for f in &self.files {
             match self.storage {
                 Storage::Ros1 => ros1::for_each(f, wanted, sink)?,
@@ -242,6 +300,25 @@ struct BagInfo {
     compression_mode: String,
     #[serde(default)]
     compression_format: String,
+}
+
+fn file_stem_of(f: &Path) -> String {
+    f.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "storage".into())
+}
+
+/// Decompresses one zstd-compressed storage file of a rosbag2 bag.
+fn decompress_file(from: &Path, to: &Path) -> Result<()> {
+    let input = std::fs::File::open(from).map_err(|e| Error::io(from, e))?;
+    let output = std::fs::File::create(to).map_err(|e| Error::io(to, e))?;
+    zstd::stream::copy_decode(input, output).map_err(|e| {
+        Error::input(
+            from,
+            "the file",
+            format!("is not the zstd stream metadata.yaml promises (compression_mode: file): {e}"),
+        )
+    })
 }
 
 /// The storage kind from a file's first bytes.

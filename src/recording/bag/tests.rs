@@ -12,7 +12,7 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 /// Every bag of the drive, with its storage kind.
-const DRIVE_BAGS: [(&str, Storage); 7] = [
+const DRIVE_BAGS: [(&str, Storage); 9] = [
     ("drive.bag", Storage::Ros1),
     ("drive_bz2.bag", Storage::Ros1),
     ("drive_lz4.bag", Storage::Ros1),
@@ -20,6 +20,8 @@ const DRIVE_BAGS: [(&str, Storage); 7] = [
     ("drive_mcap", Storage::Mcap),
     ("drive_mcap_zstd/drive_mcap_zstd.mcap", Storage::Mcap),
     ("drive_lz4.mcap", Storage::Mcap),
+    ("drive_db3_message_zstd", Storage::Sqlite),
+    ("drive_mcap_file_zstd", Storage::Mcap),
 ];
 
 /// Panics at the first value whose bits differ.
