@@ -88,7 +88,7 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
             ),
         });
     }
-    let legend = presets::target_legend();
+    let mut legend = presets::target_legend();
     let warped_dem;
     if !job.reproject
         && let Ok(srs) = open_raster(&job.dem)?.spatial_ref()
@@ -128,23 +128,28 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         .copied()
         .filter(|&c| c != WARPED_NODATA)
         .collect();
-    let mapping = match (&job.mapping, job.preset) {
-        (Some(p), _) => read_mapping(p)?,
-        (None, Some(preset)) => preset.mapping(&present),
+    let (mapping, mapping_source, own_legend) = match (&job.mapping, job.preset) {
+        (Some(p), _) => (read_mapping(p)?, p.display().to_string(), false),
+        (None, Some(preset)) => (
+            preset.mapping(&present),
+            format!("the {} preset", preset.name()),
+            false,
+        ),
         (None, None) => {
-            return Err(Error::Flag {
-                flag: "--preset".into(),
-                message: "give --preset worldcover|corine, or --mapping FILE.csv (columns \
-                          code,name,abbr) for another product"
-                    .into(),
-            });
+            // The raster's own category names and colours become the legend, codes unchanged.
+            let own = raster_legend(&job.land_cover, &present)?;
+            let rows = own
+                .iter()
+                .map(|e| MappingRow {
+                    code: e.code as u16,
+                    name: e.name.clone(),
+                    abbr: e.abbr.clone(),
+                })
+                .collect();
+            legend = own;
+            (rows, "the raster's own category names".to_string(), true)
         }
     };
-    let mapping_source = job
-        .mapping
-        .as_ref()
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|| format!("the {} preset", job.preset.map_or("", Preset::name)));
     let grid_codes = !present.is_empty() && present.iter().all(|&c| c <= 48);
     let nodata_codes: &[u16] = job.preset.map_or(&[0], |p| p.nodata_codes(grid_codes));
     let code_of = |abbr: &str| legend.iter().find(|e| e.abbr == abbr).map(|e| e.code);
@@ -241,9 +246,11 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         staging.path().join("land_cover.tif"),
         "land_cover.tif".into(),
     ));
-    let mapping_csv = staging.path().join("land_cover_mapping.csv");
-    write_text(&mapping_csv, &mapping_text(&mapping))?;
-    files.push((mapping_csv, "land_cover_mapping.csv".into()));
+    if !own_legend {
+        let mapping_csv = staging.path().join("land_cover_mapping.csv");
+        write_text(&mapping_csv, &mapping_text(&mapping))?;
+        files.push((mapping_csv, "land_cover_mapping.csv".into()));
+    }
     if job.ways.is_some() {
         let p = staging.path().join("ways_mapping.csv");
         write_text(&p, &ways_mapping_text(&way_rows))?;
@@ -309,6 +316,83 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         ways_skipped,
         written,
     })
+}
+
+/// A legend from the raster's own category names (GDAL's, e.g. from a `.aux.xml` or the
+/// product's format) and colour table, for the codes it holds: abbreviations from the names'
+/// initials (made unique with the code), nothing blocked (edit `blocked` in site.toml).
+fn raster_legend(path: &Path, present: &[u16]) -> Result<Vec<LegendEntry>> {
+    let o = std::process::Command::new("gdalinfo")
+        .arg("-json")
+        .arg(path)
+        .output()
+        .map_err(|e| Error::io(Path::new("gdalinfo"), e))?;
+    let info: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap_or_default();
+    let band = &info["bands"][0];
+    let names: Vec<String> = band["categories"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|v| v.as_str().unwrap_or("").to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    let colours = band["colorTable"]["entries"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    if names.iter().all(|n| n.trim().is_empty()) {
+        return Err(Error::Flag {
+            flag: "--preset".into(),
+            message: format!(
+                "{} has no category names to build a legend from; give --preset \
+                 worldcover|corine, or --mapping FILE.csv (columns code,name,abbr) onto the \
+                 paper's classes",
+                path.display()
+            ),
+        });
+    }
+    let mut legend: Vec<LegendEntry> = Vec::new();
+    for &code in present {
+        let name = names.get(code as usize).map(|n| n.trim()).unwrap_or("");
+        if name.is_empty() {
+            continue; // left out: the check after this names it as a code without a class
+        }
+        let code8 = match u8::try_from(code) {
+            Ok(c) if (1..=254).contains(&c) => c,
+            _ => {
+                return Err(Error::input(
+                    path,
+                    format!("code {code} ({name})"),
+                    "a legend code is 1–254; recode the raster through a --mapping instead",
+                ));
+            }
+        };
+        let mut abbr: String = name
+            .split(|c: char| !c.is_alphanumeric())
+            .filter_map(|w| w.chars().next())
+            .flat_map(char::to_uppercase)
+            .take(3)
+            .collect();
+        if abbr.is_empty() || legend.iter().any(|e| e.abbr == abbr) {
+            abbr = format!("{abbr}{code}");
+        }
+        let rgb = colours
+            .get(code as usize)
+            .and_then(|e| e.as_array())
+            .map(|e| {
+                let c = |i: usize| e.get(i).and_then(|v| v.as_u64()).unwrap_or(128) as u8;
+                format!("#{:02x}{:02x}{:02x}", c(0), c(1), c(2))
+            });
+        legend.push(LegendEntry {
+            code: code8,
+            abbr,
+            name: name.to_string(),
+            blocked: false,
+            color: rgb.unwrap_or_else(|| "#808080".into()),
+        });
+    }
+    Ok(legend)
 }
 
 /// The land cover's EPSG and its cell size in the DEM's CRS: the area of its centre cell

@@ -326,3 +326,52 @@ fn a_crs_given_as_a_proj_string_is_read_as_its_epsg_code() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(open_projected(&bare).unwrap().1.epsg, 32633);
 }
+
+/// Without a preset or a mapping, the raster's own category names and colours are the legend.
+#[test]
+fn a_raster_with_category_names_brings_its_own_legend() {
+    let dir = tempfile::tempdir().unwrap();
+    let (dem_path, g) = dem(dir.path(), 10.0, 20, 20);
+    let lc: Vec<u8> = (0..400).map(|i| if i % 20 < 10 { 1 } else { 2 }).collect();
+    let lc_path = dir.path().join("lc.tif");
+    let pal = [(1u8, 10u8, 120u8, 30u8), (2, 200, 200, 40)];
+    let band = Band {
+        description: "lc",
+        values: &lc,
+    };
+    let opts = WriteOptions {
+        nodata: Some(0.0),
+        palette: Some(&pal),
+        ..Default::default()
+    };
+    write_bands(&lc_path, &g, &[band], &opts).unwrap();
+    std::fs::write(
+        dir.path().join("lc.tif.aux.xml"),
+        "<PAMDataset><PAMRasterBand band=\"1\"><CategoryNames><Category></Category>\
+         <Category>Spruce forest</Category><Category>Hay meadow</Category></CategoryNames>\
+         </PAMRasterBand></PAMDataset>",
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.path().join("site")).unwrap();
+    let mut j = job(dir.path(), dem_path, lc_path, Preset::WorldCover);
+    j.preset = None;
+    init(&j).unwrap();
+    let site = SiteConfig::load(&dir.path().join("site/site.toml")).unwrap();
+    let got: Vec<(u8, &str, &str, &str)> = site
+        .legend
+        .iter()
+        .map(|e| (e.code, e.abbr.as_str(), e.name.as_str(), e.color.as_str()))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            (1, "SF", "Spruce forest", "#0a781e"),
+            (2, "HM", "Hay meadow", "#c8c828")
+        ]
+    );
+    let out = read_band::<u8>(&dir.path().join("site/land_cover.tif"), 1)
+        .unwrap()
+        .values;
+    assert_eq!(out, lc);
+    assert!(!dir.path().join("site/land_cover_mapping.csv").exists());
+}

@@ -42,7 +42,8 @@ struct InitArgs {
     #[arg(long)]
     land_cover: PathBuf,
     /// The product's class mapping: ESA WorldCover 2020/2021 or CORINE Land Cover (level-3 codes
-    /// or the raster product's grid codes), e.g. --preset worldcover.
+    /// or the raster product's grid codes), e.g. --preset worldcover. Without it and --mapping,
+    /// the raster's own category names and colours are the legend.
     #[arg(long, value_enum)]
     preset: Option<PresetArg>,
     /// An edited mapping instead of the preset's (CSV: code,name,abbr), e.g. --mapping
