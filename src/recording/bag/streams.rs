@@ -1,0 +1,304 @@
+//! The chosen topics of a bag turned into locomap's GNSS and IMU streams: topic choice, the
+//! decoding pass, dropped fixes, stamp lags, the receiver speed matched to the fixes, and the
+//! same column checks as a CSV pair (`recording::gnss_from_columns` / `imu_from_columns`).
+
+use super::messages::{self, DecodeError, Encoding};
+use super::{Bag, BagReport, BagStreams, BagTopics, TopicInfo};
+use crate::error::{Error, Result};
+use crate::recording::{Place, gnss_from_columns, imu_from_columns};
+
+/// Header stamps further than this from the bag's receive time get a warning [s].
+pub const STAMP_LAG_WARN_S: f64 = 0.5;
+
+const NAV_SAT_FIX: &str = "sensor_msgs/NavSatFix";
+const IMU: &str = "sensor_msgs/Imu";
+const TWIST_COV: &str = "geometry_msgs/TwistWithCovarianceStamped";
+const TWIST: &str = "geometry_msgs/TwistStamped";
+
+/// Reads the GNSS and IMU streams (and the receiver's speed) of a bag.
+pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStreams> {
+    let list = bag.topics()?;
+    let gnss_topic = choose(
+        bag,
+        &list,
+        topics.gnss.as_deref(),
+        &[NAV_SAT_FIX],
+        "--gnss-topic",
+    )?;
+    let imu_topic = choose(bag, &list, topics.imu.as_deref(), &[IMU], "--imu-topic")?;
+    let velocity_topic = match &topics.velocity {
+        Some(v) => Some(choose(
+            bag,
+            &list,
+            Some(v),
+            &[TWIST_COV, TWIST],
+            "--velocity-topic",
+        )?),
+        // The only velocity topic with covariance, else the only one without.
+        None => [TWIST_COV, TWIST].iter().find_map(|ty| {
+            let of_type: Vec<&TopicInfo> = list.iter().filter(|t| t.short_type() == *ty).collect();
+            (of_type.len() == 1).then(|| of_type[0].clone())
+        }),
+    };
+    for t in [&gnss_topic, &imu_topic].into_iter().chain(&velocity_topic) {
+        if t.count == 0 {
+            return Err(Error::input(
+                &bag.path,
+                format!("topic `{}`", t.name),
+                "has no messages".to_string(),
+            ));
+        }
+    }
+    let mut wanted = vec![gnss_topic.name.as_str(), imu_topic.name.as_str()];
+    if let Some(v) = &velocity_topic {
+        wanted.push(v.name.as_str());
+    }
+    let encodings: Vec<Encoding> = [&gnss_topic, &imu_topic]
+        .into_iter()
+        .chain(&velocity_topic)
+        .map(|t| t.encoding)
+        .collect();
+
+    let velocity_stamped_only = velocity_topic
+        .as_ref()
+        .is_some_and(|v| v.short_type() == TWIST);
+    let mut fixes = Vec::with_capacity(gnss_topic.count as usize);
+    let mut imus = Vec::with_capacity(imu_topic.count as usize);
+    let mut velocities = Vec::new();
+    let mut counts = [0usize; 3];
+    let mut lags = [0.0f64; 3];
+    bag.for_each(&wanted, &mut |k, bag_ns, bytes| {
+        let index = counts[k];
+        counts[k] += 1;
+        let fail = |e: DecodeError| {
+            Error::input(
+                &bag.path,
+                format!("topic `{}`, message {}", wanted[k], index + 1),
+                e.to_string(),
+            )
+        };
+        let stamp = match k {
+            0 => {
+                let m = messages::nav_sat_fix(bytes, encodings[0]).map_err(fail)?;
+                fixes.push((index, m));
+                m.stamp
+            }
+            1 => {
+                let m = messages::imu(bytes, encodings[1]).map_err(fail)?;
+                imus.push((index, m));
+                m.stamp
+            }
+            _ => {
+                let m = if velocity_stamped_only {
+                    messages::twist_stamped(bytes, encodings[2])
+                } else {
+                    messages::twist_with_covariance_stamped(bytes, encodings[2])
+                }
+                .map_err(fail)?;
+                velocities.push(m);
+                m.stamp
+            }
+        };
+        let lag = (stamp.nanos() - bag_ns as i128).unsigned_abs() as f64 * 1e-9;
+        lags[k] = lags[k].max(lag);
+        Ok(())
+    })?;
+
+    let mut report = BagReport::default();
+    for (role, t) in [("gnss", &gnss_topic), ("imu", &imu_topic)]
+        .into_iter()
+        .chain(velocity_topic.iter().map(|v| ("velocity", v)))
+    {
+        report
+            .topics
+            .push((role.to_string(), t.name.clone(), t.msg_type.clone()));
+    }
+    for (k, name) in wanted.iter().enumerate() {
+        report.max_stamp_lag_s.push((name.to_string(), lags[k]));
+        if lags[k] > STAMP_LAG_WARN_S {
+            report.warnings.push(format!(
+                "topic `{name}`: header stamps differ from the bag's receive times by up to \
+                 {:.3} s (more than {STAMP_LAG_WARN_S} s); locomap uses the header stamps",
+                lags[k]
+            ));
+        }
+    }
+
+    // GNSS: drop fixes without a fix or without a finite position, keep the message numbers.
+    let mut index = Vec::with_capacity(fixes.len());
+    let (mut t, mut lat, mut lon, mut alt) = (vec![], vec![], vec![], vec![]);
+    let mut fix_stamps = Vec::with_capacity(fixes.len());
+    for (i, m) in &fixes {
+        if m.status < 0 {
+            report.fixes_without_fix += 1;
+            continue;
+        }
+        if !(m.latitude.is_finite() && m.longitude.is_finite() && m.altitude.is_finite()) {
+            report.fixes_not_finite += 1;
+            continue;
+        }
+        index.push(*i);
+        fix_stamps.push(m.stamp);
+        t.push(m.stamp.seconds());
+        lat.push(m.latitude);
+        lon.push(m.longitude);
+        alt.push(m.altitude);
+    }
+    let speed = velocity_topic.as_ref().and_then(|v| {
+        let s = speeds_at(&fix_stamps, &velocities);
+        if s.is_none() {
+            report.warnings.push(format!(
+                "topic `{}`: not every fix has a velocity message within half a GNSS period, so \
+                 the receiver's speed is left out (speeds come from the positions)",
+                v.name
+            ));
+        }
+        s
+    });
+    let gnss_place = Place::Topic {
+        topic: &gnss_topic.name,
+        index: &index,
+    };
+    let gnss = gnss_from_columns(
+        &bag.path,
+        &gnss_place,
+        [t, lat, lon, alt],
+        speed,
+        gap_periods,
+    )?;
+
+    let imu_index: Vec<usize> = imus.iter().map(|(i, _)| *i).collect();
+    let mut cols: [Vec<f64>; 7] = Default::default();
+    for c in &mut cols {
+        c.reserve_exact(imus.len());
+    }
+    let with_roll = imus.iter().all(|(_, m)| m.roll().is_some());
+    let mut roll = Vec::with_capacity(if with_roll { imus.len() } else { 0 });
+    for (_, m) in &imus {
+        let [gx, gy, gz] = m.angular_velocity;
+        let [ax, ay, az] = m.linear_acceleration;
+        for (c, v) in cols
+            .iter_mut()
+            .zip([m.stamp.seconds(), gx, gy, gz, ax, ay, az])
+        {
+            c.push(v);
+        }
+        if let (true, Some(r)) = (with_roll, m.roll()) {
+            roll.push(r);
+        }
+    }
+    let imu_place = Place::Topic {
+        topic: &imu_topic.name,
+        index: &imu_index,
+    };
+    let imu = imu_from_columns(
+        &bag.path,
+        &imu_place,
+        cols,
+        with_roll.then_some(roll),
+        gap_periods,
+    )?;
+    Ok(BagStreams { gnss, imu, report })
+}
+
+/// The topic of a type in `want` to read: the one named (which must have such a type) or the
+/// only one of the first type.
+fn choose(
+    bag: &Bag,
+    list: &[TopicInfo],
+    named: Option<&str>,
+    want: &[&str],
+    flag: &str,
+) -> Result<TopicInfo> {
+    let want_type = want.join(" or ");
+    if let Some(name) = named {
+        let Some(t) = list.iter().find(|t| t.name == name) else {
+            return Err(Error::input(
+                &bag.path,
+                format!("topic `{name}`"),
+                format!("is not in the bag; its topics: {}", topic_names(list)),
+            ));
+        };
+        if !want.contains(&t.short_type().as_str()) {
+            return Err(Error::input(
+                &bag.path,
+                format!("topic `{name}`"),
+                format!(
+                    "carries {}, not {want_type}; choose the topic with {flag}",
+                    t.msg_type
+                ),
+            ));
+        }
+        return Ok(t.clone());
+    }
+    let of_type: Vec<&TopicInfo> = list.iter().filter(|t| t.short_type() == want[0]).collect();
+    match of_type.as_slice() {
+        [one] => Ok((*one).clone()),
+        [] => Err(Error::input(
+            &bag.path,
+            "its topics",
+            format!(
+                "none carries {want_type}; its topics: {}",
+                topic_names(list)
+            ),
+        )),
+        many => Err(Error::input(
+            &bag.path,
+            "its topics",
+            format!(
+                "{} topics carry {want_type} ({}); choose one with {flag}",
+                many.len(),
+                many.iter()
+                    .map(|t| format!("`{}`", t.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )),
+    }
+}
+
+fn topic_names(list: &[TopicInfo]) -> String {
+    if list.is_empty() {
+        return "none".into();
+    }
+    list.iter()
+        .map(|t| format!("`{}` ({})", t.name, t.msg_type))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The receiver speed at each fix: the velocity message with the nearest stamp, when it lies
+/// within half the median fix period (None when a fix has none). Velocities are in bag order.
+fn speeds_at(
+    fix_stamps: &[messages::Stamp],
+    velocities: &[messages::Velocity],
+) -> Option<Vec<f64>> {
+    if fix_stamps.len() < 2 || velocities.is_empty() {
+        return None;
+    }
+    let mut v: Vec<(i128, f64)> = velocities
+        .iter()
+        .map(|m| (m.stamp.nanos(), m.speed()))
+        .collect();
+    v.sort_by_key(|(t, _)| *t);
+    let mut steps: Vec<i128> = fix_stamps
+        .windows(2)
+        .map(|w| w[1].nanos() - w[0].nanos())
+        .collect();
+    let mid = steps.len() / 2;
+    let half_period = *steps.select_nth_unstable(mid).1 / 2;
+    fix_stamps
+        .iter()
+        .map(|s| {
+            let t = s.nanos();
+            let i = v.partition_point(|(tv, _)| *tv < t);
+            [i.checked_sub(1), Some(i)]
+                .into_iter()
+                .flatten()
+                .filter_map(|j| v.get(j))
+                .min_by_key(|(tv, _)| (tv - t).abs())
+                .filter(|(tv, _)| (tv - t).abs() <= half_period)
+                .map(|(_, speed)| *speed)
+        })
+        .collect()
+}
