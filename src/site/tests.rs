@@ -375,3 +375,44 @@ fn a_raster_with_category_names_brings_its_own_legend() {
     assert_eq!(out, lc);
     assert!(!dir.path().join("site/land_cover_mapping.csv").exists());
 }
+
+/// The demo site through an identity mapping on its own grid comes back pixel for pixel: GDAL's
+/// own checksum of the written land cover equals the original's.
+#[test]
+fn an_identity_mapping_on_the_dem_grid_returns_the_land_cover_unchanged() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("rasters/seetal");
+    let dir = tempfile::tempdir().unwrap();
+    let mapping = dir.path().join("identity.csv");
+    let rows: String = presets::target_legend()
+        .iter()
+        .take(17)
+        .map(|e| format!("{},{},{}\n", e.code, e.name, e.abbr))
+        .collect();
+    std::fs::write(&mapping, format!("code,name,abbr\n{rows}")).unwrap();
+    std::fs::create_dir_all(dir.path().join("site")).unwrap();
+    let mut j = job(
+        dir.path(),
+        root.join("dem.tif"),
+        root.join("land_cover.tif"),
+        Preset::WorldCover,
+    );
+    j.preset = None;
+    j.mapping = Some(mapping);
+    let r = init(&j).unwrap();
+    assert_eq!(r.resampling, "near");
+    let checksum = |p: &Path| {
+        let o = std::process::Command::new("gdalinfo")
+            .arg("-checksum")
+            .arg(p)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        text.lines()
+            .find_map(|l| l.trim().strip_prefix("Checksum=").map(str::to_string))
+            .unwrap()
+    };
+    assert_eq!(
+        checksum(&dir.path().join("site/land_cover.tif")),
+        checksum(&root.join("land_cover.tif"))
+    );
+}
