@@ -5,7 +5,8 @@
 //! The crate's own iterators are not used: they set no record-length limit inside chunks, so a
 //! damaged length field in a chunk makes them reserve exabytes and abort the process (found by
 //! `damaged_bags_never_panic`). Driving the reader here sets the limit to the largest chunk,
-//! and messages reach the sink without a copy.
+//! and messages reach the sink without a copy. Topics and counts come from the summary section
+//! when the file has one (no chunk is decompressed for them), else from a pass over the data.
 
 use super::messages::Encoding;
 use super::{MessageSink, TopicInfo};
@@ -150,8 +151,40 @@ fn scan(path: &Path, bytes: &[u8], on_message: &mut OnMessage) -> Result<Scan> {
     Ok(seen)
 }
 
+/// The topics from the summary section's channels and statistics, without decompressing a
+/// chunk; `None` when the file has no usable summary (then the data section is scanned).
+fn topics_from_summary(path: &Path, bytes: &[u8]) -> Option<Vec<TopicInfo>> {
+    let summary = mcap::Summary::read(bytes).ok()??;
+    let stats = summary.stats.as_ref()?;
+    if summary.channels.is_empty() {
+        return None;
+    }
+    let mut by_topic: BTreeMap<String, TopicInfo> = BTreeMap::new();
+    for (id, c) in &summary.channels {
+        let encoding = encoding(path, &c.topic, &c.message_encoding).unwrap_or(Encoding::Cdr);
+        let msg_type = c
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        by_topic
+            .entry(c.topic.clone())
+            .or_insert(TopicInfo {
+                name: c.topic.clone(),
+                msg_type,
+                count: 0,
+                encoding,
+            })
+            .count += stats.channel_message_counts.get(id).copied().unwrap_or(0);
+    }
+    Some(by_topic.into_values().collect())
+}
+
 pub(super) fn topics(path: &Path) -> Result<Vec<TopicInfo>> {
     let bytes = map(path)?;
+    if let Some(topics) = topics_from_summary(path, &bytes) {
+        return Ok(topics);
+    }
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let seen = scan(path, &bytes, &mut |_, channel, _, _| {
         *counts.entry(channel).or_default() += 1;
