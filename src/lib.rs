@@ -26,6 +26,7 @@ pub mod sample;
 pub mod site;
 pub mod stats;
 pub mod summary;
+pub mod survey;
 pub mod table;
 pub mod terrain;
 pub mod validate;

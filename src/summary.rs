@@ -21,6 +21,47 @@ pub struct RunSummary {
     pub report_md: PathBuf,
     /// One entry per platform, in config order.
     pub platforms: Vec<PlatformSummary>,
+    /// When this run closed a survey loop: the run before and the surveys driven since.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub survey_loop: Option<SurveyLoop>,
+}
+
+/// A survey loop: the run before the surveys, and what each survey did.
+#[derive(Debug, Clone, Serialize)]
+pub struct SurveyLoop {
+    /// The run the surveys were planned from.
+    pub before: Box<RunSummary>,
+    /// One entry per platform surveyed.
+    pub surveys: Vec<SurveyRecord>,
+}
+
+/// One platform's survey: the plan and the drive.
+#[derive(Debug, Clone, Serialize)]
+pub struct SurveyRecord {
+    /// Platform name.
+    pub platform: String,
+    /// Why it was surveyed.
+    pub reason: String,
+    /// Planned length and budget [m].
+    pub length_m: f64,
+    /// The budget [m].
+    pub budget_m: f64,
+    /// Target classes, and how many the route drives.
+    pub targets: usize,
+    /// Targets the route drives.
+    pub targets_driven: usize,
+    /// Share of the targets' map weight driven [%].
+    pub weight_driven_pct: f64,
+    /// Length driven [m] (detours included) and attempts marked on the drive.
+    pub drive_m: f64,
+    /// Attempts marked.
+    pub attempts: usize,
+    /// The route (GeoJSON), its expected samples per class (CSV) and its figure (PNG).
+    pub route_file: PathBuf,
+    /// See `route_file`.
+    pub classes_csv: PathBuf,
+    /// See `route_file`.
+    pub figure: PathBuf,
 }
 
 /// One platform's results.
@@ -42,6 +83,8 @@ pub struct PlatformSummary {
     pub validation: ValidationSummary,
     /// The layered map.
     pub map: MapSummary,
+    /// On what the map's costs rest (`coverage.csv`, `coverage.png`).
+    pub coverage: CoverageSummary,
     /// One entry per route.
     pub routes: Vec<RouteSummary>,
     /// Recovery error against the simulator's truth, when the run config names one.
@@ -142,6 +185,43 @@ pub struct MapSummary {
     pub unknown_pct: f64,
 }
 
+/// On what a platform's map rests: shares of the map's cell-headings [%] per basis, and the
+/// classes with fewer than ε samples.
+#[derive(Debug, Clone, Serialize)]
+pub struct CoverageSummary {
+    /// Measured (at least ε samples).
+    pub measured_pct: f64,
+    /// Interpolated or extrapolated.
+    pub filled_pct: f64,
+    /// Never driven and not filled.
+    pub unknown_pct: f64,
+    /// Attempted and not traversable.
+    pub marked_pct: f64,
+    /// Blocked land cover.
+    pub blocked_pct: f64,
+    /// Classes (of land covers that are not blocked) with fewer than ε samples.
+    pub classes_below_min: usize,
+}
+
+impl CoverageSummary {
+    /// The summary of a coverage.
+    pub fn of(c: &crate::survey::Coverage) -> Self {
+        use crate::survey::Basis;
+        Self {
+            measured_pct: c.pct(Basis::Measured),
+            filled_pct: c.pct(Basis::Filled),
+            unknown_pct: c.pct(Basis::Unknown),
+            marked_pct: c.pct(Basis::Marked),
+            blocked_pct: c.pct(Basis::Blocked),
+            classes_below_min: c
+                .classes
+                .iter()
+                .filter(|k| k.basis != Basis::Blocked && k.n < c.min_samples)
+                .count(),
+        }
+    }
+}
+
 /// One route of a platform.
 #[derive(Debug, Clone, Serialize)]
 pub struct RouteSummary {
@@ -216,6 +296,18 @@ pub fn summary_table(s: &RunSummary) -> String {
             join_counts(&p.dropped)
         );
         let _ = writeln!(o, "  classes      {}", join_counts(&p.classes));
+        let c = &p.coverage;
+        let _ = writeln!(
+            o,
+            "  coverage     the map rests on measurement {:.1} %, filling {:.1} %, nothing {:.1} % \
+             (marked {:.1} %, blocked {:.1} %); {} classes below ε",
+            c.measured_pct,
+            c.filled_pct,
+            c.unknown_pct,
+            c.marked_pct,
+            c.blocked_pct,
+            c.classes_below_min
+        );
         for w in &p.warnings {
             let _ = writeln!(o, "  warning      {w}");
         }
@@ -242,10 +334,15 @@ pub fn summary_table(s: &RunSummary) -> String {
             );
         }
         if let Some(t) = &p.truth {
+            let filled = if t.filled_n > 0 {
+                format!("{:.3} over {} filled", t.filled_mae, t.filled_n)
+            } else {
+                "no filled classes".into()
+            };
             let _ = writeln!(
                 o,
-                "  vs truth     MAE {:.3} over {} measured classes, {:.3} over {} filled",
-                t.measured_mae, t.measured_n, t.filled_mae, t.filled_n
+                "  vs truth     MAE {:.3} over {} measured classes, {filled}",
+                t.measured_mae, t.measured_n
             );
         }
         for r in &p.routes {

@@ -153,6 +153,74 @@ fn route_with_limit(
     Some(densify(&smooth_line(&pts, 3), 0.5))
 }
 
+/// The headings a path of grid steps (resampled) is steered at around point `j`: the
+/// direction of the segment from `j`, or, where that segment cuts a corner between two steps,
+/// the directions of the steps on either side (the platform turns at the corner).
+fn grid_headings_at(path: &[(f64, f64)], j: usize) -> Vec<f64> {
+    let dir = |a: usize| -> Option<f64> {
+        let (p0, p1) = (*path.get(a)?, *path.get(a + 1)?);
+        ((p1.0 - p0.0).abs() + (p1.1 - p0.1).abs() > 1e-9)
+            .then(|| (p1.0 - p0.0).atan2(p1.1 - p0.1).to_degrees())
+    };
+    let on_grid = |h: f64| (h / 45.0 - (h / 45.0).round()).abs() < 0.01;
+    match dir(j).or_else(|| j.checked_sub(1).and_then(dir)) {
+        Some(h) if on_grid(h) => vec![h],
+        Some(_) => [j.checked_sub(1).and_then(dir), dir(j + 1)]
+            .into_iter()
+            .flatten()
+            .filter(|&h| on_grid(h))
+            .collect(),
+        None => Vec::new(),
+    }
+}
+
+/// Margin [deg] a detour keeps below the platform's slope limits (the steering wobbles).
+const DETOUR_MARGIN_DEG: f64 = 2.0;
+
+/// The operator's way round after a failure on a survey: only cells the platform can do in the
+/// direction of the step (land cover, and directional slope [`DETOUR_MARGIN_DEG`] within its
+/// limits), none of the cells where it already failed (`avoid`), the cell centres as they come
+/// (no smoothing, which could cut a corner into what it cannot do).
+pub fn detour_route(
+    site: &Site,
+    grad: &Gradient,
+    from: (f64, f64),
+    to: (f64, f64),
+    p: &Behaviour,
+    avoid: &std::collections::HashSet<usize>,
+) -> Option<Vec<(f64, f64)>> {
+    let (a, b) = (
+        cell_index(site, from.0, from.1)?,
+        cell_index(site, to.0, to.1)?,
+    );
+    let (lc, cols) = (&site.land_cover, site.grid.cols);
+    let path = astar(
+        cols,
+        site.grid.rows,
+        CELL_M,
+        a,
+        b,
+        false,
+        1.0,
+        |from, q, dist| {
+            let (dc, dr) = (
+                (q % cols) as f64 - (from % cols) as f64,
+                (q / cols) as f64 - (from / cols) as f64,
+            );
+            if avoid.contains(&q) {
+                return None;
+            }
+            let s = grad.directional_slope_deg(q, dc.atan2(-dr).to_degrees());
+            let ok = p.can(lc[q], s)
+                && s <= p.max_uphill_deg - DETOUR_MARGIN_DEG
+                && s >= -(p.max_downhill_deg - DETOUR_MARGIN_DEG);
+            ok.then_some(dist * (1.0 + (s / 24.0).powi(4)))
+        },
+    )?;
+    let pts: Vec<(f64, f64)> = path.iter().map(|&i| cell_uv(site, i)).collect();
+    Some(densify(&pts, 0.5))
+}
+
 struct Ar1 {
     x: f64,
     rho: f64,
@@ -194,24 +262,7 @@ pub fn drive(
     t0: f64,
     rng: &mut Xoshiro256PlusPlus,
 ) -> Drive {
-    let mut d = Driver {
-        site,
-        grad,
-        p: platform,
-        out: Drive {
-            states: Vec::new(),
-            interventions: Vec::new(),
-            attempts: Vec::new(),
-            backtracks: 0,
-            cut_short: false,
-        },
-        t: t0,
-        speed: 0.0,
-        speed_ar: Ar1::new(3.0, platform.speed_log_sd),
-        lateral: Ar1::new(8.0, 0.3),
-        lateral_smooth: 0.0,
-        failures: 0,
-    };
+    let mut d = Driver::new(site, grad, platform, t0);
     let mut here = waypoints[0];
     'legs: for &goal in &waypoints[1..] {
         // The battery (and the operator) last about 3.8 km: then the recording ends.
@@ -269,6 +320,85 @@ struct Driver<'a> {
     lateral: Ar1,
     lateral_smooth: f64,
     failures: usize,
+    /// Beyond this length [m] a leg being followed ends where it is (the battery).
+    max_route_m: f64,
+    /// Whether the platform's limits are checked along the path's own segment ahead (a
+    /// survey's grid steps, each of one heading) or along the smoothed heading (an operator's
+    /// own smoothed route).
+    steer_by_segment: bool,
+}
+
+/// Drives `platform` along `legs` (polylines in local metres, in order, each starting where the
+/// last ended), as an operator drives a survey plan: every leg as drawn, with no battery limit
+/// (the plan has its own budget). Where the platform cannot go on, the operator marks the
+/// attempt, drives back to the leg's start (known good ground) and from there around
+/// ([`detour_route`]) to the start of the next leg it can reach; a detour that fails is marked
+/// and driven back the same way. With no leg left, the recording ends.
+pub fn drive_legs(
+    site: &Site,
+    grad: &Gradient,
+    platform: &Behaviour,
+    legs: &[Vec<(f64, f64)>],
+    t0: f64,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Drive {
+    let mut d = Driver::new(site, grad, platform, t0);
+    d.max_route_m = f64::INFINITY;
+    d.steer_by_segment = true;
+    let mut avoid = std::collections::HashSet::new();
+    let mut k = 0;
+    while k < legs.len() {
+        let path = densify(&legs[k], 0.5);
+        let fail_at = match d.follow(&path, true, rng) {
+            Ok(_) => {
+                k += 1;
+                continue;
+            }
+            Err(at) => at,
+        };
+        avoid.extend(d.failed_cells(&path, fail_at));
+        d.back_off(&path, fail_at, rng);
+        k += 1;
+        'detour: while let Some(leg) = legs.get(k) {
+            let here = d.out.states.last().map(|s| (s.u, s.v)).unwrap_or(leg[0]);
+            if let Some(around) = detour_route(site, grad, here, leg[0], platform, &avoid) {
+                match d.follow(&around, true, rng) {
+                    Ok(_) => break 'detour,
+                    Err(at) => {
+                        avoid.extend(d.failed_cells(&around, at));
+                        d.back_off(&around, at, rng);
+                    }
+                }
+            }
+            k += 1;
+        }
+    }
+    d.out
+}
+
+impl<'a> Driver<'a> {
+    fn new(site: &'a Site, grad: &'a Gradient, platform: &'a Behaviour, t0: f64) -> Self {
+        Driver {
+            site,
+            grad,
+            p: platform,
+            out: Drive {
+                states: Vec::new(),
+                interventions: Vec::new(),
+                attempts: Vec::new(),
+                backtracks: 0,
+                cut_short: false,
+            },
+            t: t0,
+            speed: 0.0,
+            speed_ar: Ar1::new(3.0, platform.speed_log_sd),
+            lateral: Ar1::new(8.0, 0.3),
+            lateral_smooth: 0.0,
+            failures: 0,
+            max_route_m: MAX_ROUTE_M,
+            steer_by_segment: false,
+        }
+    }
 }
 
 impl Driver<'_> {
@@ -309,7 +439,7 @@ impl Driver<'_> {
         while s < total {
             if check
                 && self.out.states.len().is_multiple_of(1000)
-                && driven_m(&self.out.states) > MAX_ROUTE_M + 200.0
+                && driven_m(&self.out.states) > self.max_route_m + 200.0
             {
                 return Ok(self
                     .out
@@ -346,11 +476,15 @@ impl Driver<'_> {
             if check {
                 let look = path[(k + 2).min(path.len() - 1)];
                 if let Some(j) = cell_index(self.site, look.0, look.1) {
-                    let (lj, sj) = (
-                        self.site.land_cover[j],
-                        self.grad.directional_slope_deg(j, heading),
-                    );
-                    if !self.p.can(lj, sj) && !blocked(lj) {
+                    let lj = self.site.land_cover[j];
+                    let cannot = if self.steer_by_segment {
+                        grid_headings_at(path, (k + 2).min(path.len() - 1))
+                            .iter()
+                            .any(|&h| !self.p.can(lj, self.grad.directional_slope_deg(j, h)))
+                    } else {
+                        !self.p.can(lj, self.grad.directional_slope_deg(j, heading))
+                    };
+                    if cannot && !blocked(lj) {
                         return Err(k);
                     }
                 }
@@ -400,6 +534,35 @@ impl Driver<'_> {
                 reason: "operator",
             });
         }
+    }
+
+    /// The cell the platform failed to enter at `path[k]` (the look-ahead) and its eight
+    /// neighbours: where a detour should not try again.
+    fn failed_cells(&self, path: &[(f64, f64)], k: usize) -> Vec<usize> {
+        let look = path[(k + 2).min(path.len() - 1)];
+        let Some(j) = cell_index(self.site, look.0, look.1) else {
+            return Vec::new();
+        };
+        let (cols, rows) = (self.site.grid.cols as i64, self.site.grid.rows as i64);
+        let (c, r) = ((j as i64) % cols, (j as i64) / cols);
+        let mut out = Vec::new();
+        for dr in -1..=1 {
+            for dc in -1..=1 {
+                let (cc, rr) = (c + dc, r + dr);
+                if cc >= 0 && rr >= 0 && cc < cols && rr < rows {
+                    out.push((rr * cols + cc) as usize);
+                }
+            }
+        }
+        out
+    }
+
+    /// A failure at `path[k]` marked, then back along the way it came to the path's start.
+    fn back_off(&mut self, path: &[(f64, f64)], k: usize, rng: &mut Xoshiro256PlusPlus) {
+        let _ = self.fail(path, k, rng);
+        let back: Vec<(f64, f64)> = path[..=k].iter().rev().cloned().collect();
+        let _ = self.follow(&back, false, rng);
+        self.out.backtracks += 1;
     }
 
     /// Records a failure at `path[k]`: attempt mark and intervention. Returns true when the

@@ -12,6 +12,7 @@ mod noise;
 mod platforms;
 mod sensors;
 mod site;
+pub mod survey_loop;
 mod truth;
 mod ways;
 mod write;
@@ -156,6 +157,98 @@ pub fn simulate_with(out: &Path, opts: &SimOptions) -> Result<WorldSummary> {
         })
         .collect();
     write_world(out, opts, &site, &grad, &behaviours, &routes, &drives)
+}
+
+/// A route for a simulated platform to drive (see [`drive_routes`]).
+#[derive(Debug, Clone)]
+pub struct DriveJob {
+    /// The simulated platform (tracked, wheeled, legged, ackermann).
+    pub platform: String,
+    /// The route file: LineStrings in order, in the site's CRS (as `locomap survey` writes).
+    pub route: std::path::PathBuf,
+    /// Name of the recording.
+    pub name: String,
+    /// Folder the recording is written into.
+    pub dir: std::path::PathBuf,
+}
+
+/// Drives every job's platform along its route on the world of `opts.seed` (built once;
+/// drives in parallel) and writes each recording (see [`drive::drive_legs`] for how the
+/// operator drives a route, [`write::write_drive`] for the files).
+pub fn drive_routes(opts: &SimOptions, jobs: &[DriveJob]) -> Result<Vec<RecordingSummary>> {
+    let grid = demo_grid()?;
+    let behaviours = platforms::all();
+    let mut work = Vec::new();
+    for j in jobs {
+        let Some(pi) = behaviours.iter().position(|b| b.name == j.platform) else {
+            return Err(Error::Flag {
+                flag: "--platform".into(),
+                message: format!(
+                    "`{}` is not a simulated platform (have: {})",
+                    j.platform,
+                    behaviours
+                        .iter()
+                        .map(|b| b.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
+        };
+        let lines = locomap::plan::paths::read_paths_on(&j.route, &grid)?;
+        let min_y = grid.max_y - grid.rows as f64 * grid.cell_m;
+        let legs: Vec<Vec<(f64, f64)>> = lines
+            .iter()
+            .map(|l| {
+                l.points
+                    .iter()
+                    .map(|&(x, y)| (x - grid.min_x, y - min_y))
+                    .collect()
+            })
+            .collect();
+        work.push((pi, legs, j));
+    }
+    let site = site::build(opts.seed, grid);
+    let grad = horn_gradient(&site.dem, grid.cols, grid.rows, grid.cell_m, None);
+    work.par_iter()
+        .map(|(pi, legs, j)| {
+            let pi = *pi;
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(noise::mix64(
+                opts.seed ^ ((pi as u64) << 16) ^ 0x5E_u64,
+            ));
+            let t0 = 1_690_000_000.0 + 86_400.0 * pi as f64 + 30_000.0;
+            let d = drive::drive_legs(&site, &grad, &behaviours[pi], legs, t0, &mut rng);
+            write::write_drive(&j.dir, opts, &site, (pi, 2), &j.name, &behaviours[pi], &d)
+        })
+        .collect()
+}
+
+/// The length [m] of a way the simulated `platform` can drive from `from` to `to` (site CRS)
+/// on the world of `seed`, by its true limits ([`drive::detour_route`], as its operator
+/// detours), or `None` when it has none. For tests only: locomap never reads the truth.
+pub fn truth_route_m(
+    seed: u64,
+    platform: &str,
+    from: (f64, f64),
+    to: (f64, f64),
+) -> Result<Option<f64>> {
+    let grid = demo_grid()?;
+    let b = platforms::all()
+        .into_iter()
+        .find(|b| b.name == platform)
+        .ok_or_else(|| Error::Invalid(format!("{platform}: not a simulated platform")))?;
+    let site = site::build(seed, grid);
+    let grad = horn_gradient(&site.dem, grid.cols, grid.rows, grid.cell_m, None);
+    let min_y = grid.max_y - grid.rows as f64 * grid.cell_m;
+    let local = |(x, y): (f64, f64)| (x - grid.min_x, y - min_y);
+    let path = drive::detour_route(
+        &site,
+        &grad,
+        local(from),
+        local(to),
+        &b,
+        &Default::default(),
+    );
+    Ok(path.map(|p| 0.5 * (p.len().saturating_sub(1)) as f64))
 }
 
 /// The two planned recording routes (local metres), shared by all platforms like the paper's

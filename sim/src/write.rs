@@ -155,6 +155,32 @@ pub fn write_world(
     world_summary(out, site, grad, &legend, behaviours, drives, recordings)
 }
 
+/// Writes one drive as recording `name` into `dir`: `<name>_gnss.parquet`,
+/// `<name>_imu.parquet`, `<name>_interventions.csv`, `<name>_attempts.csv`. `(pi, ri)`, the
+/// platform's index and a recording number, seed its sensor noise (distinct from the world's
+/// own recordings' when ri ≥ 2).
+pub fn write_drive(
+    dir: &Path,
+    opts: &super::SimOptions,
+    site: &Site,
+    (pi, ri): (usize, usize),
+    name: &str,
+    b: &Behaviour,
+    d: &Drive,
+) -> Result<RecordingSummary> {
+    let w = World {
+        out: dir,
+        seed: opts.seed,
+        site,
+        edges: locomap::config::paper::slope_edges_deg(),
+        task_from: site.places.village,
+        task_to: site.places.alpine_pasture,
+        full_recordings: true,
+        white_gnss_noise: opts.gnss_noise == super::GnssNoise::White,
+    };
+    w.write_recording(dir, pi, ri, name, b, d)
+}
+
 /// `rasters/<site>/`: the DEM, the land cover with its colour table, and `site.toml`.
 fn write_site(out: &Path, seed: u64, site: &Site, legend: &[LegendEntry]) -> Result<()> {
     let grid = site.grid;
@@ -249,7 +275,14 @@ impl World<'_> {
         let pdir = self.out.join("recordings").join(b.name);
         let mut summaries = Vec::new();
         for (ri, d) in ds.iter().enumerate() {
-            summaries.push(self.write_recording(&pdir, pi, ri, b, d)?);
+            summaries.push(self.write_recording(
+                &pdir,
+                pi,
+                ri,
+                &format!("route{}", ri + 1),
+                b,
+                d,
+            )?);
         }
         let rows = truth::truth(
             b,
@@ -272,6 +305,7 @@ impl World<'_> {
         pdir: &Path,
         pi: usize,
         ri: usize,
+        route: &str,
         b: &Behaviour,
         d: &Drive,
     ) -> Result<RecordingSummary> {
@@ -284,7 +318,7 @@ impl World<'_> {
                 .map(|i| site.dem[i] as f64)
                 .unwrap_or(0.0)
         };
-        let route = format!("route{}", ri + 1);
+        let route = route.to_string();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(super::noise::mix64(
             seed ^ 0xABCD ^ ((pi as u64) << 20) ^ ri as u64,
         ));

@@ -78,6 +78,10 @@ pub struct PlatformInfo {
     pub height_m: Option<f64>,
     /// Speed limit during recording [m/s]; faster samples are flagged as implausible.
     pub max_speed_mps: f64,
+    /// Steepest directional slope [deg] the platform may be driven on, as its maker or its
+    /// operators declare it (optional; the survey planner never sends it steeper).
+    #[serde(default)]
+    pub max_slope_deg: Option<f64>,
 }
 
 /// The common time grid of the features: samples every `period_s` over `[t − before_s, t + after_s]`.
@@ -260,6 +264,7 @@ impl PlatformConfig {
                 width_m: 0.0,
                 height_m: None,
                 max_speed_mps: 0.0, // unknown: no implausible-speed check
+                max_slope_deg: None,
             },
             window: WindowConfig::default(),
             features: FeatureConfig::default(),
@@ -319,6 +324,9 @@ impl PlatformInfo {
             c.positive("platform.height_m", h);
         }
         c.range("platform.max_speed_mps", p.max_speed_mps, 0.01, 50.0);
+        if let Some(m) = p.max_slope_deg {
+            c.range("platform.max_slope_deg", m, 1.0, 90.0);
+        }
     }
 }
 

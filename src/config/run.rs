@@ -66,7 +66,7 @@ pub struct RecordingEntry {
     #[serde(default)]
     pub gyro_unit: AngleUnit,
     /// Column renames: canonical name → name in the file.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub columns: BTreeMap<String, String>,
 }
 

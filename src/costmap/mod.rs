@@ -94,8 +94,13 @@ impl CostLookup {
     /// Cost of travelling with directional tangent `tan` over land cover `code`.
     #[inline]
     pub fn cost(&self, code: u8, tan: f64) -> f32 {
-        let k = self.edge_tangents.partition_point(|&e| e <= tan);
-        self.costs[code as usize][k]
+        self.costs[code as usize][self.class_index(tan)]
+    }
+
+    /// Index (into [`CostLookup::classes`]) of the slope class of directional tangent `tan`.
+    #[inline]
+    pub fn class_index(&self, tan: f64) -> usize {
+        self.edge_tangents.partition_point(|&e| e <= tan)
     }
 
     /// The slope classes, lowest first.

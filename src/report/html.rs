@@ -159,7 +159,12 @@ pub fn write_report(
     ));
     let _ = write!(
         doc.html,
-        "<nav><a href=\"#summary\">Summary</a><a href=\"#side-by-side\">Side by side</a>"
+        "<nav><a href=\"#summary\">Summary</a>{}<a href=\"#side-by-side\">Side by side</a>",
+        if summary.survey_loop.is_some() {
+            "<a href=\"#survey-loop\">Survey loop</a>"
+        } else {
+            ""
+        }
     );
     for p in &summary.platforms {
         let _ = write!(doc.html, "<a href=\"#p-{0}\">{0}</a>", esc(&p.name));
@@ -167,6 +172,9 @@ pub fn write_report(
     doc.html.push_str("</nav>\n");
 
     summary_section(&mut doc, summary);
+    if let Some(lp) = &summary.survey_loop {
+        super::survey_section::survey_loop_section(&mut doc, lp, summary)?;
+    }
     side_by_side_section(&mut doc, summary, staged)?;
     for ((p, run), (ts, os)) in summary.platforms.iter().zip(platforms).zip(staged) {
         platform_section(&mut doc, p, &run.table, ts, os)?;
@@ -462,6 +470,26 @@ fn platform_section(
         &p.table_dir,
         "velocity.png",
         format!("Fig. 5: {}: velocity along the tracks", p.name),
+    )])?;
+    let c = &p.coverage;
+    doc.para(&format!(
+        "Coverage: the map's costs (per cell and heading) rest on measurement for {:.1} %, on \
+         filling for {:.1} %, on nothing (never driven, the fallback) for {:.1} %; {:.1} % are \
+         marked not traversable and {:.1} % blocked land cover. {} classes have fewer than ε \
+         samples (`locomap survey` plans a drive for them). Per class: {}.",
+        c.measured_pct,
+        c.filled_pct,
+        c.unknown_pct,
+        c.marked_pct,
+        c.blocked_pct,
+        c.classes_below_min,
+        p.output_dir.join("coverage.csv").display()
+    ));
+    doc.figures(&[fig(
+        os,
+        &p.output_dir,
+        "coverage.png",
+        format!("{}: on what each cell's cost rests", p.name),
     )])?;
     for r in &p.routes {
         let csv = os.join(format!("routes_{}.csv", r.name));

@@ -2,11 +2,13 @@
 //! with its licence) makes figures identical on every machine, with no system fonts needed.
 
 pub mod costmap_png;
+pub mod coverage_png;
 mod doc;
 pub mod figures;
 pub mod html;
 pub mod preview;
 pub mod routes_png;
+mod survey_section;
 pub mod table_png;
 pub mod validation_png;
 pub mod velocity_png;

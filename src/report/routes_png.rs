@@ -22,15 +22,50 @@ const COLOURS: [RGBColor; 5] = [
 ];
 
 /// Draws `lines` (name, map-CRS vertices; the first is the planned route) over the map.
-///
-/// Long: one figure drawn top to bottom (background, paths, legend, colour and scale bars); splitting it would scatter its layout.
 pub fn write_routes_png(
     path: &Path,
     map: &LayeredMap,
     title: &str,
     lines: &[(String, Vec<(f64, f64)>)],
 ) -> Result<()> {
+    draw_routes(path, map, title, lines, None)
+}
+
+/// The survey figure: the route (`lines[0]`) over the map with its target stretches drawn
+/// thick in magenta and named once in the legend as `label`.
+pub fn write_survey_png(
+    path: &Path,
+    map: &LayeredMap,
+    title: &str,
+    route: &[(f64, f64)],
+    stretches: &[Vec<(f64, f64)>],
+    label: &str,
+) -> Result<()> {
+    draw_routes(
+        path,
+        map,
+        title,
+        &[("survey route".to_string(), route.to_vec())],
+        Some((label, stretches)),
+    )
+}
+
+/// Marked stretches, drawn over the lines.
+const MARKED: RGBColor = RGBColor(220, 0, 160);
+
+/// Stretches drawn thick over the lines, and their one legend label.
+type Marked<'a> = (&'a str, &'a [Vec<(f64, f64)>]);
+
+/// Long: one figure drawn top to bottom (background, paths, legend, colour and scale bars); splitting it would scatter its layout.
+fn draw_routes(
+    path: &Path,
+    map: &LayeredMap,
+    title: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+    marked: Option<Marked>,
+) -> Result<()> {
     super::register_fonts();
+    let legend_rows = lines.len() + marked.is_some() as usize;
     let g = map.grid;
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for (_, l) in lines {
@@ -53,7 +88,7 @@ pub fn write_routes_png(
             pending.path(),
             (
                 w + panel,
-                h.max(96 + 22 * lines.len() as u32 + 44 + 24 + 130 + 30),
+                h.max(96 + 22 * legend_rows as u32 + 44 + 24 + 130 + 30),
             ),
         )
         .into_drawing_area();
@@ -95,6 +130,15 @@ pub fn write_routes_png(
             ))
             .map_err(|e| err(path, e))?;
         }
+        if let Some((_, stretches)) = marked {
+            for l in stretches {
+                root.draw(&PathElement::new(
+                    l.iter().map(to_px).collect::<Vec<_>>(),
+                    MARKED.stroke_width(6),
+                ))
+                .map_err(|e| err(path, e))?;
+            }
+        }
         let x = w as i32 + 16;
         let body = ("sans-serif", 14).into_font();
         // Title on up to two lines ("platform: route").
@@ -120,12 +164,22 @@ pub fn write_routes_png(
             root.draw_text(name, &body.color(&BLACK), (x + 34, y))
                 .map_err(|e| err(path, e))?;
         }
+        if let Some((label, _)) = marked {
+            let y = 76 + 22 * lines.len() as i32;
+            root.draw(&PathElement::new(
+                vec![(x, y + 7), (x + 26, y + 7)],
+                MARKED.stroke_width(6),
+            ))
+            .map_err(|e| err(path, e))?;
+            root.draw_text(label, &body.color(&BLACK), (x + 34, y))
+                .map_err(|e| err(path, e))?;
+        }
         let bar_m = [50.0, 100.0, 200.0, 500.0]
             .into_iter()
             .rev()
             .find(|m| m * scale <= 180.0)
             .unwrap_or(50.0);
-        let y = 96 + 22 * lines.len() as i32;
+        let y = 96 + 22 * legend_rows as i32;
         root.draw(&Rectangle::new(
             [(x, y), (x + (bar_m * scale) as i32, y + 6)],
             BLACK.filled(),

@@ -9,6 +9,7 @@
 mod platform;
 pub mod single;
 mod staging;
+pub mod survey;
 
 use crate::config::{RunConfig, RunPlatform};
 use crate::error::{Error, Result};
@@ -33,6 +34,9 @@ pub struct RunOptions {
     /// Run at most this many platforms at a time (default: all; each holds its recordings in
     /// memory, about 60 MB per demo platform).
     pub jobs: Option<usize>,
+    /// This run closes a survey loop: the run before and the surveys (in the report and
+    /// `summary.json`).
+    pub survey_loop: Option<crate::summary::SurveyLoop>,
 }
 
 /// Where a run writes: the output folder and the cost-table folder.
@@ -119,6 +123,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         output_dir,
         cost_tables_dir,
         platforms: platforms.iter().map(|p| p.summary.clone()).collect(),
+        survey_loop: opts.survey_loop.clone(),
     };
     let staged: Vec<(PathBuf, PathBuf)> = stages
         .iter()

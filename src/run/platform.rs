@@ -142,6 +142,21 @@ pub fn run_platform(
     ));
     bar.inc(1);
 
+    let cov = super::survey::write_coverage(
+        site,
+        &t.table,
+        t.data.platform.map.headings,
+        &dirs.out_stage,
+    )?;
+    let coverage = crate::summary::CoverageSummary::of(&cov);
+    log(format!(
+        "coverage: measured {:.1} %, filled {:.1} %, unknown {:.1} % of the map [{:.2} s]",
+        coverage.measured_pct,
+        coverage.filled_pct,
+        coverage.unknown_pct,
+        lap.take()
+    ));
+
     bar.set_message("planning");
     let routes = plan_routes(run, p, &t, &dirs.out_stage, &layers, progress)?;
     log(format!("planning and comparison [{:.2} s]", lap.take()));
@@ -156,6 +171,7 @@ pub fn run_platform(
             classes,
             validation,
             map,
+            coverage,
             routes,
             truth,
             table_dir: dirs.table_dir.clone(),

@@ -1,4 +1,5 @@
-//! `locomap demo`: generate the demo world if it is missing, then run its run config.
+//! `locomap demo`: generate the demo world if it is missing, run its run config, then close
+//! the survey loop (survey, simulated drive, second run; `locomap_sim::survey_loop`).
 
 use super::Global;
 use super::run::{RunArgs, print_summary};
@@ -14,6 +15,9 @@ pub struct Args {
     /// Seed of the world if it has to be generated.
     #[arg(long, default_value_t = 42)]
     seed: u64,
+    /// Skip the survey loop (survey, simulated drive, second run) after the first run.
+    #[arg(long)]
+    no_survey: bool,
     #[command(flatten)]
     run: RunArgs,
 }
@@ -48,7 +52,46 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     if !quiet {
         println!("locomap demo: running {} ...", run_path.display());
     }
-    let s = locomap::run::run(&run_path, &a.run.options(g))?;
-    print_summary(&s, json, quiet && !json);
+    let opts = a.run.options(g);
+    let s = locomap::run::run(&run_path, &opts)?;
+    if a.no_survey {
+        print_summary(&s, json, quiet && !json);
+        return Ok(());
+    }
+    print_summary(&s, false, quiet);
+    if !quiet {
+        println!(
+            "locomap demo: surveying what the platforms have not measured, driving the surveys, \
+             running again ..."
+        );
+    }
+    match locomap_sim::survey_loop::close_the_loop(&run_path, a.seed, &s, &opts)? {
+        Some(after) => {
+            if !quiet {
+                for r in after.survey_loop.iter().flat_map(|l| &l.surveys) {
+                    println!(
+                        "  {:<10} survey: {} ({:.0} m planned, {} of {} target classes; driven \
+                         {:.0} m, {} attempts marked)",
+                        r.platform,
+                        r.reason,
+                        r.length_m,
+                        r.targets_driven,
+                        r.targets,
+                        r.drive_m,
+                        r.attempts
+                    );
+                }
+            }
+            print_summary(&after, json, quiet && !json);
+        }
+        None => {
+            if !quiet {
+                println!("locomap demo: every platform plans its routes on measured classes");
+            }
+            if json {
+                print_summary(&s, json, false);
+            }
+        }
+    }
     Ok(())
 }

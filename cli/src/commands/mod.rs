@@ -3,6 +3,7 @@
 
 mod check;
 mod compare;
+mod coverage;
 mod demo;
 mod features;
 mod ingest;
@@ -11,6 +12,7 @@ mod plan;
 mod run;
 mod simulate;
 mod site;
+mod survey;
 mod table;
 mod terrain;
 mod validate;
@@ -95,6 +97,24 @@ pub enum Command {
     ///
     /// Example: locomap run --config demo.toml --out /tmp/run
     Run(run::Args),
+    /// What a platform's drives measured: per class its samples, provenance and share of the
+    /// map, and the share of the map whose cost rests on measurement, filling or nothing.
+    ///
+    /// Writes coverage.csv, coverage.tif (bands basis, measured_headings) and coverage.png into
+    /// --out (default: the platform's output folder). Needs a finished `locomap run`.
+    ///
+    /// Example: locomap coverage --config demo.toml --platform ackermann
+    Coverage(coverage::Args),
+    /// Plan a survey drive: a route within a length budget that drives the classes a platform
+    /// has not measured yet (fewer than --min-samples windows), weighted by the map area they
+    /// cover.
+    ///
+    /// Writes the route (GeoJSON, one feature per leg; target stretches carry their class),
+    /// <stem>_classes.csv (expected samples per class) and <stem>.png beside it.
+    ///
+    /// Example: locomap survey --config demo.toml --platform ackermann --from 469163,5215971
+    /// --budget-m 3000 --out /tmp/survey.geojson
+    Survey(survey::Args),
     /// Check configs without running anything (platform, site or run config).
     Check(check::Args),
     /// A site from off-the-shelf rasters: `locomap site init --dem DEM --land-cover LC
@@ -118,6 +138,8 @@ impl Command {
             Command::Compare(a) => compare::exec(a, g),
             Command::Run(a) => run::exec(a, g),
             Command::Check(a) => check::exec(a, g),
+            Command::Coverage(a) => coverage::exec(a, g),
+            Command::Survey(a) => survey::exec(a, g),
             Command::Site(a) => site::exec(a, g),
         }
     }
@@ -133,4 +155,21 @@ pub fn parse_unknown(s: &str) -> Result<locomap::config::UnknownCost, String> {
 pub fn parse_memory(s: &str) -> Result<u64, String> {
     locomap::memory::parse_size(s)
         .ok_or_else(|| format!("`{s}`: expected a size such as 8G, 500M or 123456"))
+}
+
+/// "X,Y" as two finite numbers.
+pub fn parse_xy(flag: &str, s: &str) -> Result<(f64, f64), Error> {
+    let bad = || Error::Flag {
+        flag: flag.into(),
+        message: format!("`{s}`: expected X,Y (two numbers separated by a comma)"),
+    };
+    let (x, y) = s.split_once(',').ok_or_else(bad)?;
+    let (x, y): (f64, f64) = (
+        x.trim().parse().map_err(|_| bad())?,
+        y.trim().parse().map_err(|_| bad())?,
+    );
+    if !x.is_finite() || !y.is_finite() {
+        return Err(bad());
+    }
+    Ok((x, y))
 }

@@ -54,29 +54,12 @@ pub struct Args {
     out: PathBuf,
 }
 
-/// "X,Y" as two finite numbers.
-fn parse_xy(flag: &str, s: &str) -> Result<(f64, f64), Error> {
-    let bad = || Error::Flag {
-        flag: flag.into(),
-        message: format!("`{s}`: expected X,Y (two numbers separated by a comma)"),
-    };
-    let (x, y) = s.split_once(',').ok_or_else(bad)?;
-    let (x, y): (f64, f64) = (
-        x.trim().parse().map_err(|_| bad())?,
-        y.trim().parse().map_err(|_| bad())?,
-    );
-    if !x.is_finite() || !y.is_finite() {
-        return Err(bad());
-    }
-    Ok((x, y))
-}
-
 /// Plans, writes the route and prints its length, cost and search effort.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let r = plan(PlanJob {
         map: &a.map,
-        from: parse_xy("--from", &a.from)?,
-        to: parse_xy("--to", &a.to)?,
+        from: super::parse_xy("--from", &a.from)?,
+        to: super::parse_xy("--to", &a.to)?,
         crs: a.crs.as_deref(),
         options: PlanOptions {
             neighbours: a.neighbours,

@@ -43,6 +43,7 @@ impl RunArgs {
             verbose: g.verbose,
             jobs: self.jobs.map(usize::from),
             method: self.paper.then_some(locomap::config::Method::Paper),
+            survey_loop: None,
         }
     }
 }

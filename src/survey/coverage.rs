@@ -1,0 +1,316 @@
+//! Coverage of what was driven: per class of the table, the samples driven, its provenance and
+//! the share of the map (cell-headings) it covers, and so the share of the map whose cost rests
+//! on measurement, on filling, or on nothing. Written as `coverage.csv`, `coverage.tif` (per
+//! cell the weakest basis over its headings, and how many of its headings are measured) and,
+//! drawn by `report`, `coverage.png`.
+
+use super::classes::{NO_CLASS, visit_classes};
+use crate::config::SiteConfig;
+use crate::error::Result;
+use crate::heading::Headings;
+use crate::io::geotiff::{TiledWriter, WriteOptions};
+use crate::io::table::{TableColumn, write_table};
+use crate::table::{CostTable, Provenance};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// On what a cell-heading's cost rests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Basis {
+    /// A land cover the site blocks (no driving needed to know).
+    Blocked,
+    /// At least ε samples of the class (measured, saturated, over the limit).
+    Measured,
+    /// Attempted and not traversable (an attempt mark, or steeper than one).
+    Marked,
+    /// Interpolated or extrapolated from measured classes of the same land cover.
+    Filled,
+    /// Nothing: never driven enough and not filled (the fallback).
+    Unknown,
+}
+
+impl Basis {
+    /// Every basis, strongest first (a cell's basis is the weakest of its headings').
+    pub const ALL: [Basis; 5] = [
+        Basis::Blocked,
+        Basis::Measured,
+        Basis::Marked,
+        Basis::Filled,
+        Basis::Unknown,
+    ];
+
+    /// The basis of a table cell's provenance.
+    pub fn of(p: Provenance) -> Self {
+        match p {
+            Provenance::Blocked => Basis::Blocked,
+            Provenance::Measured | Provenance::Saturated | Provenance::OverLimit => Basis::Measured,
+            Provenance::NotTraversable => Basis::Marked,
+            Provenance::Interpolated | Provenance::Extrapolated => Basis::Filled,
+            Provenance::Fallback => Basis::Unknown,
+        }
+    }
+
+    /// The name used in files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Basis::Blocked => "blocked",
+            Basis::Measured => "measured",
+            Basis::Marked => "marked",
+            Basis::Filled => "filled",
+            Basis::Unknown => "unknown",
+        }
+    }
+
+    /// Its value in the `basis` band of `coverage.tif` (1–5; [`BASIS_NODATA`] is nodata).
+    pub fn code(self) -> u8 {
+        self as u8 + 1
+    }
+}
+
+/// Nodata of `coverage.tif`.
+pub const BASIS_NODATA: u8 = 255;
+
+/// One class of the table and the part of the map it covers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClassCoverage {
+    /// Index into the table's cells.
+    pub index: usize,
+    /// Land-cover code.
+    pub land_cover: u8,
+    /// Land-cover abbreviation.
+    pub abbr: String,
+    /// Slope class.
+    pub slope_class: i32,
+    /// Lower and upper slope edge [deg].
+    pub slope_deg: (f64, f64),
+    /// Training samples driven in the class.
+    pub n: usize,
+    /// The table's provenance.
+    pub provenance: Provenance,
+    /// On what its cost rests.
+    pub basis: Basis,
+    /// Cell-headings of the map in the class.
+    pub cell_headings: u64,
+    /// Cell-headings in the class per heading.
+    pub per_heading: Vec<u64>,
+}
+
+/// What [`coverage`] found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Coverage {
+    /// Platform of the table.
+    pub platform: String,
+    /// Heading names (the map's).
+    pub headings: Vec<String>,
+    /// ε of the table.
+    pub min_samples: usize,
+    /// Cells with data.
+    pub data_cells: u64,
+    /// Every class of the table, in table order.
+    pub classes: Vec<ClassCoverage>,
+    /// Share of the data cell-headings per basis [%], in [`Basis::ALL`] order.
+    pub basis_pct: Vec<(Basis, f64)>,
+    /// The `basis` band decimated for the figure (row-major, [`BASIS_NODATA`] for nodata).
+    #[serde(skip)]
+    pub preview: Vec<u8>,
+    /// Preview columns and rows, and the size of a preview cell [m].
+    #[serde(skip)]
+    pub preview_size: (usize, usize, f64),
+}
+
+impl Coverage {
+    /// The share [%] of the map's cell-headings whose cost rests on `b`.
+    pub fn pct(&self, b: Basis) -> f64 {
+        self.basis_pct
+            .iter()
+            .find(|(x, _)| *x == b)
+            .map_or(0.0, |(_, p)| *p)
+    }
+
+    /// Share [%] of the map's cell-headings in class `c`.
+    pub fn class_pct(&self, c: &ClassCoverage) -> f64 {
+        100.0 * c.cell_headings as f64
+            / (self.data_cells * self.headings.len() as u64).max(1) as f64
+    }
+}
+
+/// The coverage of `table` on the site with `headings` headings; with `tif`, its per-cell
+/// bands are written there block by block (memory stays flat in the raster size).
+pub fn coverage(
+    site: &SiteConfig,
+    table: &CostTable,
+    headings: usize,
+    tif: Option<&Path>,
+) -> Result<Coverage> {
+    let h = Headings::new(headings);
+    let basis: Vec<Basis> = table
+        .cells
+        .iter()
+        .map(|c| Basis::of(c.provenance))
+        .collect();
+    let mut counts = vec![vec![0u64; headings]; table.cells.len()];
+    let mut by_basis = [0u64; 5];
+    let mut data_cells = 0u64;
+    let (_, grid) = crate::io::geotiff::open_projected(&site.dem_path())?;
+    let mut writer = match tif {
+        Some(p) => Some(TiledWriter::<u8>::create(
+            p,
+            &grid,
+            &["basis", "measured_headings"],
+            &WriteOptions {
+                nodata: Some(BASIS_NODATA as f64),
+                metadata: &[
+                    ("PLATFORM", table.platform.clone()),
+                    ("CONFIG_HASH", table.config_hash.clone()),
+                    (
+                        "BASIS_CODES",
+                        Basis::ALL
+                            .iter()
+                            .map(|b| format!("{}={}", b.code(), b.as_str()))
+                            .collect::<Vec<_>>()
+                            .join(","),
+                    ),
+                    ("HEADINGS", headings.to_string()),
+                ],
+                ..Default::default()
+            },
+        )?),
+        None => None,
+    };
+    let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
+    let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
+    let mut preview = vec![BASIS_NODATA; pw * ph];
+    visit_classes(site, table, headings, |b, classes, gradients| {
+        let n = b.w * b.h;
+        let (mut band, mut measured) = (vec![BASIS_NODATA; n], vec![BASIS_NODATA; n]);
+        for o in 0..n {
+            if gradients[o].0.is_nan() {
+                continue;
+            }
+            data_cells += 1;
+            let (mut weakest, mut m) = (Basis::Blocked, 0u8);
+            for k in 0..headings {
+                let cl = classes[o * headings + k];
+                let bk = if cl == NO_CLASS {
+                    Basis::Blocked
+                } else {
+                    counts[cl as usize][k] += 1;
+                    basis[cl as usize]
+                };
+                by_basis[bk as usize] += 1;
+                weakest = weakest.max(bk);
+                m += (bk == Basis::Measured) as u8;
+            }
+            band[o] = weakest.code();
+            measured[o] = m;
+            let (gr, gc) = (b.r0 + o / b.w, b.c0 + o % b.w);
+            if gr % stride == 0 && gc % stride == 0 {
+                preview[(gr / stride) * pw + gc / stride] = weakest.code();
+            }
+        }
+        if let Some(w) = writer.as_mut() {
+            w.write_window(0, b.c0, b.r0, b.w, b.h, band)?;
+            w.write_window(1, b.c0, b.r0, b.w, b.h, measured)?;
+        }
+        Ok(())
+    })?;
+    if let Some(w) = writer {
+        w.finish()?;
+    }
+    let total = (data_cells * headings as u64).max(1) as f64;
+    Ok(Coverage {
+        platform: table.platform.clone(),
+        headings: (0..headings).map(|k| h.name(k)).collect(),
+        min_samples: table.min_samples,
+        data_cells,
+        classes: class_rows(table, &basis, counts),
+        basis_pct: Basis::ALL
+            .iter()
+            .map(|&b| (b, 100.0 * by_basis[b as usize] as f64 / total))
+            .collect(),
+        preview,
+        preview_size: (pw, ph, stride as f64 * grid.cell_m),
+    })
+}
+
+fn class_rows(table: &CostTable, basis: &[Basis], counts: Vec<Vec<u64>>) -> Vec<ClassCoverage> {
+    let edges = &table.slope_edges_deg;
+    let n_classes = table.slope_classes.len();
+    table
+        .cells
+        .iter()
+        .zip(counts)
+        .enumerate()
+        .map(|(index, (c, per_heading))| {
+            let k = index % n_classes;
+            ClassCoverage {
+                index,
+                land_cover: c.land_cover,
+                abbr: table
+                    .land_covers
+                    .iter()
+                    .find(|l| l.code == c.land_cover)
+                    .map_or_else(String::new, |l| l.abbr.clone()),
+                slope_class: c.slope_class,
+                slope_deg: (edges[k], edges[k + 1]),
+                n: c.n,
+                provenance: c.provenance,
+                basis: basis[index],
+                cell_headings: per_heading.iter().sum(),
+                per_heading,
+            }
+        })
+        .collect()
+}
+
+/// `coverage.csv`: one row per class — samples, provenance, basis, and the share of the map's
+/// cell-headings it covers, in all and per heading [%].
+pub fn write_coverage_csv(path: &Path, cov: &Coverage) -> Result<()> {
+    let c = &cov.classes;
+    let per = (cov.data_cells.max(1)) as f64;
+    let mut cols = vec![
+        TableColumn::text("land_cover", c.iter().map(|x| x.abbr.clone()).collect()),
+        TableColumn::int("code", c.iter().map(|x| x.land_cover as i64).collect()),
+        TableColumn::int(
+            "slope_class",
+            c.iter().map(|x| x.slope_class as i64).collect(),
+        ),
+        TableColumn::f64(
+            "slope_min_deg",
+            c.iter().map(|x| x.slope_deg.0).collect(),
+            1,
+        ),
+        TableColumn::f64(
+            "slope_max_deg",
+            c.iter().map(|x| x.slope_deg.1).collect(),
+            1,
+        ),
+        TableColumn::int("n", c.iter().map(|x| x.n as i64).collect()),
+        TableColumn::text(
+            "provenance",
+            c.iter()
+                .map(|x| x.provenance.as_str().to_string())
+                .collect(),
+        ),
+        TableColumn::text(
+            "basis",
+            c.iter().map(|x| x.basis.as_str().to_string()).collect(),
+        ),
+        TableColumn::f64(
+            "map_share_pct",
+            c.iter().map(|x| cov.class_pct(x)).collect(),
+            3,
+        ),
+    ];
+    for (k, name) in cov.headings.iter().enumerate() {
+        cols.push(TableColumn::f64(
+            &format!("share_{name}_pct"),
+            c.iter()
+                .map(|x| 100.0 * x.per_heading[k] as f64 / per)
+                .collect(),
+            3,
+        ));
+    }
+    write_table(path, &cols)
+}
