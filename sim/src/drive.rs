@@ -174,13 +174,10 @@ fn grid_headings_at(path: &[(f64, f64)], j: usize) -> Vec<f64> {
     }
 }
 
-/// Margin [deg] a detour keeps below the platform's slope limits (the steering wobbles).
-const DETOUR_MARGIN_DEG: f64 = 2.0;
-
 /// The operator's way round after a failure on a survey: only cells the platform can do in the
-/// direction of the step (land cover, and directional slope [`DETOUR_MARGIN_DEG`] within its
-/// limits), none of the cells where it already failed (`avoid`), the cell centres as they come
-/// (no smoothing, which could cut a corner into what it cannot do).
+/// direction of the step (land cover, directional slope within its limits), none of the cells
+/// where it already failed (`avoid`), the cell centres as they come (no smoothing, which could
+/// cut a corner into what it cannot do), steep ground avoided where there is a choice.
 pub fn detour_route(
     site: &Site,
     grad: &Gradient,
@@ -211,10 +208,7 @@ pub fn detour_route(
                 return None;
             }
             let s = grad.directional_slope_deg(q, dc.atan2(-dr).to_degrees());
-            let ok = p.can(lc[q], s)
-                && s <= p.max_uphill_deg - DETOUR_MARGIN_DEG
-                && s >= -(p.max_downhill_deg - DETOUR_MARGIN_DEG);
-            ok.then_some(dist * (1.0 + (s / 24.0).powi(4)))
+            p.can(lc[q], s).then_some(dist * (1.0 + (s / 24.0).powi(4)))
         },
     )?;
     let pts: Vec<(f64, f64)> = path.iter().map(|&i| cell_uv(site, i)).collect();
@@ -536,25 +530,11 @@ impl Driver<'_> {
         }
     }
 
-    /// The cell the platform failed to enter at `path[k]` (the look-ahead) and its eight
-    /// neighbours: where a detour should not try again.
-    fn failed_cells(&self, path: &[(f64, f64)], k: usize) -> Vec<usize> {
+    /// The cell the platform failed to enter at `path[k]` (the look-ahead): where a detour
+    /// should not try again.
+    fn failed_cells(&self, path: &[(f64, f64)], k: usize) -> Option<usize> {
         let look = path[(k + 2).min(path.len() - 1)];
-        let Some(j) = cell_index(self.site, look.0, look.1) else {
-            return Vec::new();
-        };
-        let (cols, rows) = (self.site.grid.cols as i64, self.site.grid.rows as i64);
-        let (c, r) = ((j as i64) % cols, (j as i64) / cols);
-        let mut out = Vec::new();
-        for dr in -1..=1 {
-            for dc in -1..=1 {
-                let (cc, rr) = (c + dc, r + dr);
-                if cc >= 0 && rr >= 0 && cc < cols && rr < rows {
-                    out.push((rr * cols + cc) as usize);
-                }
-            }
-        }
-        out
+        cell_index(self.site, look.0, look.1)
     }
 
     /// A failure at `path[k]` marked, then back along the way it came to the path's start.
