@@ -76,12 +76,12 @@ pub fn close_the_loop(
                     "platform {name} has no route to start from"
                 )));
             };
-            let files = run_platform_files(run_path, name)?;
             let dir = survey_dir.join(name);
             std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
             let route_file = dir.join("survey.geojson");
             let plan = survey_files(&SurveyJob {
-                files: &files,
+                config: run_path,
+                platform: name,
                 from,
                 to: None,
                 budget_m: BUDGET_M,

@@ -27,7 +27,7 @@ pub fn basis_colour(b: Basis) -> RGBColor {
 pub fn write_coverage_png(path: &Path, cov: &Coverage) -> Result<()> {
     super::register_fonts();
     let (w, h, px_m) = cov.preview_size;
-    let panel = 300;
+    let panel = 330;
     let pending = PendingFile::new(path)?;
     {
         let root = BitMapBackend::new(pending.path(), ((w + panel) as u32, h.max(400) as u32))
@@ -43,8 +43,8 @@ pub fn write_coverage_png(path: &Path, cov: &Coverage) -> Result<()> {
             }
         }
         let x = w as i32 + 20;
-        let title = ("sans-serif", 20).into_font();
-        let body = ("sans-serif", 14).into_font();
+        let title = ("sans-serif", 22).into_font();
+        let body = ("sans-serif", 16).into_font();
         root.draw_text(
             &format!("Coverage: {}", cov.platform),
             &title.color(&BLACK),

@@ -33,7 +33,7 @@ pub(super) fn survey_loop_section(
     doc.heading(2, "Survey loop", "survey-loop");
     doc.para(&format!(
         "The run before ({}) left platforms without a route, or with routes on classes they \
-         never measured. For each, `locomap survey` planned a drive from the route's start that \
+         never measured. For each, locomap survey planned a drive from the route's start that \
          measures the classes with fewer than ε samples (weighted by the map area they cover, \
          within a length budget), the simulator drove it, and this run rebuilt the table, map \
          and routes with that recording added.",
@@ -65,7 +65,7 @@ pub(super) fn survey_loop_section(
             s.reason.clone(),
             format!("{:.0} / {:.0}", s.length_m, s.budget_m),
             format!(
-                "{} / {} ({:.0} % of their weight)",
+                "{} / {} ({:.1} % of their weight)",
                 s.targets_driven, s.targets, s.weight_driven_pct
             ),
             format!("{:.0}, {}", s.drive_m, s.attempts),

@@ -71,8 +71,10 @@ pub fn run_platform_files(config: &Path, platform: &str) -> Result<RunPlatformFi
 
 /// The inputs of `locomap survey`.
 pub struct SurveyJob<'a> {
-    /// The platform's files from a finished run.
-    pub files: &'a RunPlatformFiles,
+    /// The run config of a finished run.
+    pub config: &'a Path,
+    /// The platform in it.
+    pub platform: &'a str,
     /// Start [x, y] in the site CRS.
     pub from: (f64, f64),
     /// End (default: back to the start).
@@ -87,20 +89,21 @@ pub struct SurveyJob<'a> {
 
 /// Plans a survey and writes the route, the expected samples per class and the figure.
 pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
-    let f = job.files;
     if !(job.budget_m.is_finite() && job.budget_m > 0.0) {
         return Err(Error::Flag {
             flag: "--budget-m".into(),
             message: format!("{}: expected a length in metres > 0", job.budget_m),
         });
     }
-    let min_samples = job.min_samples.unwrap_or(f.table.min_samples);
-    if min_samples == 0 {
+    if job.min_samples == Some(0) {
         return Err(Error::Flag {
             flag: "--min-samples".into(),
             message: "0: expected at least 1".into(),
         });
     }
+    let files = run_platform_files(job.config, job.platform)?;
+    let f = &files;
+    let min_samples = job.min_samples.unwrap_or(f.table.min_samples);
     let prior = UnknownCost::Cost(f.table.fallback_cost.clamp(0.0, 1.0));
     LayeredMap::check_memory(&f.map, None)?;
     let map = LayeredMap::read(&f.map, prior)?;

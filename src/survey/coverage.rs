@@ -178,7 +178,8 @@ pub fn coverage(
         )?),
         None => None,
     };
-    let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
+    // At most ~600 px on the long side: the figure is read beside two others in the report.
+    let stride = grid.cols.max(grid.rows).div_ceil(600).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
     let mut preview = vec![BASIS_NODATA; pw * ph];
     visit_classes(site, table, headings, |b, classes, gradients| {

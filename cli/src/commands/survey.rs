@@ -2,7 +2,7 @@
 
 use super::Global;
 use locomap::Error;
-use locomap::run::survey::{SurveyJob, run_platform_files, survey_files};
+use locomap::run::survey::{SurveyJob, survey_files};
 use std::path::PathBuf;
 
 /// Flags of `locomap survey`.
@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     to: Option<String>,
     /// Largest route length [m].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     budget_m: f64,
     /// A class with fewer samples is a target (default: the table's min_samples, ε).
     #[arg(long)]
@@ -33,9 +33,9 @@ pub struct Args {
 
 /// Plans the survey, writes its files and prints what it covers.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
-    let files = run_platform_files(&a.config, &a.platform)?;
     let plan = survey_files(&SurveyJob {
-        files: &files,
+        config: &a.config,
+        platform: &a.platform,
         from: super::parse_xy("--from", &a.from)?,
         to: a
             .to
