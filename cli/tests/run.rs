@@ -520,8 +520,8 @@ fn a_survey_drives_its_targets_on_their_class_within_the_limits_and_never_an_imp
 }
 
 /// `locomap demo` closes the survey loop: survey recordings land under the output folder only,
-/// the second run's summary carries the loop, and every platform reaches the alpine pasture,
-/// or the simulator's truth (read only here) says it cannot.
+/// the second run's summary carries the loop, every platform reaches the alpine pasture, or the
+/// simulator's truth (read only here) says it cannot, and a second demo gives the same bytes.
 #[test]
 fn the_demo_closes_the_survey_loop_and_every_platform_reaches_the_pasture_or_cannot() {
     let before = tree(&world().join("recordings"));
@@ -584,4 +584,30 @@ fn the_demo_closes_the_survey_loop_and_every_platform_reaches_the_pasture_or_can
     );
     let html = std::fs::read_to_string(world().join("out/demo_surveyed/report.html")).unwrap();
     assert!(html.contains("id=\"survey-loop\"") && html.contains("id=\"survey-ackermann\""));
+
+    // Again, over the first loop's files: the same bytes, file for file (a figure read from
+    // the previous run's folder instead of this run's would show here).
+    let files = tree(&world().join("out"));
+    let again = locomap()
+        .args(["demo", "-q", "--root"])
+        .arg(world())
+        .output()
+        .unwrap();
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let second = tree(&world().join("out"));
+    assert_eq!(
+        files.keys().collect::<Vec<_>>(),
+        second.keys().collect::<Vec<_>>()
+    );
+    for (k, v) in &files {
+        assert!(
+            v == &second[k],
+            "{} differs between two demo runs",
+            k.display()
+        );
+    }
 }

@@ -173,7 +173,7 @@ pub fn write_report(
 
     summary_section(&mut doc, summary);
     if let Some(lp) = &summary.survey_loop {
-        super::survey_section::survey_loop_section(&mut doc, lp, summary)?;
+        super::survey_section::survey_loop_section(&mut doc, lp, summary, staged)?;
     }
     side_by_side_section(&mut doc, summary, staged)?;
     for ((p, run), (ts, os)) in summary.platforms.iter().zip(platforms).zip(staged) {

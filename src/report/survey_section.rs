@@ -24,11 +24,13 @@ fn measured_classes(p: &PlatformSummary) -> usize {
         .sum()
 }
 
-/// Writes the section; `after` is this run's summary.
+/// Writes the section; `after` is this run's summary, `staged[k]` platform k's staging folders
+/// (table, outputs): this run's figures are read there, before they are moved into place.
 pub(super) fn survey_loop_section(
     doc: &mut Doc,
     lp: &SurveyLoop,
     after: &RunSummary,
+    staged: &[(std::path::PathBuf, std::path::PathBuf)],
 ) -> Result<()> {
     doc.heading(2, "Survey loop", "survey-loop");
     doc.para(&format!(
@@ -83,12 +85,13 @@ pub(super) fn survey_loop_section(
     }
     doc.table("The surveys and what they changed", &header, &rows);
     for s in &lp.surveys {
-        let (Some(b), Some(a)) = (
+        let (Some(b), Some(k)) = (
             lp.before.platforms.iter().find(|p| p.name == s.platform),
-            after.platforms.iter().find(|p| p.name == s.platform),
+            after.platforms.iter().position(|p| p.name == s.platform),
         ) else {
             continue;
         };
+        let a = &after.platforms[k];
         doc.heading(
             3,
             &format!("Survey: {}", s.platform),
@@ -113,10 +116,11 @@ pub(super) fn survey_loop_section(
                 b.output_dir.join("coverage.png"),
                 format!("{}: coverage before the survey", s.platform),
             ),
-            fig(
-                a.output_dir.join("coverage.png"),
-                format!("{}: coverage after the survey", s.platform),
-            ),
+            Figure {
+                caption: format!("{}: coverage after the survey", s.platform),
+                staged: staged[k].1.join("coverage.png"),
+                final_path: a.output_dir.join("coverage.png"),
+            },
         ])?;
         if s.classes_csv.is_file() {
             let (h, r) = read_csv(&s.classes_csv)?;
