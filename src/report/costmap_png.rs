@@ -73,16 +73,7 @@ pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Resu
             root.draw_text(label, &body.color(&BLACK), (x + 32, y))
                 .map_err(|e| err(path, e))?;
         }
-        let bar_m = [100.0, 200.0, 500.0, 1000.0, 2000.0, 5000.0]
-            .into_iter()
-            .rev()
-            .find(|m| m / px_m <= 180.0)
-            .unwrap_or(100.0);
-        let len = (bar_m / px_m) as i32;
-        root.draw(&Rectangle::new([(x, 360), (x + len, 366)], BLACK.filled()))
-            .map_err(|e| err(path, e))?;
-        root.draw_text(&format!("{bar_m:.0} m"), &body.color(&BLACK), (x, 374))
-            .map_err(|e| err(path, e))?;
+        super::draw_scale_bar(&root, (x, 360), px_m, 14, path)?;
         root.present().map_err(|e| err(path, e))?;
     }
     super::compress_png(pending.path(), path)?;

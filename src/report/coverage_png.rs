@@ -90,16 +90,7 @@ pub fn write_coverage_png(path: &Path, cov: &Coverage) -> Result<()> {
             (x, 96 + 26 * 5 + 4),
         )
         .map_err(|e| err(path, e))?;
-        let bar_m = [100.0, 200.0, 500.0, 1000.0, 2000.0, 5000.0]
-            .into_iter()
-            .rev()
-            .find(|m| m / px_m <= 180.0)
-            .unwrap_or(100.0);
-        let len = (bar_m / px_m) as i32;
-        root.draw(&Rectangle::new([(x, 280), (x + len, 286)], BLACK.filled()))
-            .map_err(|e| err(path, e))?;
-        root.draw_text(&format!("{bar_m:.0} m"), &body.color(&BLACK), (x, 294))
-            .map_err(|e| err(path, e))?;
+        super::draw_scale_bar(&root, (x, 280), px_m, 16, path)?;
         root.present().map_err(|e| err(path, e))?;
     }
     super::compress_png(pending.path(), path)?;

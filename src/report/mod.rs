@@ -55,6 +55,38 @@ pub(crate) fn compress_png(
     std::fs::write(path, out).map_err(|e| Error::io(shown_as, e))
 }
 
+/// A scale bar at (x, y) for a map drawn at `px_m` metres per pixel: the longest round length
+/// (100 m … 5 km) up to 180 pixels, labelled in `font_px`.
+pub(crate) fn draw_scale_bar(
+    root: &plotters::drawing::DrawingArea<
+        plotters::backend::BitMapBackend<'_>,
+        plotters::coord::Shift,
+    >,
+    (x, y): (i32, i32),
+    px_m: f64,
+    font_px: u32,
+    path: &std::path::Path,
+) -> crate::Result<()> {
+    use plotters::prelude::*;
+    let err = |e: &dyn std::fmt::Display| {
+        crate::Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+    };
+    let bar_m = [100.0, 200.0, 500.0, 1000.0, 2000.0, 5000.0]
+        .into_iter()
+        .rev()
+        .find(|m| m / px_m <= 180.0)
+        .unwrap_or(100.0);
+    let len = (bar_m / px_m) as i32;
+    root.draw(&Rectangle::new([(x, y), (x + len, y + 6)], BLACK.filled()))
+        .map_err(|e| err(&e))?;
+    root.draw_text(
+        &format!("{bar_m:.0} m"),
+        &("sans-serif", font_px).into_font().color(&BLACK),
+        (x, y + 14),
+    )
+    .map_err(|e| err(&e))
+}
+
 /// A vertical colour bar of costs 1 (top) to 0 (bottom) at (x, y), `len` pixels tall, labelled
 /// every quarter; `pale` mixes the colours with white as the route figures do.
 pub(crate) fn draw_cost_bar(

@@ -121,6 +121,15 @@ pub(super) fn survey_loop_section(
                 staged: staged[k].1.join("coverage.png"),
                 final_path: a.output_dir.join("coverage.png"),
             },
+            fig(
+                b.table_dir.join("cost_table.png"),
+                format!("{}: cost table before the survey", s.platform),
+            ),
+            Figure {
+                caption: format!("{}: cost table after the survey", s.platform),
+                staged: staged[k].0.join("cost_table.png"),
+                final_path: a.table_dir.join("cost_table.png"),
+            },
         ])?;
         if s.classes_csv.is_file() {
             let (h, r) = read_csv(&s.classes_csv)?;
