@@ -611,3 +611,39 @@ fn the_demo_closes_the_survey_loop_and_every_platform_reaches_the_pasture_or_can
         );
     }
 }
+
+/// Two runs at once into the same folder: the second is refused at once, naming the first's
+/// process; the first finishes as if alone, and its locks go with it (a third run succeeds).
+#[test]
+fn a_second_run_into_a_folder_being_written_is_refused_naming_the_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = run_config(dir.path(), |t| t);
+    let out_dir = dir.path().join("result");
+    let mut first = locomap()
+        .args(["-q", "run", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out_dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The first takes its locks as soon as its configs are read and runs for seconds.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let second = run(&cfg, &out_dir);
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("being written by another locomap run")
+            && err.contains(&format!("process {}", first.id())),
+        "{err}"
+    );
+    let status = first.wait().unwrap();
+    assert!(status.success(), "the first run failed");
+    let third = run(&cfg, &out_dir);
+    assert!(
+        third.status.success(),
+        "{}",
+        String::from_utf8_lossy(&third.stderr)
+    );
+}

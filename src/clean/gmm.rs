@@ -1,4 +1,5 @@
-//! The Gaussian mixture behind the outlier filter: fitted by linfa-clustering (seeded EM),
+//! The Gaussian mixture behind the outlier filter: one component fitted directly (sample mean
+//! and covariance), more by linfa-clustering (seeded EM),
 //! density evaluated here from the fitted weights, means and covariances with log-sum-exp
 //! (linfa exposes no per-sample density). With `zscore`, features are standardised first and
 //! the density (and λ) live in z units: for one Gaussian in 1-D, λ = 0.01 drops |z| > 2.715.
@@ -91,7 +92,9 @@ pub fn fit_mixture(rows: &[Vec<f64>], names: &[&str], cfg: &GmmConfig) -> Result
         let col = rows.iter().map(|r| r[j]);
         let mean = col.clone().sum::<f64>() / n as f64;
         let var = crate::stats::population_variance_about(col, mean, n);
-        if var.is_nan() || var <= 1e-24 {
+        // Constant up to rounding (sd below a millionth of the mean's size): z-scoring would
+        // blow the rounding up to unit variance and the fit would fail on it.
+        if var.is_nan() || var <= 1e-12 * mean.abs().max(1e-6).powi(2) {
             return Err(Error::NoResult(format!(
                 "GMM filter: feature `{name}` is constant ({mean}) over all {n} samples, so no \
                  mixture can be fitted; check the recording or set [gmm] enabled = false"
@@ -104,13 +107,19 @@ pub fn fit_mixture(rows: &[Vec<f64>], names: &[&str], cfg: &GmmConfig) -> Result
         });
     }
     let data = Array2::from_shape_fn((n, d), |(i, j)| (rows[i][j] - scaling[j].0) / scaling[j].1);
+    if g == 1 {
+        return Ok(GaussianMixture {
+            components: vec![single_gaussian(&data, names)?],
+            scaling,
+        });
+    }
     let dataset = DatasetBase::from(data);
     let rng = Xoshiro256Plus::seed_from_u64(cfg.seed);
     let model = GaussianMixtureModel::params_with_rng(g, rng)
         .n_runs(1)
         .tolerance(1e-6)
         .max_n_iterations(500)
-        .reg_covariance(1e-6)
+        .reg_covariance(REG_COVARIANCE)
         .fit(&dataset)
         .map_err(|e| {
             Error::NoResult(format!(
@@ -122,23 +131,60 @@ pub fn fit_mixture(rows: &[Vec<f64>], names: &[&str], cfg: &GmmConfig) -> Result
     let mut components = Vec::with_capacity(g);
     for k in 0..g {
         let cov = DMatrix::from_fn(d, d, |a, b| covs[[k, a, b]]);
-        let chol = cov.clone().cholesky().ok_or_else(|| {
-            Error::NoResult(format!(
-                "GMM filter ({}): component {k} has a singular covariance; try fewer components",
-                names.join(", ")
-            ))
-        })?;
-        let l = chol.l();
-        let log_det: f64 = 2.0 * (0..d).map(|i| l[(i, i)].ln()).sum::<f64>();
-        components.push(Component {
-            weight: weights[k],
-            mean: DVector::from_fn(d, |a, _| means[[k, a]]),
-            chol_l: l,
-            log_norm: -0.5 * (d as f64 * std::f64::consts::TAU.ln() + log_det),
-        });
+        let mean = DVector::from_fn(d, |a, _| means[[k, a]]);
+        components.push(component(weights[k], mean, cov, k, names)?);
     }
     Ok(GaussianMixture {
         components,
         scaling,
+    })
+}
+
+/// Covariance regularisation added to the diagonal (linfa's `reg_covariance`, used for one
+/// component too, so G = 1 and G > 1 fits regularise alike).
+const REG_COVARIANCE: f64 = 1e-6;
+
+/// A one-component mixture is a Gaussian: its maximum-likelihood fit is the sample mean and the
+/// (population) covariance, computed directly rather than by EM (what EM converges to; linfa's
+/// EM fails with "Undefined ordering" on a feature with one far outlier among near-equal values,
+/// as a receiver's quantised speed gives).
+fn single_gaussian(data: &Array2<f64>, names: &[&str]) -> Result<Component> {
+    let (n, d) = data.dim();
+    let mean = DVector::from_fn(d, |a, _| data.column(a).sum() / n as f64);
+    let mut cov = DMatrix::from_fn(d, d, |a, b| {
+        data.rows()
+            .into_iter()
+            .map(|r| (r[a] - mean[a]) * (r[b] - mean[b]))
+            .sum::<f64>()
+            / n as f64
+    });
+    for a in 0..d {
+        cov[(a, a)] += REG_COVARIANCE;
+    }
+    component(1.0, mean, cov, 0, names)
+}
+
+/// A component from its weight, mean and covariance (Cholesky-factored for the density).
+fn component(
+    weight: f64,
+    mean: DVector<f64>,
+    cov: DMatrix<f64>,
+    k: usize,
+    names: &[&str],
+) -> Result<Component> {
+    let d = mean.len();
+    let chol = cov.cholesky().ok_or_else(|| {
+        Error::NoResult(format!(
+            "GMM filter ({}): component {k} has a singular covariance; try fewer components",
+            names.join(", ")
+        ))
+    })?;
+    let l = chol.l();
+    let log_det: f64 = 2.0 * (0..d).map(|i| l[(i, i)].ln()).sum::<f64>();
+    Ok(Component {
+        weight,
+        mean,
+        chol_l: l,
+        log_norm: -0.5 * (d as f64 * std::f64::consts::TAU.ln() + log_det),
     })
 }

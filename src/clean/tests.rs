@@ -277,3 +277,31 @@ fn implausible_speed_marks_only_what_exceeds_the_margin() {
         [None, None, None, Some(Fast), Some(Fast), Some(Gap)]
     );
 }
+
+/// A receiver's quantised speed: near-equal values and one far outlier (linfa's EM failed on it
+/// with "Undefined ordering"). One component is fitted directly; its density is the normal
+/// density of the z-score with the sample variance (+ the 1e-6 regularisation), computed here
+/// by hand.
+#[test]
+fn one_component_is_the_sample_gaussian_even_with_a_far_outlier() {
+    let mut rows: Vec<Vec<f64>> = (0..3000)
+        .map(|i| vec![0.9974 + 0.0001 * (i % 40) as f64])
+        .collect();
+    rows.push(vec![0.765]);
+    let cfg = GmmConfig::default();
+    let m = super::fit_mixture(&rows, &["velocity"], &cfg).unwrap();
+    let n = rows.len() as f64;
+    let mean = rows.iter().map(|r| r[0]).sum::<f64>() / n;
+    let sd = (rows.iter().map(|r| (r[0] - mean).powi(2)).sum::<f64>() / n).sqrt();
+    // z-scored data have mean 0 and variance 1; the fit adds 1e-6.
+    let var = 1.0 + 1e-6;
+    for x in [0.765, 0.998, 1.0013] {
+        let z = (x - mean) / sd;
+        let pdf = (-0.5 * z * z / var).exp() / (std::f64::consts::TAU * var).sqrt();
+        let got = m.density(&[x]);
+        assert!(
+            (got - pdf).abs() <= 1e-9 * pdf.max(1e-300),
+            "x {x}: {got} vs {pdf}"
+        );
+    }
+}

@@ -6,6 +6,7 @@
 //! only when every platform has succeeded, so a failed or interrupted run leaves the previous
 //! outputs as they were.
 
+pub mod lock;
 mod platform;
 pub mod single;
 mod staging;
@@ -31,8 +32,9 @@ pub struct RunOptions {
     pub verbose: bool,
     /// Build every platform's table by this method, overriding the configs (`--paper`).
     pub method: Option<crate::config::Method>,
-    /// Run at most this many platforms at a time (default: all; each holds its recordings in
-    /// memory, about 60 MB per demo platform).
+    /// Run at most this many platforms at a time (default: all; at most one per thread runs at
+    /// once anyway; each holds its recordings in memory, about 90 MiB per demo platform:
+    /// docs/performance.md, "Many platforms").
     pub jobs: Option<usize>,
     /// This run closes a survey loop: the run before and the surveys (in the report and
     /// `summary.json`).
@@ -58,6 +60,12 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         run.method = opts.method;
     }
     let (output_dir, cost_tables_dir) = output_dirs(&run, opts.out.as_deref());
+    // One run at a time per folder written (released when the run returns).
+    let mut locks = vec![lock::lock_folder(&output_dir)?];
+    for p in &run.platforms {
+        locks.push(lock::lock_folder(&cost_tables_dir.join(&p.name))?);
+        locks.push(lock::lock_folder(&output_dir.join(&p.name))?);
+    }
     let mut staging = Staging::default();
     let report_stage = staging.stage(&output_dir)?;
     let mut stages = Vec::new();
@@ -134,5 +142,6 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         .map_err(|e| Error::Invalid(format!("summary.json: {e}")))?;
     crate::io::write_atomic(&report_stage.join("summary.json"), json.as_bytes())?;
     staging.commit()?;
+    drop(locks);
     Ok(summary)
 }
