@@ -647,3 +647,84 @@ fn a_second_run_into_a_folder_being_written_is_refused_naming_the_first() {
         String::from_utf8_lossy(&third.stderr)
     );
 }
+
+/// A tmpfs of `size` mounted at `dir` for a fault test, unmounted when dropped; `None` (the
+/// test is skipped, and says so) when this machine does not let the test mount (EPERM).
+struct Tmpfs(PathBuf);
+
+impl Tmpfs {
+    fn mount(dir: &Path, size: &str) -> Option<Tmpfs> {
+        std::fs::create_dir_all(dir).unwrap();
+        let out = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir)
+            .output()
+            .ok()?;
+        if !out.status.success() {
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                err.contains("ermission") || err.contains("not permitted") || err.contains("root"),
+                "mount failed for another reason than EPERM: {err}"
+            );
+            eprintln!("skipped: mounting a tmpfs is not permitted here ({err})");
+            return None;
+        }
+        Some(Tmpfs(dir.to_path_buf()))
+    }
+
+    fn remount_read_only(&self) {
+        let st = Command::new("mount")
+            .args(["-o", "remount,ro"])
+            .arg(&self.0)
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// A disk that fills up during a run: exit 4 naming the file that could not be written, the
+/// previous run's outputs exactly as they were, no staging folder left behind; then a
+/// read-only output folder: a clear error, again nothing lost.
+#[test]
+fn a_full_disk_or_a_read_only_folder_fails_cleanly_and_keeps_the_previous_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = run_config(dir.path(), |t| t);
+    // One run writes about 16 MB: room for it, not for a second one staged beside it.
+    let Some(disk) = Tmpfs::mount(&dir.path().join("disk"), "24m") else {
+        return;
+    };
+    let out_dir = disk.0.join("result");
+    let first = run(&cfg, &out_dir);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let before = tree(&disk.0);
+
+    let full = run(&cfg, &out_dir);
+    let err = String::from_utf8_lossy(&full.stderr);
+    assert_eq!(full.status.code(), Some(4), "{err}");
+    assert!(
+        err.contains(&disk.0.display().to_string()),
+        "names the file: {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        before == tree(&disk.0),
+        "the previous outputs changed, or staging was left behind"
+    );
+
+    disk.remount_read_only();
+    let ro = run(&cfg, &out_dir);
+    let err = String::from_utf8_lossy(&ro.stderr);
+    assert_eq!(ro.status.code(), Some(4), "{err}");
+    assert!(err.contains("result") && !err.contains("panicked"), "{err}");
+    assert!(before == tree(&disk.0), "a read-only folder changed");
+}

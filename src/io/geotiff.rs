@@ -199,18 +199,53 @@ impl<T: GdalType + Copy> TiledWriter<T> {
             .ok_or_else(|| Error::Invalid("GeoTIFF writer already finished".into()))?;
         let mut b = ds.rasterband(band + 1).map_err(g)?;
         let mut buf = Buffer::new((w, h), values);
+        gdal_failure_reset();
         b.write((col as isize, row as isize), (w, h), &mut buf)
-            .map_err(g)
+            .map_err(g)?;
+        // A block evicted from GDAL's cache is written now: a full disk shows here or at close.
+        gdal_failure(&path)
     }
 
-    /// Flushes, closes and moves the file into place.
+    /// Flushes, closes and moves the file into place; a failure to write it (a full disk, a
+    /// read-only folder) is an error and nothing is moved.
     pub fn finish(mut self) -> Result<()> {
         if let Some(ds) = self.ds.take() {
+            gdal_failure_reset();
             ds.close().map_err(|e| Error::gdal(&self.target, e))?;
+            gdal_failure(&self.target)?;
         }
         let Self { pending, .. } = self;
         pending.commit()
     }
+}
+
+/// Clears GDAL's last error on this thread (see [`gdal_failure`]).
+fn gdal_failure_reset() {
+    // SAFETY: CPLErrorReset only clears this thread's error state.
+    unsafe { gdal_sys::CPLErrorReset() }
+}
+
+/// GDAL's last error on this thread as an error when it was a failure. Before GDAL 3.7,
+/// writing blocks and closing a dataset report a failed write (ENOSPC, EROFS) only there, not in
+/// their return values, so a truncated file would otherwise pass as written.
+fn gdal_failure(path: &Path) -> Result<()> {
+    // SAFETY: these read this thread's error state; the message pointer is valid until the next
+    // GDAL call on this thread and is copied at once.
+    let (class, number, msg) = unsafe {
+        let class = gdal_sys::CPLGetLastErrorType();
+        let msg = std::ffi::CStr::from_ptr(gdal_sys::CPLGetLastErrorMsg())
+            .to_string_lossy()
+            .into_owned();
+        (class, gdal_sys::CPLGetLastErrorNo(), msg)
+    };
+    if class >= gdal_sys::CPLErr::CE_Failure {
+        gdal_failure_reset();
+        return Err(Error::gdal(
+            path,
+            gdal::errors::GdalError::CplError { class, number, msg },
+        ));
+    }
+    Ok(())
 }
 
 /// Reads a `w × h` window of band `index` (1-based) at (`col`, `row`).

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 fn err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+    super::drawing_error(path, e)
 }
 
 /// Colour of a basis in the coverage figures.

@@ -26,6 +26,20 @@ pub fn register_fonts() {
     });
 }
 
+/// A figure that could not be drawn: an I/O error (exit 4: the disk is full, the folder is
+/// read-only) when the drawing backend failed writing the file, otherwise a drawing error.
+pub(crate) fn drawing_error(path: &std::path::Path, e: impl std::fmt::Display) -> crate::Error {
+    let msg = e.to_string();
+    if msg.contains("os error") || msg.contains("IoError") {
+        crate::Error::io(
+            path,
+            std::io::Error::other(format!("drawing failed: {msg}")),
+        )
+    } else {
+        crate::Error::Invalid(format!("{}: drawing failed: {msg}", path.display()))
+    }
+}
+
 /// Re-encodes a PNG that plotters wrote (fast deflate, one filter) with the best compression and
 /// adaptive filters, before it is moved into place: figures shrink 3–6×, the report with them.
 pub(crate) fn compress_png(

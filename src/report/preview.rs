@@ -31,7 +31,7 @@ fn tint(t: f64) -> (f64, f64, f64) {
 }
 
 fn err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+    super::drawing_error(path, e)
 }
 
 const TRACK_COLOURS: [RGBColor; 8] = [

@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 fn err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+    super::drawing_error(path, e)
 }
 
 const COLOURS: [RGBColor; 5] = [

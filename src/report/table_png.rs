@@ -45,7 +45,7 @@ pub(crate) fn pale(c: RGBColor) -> RGBColor {
 }
 
 fn err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+    super::drawing_error(path, e)
 }
 
 /// Draws the table into a PNG.

@@ -28,7 +28,7 @@ fn ramp(t: f64) -> RGBColor {
 }
 
 fn err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Invalid(format!("{}: drawing failed: {e}", path.display()))
+    super::drawing_error(path, e)
 }
 
 /// Draws the samples' track coloured by speed; `title` names the platform or recording.
