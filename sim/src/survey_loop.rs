@@ -84,6 +84,7 @@ pub fn close_the_loop(
                 platform: name,
                 from,
                 to: None,
+                crs: None,
                 budget_m: BUDGET_M,
                 min_samples: None,
                 out: &route_file,

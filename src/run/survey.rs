@@ -79,6 +79,8 @@ pub struct SurveyJob<'a> {
     pub from: (f64, f64),
     /// End (default: back to the start).
     pub to: Option<(f64, f64)>,
+    /// CRS of `from`/`to`, e.g. "EPSG:4326" (lon, lat); default the site's.
+    pub crs: Option<&'a str>,
     /// Largest route length [m].
     pub budget_m: f64,
     /// A class with fewer samples is a target (default: the table's ε).
@@ -107,9 +109,25 @@ pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
     let prior = UnknownCost::Cost(f.table.fallback_cost.clamp(0.0, 1.0));
     LayeredMap::check_memory(&f.map, None)?;
     let map = LayeredMap::read(&f.map, prior)?;
+    let (from, to) = match job.crs {
+        None => (job.from, job.to),
+        Some(c) => {
+            let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
+                flag: "--crs".into(),
+                message: format!("`{c}`: expected EPSG:<code>"),
+            })?;
+            let pts: Vec<(f64, f64)> = std::iter::once(job.from).chain(job.to).collect();
+            let t =
+                crate::geo_crs::transform(epsg, map.grid.epsg, &pts).map_err(|e| Error::Flag {
+                    flag: "--crs".into(),
+                    message: e.to_string(),
+                })?;
+            (t[0], job.to.map(|_| t[1]))
+        }
+    };
     let opts = SurveyOptions {
-        from: job.from,
-        to: job.to,
+        from,
+        to,
         budget_m: job.budget_m,
         rules: TargetRules {
             min_samples,

@@ -14,12 +14,15 @@ pub struct Args {
     /// Platform name in the run config.
     #[arg(long)]
     platform: String,
-    /// Start X,Y in the site's CRS.
+    /// Start X,Y (in the site's CRS, or in --crs).
     #[arg(long, allow_hyphen_values = true)]
     from: String,
     /// End X,Y (default: back to the start).
     #[arg(long, allow_hyphen_values = true)]
     to: Option<String>,
+    /// CRS of --from/--to, e.g. EPSG:4326 (then X = lon, Y = lat); default the site's.
+    #[arg(long)]
+    crs: Option<String>,
     /// Largest route length [m].
     #[arg(long, allow_hyphen_values = true)]
     budget_m: f64,
@@ -42,6 +45,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             .as_deref()
             .map(|t| super::parse_xy("--to", t))
             .transpose()?,
+        crs: a.crs.as_deref(),
         budget_m: a.budget_m,
         min_samples: a.min_samples,
         out: &a.out,
