@@ -11,15 +11,18 @@ fn locomap() -> Command {
 }
 
 /// The seed-42 world with its full recordings (a fresh clone has only the committed samples),
-/// generated once for both tests.
+/// generated once for the test binary. It lives in Cargo's folder for test files (a static is
+/// never dropped, so a temporary folder would be left behind at every run) and is replaced at
+/// the next run.
 fn world() -> &'static Path {
-    static W: OnceLock<tempfile::TempDir> = OnceLock::new();
+    static W: OnceLock<PathBuf> = OnceLock::new();
     W.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        locomap_sim::simulate(dir.path(), 42, true).unwrap();
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("run-world");
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        locomap_sim::simulate(&dir, 42, true).unwrap();
         dir
     })
-    .path()
 }
 
 /// The demo run config in `dir`, its paths pointed at the generated world, edited by `edit`.

@@ -8,7 +8,6 @@ use locomap::table::{Provenance, truth::TruthComparison};
 use std::sync::OnceLock;
 
 struct Demo {
-    _dir: tempfile::TempDir,
     run: RunConfig,
     site: SiteConfig,
     tables: Vec<(PlatformTable, TruthComparison)>,
@@ -18,9 +17,13 @@ struct Demo {
 fn demo() -> &'static Demo {
     static D: OnceLock<Demo> = OnceLock::new();
     D.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        locomap_sim::simulate(dir.path(), 42, true).unwrap();
-        let run = RunConfig::load(&dir.path().join("demo.toml")).unwrap();
+        // In Cargo's folder for test files, replaced at the next run (a static is never
+        // dropped: a temporary folder would be left behind at every run).
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cost-tables-world");
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        locomap_sim::simulate(&dir, 42, true).unwrap();
+        let run = RunConfig::load(&dir.join("demo.toml")).unwrap();
         let site = SiteConfig::load(&run.resolve(&run.site)).unwrap();
         let mut rasters = locomap::terrain::raster::SiteRasters::open(&site).unwrap();
         let tables = run
@@ -34,12 +37,7 @@ fn demo() -> &'static Demo {
                 (t, c)
             })
             .collect();
-        Demo {
-            _dir: dir,
-            run,
-            site,
-            tables,
-        }
+        Demo { run, site, tables }
     })
 }
 

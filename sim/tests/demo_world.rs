@@ -11,11 +11,15 @@ fn repo() -> PathBuf {
 }
 
 /// One world generated for the whole test binary (seed 42, no full recordings).
-fn world() -> &'static (tempfile::TempDir, locomap_sim::WorldSummary) {
-    static W: OnceLock<(tempfile::TempDir, locomap_sim::WorldSummary)> = OnceLock::new();
+/// In Cargo's folder for test files, replaced at the next run (a static is never dropped: a
+/// temporary folder would be left behind at every run).
+fn world() -> &'static (PathBuf, locomap_sim::WorldSummary) {
+    static W: OnceLock<(PathBuf, locomap_sim::WorldSummary)> = OnceLock::new();
     W.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let s = locomap_sim::simulate(dir.path(), 42, false).unwrap();
+        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("demo-world");
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let s = locomap_sim::simulate(&dir, 42, false).unwrap();
         (dir, s)
     })
 }
@@ -42,12 +46,12 @@ fn same_seed_gives_byte_identical_files() {
     let (a, _) = world();
     let b = tempfile::tempdir().unwrap();
     locomap_sim::simulate(b.path(), 42, false).unwrap();
-    let fa = files_under(a.path());
+    let fa = files_under(a.as_path());
     assert_eq!(fa, files_under(b.path()));
     assert!(fa.len() > 30, "{fa:?}");
     for f in &fa {
         assert!(
-            std::fs::read(a.path().join(f)).unwrap() == std::fs::read(b.path().join(f)).unwrap(),
+            std::fs::read(a.as_path().join(f)).unwrap() == std::fs::read(b.path().join(f)).unwrap(),
             "{} differs",
             f.display()
         );
@@ -57,14 +61,14 @@ fn same_seed_gives_byte_identical_files() {
 #[test]
 fn committed_demo_data_is_what_the_simulator_makes() {
     let (a, _) = world();
-    for f in files_under(a.path()) {
+    for f in files_under(a.as_path()) {
         if f.starts_with("previews") {
             continue;
         }
         let committed = repo().join(&f);
         assert!(committed.is_file(), "{} is not committed", f.display());
         assert!(
-            std::fs::read(&committed).unwrap() == std::fs::read(a.path().join(&f)).unwrap(),
+            std::fs::read(&committed).unwrap() == std::fs::read(a.as_path().join(&f)).unwrap(),
             "{} is stale: run `locomap simulate --out . --seed 42`",
             f.display()
         );
@@ -98,7 +102,7 @@ fn site_statistics_match_an_alpine_slope() {
 #[test]
 fn slopes_stay_below_50_degrees_outside_cliffs() {
     let (dir, _) = world();
-    let site = SiteConfig::load(&dir.path().join("rasters/seetal/site.toml")).unwrap();
+    let site = SiteConfig::load(&dir.as_path().join("rasters/seetal/site.toml")).unwrap();
     let dem = read_band::<f32>(&site.dem_path(), 1).unwrap();
     let lc = read_band::<u8>(&site.land_cover_path(), 1).unwrap();
     let g = locomap::terrain::horn_gradient(
@@ -140,7 +144,7 @@ fn every_platform_drives_both_routes() {
 #[test]
 fn rasters_are_georeferenced_in_utm33_around_the_seetal_alps() {
     let (dir, s) = world();
-    let site = SiteConfig::load(&dir.path().join("rasters/seetal/site.toml")).unwrap();
+    let site = SiteConfig::load(&dir.as_path().join("rasters/seetal/site.toml")).unwrap();
     assert_eq!(site.legend.len(), 17);
     assert_eq!(site.legend.iter().filter(|l| l.blocked).count(), 7);
     let dem = read_band::<f32>(&site.dem_path(), 1).unwrap();
@@ -164,7 +168,7 @@ fn rasters_are_georeferenced_in_utm33_around_the_seetal_alps() {
 #[test]
 fn demo_configs_load_and_validate() {
     let (dir, _) = world();
-    let run = RunConfig::load(&dir.path().join("demo.toml")).unwrap();
+    let run = RunConfig::load(&dir.as_path().join("demo.toml")).unwrap();
     assert_eq!(run.platforms.len(), 4);
     for p in &run.platforms {
         let cfg = PlatformConfig::load(&run.resolve(&p.config)).unwrap();
@@ -207,8 +211,8 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 #[test]
 fn sample_recording_has_the_promised_rates_and_columns() {
     let (dir, _) = world();
-    let (gh, g) = read_csv(&dir.path().join("recordings/sample/gnss.csv"));
-    let (ih, imu) = read_csv(&dir.path().join("recordings/sample/imu.csv"));
+    let (gh, g) = read_csv(&dir.as_path().join("recordings/sample/gnss.csv"));
+    let (ih, imu) = read_csv(&dir.as_path().join("recordings/sample/imu.csv"));
     assert_eq!(gh, ["t", "lat", "lon", "alt"]);
     assert_eq!(ih, ["t", "gx", "gy", "gz", "ax", "ay", "az"]);
     let t = |rows: &Vec<Vec<String>>, k: usize| rows[k][0].parse::<f64>().unwrap();
@@ -228,8 +232,13 @@ fn sample_recording_has_the_promised_rates_and_columns() {
 #[test]
 fn truth_tables_follow_the_behaviour_models() {
     let (dir, _) = world();
-    let get =
-        |platform: &str| read_csv(&dir.path().join(format!("recordings/{platform}/truth.csv"))).1;
+    let get = |platform: &str| {
+        read_csv(
+            &dir.as_path()
+                .join(format!("recordings/{platform}/truth.csv")),
+        )
+        .1
+    };
     let find = |rows: &Vec<Vec<String>>, lc: &str, k: &str| {
         rows.iter()
             .find(|r| r[0] == lc && r[1] == k)
