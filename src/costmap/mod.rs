@@ -17,8 +17,7 @@ use crate::io::geotiff::{
     GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
 };
 use crate::table::{CostTable, Passability};
-use crate::terrain::horn_gradient;
-use crate::terrain::raster::{HaloBlock, halo_blocks};
+use crate::terrain::raster::{HaloBlock, block_gradient, halo_blocks};
 use std::path::Path;
 
 /// Name of the display band (the paper's Fig. 6 layer); every other band is a heading.
@@ -181,7 +180,7 @@ pub fn write_layers(
     if lc_grid != grid {
         return Err(grid_mismatch(land_cover_path, dem_path, &lc_grid, &grid));
     }
-    let dem_nd = nodata_of(&dem, dem_path, 1)?.map(|v| v as f32);
+    let dem_nd = nodata_of(&dem, dem_path, 1)?;
     let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table, opts.unknown);
     let headings = crate::heading::Headings::new(n);
@@ -199,20 +198,15 @@ pub fn write_layers(
             r0,
             w: bw,
             h: bh,
-            hc0,
-            hr0,
-            hw,
-            hh,
+            ..
         } = block;
-        let z = read_window::<f32>(&dem, dem_path, 1, hc0, hr0, hw, hh)?;
-        crate::terrain::dem::check_window(dem_path, &z, (hc0, hr0), hw, dem_nd.map(f64::from))?;
+        let g = block_gradient(&dem, dem_path, dem_nd, &block, grid.cell_m)?;
         let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
-        let g = horn_gradient(&z, hw, hh, grid.cell_m, dem_nd);
         let mut bands: Vec<Vec<f32>> = (0..=n).map(|_| vec![NODATA; bw * bh]).collect();
         for r in 0..bh {
             for c in 0..bw {
                 let o = r * bw + c;
-                let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
+                let i = block.halo_index(c, r);
                 let code = codes[o];
                 let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
                 if gx.is_nan() || lc_nd == Some(code) {

@@ -8,8 +8,7 @@ use crate::error::{Error, Result};
 use crate::heading::Headings;
 use crate::io::geotiff::{GridSpec, nodata_of, open_projected, read_window};
 use crate::table::CostTable;
-use crate::terrain::horn_gradient;
-use crate::terrain::raster::{HaloBlock, halo_blocks};
+use crate::terrain::raster::{HaloBlock, block_gradient, halo_blocks};
 
 /// No class: a nodata cell, or a blocked land cover the table has no column for.
 pub const NO_CLASS: u16 = u16::MAX;
@@ -33,7 +32,7 @@ pub fn visit_classes(
             dem_path.display()
         )));
     }
-    let dem_nd = nodata_of(&dem, &dem_path, 1)?.map(|v| v as f32);
+    let dem_nd = nodata_of(&dem, &dem_path, 1)?;
     let lc_nd = nodata_of(&lc, &lc_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table, crate::config::UnknownCost::Impassable);
     let n_classes = table.slope_classes.len();
@@ -51,15 +50,10 @@ pub fn visit_classes(
             r0,
             w: bw,
             h: bh,
-            hc0,
-            hr0,
-            hw,
-            hh,
+            ..
         } = block;
-        let z = read_window::<f32>(&dem, &dem_path, 1, hc0, hr0, hw, hh)?;
-        crate::terrain::dem::check_window(&dem_path, &z, (hc0, hr0), hw, dem_nd.map(f64::from))?;
+        let g = block_gradient(&dem, &dem_path, dem_nd, &block, grid.cell_m)?;
         let codes = read_window::<u8>(&lc, &lc_path, 1, c0, r0, bw, bh)?;
-        let g = horn_gradient(&z, hw, hh, grid.cell_m, dem_nd);
         classes.clear();
         classes.resize(bw * bh * headings, NO_CLASS);
         gradients.clear();
@@ -67,7 +61,7 @@ pub fn visit_classes(
         for r in 0..bh {
             for c in 0..bw {
                 let o = r * bw + c;
-                let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
+                let i = block.halo_index(c, r);
                 let code = codes[o];
                 let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
                 if gx.is_nan() || lc_nd == Some(code) {

@@ -288,6 +288,29 @@ pub struct HaloBlock {
     pub hh: usize,
 }
 
+impl HaloBlock {
+    /// Index into the halo window of block cell (`c`, `r`) (relative to the block).
+    #[inline]
+    pub fn halo_index(&self, c: usize, r: usize) -> usize {
+        (self.r0 + r - self.hr0) * self.hw + (self.c0 + c - self.hc0)
+    }
+}
+
+/// The Horn gradient over `block`'s halo window of a DEM, read and checked (finite or nodata,
+/// elevations in range); index it with [`HaloBlock::halo_index`].
+pub fn block_gradient(
+    dem: &gdal::Dataset,
+    dem_path: &Path,
+    nodata: Option<f64>,
+    block: &HaloBlock,
+    cell_m: f64,
+) -> Result<super::Gradient> {
+    let (c0, r0, w, h) = (block.hc0, block.hr0, block.hw, block.hh);
+    let z = read_window::<f32>(dem, dem_path, 1, c0, r0, w, h)?;
+    super::dem::check_window(dem_path, &z, (c0, r0), w, nodata)?;
+    Ok(horn_gradient(&z, w, h, cell_m, nodata.map(|v| v as f32)))
+}
+
 /// The [`BLOCK`]-sized blocks of a grid, row by row, with their halo windows; `progress` (if
 /// any) gets the number of blocks as its length and advances by one per block.
 pub fn halo_blocks<'a>(
@@ -354,18 +377,13 @@ pub fn write_terrain(
             r0,
             w: bw,
             h: bh,
-            hc0,
-            hr0,
-            hw,
-            hh,
+            ..
         } = block;
-        let z = read_window::<f32>(&ds, dem_path, 1, hc0, hr0, hw, hh)?;
-        super::dem::check_window(dem_path, &z, (hc0, hr0), hw, nodata)?;
-        let g = horn_gradient(&z, hw, hh, grid.cell_m, nodata.map(|v| v as f32));
+        let g = block_gradient(&ds, dem_path, nodata, &block, grid.cell_m)?;
         let mut bands: Vec<Vec<f32>> = (0..4).map(|_| Vec::with_capacity(bw * bh)).collect();
         for r in 0..bh {
             for c in 0..bw {
-                let i = (r0 + r - hr0) * hw + (c0 + c - hc0);
+                let i = block.halo_index(c, r);
                 let v = [g.slope_deg(i), g.aspect_deg(i), g.dz_dx[i], g.dz_dy[i]];
                 for (b, x) in bands.iter_mut().zip(v) {
                     // Like gdaldem: a flat cell has no aspect, so its aspect is nodata too.
