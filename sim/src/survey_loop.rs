@@ -46,7 +46,7 @@ fn files_grid(
 
 /// Surveys every platform of the demo run at `run_path` (already run: `first`) that needs it,
 /// drives the surveys on the world of `seed`, and runs the demo again with them. `None` when
-/// no platform needs a survey.
+/// no platform needs a survey, or no survey drives a target class.
 pub fn close_the_loop(
     run_path: &Path,
     seed: u64,
@@ -113,11 +113,17 @@ pub fn close_the_loop(
             ))
         })
         .collect();
+    // A survey that drives no target (every class it lacks is out of reach or excluded) has
+    // nothing to record: its plan is written, it is not driven.
     let (mut records, jobs): (Vec<SurveyRecord>, Vec<DriveJob>) = planned
         .into_iter()
         .collect::<Result<Vec<_>>>()?
         .into_iter()
+        .filter(|(r, _)| r.targets_driven > 0)
         .unzip();
+    if jobs.is_empty() {
+        return Ok(None);
+    }
     let drives = drive_routes(
         &SimOptions {
             seed,
