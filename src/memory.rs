@@ -32,13 +32,15 @@ pub fn parse_size(s: &str) -> Option<u64> {
     (v.is_finite() && v > 0.0).then_some((v * factor as f64) as u64)
 }
 
-/// `n` bytes for people: "12.8 GB", "640 MB".
+/// `n` bytes for people: "12.8 GiB", "640 MiB", "12 KiB".
 pub fn human(n: u64) -> String {
     let gb = n as f64 / (1u64 << 30) as f64;
     if gb >= 1.0 {
         format!("{gb:.1} GiB")
-    } else {
+    } else if n >= 1 << 20 {
         format!("{:.0} MiB", n as f64 / (1u64 << 20) as f64)
+    } else {
+        format!("{:.0} KiB", n as f64 / 1024.0)
     }
 }
 

@@ -30,6 +30,56 @@ pub enum Streams<'a> {
     },
 }
 
+/// Bytes a recording's streams are expected to take in memory at their peak while read and
+/// featurised, from the files' sizes: decoded f64 columns take about 1.8 × a CSV file, 3.5 × a
+/// Parquet file (zstd) and 2 × a bag (docs/performance.md, "Large inputs"). Sizes that cannot
+/// be read count 0 (the reader names the file).
+pub fn streams_bytes(s: &Streams) -> u64 {
+    match s {
+        Streams::Tables { gnss, imu } => table_bytes(gnss) + table_bytes(imu),
+        Streams::Bag { path, .. } => 2 * file_bytes(path),
+    }
+}
+
+/// Bytes one platform of a run is expected to hold while it runs: its recordings' streams plus
+/// 16 MiB for the samples, the table and the map's blocks (the demo run, two platforms in
+/// flight: 327 MiB estimated with the run's base, 244 MiB measured; docs/performance.md,
+/// "Many platforms").
+pub fn platform_bytes(run: &crate::config::RunConfig, p: &crate::config::RunPlatform) -> u64 {
+    let streams: u64 = p
+        .recordings
+        .iter()
+        .map(|r| match (&r.bag, &r.gnss, &r.imu) {
+            (Some(b), _, _) => 2 * file_bytes(&run.resolve(b)),
+            (None, Some(g), Some(i)) => table_bytes(&run.resolve(g)) + table_bytes(&run.resolve(i)),
+            _ => 0,
+        })
+        .sum();
+    streams + (16 << 20)
+}
+
+/// Size of a file, or of every file in a folder (a ROS 2 bag); 0 when unreadable.
+fn file_bytes(p: &Path) -> u64 {
+    match std::fs::metadata(p) {
+        Ok(m) if m.is_dir() => std::fs::read_dir(p)
+            .map(|d| d.flatten().map(|e| file_bytes(&e.path())).sum())
+            .unwrap_or(0),
+        Ok(m) => m.len(),
+        Err(_) => 0,
+    }
+}
+
+/// What a CSV or Parquet table's decoded columns take (see [`streams_bytes`]).
+fn table_bytes(p: &Path) -> u64 {
+    let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let factor = if matches!(ext, "parquet" | "pq") {
+        3.5
+    } else {
+        1.8
+    };
+    (file_bytes(p) as f64 * factor) as u64
+}
+
 /// The files of one recording.
 #[derive(Debug, Clone)]
 pub struct RecordingFiles<'a> {

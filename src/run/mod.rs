@@ -39,7 +39,13 @@ pub struct RunOptions {
     /// This run closes a survey loop: the run before and the surveys (in the report and
     /// `summary.json`).
     pub survey_loop: Option<crate::summary::SurveyLoop>,
+    /// Refuse runs expected to need more bytes than this (default: what is available).
+    pub max_memory: Option<u64>,
 }
+
+/// Bytes of a run besides its platforms: the process, GDAL's block cache (256 MB cap, partly
+/// used), the report being assembled (measured about 120 MiB; docs/performance.md).
+const RUN_BASE_BYTES: u64 = 120 << 20;
 
 /// Where a run writes: the output folder and the cost-table folder.
 pub fn output_dirs(run: &RunConfig, out: Option<&Path>) -> (PathBuf, PathBuf) {
@@ -105,6 +111,22 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     };
     // At most `jobs` platforms at a time, each holding its recordings in memory.
     let jobs = opts.jobs.unwrap_or(run.platforms.len()).max(1);
+    let in_flight = jobs.min(rayon::current_num_threads()).max(1);
+    let mut per_platform: Vec<u64> = run
+        .platforms
+        .iter()
+        .map(|p| crate::pipeline::platform_bytes(&run, p))
+        .collect();
+    per_platform.sort_unstable_by(|a, b| b.cmp(a));
+    crate::memory::check(
+        format!(
+            "running {} platform(s), {in_flight} at a time",
+            run.platforms.len()
+        ),
+        RUN_BASE_BYTES + per_platform.iter().take(in_flight).sum::<u64>(),
+        opts.max_memory,
+        "run one platform at a time (--jobs 1), or split long recordings into shorter ones",
+    )?;
     let work: Vec<(&RunPlatform, (&PlatformDirs, &ProgressBar))> =
         run.platforms.iter().zip(stages.iter().zip(&bars)).collect();
     let mut results: Vec<Result<PlatformRun>> = Vec::new();

@@ -27,11 +27,20 @@ pub struct FeaturesJob<'a> {
     pub options: ReadOptions,
     /// Output samples (.csv or .parquet).
     pub out: &'a Path,
+    /// Refuse recordings expected to need more bytes than this (default: what is available).
+    pub max_memory: Option<u64>,
 }
 
 /// Reads, extracts, masks and GMM-filters one recording and writes its samples; `step` is told
-/// what is being done (for a spinner).
+/// what is being done (for a spinner). A recording expected to need more memory than there is
+/// is refused first (exit 3), not read until an allocation fails.
 pub fn features(job: FeaturesJob, step: &dyn Fn(&str)) -> Result<RecordingSamples> {
+    crate::memory::check(
+        "reading the recording".into(),
+        pipeline::streams_bytes(&job.streams),
+        job.max_memory,
+        "split the recording into shorter files (by time), or run where more memory is free",
+    )?;
     let platform = match job.platform {
         Some(p) => PlatformConfig::load(p)?,
         None => PlatformConfig::generic(),

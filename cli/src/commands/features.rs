@@ -60,6 +60,10 @@ pub struct Args {
     /// A column with another name: CANONICAL=NAME, e.g. --column t=time --column gx=wx.
     #[arg(long = "column", value_name = "CANONICAL=NAME")]
     columns: Vec<String>,
+    /// Refuse (exit 3) when reading the recording is expected to need more memory than this,
+    /// e.g. 8G or 500M (default: the memory available).
+    #[arg(long, value_parser = super::parse_memory)]
+    max_memory: Option<u64>,
     /// Output samples (.csv or .parquet).
     #[arg(long)]
     out: PathBuf,
@@ -127,6 +131,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             site: a.site.as_deref(),
             options,
             out: &a.out,
+            max_memory: a.max_memory,
         },
         &|step| spinner.set_message(step.to_string()),
     )?;

@@ -28,6 +28,10 @@ pub struct RunArgs {
     /// Run at most N platforms at a time (default: all; lower it when memory is short).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     jobs: Option<u16>,
+    /// Refuse (exit 3) when the run is expected to need more memory than this, e.g. 8G or 500M
+    /// (default: the memory available).
+    #[arg(long, value_parser = super::parse_memory)]
+    max_memory: Option<u64>,
     /// Build every table by the paper's configuration exactly (two features, w = (1, 0.5),
     /// ρ = 0.95, G = 1, λ = 0.01, ε = 6, T = 1 s, no extra cleaning), whatever the configs say.
     #[arg(long)]
@@ -44,6 +48,7 @@ impl RunArgs {
             jobs: self.jobs.map(usize::from),
             method: self.paper.then_some(locomap::config::Method::Paper),
             survey_loop: None,
+            max_memory: self.max_memory,
         }
     }
 }
