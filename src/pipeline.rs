@@ -31,7 +31,7 @@ pub enum Streams<'a> {
 }
 
 /// Bytes a recording's streams are expected to take in memory at their peak while read and
-/// featurised, from the files' sizes: decoded f64 columns take about 1.8 × a CSV file, 3.5 × a
+/// featurised, from the files' sizes: decoded f64 columns take about 1.9 × a CSV file, 3.5 × a
 /// Parquet file (zstd) and 2 × a bag (docs/performance.md, "Large inputs"). Sizes that cannot
 /// be read count 0 (the reader names the file).
 pub fn streams_bytes(s: &Streams) -> u64 {
