@@ -21,7 +21,7 @@ pub fn write_coverage(
     dir: &Path,
 ) -> Result<Coverage> {
     let cov = survey::coverage(site, table, headings, Some(&dir.join("coverage.tif")))?;
-    survey::coverage::write_coverage_csv(&dir.join("coverage.csv"), &cov)?;
+    survey::coverage::write_coverage_csv(&dir.join("coverage.csv"), &cov, table)?;
     crate::report::coverage_png::write_coverage_png(&dir.join("coverage.png"), &cov)?;
     Ok(cov)
 }

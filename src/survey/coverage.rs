@@ -78,12 +78,8 @@ pub struct ClassCoverage {
     pub index: usize,
     /// Land-cover code.
     pub land_cover: u8,
-    /// Land-cover abbreviation.
-    pub abbr: String,
     /// Slope class.
     pub slope_class: i32,
-    /// Lower and upper slope edge [deg].
-    pub slope_deg: (f64, f64),
     /// Training samples driven in the class.
     pub n: usize,
     /// The table's provenance.
@@ -236,57 +232,31 @@ pub fn coverage(
 }
 
 fn class_rows(table: &CostTable, basis: &[Basis], counts: Vec<Vec<u64>>) -> Vec<ClassCoverage> {
-    let edges = &table.slope_edges_deg;
-    let n_classes = table.slope_classes.len();
     table
         .cells
         .iter()
         .zip(counts)
         .enumerate()
-        .map(|(index, (c, per_heading))| {
-            let k = index % n_classes;
-            ClassCoverage {
-                index,
-                land_cover: c.land_cover,
-                abbr: table
-                    .land_covers
-                    .iter()
-                    .find(|l| l.code == c.land_cover)
-                    .map_or_else(String::new, |l| l.abbr.clone()),
-                slope_class: c.slope_class,
-                slope_deg: (edges[k], edges[k + 1]),
-                n: c.n,
-                provenance: c.provenance,
-                basis: basis[index],
-                cell_headings: per_heading.iter().sum(),
-                per_heading,
-            }
+        .map(|(index, (c, per_heading))| ClassCoverage {
+            index,
+            land_cover: c.land_cover,
+            slope_class: c.slope_class,
+            n: c.n,
+            provenance: c.provenance,
+            basis: basis[index],
+            cell_headings: per_heading.iter().sum(),
+            per_heading,
         })
         .collect()
 }
 
-/// `coverage.csv`: one row per class — samples, provenance, basis, and the share of the map's
-/// cell-headings it covers, in all and per heading [%].
-pub fn write_coverage_csv(path: &Path, cov: &Coverage) -> Result<()> {
+/// `coverage.csv`: one row per class of `table` (the coverage's) — samples, provenance, basis,
+/// and the share of the map's cell-headings it covers, in all and per heading [%].
+pub fn write_coverage_csv(path: &Path, cov: &Coverage, table: &CostTable) -> Result<()> {
     let c = &cov.classes;
     let per = (cov.data_cells.max(1)) as f64;
-    let mut cols = vec![
-        TableColumn::text("land_cover", c.iter().map(|x| x.abbr.clone()).collect()),
-        TableColumn::int("code", c.iter().map(|x| x.land_cover as i64).collect()),
-        TableColumn::int(
-            "slope_class",
-            c.iter().map(|x| x.slope_class as i64).collect(),
-        ),
-        TableColumn::f64(
-            "slope_min_deg",
-            c.iter().map(|x| x.slope_deg.0).collect(),
-            1,
-        ),
-        TableColumn::f64(
-            "slope_max_deg",
-            c.iter().map(|x| x.slope_deg.1).collect(),
-            1,
-        ),
+    let mut cols = crate::table::io::class_columns(table);
+    cols.extend([
         TableColumn::int("n", c.iter().map(|x| x.n as i64).collect()),
         TableColumn::text(
             "provenance",
@@ -303,7 +273,7 @@ pub fn write_coverage_csv(path: &Path, cov: &Coverage) -> Result<()> {
             c.iter().map(|x| cov.class_pct(x)).collect(),
             3,
         ),
-    ];
+    ]);
     for (k, name) in cov.headings.iter().enumerate() {
         cols.push(TableColumn::f64(
             &format!("share_{name}_pct"),

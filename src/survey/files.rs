@@ -102,40 +102,13 @@ pub fn class_status(plan: &SurveyPlan, class: usize) -> String {
 /// bound), and the samples it would then have.
 pub fn write_survey_classes_csv(path: &Path, plan: &SurveyPlan, table: &CostTable) -> Result<()> {
     let cells = &table.cells;
-    let n_classes = table.slope_classes.len();
-    let e = &table.slope_edges_deg;
-    let abbr = |code: u8| {
-        table
-            .land_covers
-            .iter()
-            .find(|l| l.code == code)
-            .map_or_else(String::new, |l| l.abbr.clone())
-    };
     let expected: Vec<f64> = plan
         .route_m
         .iter()
         .map(|m| (m * plan.windows_per_m).floor())
         .collect();
-    let cols = vec![
-        TableColumn::text(
-            "land_cover",
-            cells.iter().map(|c| abbr(c.land_cover)).collect(),
-        ),
-        TableColumn::int("code", cells.iter().map(|c| c.land_cover as i64).collect()),
-        TableColumn::int(
-            "slope_class",
-            cells.iter().map(|c| c.slope_class as i64).collect(),
-        ),
-        TableColumn::f64(
-            "slope_min_deg",
-            (0..cells.len()).map(|i| e[i % n_classes]).collect(),
-            1,
-        ),
-        TableColumn::f64(
-            "slope_max_deg",
-            (0..cells.len()).map(|i| e[i % n_classes + 1]).collect(),
-            1,
-        ),
+    let mut cols = crate::table::io::class_columns(table);
+    cols.extend([
         TableColumn::text(
             "provenance",
             cells
@@ -161,6 +134,6 @@ pub fn write_survey_classes_csv(path: &Path, plan: &SurveyPlan, table: &CostTabl
                 .map(|(c, &x)| c.n as i64 + x as i64)
                 .collect(),
         ),
-    ];
+    ]);
     write_table(path, &cols)
 }

@@ -63,8 +63,10 @@ pub fn write_features_csv(path: &Path, table: &CostTable, bins: &Bins) -> Result
     write_table(path, &cols)
 }
 
-/// `cost_table.csv`: one row per class.
-pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
+/// The columns that name a table's classes, one row per class in table order: `land_cover`,
+/// `code`, `slope_class`, `slope_min_deg`, `slope_max_deg` (shared by `cost_table.csv`,
+/// `coverage.csv` and a survey's `<stem>_classes.csv`).
+pub fn class_columns(table: &CostTable) -> Vec<TableColumn> {
     let edges = &table.slope_edges_deg;
     let k_of = |c: i32| {
         table
@@ -74,7 +76,7 @@ pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
             .unwrap_or(0)
     };
     let cells = &table.cells;
-    let mut cols = vec![
+    vec![
         TableColumn::text(
             "land_cover",
             cells
@@ -100,6 +102,14 @@ pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
                 .collect(),
             1,
         ),
+    ]
+}
+
+/// `cost_table.csv`: one row per class.
+pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
+    let cells = &table.cells;
+    let mut cols = class_columns(table);
+    cols.extend([
         TableColumn::f64("cost", cells.iter().map(|c| c.cost).collect(), 4),
         TableColumn::text(
             "provenance",
@@ -109,7 +119,7 @@ pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
                 .collect(),
         ),
         TableColumn::int("n", cells.iter().map(|c| c.n as i64).collect()),
-    ];
+    ]);
     for (j, f) in table.features.iter().enumerate() {
         cols.push(TableColumn::f64(
             &format!("{}_L", f.as_str()),
