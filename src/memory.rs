@@ -66,11 +66,14 @@ pub fn check(what: String, estimate: u64, max: Option<u64>, way_out: &str) -> Re
     Ok(())
 }
 
-/// Peak bytes of planning on a `cells`-cell map with `headings` cost layers: the band read
-/// (4 B/cell), the layers and their interleaved copy (2 × 4 B/cell/heading), the search's node
-/// table (16 B/cell) and its open list (8 B per entry, at most one per cell in practice).
-pub fn plan_bytes(cells: u64, headings: u64) -> u64 {
-    cells * (4 + 8 * headings + 16 + 8)
+/// Peak bytes of planning on a `cells`-cell map with `headings` cost layers held at
+/// `bytes_per_cost` (4 Float32, 1 quantised) with `searches` searches held at once (1 for
+/// `plan` and `costdist`, 2 for `corridor`): the interleaved costs, per search its state (8 B/cell:
+/// f32 g, u32 parent) and open list (8 B per entry; the frontier and stale entries, allowed 1
+/// B/cell on average), and 1 B/cell for what is written (a backlink or mask band). Bands are
+/// read in strips of ~4 M cells, which is not counted.
+pub fn plan_bytes(cells: u64, headings: u64, bytes_per_cost: u64, searches: u64) -> u64 {
+    cells * (headings * bytes_per_cost + searches * (8 + 1) + 1)
 }
 
 #[cfg(test)]
@@ -86,8 +89,9 @@ mod tests {
         assert_eq!(parse_size("lots"), None);
         assert_eq!(parse_size("-1G"), None);
         assert_eq!(human(12 << 30), "12.0 GiB");
-        // The 20 000² 8-heading map: 36.8 GB, beyond a 24 GB machine.
-        assert!(plan_bytes(20_000 * 20_000, 8) > 36_000_000_000);
+        // The 20 000² 8-heading map: 16.8 GB in Float32, 7.2 GB quantised.
+        assert_eq!(plan_bytes(20_000 * 20_000, 8, 4, 1), 16_800_000_000);
+        assert!(plan_bytes(20_000 * 20_000, 8, 1, 1) < 8 << 30);
         let e = check("planning".into(), 10 << 30, Some(1 << 30), "use a window").unwrap_err();
         assert_eq!(e.exit_code(), crate::error::exit_code::TOO_BIG);
         assert!(e.to_string().contains("10.0 GiB") && e.to_string().contains("--max-memory"));

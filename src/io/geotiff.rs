@@ -101,6 +101,24 @@ pub fn write_bands<T: GdalType + Copy>(
     w.finish()
 }
 
+/// Writes one band as a tiled, DEFLATE-compressed GeoTIFF, atomically, in strips of 256 rows
+/// (so no second copy of a large band is made).
+pub fn write_band_strips<T: GdalType + Copy>(
+    path: &Path,
+    grid: &GridSpec,
+    description: &str,
+    values: &[T],
+    options: &WriteOptions<'_>,
+) -> Result<()> {
+    let mut w = TiledWriter::<T>::create(path, grid, &[description], options)?;
+    for row in (0..grid.rows).step_by(256) {
+        let h = 256.min(grid.rows - row);
+        let strip = values[row * grid.cols..(row + h) * grid.cols].to_vec();
+        w.write_window(0, 0, row, grid.cols, h, strip)?;
+    }
+    w.finish()
+}
+
 /// A tiled GeoTIFF written window by window (so a large raster never sits in memory whole),
 /// committed atomically by [`TiledWriter::finish`].
 pub struct TiledWriter<T: GdalType + Copy> {

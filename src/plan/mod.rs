@@ -12,22 +12,23 @@
 //! heuristic is 0 and the search is Dijkstra's: still optimal, only slower.
 
 pub mod compare;
+pub mod costdist;
 mod endpoint;
 pub mod geojson_io;
 pub mod paths;
+mod search;
 
 pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, resolve_endpoint};
 
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{GridSpec, band_descriptions, metadata_item, read_band};
+use crate::io::geotiff::{GridSpec, band_descriptions, metadata_item};
 use std::path::Path;
 
 /// A map loaded for planning: one layer per heading (or one for every heading).
 ///
-/// Costs are stored interleaved, `costs[cell · headings + k]`, so a cell's costs for every
-/// heading share a cache line: the search touches one line per neighbour instead of one per
-/// layer array.
+/// Costs are stored interleaved, `cell · headings + k`, so a cell's costs for every heading
+/// share a cache line: the search touches one line per neighbour instead of one per layer array.
 #[derive(Debug, Clone)]
 pub struct LayeredMap {
     /// The map's grid.
@@ -35,7 +36,101 @@ pub struct LayeredMap {
     /// Number of heading layers (1: the same cost in every direction).
     pub headings: usize,
     /// Costs, cell-major and heading-minor; +∞ for impassable, NaN for nodata.
-    pub costs: Vec<f32>,
+    pub costs: Costs,
+}
+
+/// How a map's costs are held.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Costs {
+    /// Float32, as in the file (4 bytes per cell and heading).
+    Float32(Vec<f32>),
+    /// UInt8 codes (1 byte per cell and heading): code c < 254 stands for c × `step`, 254 for
+    /// impassable, 255 for nodata. A route is then optimal for the quantised costs.
+    Quantised {
+        /// The codes, interleaved like [`Costs::Float32`].
+        codes: Vec<u8>,
+        /// The cost of one code step.
+        step: f32,
+        /// The cost each code stands for.
+        lut: Box<[f32; 256]>,
+    },
+}
+
+/// How [`LayeredMap::read_as`] holds the costs it reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// Float32, as stored.
+    #[default]
+    Float32,
+    /// UInt8 codes in 254 even steps from 0 to the largest cost (a quarter of the memory).
+    Quantised,
+}
+
+/// The UInt8 code of a cost for [`Costs::Quantised`] with code step `step`.
+fn quantise(v: f32, step: f32) -> u8 {
+    if v.is_nan() {
+        NODATA_CODE
+    } else if v.is_infinite() {
+        IMPASSABLE_CODE
+    } else if step > 0.0 {
+        (v / step).round().min(253.0) as u8
+    } else {
+        0
+    }
+}
+
+/// The cost of each UInt8 code at code step `step`.
+fn code_table(step: f32) -> [f32; 256] {
+    let mut lut = [0f32; 256];
+    for (c, v) in lut.iter_mut().enumerate() {
+        *v = c as f32 * step;
+    }
+    lut[IMPASSABLE_CODE as usize] = f32::INFINITY;
+    lut[NODATA_CODE as usize] = f32::NAN;
+    lut
+}
+
+const IMPASSABLE_CODE: u8 = crate::costmap::IMPASSABLE_U8;
+const NODATA_CODE: u8 = crate::costmap::NODATA_U8;
+
+impl Costs {
+    /// The cost at interleaved index `j`.
+    #[inline]
+    pub fn get(&self, j: usize) -> f32 {
+        match self {
+            Costs::Float32(v) => v[j],
+            Costs::Quantised { codes, lut, .. } => lut[codes[j] as usize],
+        }
+    }
+
+    /// Number of values (cells × headings).
+    pub fn len(&self) -> usize {
+        match self {
+            Costs::Float32(v) => v.len(),
+            Costs::Quantised { codes, .. } => codes.len(),
+        }
+    }
+
+    /// Whether there are no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The Float32 costs, to change them; `None` for quantised ones.
+    pub fn as_f32_mut(&mut self) -> Option<&mut Vec<f32>> {
+        match self {
+            Costs::Float32(v) => Some(v),
+            Costs::Quantised { .. } => None,
+        }
+    }
+
+    /// The code step of quantised costs.
+    pub fn quantised_step(&self) -> Option<f32> {
+        match self {
+            Costs::Float32(_) => None,
+            Costs::Quantised { step, .. } => Some(*step),
+        }
+    }
 }
 
 impl LayeredMap {
@@ -51,58 +146,114 @@ impl LayeredMap {
         Self {
             grid,
             headings: h,
-            costs,
+            costs: Costs::Float32(costs),
+        }
+    }
+
+    /// The same map with its costs quantised to UInt8 codes in 254 steps from 0 to the largest
+    /// finite cost.
+    pub fn quantised(&self) -> Self {
+        let n = self.costs.len();
+        let max = (0..n)
+            .map(|j| self.costs.get(j))
+            .filter(|v| v.is_finite())
+            .fold(0.0f32, f32::max);
+        let step = max / 253.0;
+        Self {
+            grid: self.grid,
+            headings: self.headings,
+            costs: Costs::Quantised {
+                codes: (0..n).map(|j| quantise(self.costs.get(j), step)).collect(),
+                step,
+                lut: Box::new(code_table(step)),
+            },
         }
     }
 
     /// Reads a `locomap map` GeoTIFF (its heading bands by name, `max_uphill` skipped) or any
-    /// single-band cost raster (used for every heading). Every cell must be a finite cost ≥ 0
-    /// or nodata (the band's nodata value, or NaN): A* with negative or infinite steps is
-    /// neither admissible nor optimal, so such a map is refused with the band, the cell and the
-    /// value, as is a map without any cost at all.
-    ///
-    /// In a locomap map (metadata `LAYOUT`), [`crate::costmap::IMPASSABLE`] cells become
-    /// impassable (+∞ here) and [`crate::costmap::UNKNOWN`] ones (never-driven classes) take
-    /// `unknown`: impassable, or a cost. Any other raster's values are all costs.
+    /// single-band cost raster (used for every heading), as Float32.
     pub fn read(path: &Path, unknown: UnknownCost) -> Result<Self> {
+        Self::read_as(path, unknown, Precision::Float32)
+    }
+
+    /// Reads a map (see [`LayeredMap::read`]) holding its costs at `precision`, band by band in
+    /// strips of rows, so only the interleaved costs are held whole. Every cell must be a finite
+    /// cost ≥ 0 or nodata (the band's nodata value, or NaN): A* with negative or infinite steps
+    /// is neither admissible nor optimal, so such a map is refused with the band, the cell and
+    /// the value, as is a map without any cost at all.
+    ///
+    /// In a locomap map (metadata `LAYOUT`), costs lie in [0, 1] (others are refused),
+    /// [`crate::costmap::IMPASSABLE`] cells become impassable (+∞ here) and
+    /// [`crate::costmap::UNKNOWN`] ones (never-driven classes) take `unknown`: impassable, or a
+    /// cost. Any other raster's values are all costs.
+    ///
+    /// Quantised, the code step is the largest cost / 253: for a locomap map the largest of 1
+    /// and the unknown cost; for another raster the largest value found by a first pass.
+    pub fn read_as(path: &Path, unknown: UnknownCost, precision: Precision) -> Result<Self> {
         let names = band_descriptions(path)?;
         let ours = metadata_item(path, "LAYOUT")?.is_some_and(|l| l == crate::costmap::LAYOUT);
-        let mut layers = Vec::new();
-        let mut grid = None;
         let unknown_cost = match unknown {
             UnknownCost::Impassable => f32::INFINITY,
             UnknownCost::Cost(c) => c as f32,
         };
-        for (k, name) in heading_bands(path, &names)? {
-            let b = read_band::<f32>(path, k + 1)?;
-            let nd = b.nodata.map(|v| v as f32);
-            let bad = b
-                .values
-                .iter()
-                .position(|&v| nd != Some(v) && !v.is_nan() && !(v.is_finite() && v >= 0.0));
-            if let Some(i) = bad {
-                return Err(Error::input(
-                    path,
-                    format!(
-                        "band {} ({name}), cell (col {}, row {})",
-                        k + 1,
-                        i % b.grid.cols,
-                        i / b.grid.cols
-                    ),
-                    format!(
-                        "cost {} is not a finite value ≥ 0 (nor the band's nodata, {}); a cost \
-                         map for planning needs costs ≥ 0",
-                        b.values[i],
-                        nd.map_or("none declared".to_string(), |v| v.to_string())
-                    ),
-                ));
-            }
-            grid = Some(b.grid);
-            layers.push(
-                b.values
-                    .into_iter()
-                    .map(|v| {
-                        if nd == Some(v) || v.is_nan() {
+        let bands = heading_bands(path, &names)?;
+        let (ds, grid) = crate::io::geotiff::open_projected(path)?;
+        let (cols, n, h) = (grid.cols, grid.cols * grid.rows, bands.len());
+        if h == 0 {
+            return Err(Error::input(path, "bands", "no cost band"));
+        }
+        // Strips of whole 256-row block rows (~4 M cells), so each tile is decoded once.
+        let strip_rows = ((1usize << 22) / cols.max(1)).div_ceil(256).max(1) * 256;
+        // Calls `put(interleaved index, cost)` for every cell of every band, checked and mapped
+        // (nodata → NaN, a locomap map's impassable → +∞ and unknown → `unknown_cost`).
+        let each = |put: &mut dyn FnMut(usize, f32)| -> Result<()> {
+            for (k, (index, name)) in bands.iter().enumerate() {
+                let nd = crate::io::geotiff::nodata_of(&ds, path, index + 1)?.map(|v| v as f32);
+                for row0 in (0..grid.rows).step_by(strip_rows) {
+                    let rows = strip_rows.min(grid.rows - row0);
+                    let values = crate::io::geotiff::read_window::<f32>(
+                        &ds,
+                        path,
+                        index + 1,
+                        0,
+                        row0,
+                        cols,
+                        rows,
+                    )?;
+                    for (j, &v) in values.iter().enumerate() {
+                        let i = row0 * cols + j;
+                        let nodata = nd == Some(v) || v.is_nan();
+                        let special = ours
+                            && (v == crate::costmap::IMPASSABLE || v == crate::costmap::UNKNOWN);
+                        let fits = v.is_finite() && v >= 0.0 && (!ours || v <= 1.0);
+                        if !nodata && !special && !fits {
+                            return Err(Error::input(
+                                path,
+                                format!(
+                                    "band {} ({name}), cell (col {}, row {})",
+                                    index + 1,
+                                    i % cols,
+                                    i / cols
+                                ),
+                                if ours {
+                                    format!(
+                                        "cost {v} is outside the map layout {} (costs in [0, 1], \
+                                         {} impassable, {} never driven, {} nodata)",
+                                        crate::costmap::LAYOUT,
+                                        crate::costmap::IMPASSABLE,
+                                        crate::costmap::UNKNOWN,
+                                        crate::costmap::NODATA
+                                    )
+                                } else {
+                                    format!(
+                                        "cost {v} is not a finite value ≥ 0 (nor the band's \
+                                         nodata, {}); a cost map for planning needs costs ≥ 0",
+                                        nd.map_or("none declared".to_string(), |v| v.to_string())
+                                    )
+                                },
+                            ));
+                        }
+                        let c = if nodata {
                             f32::NAN
                         } else if ours && v == crate::costmap::IMPASSABLE {
                             f32::INFINITY
@@ -110,16 +261,53 @@ impl LayeredMap {
                             unknown_cost
                         } else {
                             v
-                        }
+                        };
+                        put(i * h + k, c);
+                    }
+                }
+            }
+            Ok(())
+        };
+        let mut any_cost = false;
+        let costs = match precision {
+            Precision::Float32 => {
+                let mut costs = vec![f32::NAN; n * h];
+                each(&mut |j, c| {
+                    any_cost |= !c.is_nan();
+                    costs[j] = c;
+                })?;
+                Costs::Float32(costs)
+            }
+            Precision::Quantised => {
+                let max = if ours {
+                    1f32.max(if unknown_cost.is_finite() {
+                        unknown_cost
+                    } else {
+                        0.0
                     })
-                    .collect(),
-            );
-        }
-        let grid = grid.ok_or_else(|| Error::input(path, "bands", "no cost band"))?;
-        if layers
-            .iter()
-            .all(|l: &Vec<f32>| l.iter().all(|v| v.is_nan()))
-        {
+                } else {
+                    let mut max = 0f32;
+                    each(&mut |_, c| {
+                        if c.is_finite() {
+                            max = max.max(c);
+                        }
+                    })?;
+                    max
+                };
+                let step = max / 253.0;
+                let mut codes = vec![NODATA_CODE; n * h];
+                each(&mut |j, c| {
+                    any_cost |= !c.is_nan();
+                    codes[j] = quantise(c, step);
+                })?;
+                Costs::Quantised {
+                    codes,
+                    step,
+                    lut: Box::new(code_table(step)),
+                }
+            }
+        };
+        if !any_cost {
             return Err(Error::input(
                 path,
                 "every band",
@@ -127,27 +315,53 @@ impl LayeredMap {
                  does it need a nodata value declared?)",
             ));
         }
-        Ok(Self::from_layers(grid, layers))
+        Ok(Self {
+            grid,
+            headings: h,
+            costs,
+        })
     }
 
-    /// Refuses a map whose planning would not fit in memory (`crate::memory::plan_bytes`)
-    /// against `max` bytes or, without it, the memory available: exit 3 with the estimate and
-    /// the way out, instead of an allocation failure halfway.
-    pub fn check_memory(path: &Path, max: Option<u64>) -> Result<()> {
+    /// Refuses planning on a map that would not fit in memory (`crate::memory::plan_bytes`
+    /// for `searches` searches held at once, costs at `precision`) against `max` bytes or,
+    /// without it, the memory available: exit 3 with the estimate and the way out, instead of an
+    /// allocation failure halfway.
+    pub fn check_memory(
+        path: &Path,
+        max: Option<u64>,
+        precision: Precision,
+        searches: u64,
+    ) -> Result<()> {
         let ds = crate::io::geotiff::open_raster(path)?;
         let (cols, rows) = ds.raster_size();
         let names = band_descriptions(path)?;
         let headings = heading_bands(path, &names)?.len().max(1);
         let cells = (cols * rows) as u64;
+        let bytes_per_cost = match precision {
+            Precision::Float32 => 4,
+            Precision::Quantised => 1,
+        };
         crate::memory::check(
             format!(
-                "planning on {} ({cols} × {rows} cells, {headings} heading layers)",
-                path.display()
+                "planning on {} ({cols} × {rows} cells, {headings} heading layers{})",
+                path.display(),
+                if precision == Precision::Quantised {
+                    ", quantised"
+                } else {
+                    ""
+                }
             ),
-            crate::memory::plan_bytes(cells, headings as u64),
+            crate::memory::plan_bytes(cells, headings as u64, bytes_per_cost, searches),
             max,
-            "plan on a window of the map (gdal_translate -srcwin COL ROW WIDTH HEIGHT), or on a \
-             map with fewer headings (locomap map --headings 4)",
+            if precision == Precision::Float32 {
+                "hold the costs as UInt8 (--quantise: a quarter of the memory, the route optimal \
+                 for costs rounded to 254 levels), plan on a window of the map (gdal_translate \
+                 -srcwin COL ROW WIDTH HEIGHT), or on a map with fewer headings (locomap map \
+                 --headings 4)"
+            } else {
+                "plan on a window of the map (gdal_translate -srcwin COL ROW WIDTH HEIGHT), or on \
+                 a map with fewer headings (locomap map --headings 4)"
+            },
         )
     }
 
@@ -160,16 +374,52 @@ impl LayeredMap {
     /// Cost of cell `i` in layer `k` (NaN for nodata).
     #[inline]
     pub fn cost(&self, k: usize, i: usize) -> f32 {
-        self.costs[i * self.headings + k]
+        self.costs.get(i * self.headings + k)
     }
 
     /// Smallest cost over all layers and cells with data.
     pub fn min_cost(&self) -> f64 {
-        self.costs
-            .iter()
-            .filter(|v| v.is_finite())
-            .fold(f32::INFINITY, |a, &b| a.min(b))
-            .max(0.0) as f64
+        let min = match &self.costs {
+            Costs::Float32(v) => v
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold(f32::INFINITY, |a, &b| a.min(b)),
+            Costs::Quantised { codes, lut, .. } => codes
+                .iter()
+                .filter(|&&c| c < IMPASSABLE_CODE)
+                .fold(f32::INFINITY, |a, &c| a.min(lut[c as usize])),
+        };
+        min.max(0.0) as f64
+    }
+
+    /// Runs the search on this map's costs, whichever way they are held.
+    fn search<const FORWARD: bool>(
+        &self,
+        sources: &[usize],
+        opts: &PlanOptions,
+        h: impl Fn(usize, usize) -> f64,
+        stop: search::Stop,
+    ) -> Option<search::Searched> {
+        match &self.costs {
+            Costs::Float32(v) => {
+                search::search::<_, FORWARD>(self, v.as_slice(), sources, opts, h, stop)
+            }
+            Costs::Quantised { codes, lut, .. } => {
+                let coded = search::Coded { codes, lut };
+                search::search::<_, FORWARD>(self, &coded, sources, opts, h, stop)
+            }
+        }
+    }
+
+    /// The cost of the step from cell `a` by move `m` (f64, as the search computes it).
+    fn step(&self, a: usize, m: &search::Move, opts: &PlanOptions) -> Option<f64> {
+        let (hl, imp, dw) = (self.headings, opts.impassable, opts.distance_weight);
+        match &self.costs {
+            Costs::Float32(v) => search::edge(v.as_slice(), hl, a, m, imp, dw),
+            Costs::Quantised { codes, lut, .. } => {
+                search::edge(&search::Coded { codes, lut }, hl, a, m, imp, dw)
+            }
+        }
     }
 }
 
@@ -247,6 +497,8 @@ pub struct Route {
     pub length_m: f64,
     /// Nodes the search expanded.
     pub expanded: usize,
+    /// The most open-list entries held at once (8 bytes each).
+    pub open_peak: usize,
 }
 
 impl Route {
@@ -307,9 +559,8 @@ pub fn step_cost(map: &LayeredMap, a: usize, dc: i32, dr: i32, opts: &PlanOption
     if bc < 0 || br < 0 || bc >= cols || br >= map.grid.rows as i32 {
         return None;
     }
-    let h = map.headings;
     let at = |c: i32, r: i32| -> Option<f64> {
-        let v = map.costs[(r * cols + c) as usize * h + k] as f64;
+        let v = map.cost(k, (r * cols + c) as usize) as f64;
         // NaN (nodata) fails the comparison too.
         (v < opts.impassable).then_some(v)
     };
@@ -324,44 +575,14 @@ pub fn step_cost(map: &LayeredMap, a: usize, dc: i32, dr: i32, opts: &PlanOption
     Some(dist * (mean + opts.distance_weight))
 }
 
-/// A move of the search, precomputed once per search: the index offset of the target cell,
-/// the heading layer, the length, and for a knight move the offsets of the two cells it crosses.
-#[derive(Clone, Copy)]
-struct Move {
-    dc: i32,
-    dr: i32,
-    off: isize,
-    k: usize,
-    dist: f64,
-    crossed: Option<(isize, isize)>,
-}
-
-/// Search state of one cell: best cost so far and the parent, whose top bit marks the cell
-/// closed (cell indices stay below 2^31).
-#[derive(Clone, Copy)]
-struct Node {
-    g: f64,
-    parent: u32,
-}
-
-const CLOSED: u32 = 1 << 31;
-
 /// A* from `start` to `goal` (cell indices). `None` when no route exists.
 ///
-/// The open list is a radix heap (`radix-heap`) keyed by the f-value's f32 bits (non-negative
-/// floats order like their bits): pushes are O(1) and pops touch few buckets, where a binary heap
-/// of 16 M entries missed the cache at every level. A* with a consistent heuristic pops f-values
-/// in non-decreasing order, which a radix heap needs; a key rounded below the last popped one is
-/// raised to it. The f32 key only orders the search (g stays f64): a route can be at most the
-/// key's rounding (6e-8 relative) costlier than optimal.
-///
-/// Long: the search loop is one function so its hot state (heap, node table, neighbour offsets) stays in locals; see benches/astar.rs.
+/// The heuristic is the lower bound of the module header (octile or straight-line distance ×
+/// the cheapest cost per metre), consistent, so the search (`search::search`) closes every
+/// cell once. The route's cost is summed in f64 along the path found.
 pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) -> Option<Route> {
-    use radix_heap::RadixHeapMap;
-    use std::cmp::Reverse;
-    let (cols, rows) = (map.grid.cols, map.grid.rows);
-    let n = cols * rows;
-    if start >= n || goal >= n || n >= CLOSED as usize {
+    let cols = map.grid.cols;
+    if goal >= cols * map.grid.rows {
         return None;
     }
     let per_m = map.min_cost() + opts.distance_weight;
@@ -379,137 +600,51 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
         };
         len * cell_m * per_m
     };
-    let moves: Vec<Move> = MOVES16[..if sixteen { 16 } else { 8 }]
-        .iter()
-        .map(|&(dc, dr)| {
-            let at = |c: i32, r: i32| r as isize * cols as isize + c as isize;
-            let crossed = (dc.abs() + dr.abs() == 3).then(|| {
-                let (sc, sr) = (dc.signum(), dr.signum());
-                let (oc, or) = if dc.abs() == 2 { (sc, 0) } else { (0, sr) };
-                (at(oc, or), at(sc, sr))
-            });
-            Move {
-                dc,
-                dr,
-                off: at(dc, dr),
-                k: map.layer_of(dc, dr),
-                dist: ((dc * dc + dr * dr) as f64).sqrt() * cell_m,
-                crossed,
-            }
-        })
-        .collect();
-    let hl = map.headings;
-    let costs = &map.costs[..];
-    let impassable = opts.impassable;
-    // Cost of cell i in layer k if it can be entered (NaN, nodata, fails the comparison too).
-    let enter = |i: usize, k: usize| -> Option<f64> {
-        let v = costs[i * hl + k] as f64;
-        (v < impassable).then_some(v)
+    let stop = search::Stop {
+        goal: Some(goal),
+        max_cost: f64::INFINITY,
     };
-    // Search state: 16 bytes per cell, plus 8 bytes per open-list entry.
-    let mut node = vec![
-        Node {
-            g: f64::INFINITY,
-            parent: !CLOSED,
-        };
-        n
-    ];
-    let mut open: RadixHeapMap<Reverse<u32>, u32> = RadixHeapMap::new();
-    let key = |f: f64| (f as f32).to_bits();
-    node[start].g = 0.0;
-    open.push(Reverse(key(h(start % cols, start / cols))), start as u32);
-    let mut expanded = 0;
-    while let Some((_, a)) = open.pop() {
-        let a = a as usize;
-        if node[a].parent & CLOSED != 0 {
-            continue;
-        }
-        node[a].parent |= CLOSED;
-        expanded += 1;
-        if a == goal {
-            return Some(trace(&node, start, goal, cols, cell_m, expanded));
-        }
-        let (ac, ar) = (a % cols, a / cols);
-        let ga = node[a].g;
-        // Two cells from every edge, no move can leave the grid.
-        let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
-        for m in &moves {
-            let (bc, br) = (ac as i32 + m.dc, ar as i32 + m.dr);
-            if !interior && (bc < 0 || br < 0 || bc >= cols as i32 || br >= rows as i32) {
-                continue;
-            }
-            let b = (a as isize + m.off) as usize;
-            if node[b].parent & CLOSED != 0 {
-                continue;
-            }
-            let Some(ca) = enter(a, m.k) else { continue };
-            let Some(cb) = enter(b, m.k) else { continue };
-            let mean = match m.crossed {
-                None => (ca + cb) / 2.0,
-                Some((o1, o2)) => {
-                    let Some(c1) = enter((a as isize + o1) as usize, m.k) else {
-                        continue;
-                    };
-                    let Some(c2) = enter((a as isize + o2) as usize, m.k) else {
-                        continue;
-                    };
-                    (ca + c1 + c2 + cb) / 4.0
-                }
-            };
-            let ng = ga + m.dist * (mean + opts.distance_weight);
-            if ng < node[b].g {
-                node[b] = Node {
-                    g: ng,
-                    parent: a as u32,
-                };
-                let top = open.top().map_or(0, |t| t.0);
-                let f = key(ng + h(bc as usize, br as usize)).max(top);
-                open.push(Reverse(f), b as u32);
-            }
-        }
+    let s = map.search::<true>(&[start], opts, h, stop)?;
+    if !s.closed(goal) {
+        return None;
     }
-    None
-}
-
-/// The route from the parents, with its cost and length.
-fn trace(
-    node: &[Node],
-    start: usize,
-    goal: usize,
-    cols: usize,
-    cell_m: f64,
-    expanded: usize,
-) -> Route {
     let mut cells = vec![goal];
-    let mut c = goal;
-    while c != start {
-        c = (node[c].parent & !CLOSED) as usize;
-        cells.push(c);
+    while let Some(p) = s.parent_of(*cells.last().unwrap()) {
+        cells.push(p);
     }
     cells.reverse();
-    let length_m = cells
-        .windows(2)
-        .map(|w| {
-            let (dc, dr) = (
-                (w[1] % cols) as f64 - (w[0] % cols) as f64,
-                (w[1] / cols) as f64 - (w[0] / cols) as f64,
-            );
-            dc.hypot(dr) * cell_m
-        })
-        .sum();
-    Route {
+    let (cost, length_m) = cells_cost(map, &cells, opts)?;
+    Some(Route {
         cells,
-        cost: node[goal].g,
+        cost,
         length_m,
-        expanded,
+        expanded: s.expanded,
+        open_peak: s.peak_open,
+    })
+}
+
+/// The cost (Σ steps, f64, as the search charges them) and length [m] of a path of cells, each
+/// step one of the 8 or 16 moves; `None` if a step is not a move or not allowed.
+pub fn cells_cost(map: &LayeredMap, cells: &[usize], opts: &PlanOptions) -> Option<(f64, f64)> {
+    let moves = search::moves(map, 16);
+    let cols = map.grid.cols;
+    let (mut cost, mut length) = (0.0, 0.0);
+    for w in cells.windows(2) {
+        let dc = (w[1] % cols) as i32 - (w[0] % cols) as i32;
+        let dr = (w[1] / cols) as i32 - (w[0] / cols) as i32;
+        let m = moves.iter().find(|m| (m.dc, m.dr) == (dc, dr))?;
+        cost += map.step(w[0], m, opts)?;
+        length += m.dist;
     }
+    Some((cost, length))
 }
 
 /// Whether a cell can be entered from some direction.
 pub fn passable(map: &LayeredMap, i: usize, impassable: f64) -> bool {
-    map.costs[i * map.headings..(i + 1) * map.headings]
-        .iter()
-        .any(|&v| v.is_finite() && (v as f64) < impassable)
+    (0..map.headings).any(|k| {
+        let v = map.cost(k, i);
+        v.is_finite() && (v as f64) < impassable
+    })
 }
 
 /// The passable cell nearest to `i` (by distance, ties by index), within `radius` cells.

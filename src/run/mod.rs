@@ -6,6 +6,7 @@
 //! only when every platform has succeeded, so a failed or interrupted run leaves the previous
 //! outputs as they were.
 
+pub mod costdist;
 pub mod lock;
 mod platform;
 pub mod single;

@@ -283,6 +283,9 @@ pub struct PlanJob<'a> {
     pub max_memory: Option<u64>,
     /// Move an endpoint on impassable ground to the nearest passable cell.
     pub snap: bool,
+    /// Hold the costs as UInt8 codes (a quarter of the memory; the route is optimal for the
+    /// quantised costs, and says so).
+    pub quantise: bool,
     /// Also write the route in WGS84 here.
     pub wgs84: Option<&'a Path>,
     /// Output GeoJSON.
@@ -299,6 +302,60 @@ pub struct PlanReport {
     pub snapped: Vec<String>,
 }
 
+/// Reads a map for planning (Float32, or quantised to UInt8) after checking that `searches`
+/// searches on it fit in memory.
+pub(crate) fn load_map(
+    path: &Path,
+    unknown: crate::config::UnknownCost,
+    quantise: bool,
+    max_memory: Option<u64>,
+    searches: u64,
+) -> Result<LayeredMap> {
+    let precision = if quantise {
+        plan::Precision::Quantised
+    } else {
+        plan::Precision::Float32
+    };
+    LayeredMap::check_memory(path, max_memory, precision, searches)?;
+    LayeredMap::read_as(path, unknown, precision)
+}
+
+/// The cells of points given by flags (`(flag, (x, y))`, in the map's CRS or in `crs`), each
+/// on a passable cell or, with `snap`, moved to the nearest one; with a note per moved point.
+pub(crate) fn resolve_points(
+    map: &LayeredMap,
+    points: &[(&str, (f64, f64))],
+    crs: Option<&str>,
+    impassable: f64,
+    snap: bool,
+) -> Result<(Vec<usize>, Vec<String>)> {
+    let mut pts: Vec<(f64, f64)> = points.iter().map(|p| p.1).collect();
+    if let Some(c) = crs {
+        let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
+            flag: "--crs".into(),
+            message: format!("`{c}`: expected EPSG:<code>"),
+        })?;
+        pts = crate::geo_crs::transform(epsg, map.grid.epsg, &pts).map_err(|e| Error::Flag {
+            flag: "--crs".into(),
+            message: e.to_string(),
+        })?;
+    }
+    let mut cells = Vec::new();
+    let mut snapped = Vec::new();
+    for (&(flag, _), &p) in points.iter().zip(&pts) {
+        let e =
+            plan::resolve_endpoint(map, p, impassable, snap).map_err(|message| Error::Flag {
+                flag: flag.into(),
+                message,
+            })?;
+        if let Some(note) = e.snap_note() {
+            snapped.push(format!("{flag} {note}"));
+        }
+        cells.push(e.cell);
+    }
+    Ok((cells, snapped))
+}
+
 /// Plans an A* route between two points of a map and writes it as GeoJSON.
 pub fn plan(job: PlanJob) -> Result<PlanReport> {
     let opts = &job.options;
@@ -308,36 +365,15 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             message: format!("{}: expected 8 or 16", opts.neighbours),
         });
     }
-    LayeredMap::check_memory(job.map, job.max_memory)?;
-    let map = LayeredMap::read(job.map, job.unknown)?;
+    let map = load_map(job.map, job.unknown, job.quantise, job.max_memory, 1)?;
     let g = map.grid;
-    let mut pts = [job.from, job.to];
-    if let Some(c) = job.crs {
-        let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
-            flag: "--crs".into(),
-            message: format!("`{c}`: expected EPSG:<code>"),
-        })?;
-        let t = crate::geo_crs::transform(epsg, g.epsg, &pts).map_err(|e| Error::Flag {
-            flag: "--crs".into(),
-            message: e.to_string(),
-        })?;
-        pts = [t[0], t[1]];
-    }
-    let mut cells = [0usize; 2];
-    let mut snapped = Vec::new();
-    for (k, flag) in ["--from", "--to"].into_iter().enumerate() {
-        let e =
-            plan::resolve_endpoint(&map, pts[k], opts.impassable, job.snap).map_err(|message| {
-                Error::Flag {
-                    flag: flag.into(),
-                    message,
-                }
-            })?;
-        if let Some(note) = e.snap_note() {
-            snapped.push(format!("{flag} {note}"));
-        }
-        cells[k] = e.cell;
-    }
+    let (cells, snapped) = resolve_points(
+        &map,
+        &[("--from", job.from), ("--to", job.to)],
+        job.crs,
+        opts.impassable,
+        job.snap,
+    )?;
     let route = plan::astar(&map, cells[0], cells[1], opts).ok_or_else(|| {
         Error::NoResult(format!(
             "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: every way is blocked by \
@@ -366,6 +402,14 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         ("neighbours", serde_json::json!(opts.neighbours)),
         ("map", serde_json::json!(job.map.display().to_string())),
     ]);
+    if let Some(step) = map.costs.quantised_step() {
+        properties.push((
+            "costs",
+            serde_json::json!(format!(
+                "quantised to 254 levels of {step:.6}: the route is optimal for the quantised costs"
+            )),
+        ));
+    }
     plan::paths::write_route(job.out, g.epsg, &line, &properties)?;
     if let Some(w) = job.wgs84 {
         let ll = crate::geo_crs::to_wgs84(g.epsg, &line).map_err(|e| Error::gdal(w, e))?;

@@ -197,10 +197,13 @@ fn beyond_slope_impassable(
     };
     let mut out = map.clone();
     let h = map.headings;
+    let costs = out.costs.as_f32_mut().ok_or_else(|| {
+        Error::Invalid("the survey planner needs Float32 costs, not quantised ones".into())
+    })?;
     for i in 0..map.grid.cols * map.grid.rows {
         for k in 0..h {
             if slopes.slope_deg(i, k).abs() > max_deg {
-                out.costs[i * h + k] = f32::INFINITY;
+                costs[i * h + k] = f32::INFINITY;
             }
         }
     }
@@ -232,6 +235,7 @@ fn connect(
                         cost: 0.0,
                         length_m: 0.0,
                         expanded: 0,
+                        open_peak: 0,
                     })
                 } else {
                     plan::astar(map, a, b, &popts)

@@ -3,6 +3,7 @@
 
 mod check;
 mod compare;
+mod costdist;
 mod coverage;
 mod demo;
 mod features;
@@ -84,6 +85,30 @@ pub enum Command {
     /// Example: locomap plan --map out/demo/tracked/layers.tif --from 469163,5215971
     /// --to 470105,5216601 --out /tmp/route.geojson
     Plan(plan::Args),
+    /// Cost-distance surface: the least accumulated cost from sources (--from) to every cell,
+    /// or from every cell to targets (--to), on the layered map (each step in its heading's
+    /// layer), like GRASS r.cost.
+    ///
+    /// Writes a Float32 GeoTIFF (band cost_distance, nodata -9999) and with --backlink the move
+    /// towards the sources per cell, for `locomap drain`.
+    ///
+    /// Example: locomap costdist --map out/demo/tracked/layers.tif --from 469163,5215971
+    /// --out /tmp/cum.tif --backlink /tmp/dir.tif
+    Costdist(costdist::CostDistArgs),
+    /// The optimal route from a cost-distance surface: follows the backlinks from a point to
+    /// the surface's sources.
+    ///
+    /// Example: locomap drain --cum /tmp/cum.tif --backlink /tmp/dir.tif --to 470105,5216601
+    /// --out /tmp/drained.geojson
+    Drain(costdist::DrainArgs),
+    /// Corridor of near-optimal routes: the cells whose best route from --from to --to through
+    /// them costs at most (1 + slack) × the optimum.
+    ///
+    /// Writes a Float32 GeoTIFF, band excess = cost through the cell / optimum − 1.
+    ///
+    /// Example: locomap corridor --map out/demo/tracked/layers.tif --from 469163,5215971
+    /// --to 470105,5216601 --slack 0.05 --out /tmp/corridor.tif
+    Corridor(costdist::CorridorArgs),
     /// Compare a planned route with expert paths: lengths, costs, Fréchet distance, cost APE.
     ///
     /// Example: locomap compare --map out/demo/tracked/layers.tif --planned /tmp/route.geojson
@@ -135,6 +160,9 @@ impl Command {
             Command::Validate(a) => validate::exec(a, g),
             Command::Map(a) => map::exec(a, g),
             Command::Plan(a) => plan::exec(a, g),
+            Command::Costdist(a) => costdist::exec_costdist(a, g),
+            Command::Drain(a) => costdist::exec_drain(a, g),
+            Command::Corridor(a) => costdist::exec_corridor(a, g),
             Command::Compare(a) => compare::exec(a, g),
             Command::Run(a) => run::exec(a, g),
             Command::Check(a) => check::exec(a, g),

@@ -42,6 +42,10 @@ pub struct Args {
     /// (and say so).
     #[arg(long)]
     snap: bool,
+    /// Hold the costs as UInt8 codes in 254 levels (a quarter of the memory, for maps too
+    /// large for Float32); the route is then optimal for the quantised costs, and says so.
+    #[arg(long)]
+    quantise: bool,
     /// Also write the route in WGS84 lon/lat here.
     #[arg(long)]
     wgs84: Option<PathBuf>,
@@ -69,6 +73,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         unknown: a.unknown,
         max_memory: a.max_memory,
         snap: a.snap,
+        quantise: a.quantise,
         wgs84: a.wgs84.as_deref(),
         out: &a.out,
     })?;

@@ -1,0 +1,241 @@
+//! The one search loop behind `plan`, `costdist` and `corridor`: Dijkstra or A* over the cells
+//! of a layered map, forwards from sources (the cost of reaching each cell) or backwards to
+//! them (the cost of reaching a source from each cell, on reversed moves, since a step's cost
+//! depends on its heading). The step a → b with heading k costs
+//! `dist · (C_k(a) + C_k(b)) / 2 + dist · distance_weight`; a knight move is charged, and must be
+//! passable, over the two cells it crosses as well (see [`super::step_cost`], the reference).
+//!
+//! Search state is 8 bytes per cell: g as f32 and the parent as u32 whose top bit marks the
+//! cell closed, so a 20 000² map's state is 3.2 GB. g accumulates in f32 (each step's cost is
+//! computed in f64 and added, the sum rounded to f32): a route is optimal up to that rounding
+//! (≈ 6e-8 relative per step). Route costs are recomputed in f64 along the path found.
+
+use super::{LayeredMap, MOVES16, PlanOptions};
+
+/// The parent field's top bit: the cell is closed (its g is final).
+pub(crate) const CLOSED: u32 = 1 << 31;
+/// Parent of a source or of a cell never reached.
+pub(crate) const NO_PARENT: u32 = !CLOSED;
+
+/// A move of the search, precomputed once per search: the grid offset, the index offset of the
+/// target cell, the heading layer, the length, and for a knight move the index offsets (from
+/// the move's start) of the two cells it crosses.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Move {
+    pub dc: i32,
+    pub dr: i32,
+    pub off: isize,
+    pub k: usize,
+    pub dist: f64,
+    pub crossed: Option<(isize, isize)>,
+}
+
+/// The 8 or 16 moves on a map, in [`MOVES16`] order.
+pub(crate) fn moves(map: &LayeredMap, neighbours: usize) -> Vec<Move> {
+    let cols = map.grid.cols as isize;
+    MOVES16[..if neighbours == 16 { 16 } else { 8 }]
+        .iter()
+        .map(|&(dc, dr)| {
+            let at = |c: i32, r: i32| r as isize * cols + c as isize;
+            let crossed = (dc.abs() + dr.abs() == 3).then(|| {
+                let (sc, sr) = (dc.signum(), dr.signum());
+                let (oc, or) = if dc.abs() == 2 { (sc, 0) } else { (0, sr) };
+                (at(oc, or), at(sc, sr))
+            });
+            Move {
+                dc,
+                dr,
+                off: at(dc, dr),
+                k: map.layer_of(dc, dr),
+                dist: ((dc * dc + dr * dr) as f64).sqrt() * map.grid.cell_m,
+                crossed,
+            }
+        })
+        .collect()
+}
+
+/// Per-cell costs as the search reads them: `get(cell · headings + k)`, +∞ impassable, NaN
+/// nodata. Implemented for Float32 layers and for quantised UInt8 ones.
+pub(crate) trait CellCosts {
+    fn get(&self, j: usize) -> f32;
+}
+
+impl CellCosts for [f32] {
+    #[inline(always)]
+    fn get(&self, j: usize) -> f32 {
+        self[j]
+    }
+}
+
+/// UInt8 codes and the cost each code stands for.
+pub(crate) struct Coded<'a> {
+    pub codes: &'a [u8],
+    pub lut: &'a [f32; 256],
+}
+
+impl CellCosts for Coded<'_> {
+    #[inline(always)]
+    fn get(&self, j: usize) -> f32 {
+        self.lut[self.codes[j] as usize]
+    }
+}
+
+/// The cost of the step `a` → `a + m` (cell indices; `a + m` on the grid), or `None` when a
+/// cell it enters or crosses is impassable in its heading, nodata, or costs ≥ `impassable`.
+#[inline(always)]
+pub(crate) fn edge<C: CellCosts + ?Sized>(
+    costs: &C,
+    headings: usize,
+    a: usize,
+    m: &Move,
+    impassable: f64,
+    distance_weight: f64,
+) -> Option<f64> {
+    let enter = |i: usize| -> Option<f64> {
+        let v = costs.get(i * headings + m.k) as f64;
+        // NaN (nodata) fails the comparison too.
+        (v < impassable).then_some(v)
+    };
+    let b = (a as isize + m.off) as usize;
+    let ca = enter(a)?;
+    let cb = enter(b)?;
+    let mean = match m.crossed {
+        None => (ca + cb) / 2.0,
+        Some((o1, o2)) => {
+            let c1 = enter((a as isize + o1) as usize)?;
+            let c2 = enter((a as isize + o2) as usize)?;
+            (ca + c1 + c2 + cb) / 4.0
+        }
+    };
+    Some(m.dist * (mean + distance_weight))
+}
+
+/// Where a search stops.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Stop {
+    /// Stop once this cell is closed.
+    pub goal: Option<usize>,
+    /// Stop once the smallest open g exceeds this (cells beyond stay open: not reached).
+    pub max_cost: f64,
+}
+
+/// The search's result: per cell g (f32) and parent (top bit: closed), nodes expanded, and
+/// the largest number of open-list entries held at once.
+pub(crate) struct Searched {
+    pub g: Vec<f32>,
+    pub parent: Vec<u32>,
+    pub expanded: usize,
+    pub peak_open: usize,
+}
+
+impl Searched {
+    /// Whether cell `i` was closed (its g is the optimum).
+    #[inline]
+    pub fn closed(&self, i: usize) -> bool {
+        self.parent[i] & CLOSED != 0
+    }
+
+    /// The parent of cell `i`, `None` for a source or a cell not reached.
+    #[inline]
+    pub fn parent_of(&self, i: usize) -> Option<usize> {
+        let p = self.parent[i] & !CLOSED;
+        (p != NO_PARENT).then_some(p as usize)
+    }
+}
+
+/// Searches from `sources` (g = 0) forwards (`FORWARD`: g(b) = cost of the best path source →
+/// b) or backwards (g(a) = cost of the best path a → source, each step charged in its own
+/// heading). `h(col, row)` is the A* heuristic (a consistent lower bound on what is left to the
+/// goal; 0 for Dijkstra). `None` when a source is off the grid or the grid has 2^31 cells.
+///
+/// The open list is a radix heap (`radix-heap`) keyed by the f-value's f32 bits (non-negative
+/// floats order like their bits): pushes are O(1) and pops touch few buckets, where a binary heap
+/// of 16 M entries missed the cache at every level. A search with a consistent heuristic pops
+/// f-values in non-decreasing order, which a radix heap needs; a key rounded below the last
+/// popped one is raised to it.
+///
+/// Long: the loop is one function so its hot state (heap, g, parents, moves) stays in locals;
+/// see benches/astar.rs.
+pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
+    map: &LayeredMap,
+    costs: &C,
+    sources: &[usize],
+    opts: &PlanOptions,
+    h: impl Fn(usize, usize) -> f64,
+    stop: Stop,
+) -> Option<Searched> {
+    use radix_heap::RadixHeapMap;
+    use std::cmp::Reverse;
+    let (cols, rows) = (map.grid.cols, map.grid.rows);
+    let n = cols * rows;
+    if n >= NO_PARENT as usize || sources.iter().any(|&s| s >= n) {
+        return None;
+    }
+    let moves = moves(map, opts.neighbours);
+    let hl = map.headings;
+    let mut g = vec![f32::INFINITY; n];
+    let mut parent = vec![NO_PARENT; n];
+    let mut open: RadixHeapMap<Reverse<u32>, u32> = RadixHeapMap::new();
+    let key = |f: f64| (f as f32).to_bits();
+    for &s in sources {
+        g[s] = 0.0;
+        open.push(Reverse(key(h(s % cols, s / cols))), s as u32);
+    }
+    let (mut expanded, mut peak_open) = (0, open.len());
+    while let Some((Reverse(f), a)) = open.pop() {
+        let a = a as usize;
+        if parent[a] & CLOSED != 0 {
+            continue;
+        }
+        if f32::from_bits(f) as f64 > stop.max_cost {
+            break;
+        }
+        parent[a] |= CLOSED;
+        expanded += 1;
+        if stop.goal == Some(a) {
+            break;
+        }
+        let (ac, ar) = (a % cols, a / cols);
+        let ga = g[a] as f64;
+        // Two cells from every edge, no move can leave the grid.
+        let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
+        for m in &moves {
+            let (bc, br) = if FORWARD {
+                (ac as i32 + m.dc, ar as i32 + m.dr)
+            } else {
+                (ac as i32 - m.dc, ar as i32 - m.dr)
+            };
+            if !interior && (bc < 0 || br < 0 || bc >= cols as i32 || br >= rows as i32) {
+                continue;
+            }
+            let b = if FORWARD {
+                (a as isize + m.off) as usize
+            } else {
+                (a as isize - m.off) as usize
+            };
+            if parent[b] & CLOSED != 0 {
+                continue;
+            }
+            // The step runs a → b forwards, b → a backwards.
+            let from = if FORWARD { a } else { b };
+            let Some(step) = edge(costs, hl, from, m, opts.impassable, opts.distance_weight) else {
+                continue;
+            };
+            let ng = (ga + step) as f32;
+            if ng < g[b] {
+                g[b] = ng;
+                parent[b] = a as u32;
+                let top = open.top().map_or(0, |t| t.0);
+                let f = key(ng as f64 + h(bc as usize, br as usize)).max(top);
+                open.push(Reverse(f), b as u32);
+                peak_open = peak_open.max(open.len());
+            }
+        }
+    }
+    Some(Searched {
+        g,
+        parent,
+        expanded,
+        peak_open,
+    })
+}
