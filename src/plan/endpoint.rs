@@ -2,6 +2,7 @@
 //! it is impassable or nodata. One rule for `locomap plan` and `locomap run`.
 
 use super::{LayeredMap, nearest_passable, passable};
+use crate::io::geotiff::GridSpec;
 
 /// How far [cells] an endpoint on impassable ground may move to reach passable ground.
 pub const SNAP_RADIUS_CELLS: usize = 50;
@@ -30,6 +31,22 @@ impl Endpoint {
     }
 }
 
+/// The cell under `xy` (in the grid's CRS), or the sentence saying it is off the map.
+pub fn cell_on_grid(g: &GridSpec, xy: (f64, f64)) -> Result<usize, String> {
+    let (x, y) = xy;
+    let (c, r) = g.cell_of(x, y).ok_or_else(|| {
+        format!(
+            "({x:.1}, {y:.1}) is outside the map (x {:.0}…{:.0}, y {:.0}…{:.0}, EPSG:{})",
+            g.min_x,
+            g.min_x + g.cols as f64 * g.cell_m,
+            g.max_y - g.rows as f64 * g.cell_m,
+            g.max_y,
+            g.epsg
+        )
+    })?;
+    Ok(r * g.cols + c)
+}
+
 /// The cell of `xy` (in the map's CRS) to plan from or to. A point off the map is an error; a
 /// point on an impassable or nodata cell moves to the nearest passable cell within
 /// [`SNAP_RADIUS_CELLS`] when `snap` is set, and is an error naming that cell when not.
@@ -42,17 +59,7 @@ pub fn resolve_endpoint(
 ) -> Result<Endpoint, String> {
     let g = &map.grid;
     let (x, y) = xy;
-    let Some((c, r)) = g.cell_of(x, y) else {
-        return Err(format!(
-            "({x:.1}, {y:.1}) is outside the map (x {:.0}…{:.0}, y {:.0}…{:.0}, EPSG:{})",
-            g.min_x,
-            g.min_x + g.cols as f64 * g.cell_m,
-            g.max_y - g.rows as f64 * g.cell_m,
-            g.max_y,
-            g.epsg
-        ));
-    };
-    let i = r * g.cols + c;
+    let i = cell_on_grid(g, xy)?;
     if passable(map, i, impassable) {
         return Ok(Endpoint {
             cell: i,

@@ -18,7 +18,7 @@ pub mod geojson_io;
 pub mod paths;
 mod search;
 
-pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, resolve_endpoint};
+pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, cell_on_grid, resolve_endpoint};
 
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};

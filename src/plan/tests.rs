@@ -377,3 +377,54 @@ fn frechet_matches_a_dynamic_programming_oracle() {
         assert_eq!((ra[0], *ra.last().unwrap()), (a[0], *a.last().unwrap()));
     }
 }
+
+#[test]
+fn quantised_maps_plan_optimally_for_their_rounded_costs() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+    let mut solved = 0;
+    for case in 0..100 {
+        let map = random_map(&mut rng, [1, 8][case % 2]);
+        let q = map.quantised();
+        let step = q.costs.quantised_step().unwrap();
+        // Each code stands for its cost rounded to the step; impassable and nodata keep theirs.
+        for j in 0..map.costs.len() {
+            let (v, c) = (map.costs.get(j), q.costs.get(j));
+            if v.is_nan() {
+                assert!(c.is_nan());
+            } else if v.is_infinite() {
+                assert!(c.is_infinite());
+            } else {
+                assert!(
+                    (v - c).abs() <= step / 2.0 + 1e-6,
+                    "{v} → {c} (step {step})"
+                );
+            }
+        }
+        // The same map with the rounded costs as Float32: A* on the codes gives its optimum.
+        let n = map.grid.cols * map.grid.rows;
+        let rounded = LayeredMap::from_layers(
+            map.grid,
+            (0..map.headings)
+                .map(|k| (0..n).map(|i| q.cost(k, i)).collect())
+                .collect(),
+        );
+        let (s, g) = (rng.gen_range(0..n), rng.gen_range(0..n));
+        let opts = PlanOptions::default();
+        match (astar(&q, s, g, &opts), astar(&rounded, s, g, &opts)) {
+            (None, None) => {}
+            (Some(a), Some(b)) => {
+                assert!(
+                    (a.cost - b.cost).abs() < 1e-9 * b.cost.max(1.0),
+                    "case {case}"
+                );
+                solved += 1;
+            }
+            (a, b) => panic!(
+                "case {case}: {:?} vs {:?}",
+                a.map(|r| r.cost),
+                b.map(|r| r.cost)
+            ),
+        }
+    }
+    assert!(solved > 30, "{solved}");
+}

@@ -97,13 +97,22 @@ pub fn costdist(job: CostDistJob) -> Result<CostDistReport> {
             message: format!("{c}: must be ≥ 0"),
         });
     }
-    let map = load_map(st.map, st.unknown, st.quantise, st.max_memory, 1)?;
     let flag = match job.towards {
         Towards::FromSources => "--from",
         Towards::ToSources => "--to",
     };
     let named: Vec<(&str, (f64, f64))> = job.points.iter().map(|&p| (flag, p)).collect();
-    let (cells, snapped) = resolve_points(&map, &named, st.crs, st.options.impassable, st.snap)?;
+    let (map, pts) = load_map(
+        st.map,
+        st.unknown,
+        st.quantise,
+        st.max_memory,
+        1,
+        &named,
+        st.crs,
+    )?;
+    let named: Vec<(&str, (f64, f64))> = pts.iter().map(|&p| (flag, p)).collect();
+    let (cells, snapped) = resolve_points(&map, &named, st.options.impassable, st.snap)?;
     let max_cost = job.max_cost.unwrap_or(f64::INFINITY);
     let s = costdist::surface(&map, &cells, &st.options, max_cost, job.towards)
         .ok_or_else(|| Error::Invalid("a source is off the map".into()))?;
@@ -357,11 +366,18 @@ pub fn corridor(job: CorridorJob) -> Result<CorridorReport> {
             message: format!("{}: must be a finite number ≥ 0", job.slack),
         });
     }
-    let map = load_map(st.map, st.unknown, st.quantise, st.max_memory, 2)?;
-    let (cells, snapped) = resolve_points(
-        &map,
+    let (map, pts) = load_map(
+        st.map,
+        st.unknown,
+        st.quantise,
+        st.max_memory,
+        2,
         &[("--from", job.from), ("--to", job.to)],
         st.crs,
+    )?;
+    let (cells, snapped) = resolve_points(
+        &map,
+        &[("--from", pts[0]), ("--to", pts[1])],
         st.options.impassable,
         st.snap,
     )?;

@@ -303,46 +303,56 @@ pub struct PlanReport {
 }
 
 /// Reads a map for planning (Float32, or quantised to UInt8) after checking that `searches`
-/// searches on it fit in memory.
+/// searches on it fit in memory and that every point (`(flag, (x, y))`, in the map's CRS or in
+/// `crs`) lies on it, so a mistyped point fails before a large map is read. Returns the map and
+/// the points in its CRS.
 pub(crate) fn load_map(
     path: &Path,
     unknown: crate::config::UnknownCost,
     quantise: bool,
     max_memory: Option<u64>,
     searches: u64,
-) -> Result<LayeredMap> {
+    points: &[(&str, (f64, f64))],
+    crs: Option<&str>,
+) -> Result<(LayeredMap, Vec<(f64, f64)>)> {
     let precision = if quantise {
         plan::Precision::Quantised
     } else {
         plan::Precision::Float32
     };
-    LayeredMap::check_memory(path, max_memory, precision, searches)?;
-    LayeredMap::read_as(path, unknown, precision)
-}
-
-/// The cells of points given by flags (`(flag, (x, y))`, in the map's CRS or in `crs`), each
-/// on a passable cell or, with `snap`, moved to the nearest one; with a note per moved point.
-pub(crate) fn resolve_points(
-    map: &LayeredMap,
-    points: &[(&str, (f64, f64))],
-    crs: Option<&str>,
-    impassable: f64,
-    snap: bool,
-) -> Result<(Vec<usize>, Vec<String>)> {
+    let (_, grid) = crate::io::geotiff::open_projected(path)?;
     let mut pts: Vec<(f64, f64)> = points.iter().map(|p| p.1).collect();
     if let Some(c) = crs {
         let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
             flag: "--crs".into(),
             message: format!("`{c}`: expected EPSG:<code>"),
         })?;
-        pts = crate::geo_crs::transform(epsg, map.grid.epsg, &pts).map_err(|e| Error::Flag {
+        pts = crate::geo_crs::transform(epsg, grid.epsg, &pts).map_err(|e| Error::Flag {
             flag: "--crs".into(),
             message: e.to_string(),
         })?;
     }
+    for (&(flag, _), &p) in points.iter().zip(&pts) {
+        plan::cell_on_grid(&grid, p).map_err(|message| Error::Flag {
+            flag: flag.into(),
+            message,
+        })?;
+    }
+    LayeredMap::check_memory(path, max_memory, precision, searches)?;
+    Ok((LayeredMap::read_as(path, unknown, precision)?, pts))
+}
+
+/// The cells of points (`(flag, (x, y))` in the map's CRS), each on a passable cell or, with
+/// `snap`, moved to the nearest one; with a note per moved point.
+pub(crate) fn resolve_points(
+    map: &LayeredMap,
+    points: &[(&str, (f64, f64))],
+    impassable: f64,
+    snap: bool,
+) -> Result<(Vec<usize>, Vec<String>)> {
     let mut cells = Vec::new();
     let mut snapped = Vec::new();
-    for (&(flag, _), &p) in points.iter().zip(&pts) {
+    for &(flag, p) in points {
         let e =
             plan::resolve_endpoint(map, p, impassable, snap).map_err(|message| Error::Flag {
                 flag: flag.into(),
@@ -365,12 +375,19 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             message: format!("{}: expected 8 or 16", opts.neighbours),
         });
     }
-    let map = load_map(job.map, job.unknown, job.quantise, job.max_memory, 1)?;
+    let (map, pts) = load_map(
+        job.map,
+        job.unknown,
+        job.quantise,
+        job.max_memory,
+        1,
+        &[("--from", job.from), ("--to", job.to)],
+        job.crs,
+    )?;
     let g = map.grid;
     let (cells, snapped) = resolve_points(
         &map,
-        &[("--from", job.from), ("--to", job.to)],
-        job.crs,
+        &[("--from", pts[0]), ("--to", pts[1])],
         opts.impassable,
         job.snap,
     )?;

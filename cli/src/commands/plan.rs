@@ -81,6 +81,9 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         for s in &r.snapped {
             eprintln!("locomap plan: {s}");
         }
+        if let Some((_, note)) = r.properties.iter().find(|(k, _)| *k == "costs") {
+            eprintln!("locomap plan: costs {}", note.as_str().unwrap_or_default());
+        }
     }
     if a.json {
         let summary: serde_json::Map<String, serde_json::Value> = r
