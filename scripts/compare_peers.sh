@@ -59,10 +59,10 @@ PY
 echo "== GRASS r.cost (stop_coordinates = the goal)"
 /usr/bin/time -f "whole grass session (import + r.cost): wall %e s, max RSS %M KiB" \
   grass --tmp-location "$raster" --exec bash -c "
-    r.in.gdal -q input='$raster' output=c &&
+    r.in.gdal --quiet input='$raster' output=c &&
     g.region raster=c &&
     s=\$(date +%s.%N) &&
-    r.cost -q input=c output=cum start_coordinates=$x0,$y0 stop_coordinates=$x1,$y1 &&
+    r.cost --quiet input=c output=cum start_coordinates=$x0,$y0 stop_coordinates=$x1,$y1 &&
     e=\$(date +%s.%N) &&
-    echo \"r.cost: \$(echo \"\$e - \$s\" | bc) s, cost at goal \$(r.what map=cum coordinates=$x1,$y1 | cut -d'|' -f4)\"
+    echo \"r.cost: \$(awk -v s=\$s -v e=\$e 'BEGIN{printf \"%.2f\", e - s}') s, cost at goal \$(r.what map=cum coordinates=$x1,$y1 | cut -d'|' -f4) (r.cost's units: cost per cell, so 1/2 of locomap's per-metre cost on 2 m cells)\"
   " 2>&1 | grep -v "^Starting\|^Cleaning\|^Creating\|^Executing\|^Welcome\|^$"
