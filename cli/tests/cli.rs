@@ -1173,3 +1173,94 @@ fn costdist_drain_and_corridor_agree_with_plan() {
     assert!(stat("STATISTICS_MAXIMUM") <= 0.05 + 1e-4, "{info}");
     assert!(gdal_value_at(dir.path().join("corridor.tif").as_path(), b.0, b.1) < 1e-4);
 }
+
+#[test]
+fn no_route_names_the_classes_that_close_it_off_and_draws_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
+    let table = "cost_tables/ackermann/cost_table.csv";
+    let out = run(&[
+        "map",
+        "--site",
+        "rasters/seetal/site.toml",
+        "--table",
+        table,
+        "--out",
+        &p("l.tif"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The demo route: the Ackermann platform never drove the classes around the pasture.
+    let out = run(&[
+        "plan",
+        "--map",
+        &p("l.tif"),
+        "--from",
+        "469163,5215971",
+        "--to",
+        "470105,5216601",
+        "--snap",
+        "--out",
+        &p("route.geojson"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(err.contains("the goal is reached from only"), "{err}");
+    assert!(
+        err.contains("never driven") && err.contains("route_blocked.png"),
+        "{err}"
+    );
+    assert!(!dir.path().join("route.geojson").exists());
+    assert!(dir.path().join("route_blocked.png").is_file());
+    // Every class named as never driven is a fallback class of the table (read as CSV here).
+    let csv = std::fs::read_to_string(std::path::Path::new(ROOT).join(table)).unwrap();
+    // (code, class, slope_min_deg, slope_max_deg) of each fallback class.
+    let fallback: Vec<(String, String, f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[6] == "fallback")
+        .map(|f| {
+            (
+                f[1].to_string(),
+                f[2].to_string(),
+                f[3].parse().unwrap(),
+                f[4].parse().unwrap(),
+            )
+        })
+        .collect();
+    let mut named = 0;
+    for part in err.split("; ") {
+        let Some(code) = part
+            .split("(code ")
+            .nth(1)
+            .and_then(|s| s.split(')').next())
+        else {
+            continue;
+        };
+        let class = part
+            .split("class ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap();
+        let class = class.trim_start_matches('+').to_string();
+        let range = part.split('[').nth(1).unwrap().split(')').next().unwrap();
+        let (lo, hi) = range.split_once(", ").unwrap();
+        let deg = |s: &str| -> f64 { s.trim_end_matches('°').parse().unwrap() };
+        if part.contains("never driven") {
+            let row = (code.to_string(), class.clone(), deg(lo), deg(hi));
+            assert!(
+                fallback.contains(&row),
+                "{part}: {row:?} is not a fallback class"
+            );
+            named += 1;
+        }
+    }
+    assert!(named >= 3, "{err}");
+}

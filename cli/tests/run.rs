@@ -486,7 +486,10 @@ fn a_survey_drives_its_targets_on_their_class_within_the_limits_and_never_an_imp
             let i = w[1].1 * g.cols + w[1].0;
             let v = bands[k].values[i];
             assert!(
-                v != locomap::costmap::IMPASSABLE && v != locomap::costmap::NODATA,
+                !matches!(
+                    locomap::costmap::reserved(v),
+                    Some((locomap::costmap::Reserved::Impassable, _))
+                ) && v != locomap::costmap::NODATA,
                 "a step enters cell {:?} heading {bearing}: map value {v}",
                 w[1]
             );

@@ -25,14 +25,60 @@ pub const DISPLAY_BAND: &str = "max_uphill";
 /// Nodata of the Float32 layers.
 pub const NODATA: f32 = -9999.0;
 /// A cell-heading that is never entered (blocked land cover, attempted but not traversable, a
-/// feature over its safety limit). Above every cost, so QGIS ramps show it as the dearest.
+/// feature over its safety limit, a land cover the table lacks): values in [2, 3), above every
+/// cost so QGIS ramps show them as the dearest, carrying the class ([`impassable_value`]).
 pub const IMPASSABLE: f32 = 2.0;
 /// A cell-heading whose class was never driven (fallback), when `map.unknown = "impassable"`:
-/// between the costs and [`IMPASSABLE`]; the planner treats it as impassable unless
-/// `plan --unknown C` prices it.
+/// values in [1.5, 2), between the costs and [`IMPASSABLE`], carrying the class
+/// ([`unknown_value`]); the planner treats them as impassable unless `plan --unknown C` prices
+/// them.
 pub const UNKNOWN: f32 = 1.5;
-/// Version of the layer layout, written as `LAYOUT` into the map's metadata.
-pub const LAYOUT: &str = "locomap-layers-2";
+/// Version of the layer layout, written as `LAYOUT` into the map's metadata. Layout 3 carries
+/// the class in the reserved values; layout 2 (exactly 2 and 1.5) is still read.
+pub const LAYOUT: &str = "locomap-layers-3";
+/// The layout before the reserved values carried their class.
+pub const LAYOUT_2: &str = "locomap-layers-2";
+
+/// The class number a reserved value carries: land-cover code × 100 + slope class index (the
+/// index into the table's slope classes, lowest first; tables have fewer than 100).
+fn class_number(code: u8, k: usize) -> f32 {
+    (code as u32 * 100 + k as u32) as f32
+}
+
+/// The value of an impassable cell-heading of land cover `code` and slope class index `k`:
+/// 2 + (code · 100 + k) / 32768, exact in Float32 (every code and class fits below 3).
+pub fn impassable_value(code: u8, k: usize) -> f32 {
+    IMPASSABLE + class_number(code, k) / 32768.0
+}
+
+/// The value of a never-driven cell-heading of class (`code`, `k`): 1.5 + (code · 100 + k) /
+/// 65536, exact in Float32 (below 2 for every code and class).
+pub fn unknown_value(code: u8, k: usize) -> f32 {
+    UNKNOWN + class_number(code, k) / 65536.0
+}
+
+/// What a reserved map value stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Reserved {
+    /// Never entered.
+    Impassable,
+    /// Never driven.
+    Unknown,
+}
+
+/// The reserved kind of a map value and the class it carries (land-cover code, slope class
+/// index), or `None` for a cost or nodata. (In a layout-2 map every class reads as (0, 0).)
+pub fn reserved(v: f32) -> Option<(Reserved, (u8, usize))> {
+    let (kind, n) = if (IMPASSABLE..3.0).contains(&v) {
+        (Reserved::Impassable, (v - IMPASSABLE) * 32768.0)
+    } else if (UNKNOWN..IMPASSABLE).contains(&v) {
+        (Reserved::Unknown, (v - UNKNOWN) * 65536.0)
+    } else {
+        return None;
+    };
+    let n = n.round() as u32;
+    Some((kind, ((n / 100) as u8, (n % 100) as usize)))
+}
 /// Largest cost of the UInt8 copy (cost × 253).
 pub const MAX_COST_U8: u8 = 253;
 /// Impassable (and unknown) in the UInt8 copy: ROS costmap_2d's "lethal".
@@ -63,15 +109,21 @@ impl CostLookup {
             .map(|d| d.to_radians().tan())
             .collect();
         let classes = crate::terrain::slope_classes(e);
-        let mut costs = vec![vec![IMPASSABLE; classes.len()]; 256];
+        let mut costs: Vec<Vec<f32>> = (0..=255u8)
+            .map(|code| {
+                (0..classes.len())
+                    .map(|k| impassable_value(code, k))
+                    .collect()
+            })
+            .collect();
         let mut known = vec![false; 256];
         for lc in &table.land_covers {
             known[lc.code as usize] = true;
             for (k, &c) in classes.iter().enumerate() {
                 costs[lc.code as usize][k] = match (table.passability(lc.code, c), unknown) {
                     (Passability::Passable, _) => table.cost(lc.code, c) as f32,
-                    (Passability::Impassable, _) => IMPASSABLE,
-                    (Passability::Unknown, UnknownCost::Impassable) => UNKNOWN,
+                    (Passability::Impassable, _) => impassable_value(lc.code, k),
+                    (Passability::Unknown, UnknownCost::Impassable) => unknown_value(lc.code, k),
                     (Passability::Unknown, UnknownCost::Cost(v)) => v as f32,
                 };
             }
@@ -233,8 +285,11 @@ pub fn write_layers(
                     (gx, gy),
                     |k, cost| {
                         bands[k][o] = cost;
-                        impassable += (cost == IMPASSABLE) as usize;
-                        unknown += (cost == UNKNOWN) as usize;
+                        match reserved(cost) {
+                            Some((Reserved::Impassable, _)) => impassable += 1,
+                            Some((Reserved::Unknown, _)) => unknown += 1,
+                            None => {}
+                        }
                     },
                 );
                 bands[n][o] = display;
@@ -315,8 +370,15 @@ fn create_writers(
     ];
     let mut meta = common.to_vec();
     meta.push(("COST_RANGE", "0,1".into()));
-    meta.push(("IMPASSABLE_VALUE", IMPASSABLE.to_string()));
-    meta.push(("UNKNOWN_VALUE", UNKNOWN.to_string()));
+    meta.push((
+        "IMPASSABLE_VALUES",
+        "2 + (land-cover code * 100 + slope class index) / 32768, in [2, 3)".into(),
+    ));
+    meta.push((
+        "UNKNOWN_VALUES",
+        "1.5 + (land-cover code * 100 + slope class index) / 65536, in [1.5, 2)".into(),
+    ));
+    meta.extend(class_metadata(table));
     let w = TiledWriter::<f32>::create(
         out,
         grid,
@@ -330,6 +392,8 @@ fn create_writers(
     let w8 = match uint8 {
         Some(p) => {
             let mut meta8 = common.to_vec();
+            // Not the Float32 layout: 0–253 are codes, and the reserved values carry no class.
+            meta8[0] = ("LAYOUT", format!("{LAYOUT}-uint8"));
             meta8.push((
                 "COST_RANGE",
                 format!("0,{MAX_COST_U8} (cost × {MAX_COST_U8})"),
@@ -400,7 +464,7 @@ fn cell_costs(
     for (k, &dir) in dirs.iter().enumerate() {
         let tan = mode.tangent((gx, gy), dir);
         let cost = if is_blocked {
-            IMPASSABLE
+            impassable_value(code, lookup.class_index(tan))
         } else {
             lookup.cost(code, tan)
         };
@@ -415,6 +479,58 @@ fn cell_costs(
         }
     }
     if max_up.is_nan() { max_all } else { max_up }
+}
+
+/// What names the classes a reserved value carries: `SLOPE_EDGES_DEG` (the slope class index k
+/// spans edges k to k + 1), `SLOPE_CLASSES` (their labels), `LAND_COVERS` (`code=name;…`) and
+/// `CLASS_PROVENANCE` (`code/class=provenance;…` for every class the table does not price).
+fn class_metadata(table: &CostTable) -> Vec<(&'static str, String)> {
+    let join = |v: Vec<String>, sep: &str| v.join(sep);
+    let not_priced: Vec<String> = table
+        .cells
+        .iter()
+        .filter(|c| table.passability(c.land_cover, c.slope_class) != Passability::Passable)
+        .map(|c| {
+            format!(
+                "{}/{}={}",
+                c.land_cover,
+                c.slope_class,
+                c.provenance.as_str()
+            )
+        })
+        .collect();
+    vec![
+        (
+            "SLOPE_EDGES_DEG",
+            join(
+                table
+                    .slope_edges_deg
+                    .iter()
+                    .map(|e| e.to_string())
+                    .collect(),
+                ",",
+            ),
+        ),
+        (
+            "SLOPE_CLASSES",
+            join(
+                table.slope_classes.iter().map(|c| c.to_string()).collect(),
+                ",",
+            ),
+        ),
+        (
+            "LAND_COVERS",
+            join(
+                table
+                    .land_covers
+                    .iter()
+                    .map(|l| format!("{}={}", l.code, l.name))
+                    .collect(),
+                ";",
+            ),
+        ),
+        ("CLASS_PROVENANCE", join(not_priced, ";")),
+    ]
 }
 
 /// A Float32 layer as UInt8: cost × 253, impassable and unknown 254, nodata 255.

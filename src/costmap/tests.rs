@@ -132,7 +132,7 @@ fn layers_follow_the_heading_and_the_rules() {
     );
     let lake = 150 * 600 + 450;
     assert!(
-        (0..9).all(|k| band(k)[lake] == IMPASSABLE),
+        (0..9).all(|k| matches!(reserved(band(k)[lake]), Some((Reserved::Impassable, _)))),
         "blocked land cover is impassable in every layer"
     );
     let hole = 51 * 600 + 101;
@@ -148,7 +148,12 @@ fn layers_follow_the_heading_and_the_rules() {
     assert_eq!(b8.values[lake], IMPASSABLE_U8);
     let meta = |k| crate::io::geotiff::metadata_item(&out, k).unwrap();
     assert_eq!(meta("LAYOUT").as_deref(), Some(LAYOUT));
-    assert_eq!(meta("IMPASSABLE_VALUE").as_deref(), Some("2"));
+    assert!(
+        meta("IMPASSABLE_VALUES")
+            .unwrap()
+            .starts_with("2 + (land-cover code * 100")
+    );
+    assert_eq!(meta("LAND_COVERS").as_deref(), Some("1=forest;2=lake"));
     // The planner reads the mark: the lake is never entered, the forest is.
     let map = crate::plan::LayeredMap::read(&out, UnknownCost::Impassable).unwrap();
     assert_eq!(map.cost(2, lake), f32::INFINITY);
@@ -172,9 +177,9 @@ fn lookup_compares_tangents_with_the_class_edges() {
     );
     assert!((at(60.0) - 0.6).abs() < 1e-6);
     assert_eq!(
-        l.cost(99, 0.0),
-        IMPASSABLE,
-        "a land cover the table does not know is impassable"
+        reserved(l.cost(99, 0.0)),
+        Some((Reserved::Impassable, (99, 3))),
+        "a land cover the table does not know is impassable, class 0 (index 3 of −3…3)"
     );
 }
 
@@ -207,17 +212,31 @@ fn passability_is_the_class_property_not_cost_1() {
     let l = CostLookup::new(&t, UnknownCost::Impassable);
     assert_eq!(at(&l, 0.0), 0.4);
     assert_eq!(at(&l, 5.0), 1.0, "saturated: drivable at cost 1");
-    assert_eq!(at(&l, 12.0), IMPASSABLE, "over its safety limit");
-    assert_eq!(at(&l, -25.0), UNKNOWN, "never driven");
+    // Reserved values carry the class: 12° is class +2 (index 5 of −3…3), −25° class −3
+    // (index 0): 2 + (1 · 100 + 5) / 32768 and 1.5 + (1 · 100 + 0) / 65536.
+    assert_eq!(at(&l, 12.0), 2.0 + 105.0 / 32768.0, "over its safety limit");
+    assert_eq!(at(&l, -25.0), 1.5 + 100.0 / 65536.0, "never driven");
+    assert_eq!(reserved(at(&l, 12.0)), Some((Reserved::Impassable, (1, 5))));
+    assert_eq!(reserved(at(&l, -25.0)), Some((Reserved::Unknown, (1, 0))));
+    assert_eq!(reserved(0.7), None);
+    // The largest class of all still decodes: code 255, index 99.
+    assert_eq!(
+        reserved(impassable_value(255, 99)),
+        Some((Reserved::Impassable, (255, 99)))
+    );
+    assert_eq!(
+        reserved(unknown_value(255, 99)),
+        Some((Reserved::Unknown, (255, 99)))
+    );
     let priced = CostLookup::new(&t, UnknownCost::Cost(0.7));
     assert!((at(&priced, -25.0) - 0.7).abs() < 1e-6);
     assert_eq!(
-        at(&priced, 12.0),
-        IMPASSABLE,
+        reserved(at(&priced, 12.0)),
+        Some((Reserved::Impassable, (1, 5))),
         "a price for unknown is not one for over-limit"
     );
     assert_eq!(
-        to_uint8(&[0.0, 1.0, IMPASSABLE, UNKNOWN, NODATA]),
+        to_uint8(&[0.0, 1.0, at(&l, 12.0), at(&l, -25.0), NODATA]),
         [0, MAX_COST_U8, IMPASSABLE_U8, IMPASSABLE_U8, NODATA_U8]
     );
 }
@@ -311,16 +330,17 @@ fn cells_on_block_boundaries_match_an_independent_horn() {
                 if t.slope_edges_deg.iter().any(|e| (e - deg).abs() < 1e-3) {
                     continue; // f32 DEM: too close to an edge to tell
                 }
-                let want = if c >= 300 {
-                    IMPASSABLE // the lake
+                let v = band[r * g.cols + c];
+                if c >= 300 {
+                    // The lake: impassable, carrying its land cover (2).
+                    assert!(
+                        matches!(reserved(v), Some((Reserved::Impassable, (2, _)))),
+                        "cell ({c}, {r}) heading {k}: {v}"
+                    );
                 } else {
-                    t.cost(1, crate::terrain::slope_class(deg, &t.slope_edges_deg)) as f32
-                };
-                assert_eq!(
-                    band[r * g.cols + c],
-                    want,
-                    "cell ({c}, {r}) heading {k}: {deg}°"
-                );
+                    let want = t.cost(1, crate::terrain::slope_class(deg, &t.slope_edges_deg));
+                    assert_eq!(v, want as f32, "cell ({c}, {r}) heading {k}: {deg}°");
+                }
                 checked += 1;
             }
         }

@@ -11,12 +11,14 @@
 //! decreases along the search. When the cheapest cost is 0 and there is no distance weight the
 //! heuristic is 0 and the search is Dijkstra's: still optimal, only slower.
 
+pub mod blocking;
 pub mod compare;
 pub mod costdist;
 mod endpoint;
 pub mod geojson_io;
 pub mod paths;
 mod search;
+pub mod turns;
 
 pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, cell_on_grid, resolve_endpoint};
 
@@ -183,15 +185,17 @@ impl LayeredMap {
     /// the value, as is a map without any cost at all.
     ///
     /// In a locomap map (metadata `LAYOUT`), costs lie in [0, 1] (others are refused),
-    /// [`crate::costmap::IMPASSABLE`] cells become impassable (+∞ here) and
-    /// [`crate::costmap::UNKNOWN`] ones (never-driven classes) take `unknown`: impassable, or a
-    /// cost. Any other raster's values are all costs.
+    /// impassable values ([`crate::costmap::reserved`]) become +∞ here and never-driven ones
+    /// take `unknown`: impassable, or a cost. Any other raster's values are all costs.
     ///
     /// Quantised, the code step is the largest cost / 253: for a locomap map the largest of 1
     /// and the unknown cost; for another raster the largest value found by a first pass.
     pub fn read_as(path: &Path, unknown: UnknownCost, precision: Precision) -> Result<Self> {
         let names = band_descriptions(path)?;
-        let ours = metadata_item(path, "LAYOUT")?.is_some_and(|l| l == crate::costmap::LAYOUT);
+        let layout = metadata_item(path, "LAYOUT")?;
+        let ours = layout
+            .as_ref()
+            .is_some_and(|l| l == crate::costmap::LAYOUT || l == crate::costmap::LAYOUT_2);
         let unknown_cost = match unknown {
             UnknownCost::Impassable => f32::INFINITY,
             UnknownCost::Cost(c) => c as f32,
@@ -223,10 +227,13 @@ impl LayeredMap {
                     for (j, &v) in values.iter().enumerate() {
                         let i = row0 * cols + j;
                         let nodata = nd == Some(v) || v.is_nan();
-                        let special = ours
-                            && (v == crate::costmap::IMPASSABLE || v == crate::costmap::UNKNOWN);
+                        let special = if ours {
+                            crate::costmap::reserved(v)
+                        } else {
+                            None
+                        };
                         let fits = v.is_finite() && v >= 0.0 && (!ours || v <= 1.0);
-                        if !nodata && !special && !fits {
+                        if !nodata && special.is_none() && !fits {
                             return Err(Error::input(
                                 path,
                                 format!(
@@ -238,10 +245,8 @@ impl LayeredMap {
                                 if ours {
                                     format!(
                                         "cost {v} is outside the map layout {} (costs in [0, 1], \
-                                         {} impassable, {} never driven, {} nodata)",
-                                        crate::costmap::LAYOUT,
-                                        crate::costmap::IMPASSABLE,
-                                        crate::costmap::UNKNOWN,
+                                         [2, 3) impassable, [1.5, 2) never driven, {} nodata)",
+                                        layout.as_deref().unwrap_or_default(),
                                         crate::costmap::NODATA
                                     )
                                 } else {
@@ -253,14 +258,12 @@ impl LayeredMap {
                                 },
                             ));
                         }
-                        let c = if nodata {
-                            f32::NAN
-                        } else if ours && v == crate::costmap::IMPASSABLE {
-                            f32::INFINITY
-                        } else if ours && v == crate::costmap::UNKNOWN {
-                            unknown_cost
-                        } else {
-                            v
+                        use crate::costmap::Reserved;
+                        let c = match (nodata, special) {
+                            (true, _) => f32::NAN,
+                            (_, Some((Reserved::Impassable, _))) => f32::INFINITY,
+                            (_, Some((Reserved::Unknown, _))) => unknown_cost,
+                            (_, None) => v,
                         };
                         put(i * h + k, c);
                     }
@@ -427,7 +430,10 @@ impl LayeredMap {
 /// is skipped, bands named by compass point (`N`, `NE`, …) are put in bearing order whatever
 /// their order in the file; a single band, or bands without heading names, are taken in file
 /// order (one band: the same cost in every direction).
-fn heading_bands<'a>(path: &Path, names: &'a [String]) -> Result<Vec<(usize, &'a String)>> {
+pub(crate) fn heading_bands<'a>(
+    path: &Path,
+    names: &'a [String],
+) -> Result<Vec<(usize, &'a String)>> {
     let bands: Vec<(usize, &String)> = names
         .iter()
         .enumerate()

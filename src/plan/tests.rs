@@ -428,3 +428,100 @@ fn quantised_maps_plan_optimally_for_their_rounded_costs() {
     }
     assert!(solved > 30, "{solved}");
 }
+
+/// Dijkstra (the `pathfinding` crate) over the expanded state graph: states (cell, heading of
+/// the move that entered it) plus one start state; each move costs the reference `step_cost`
+/// plus `turn` per 45° between the two headings (bearings from atan2, the smaller angle).
+fn turn_oracle(map: &LayeredMap, s: usize, g: usize, opts: &PlanOptions, turn: f64) -> Option<f64> {
+    let cols = map.grid.cols as i32;
+    let moves: Vec<(i32, i32)> = MOVES16[..opts.neighbours].to_vec();
+    let bearing = |(dc, dr): (i32, i32)| (dc as f64).atan2(-(dr as f64)).to_degrees();
+    // State: (cell, heading index or usize::MAX at the start).
+    let succ = |&(a, ha): &(usize, usize)| -> Vec<((usize, usize), u64)> {
+        let (ac, ar) = (a as i32 % cols, a as i32 / cols);
+        moves
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &(dc, dr))| {
+                let c = step_cost(map, a, dc, dr, opts)?;
+                let b = ((ar + dr) * cols + ac + dc) as usize;
+                let t = if ha == usize::MAX {
+                    0.0
+                } else {
+                    let d = (bearing((dc, dr)) - bearing(moves[ha])).rem_euclid(360.0);
+                    turn * d.min(360.0 - d) / 45.0
+                };
+                Some(((b, k), ((c + t) * 1e9).round() as u64))
+            })
+            .collect()
+    };
+    pathfinding::prelude::dijkstra(&(s, usize::MAX), succ, |&(c, _)| c == g)
+        .map(|(_, c)| c as f64 / 1e9)
+}
+
+#[test]
+fn turn_costs_plan_the_optimum_of_the_state_graph() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(29);
+    let (mut solved, mut turned) = (0, 0);
+    for case in 0..200 {
+        let map = random_map(&mut rng, [1, 8, 16][case % 3]);
+        let n = map.grid.cols * map.grid.rows;
+        let (s, g) = (rng.gen_range(0..n), rng.gen_range(0..n));
+        let opts = PlanOptions {
+            neighbours: if case % 2 == 0 { 8 } else { 16 },
+            ..Default::default()
+        };
+        let turn = [0.0, 0.5, 3.0][case % 3];
+        let got = turns::astar_turns(&map, s, g, &opts, turn);
+        match (turn_oracle(&map, s, g, &opts, turn), got) {
+            (None, None) => {}
+            (Some(w), Some(r)) => {
+                assert!(
+                    (r.route.cost - w).abs() <= 1e-5 * w.max(1.0),
+                    "case {case}: {} vs oracle {w}",
+                    r.route.cost
+                );
+                let (steps, _) = cells_cost(&map, &r.route.cells, &opts).unwrap();
+                assert!((steps + r.turn_penalty - r.route.cost).abs() < 1e-9);
+                if turn == 0.0 {
+                    let plain = astar(&map, s, g, &opts).unwrap();
+                    assert!((plain.cost - r.route.cost).abs() <= 1e-5 * w.max(1.0));
+                }
+                turned += (r.turn_units > 0.0) as usize;
+                solved += 1;
+            }
+            (w, r) => panic!("case {case}: oracle {w:?} vs {:?}", r.map(|r| r.route.cost)),
+        }
+    }
+    assert!(
+        solved > 60 && turned > 20,
+        "{solved} solved, {turned} with turns"
+    );
+}
+
+#[test]
+fn a_turn_cost_straightens_a_detour() {
+    // Row 5 costs 0.5; row 6 is a cheap lane (0.1) from column 2 to 27. Without turn costs the
+    // route drops into the lane and climbs back (4 turns of 45°); with a dear turn it stays on
+    // row 5: 29 steps of 2 m at 0.5.
+    let (cols, rows) = (30, 12);
+    let costs: Vec<f32> = (0..cols * rows)
+        .map(|i| {
+            let (c, r) = (i % cols, i / cols);
+            if r == 6 && (2..=27).contains(&c) {
+                0.1
+            } else {
+                0.5
+            }
+        })
+        .collect();
+    let map = LayeredMap::from_layers(grid(cols, rows), vec![costs]);
+    let opts = PlanOptions::default();
+    let (s, g) = (cols * 5, cols * 5 + 29);
+    let free = turns::astar_turns(&map, s, g, &opts, 0.0).unwrap();
+    let dear = turns::astar_turns(&map, s, g, &opts, 100.0).unwrap();
+    assert_eq!(free.turn_units, 4.0, "{:?}", free.route.cells);
+    assert!(free.route.cost < 29.0 * 2.0 * 0.5);
+    assert_eq!(dear.turn_units, 0.0, "a straight row costs no turning");
+    assert!((dear.route.cost - 29.0 * 2.0 * 0.5).abs() < 1e-9);
+}

@@ -1,6 +1,7 @@
 //! Figures and reports. Only this module draws; the bundled DejaVu Sans font (assets/fonts,
 //! with its licence) makes figures identical on every machine, with no system fonts needed.
 
+pub mod blocking_png;
 pub mod costmap_png;
 pub mod coverage_png;
 mod doc;

@@ -20,11 +20,13 @@ pub fn cost_colour(c: f64) -> RGBColor {
     RGBColor((40.0 + 215.0 * r) as u8, (60.0 + 150.0 * g) as u8, 50)
 }
 
-/// Colour of a layered-map value: a cost on the green → red ramp, [`crate::costmap::UNKNOWN`]
-/// (never driven) violet, [`crate::costmap::IMPASSABLE`] (and +∞, the planner's impassable)
-/// near black.
+/// Colour of a layered-map value: a cost on the green → red ramp, never driven (the map layout's
+/// unknown values) violet, impassable (and +∞, the planner's impassable) near black.
 pub fn map_value_colour(v: f32) -> RGBColor {
-    if v == crate::costmap::UNKNOWN {
+    if matches!(
+        crate::costmap::reserved(v),
+        Some((crate::costmap::Reserved::Unknown, _))
+    ) {
         UNKNOWN_COLOUR
     } else if v > 1.0 {
         IMPASSABLE_COLOUR

@@ -278,8 +278,26 @@ fn plan_routes(
     let mut out = Vec::new();
     for r in &p.routes {
         let experts = read_experts(run, &r.experts, &map, progress.log)?;
-        let route = plan_one(&map, r, &opts, progress.log)
-            .and_then(|(a, b)| plan::astar(&map, a, b, &opts).ok_or_else(|| no_route.clone()));
+        let ends = plan_one(&map, r, &opts, progress.log);
+        let route = match ends {
+            Ok((a, b)) => match plan::astar(&map, a, b, &opts) {
+                Some(route) => Ok(route),
+                // Why, from the map: the classes of the blocking front, and their figure.
+                None => {
+                    let file = dir.join(format!("route_{}.geojson", r.name));
+                    Err(
+                        match super::no_route::explain(layers, &map, (a, b), &opts, &file)? {
+                            Some((why, png)) => format!(
+                                "{no_route}; {why} ({})",
+                                png.file_name().unwrap_or_default().to_string_lossy()
+                            ),
+                            None => no_route.clone(),
+                        },
+                    )
+                }
+            },
+            Err(problem) => Err(problem),
+        };
         progress.bar.inc(1);
         match route {
             Ok(route) => out.push(route_outputs(dir, p, r, &map, &route, experts, progress)?),

@@ -286,6 +286,10 @@ pub struct PlanJob<'a> {
     /// Hold the costs as UInt8 codes (a quarter of the memory; the route is optimal for the
     /// quantised costs, and says so).
     pub quantise: bool,
+    /// Plan over (cell, heading) with this cost per 45° of heading change [cost·m].
+    pub turn_cost: Option<f64>,
+    /// Draw the route on the map here (with a turn cost, beside the route without one).
+    pub png: Option<&'a Path>,
     /// Also write the route in WGS84 here.
     pub wgs84: Option<&'a Path>,
     /// Output GeoJSON.
@@ -391,27 +395,43 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         opts.impassable,
         job.snap,
     )?;
-    let route = plan::astar(&map, cells[0], cells[1], opts).ok_or_else(|| {
-        Error::NoResult(format!(
-            "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: every way is blocked by \
-             impassable{} cells or nodata{}",
-            job.from.0,
-            job.from.1,
-            job.to.0,
-            job.to.1,
-            job.map.display(),
-            if job.unknown == crate::config::UnknownCost::Impassable {
-                " or never-driven (unknown)"
-            } else {
-                ""
-            },
-            if opts.impassable.is_finite() {
-                format!(" (and cells of cost ≥ {})", opts.impassable)
-            } else {
-                String::new()
-            }
-        ))
-    })?;
+    if let Some(t) = job.turn_cost
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(Error::Flag {
+            flag: "--turn-cost".into(),
+            message: format!("{t}: expected a cost ≥ 0 per 45° of heading change"),
+        });
+    }
+    let planned = match job.turn_cost {
+        None => plan::astar(&map, cells[0], cells[1], opts).map(|r| (r, None)),
+        Some(t) => plan::turns::astar_turns(&map, cells[0], cells[1], opts, t)
+            .map(|r| (r.route, Some((t, r.turn_units, r.turn_penalty)))),
+    };
+    let Some((route, turning)) = planned else {
+        let why = super::no_route::explain(job.map, &map, (cells[0], cells[1]), opts, job.out)?;
+        return Err(Error::NoResult(match why {
+            Some((sentence, png)) => format!(
+                "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: {sentence}. The blocking \
+                 cells: {}",
+                job.from.0,
+                job.from.1,
+                job.to.0,
+                job.to.1,
+                job.map.display(),
+                png.display()
+            ),
+            // The surfaces reach the goal where A* did not: cannot happen; say what is known.
+            None => format!(
+                "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}",
+                job.from.0,
+                job.from.1,
+                job.to.0,
+                job.to.1,
+                job.map.display()
+            ),
+        }));
+    };
     let line = route.line(&g);
     let mut properties = route.properties();
     properties.extend([
@@ -426,6 +446,51 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
                 "quantised to 254 levels of {step:.6}: the route is optimal for the quantised costs"
             )),
         ));
+    }
+    if let Some((t, units, penalty)) = turning {
+        properties.extend([
+            ("turn_cost_per_45deg", serde_json::json!(t)),
+            (
+                "turns_45deg",
+                serde_json::json!((units * 1000.0).round() / 1000.0),
+            ),
+            (
+                "turn_penalty",
+                serde_json::json!((penalty * 1000.0).round() / 1000.0),
+            ),
+        ]);
+    }
+    if let Some(png) = job.png {
+        let mut lines = vec![(
+            match turning {
+                Some((t, units, _)) => {
+                    format!("turn cost {t}/45°: {units:.0} × 45°")
+                }
+                None => "planned route".to_string(),
+            },
+            line.clone(),
+        )];
+        if turning.is_some() {
+            let plain = plan::turns::astar_turns(&map, cells[0], cells[1], opts, 0.0)
+                .expect("a route with turn costs is a route without");
+            lines.push((
+                format!("no turn cost: {:.0} × 45°", plain.turn_units),
+                plain.route.line(&g),
+            ));
+        }
+        crate::report::routes_png::write_routes_png(
+            png,
+            &map,
+            &format!(
+                "{}: cost {:.1}",
+                job.map
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                route.cost
+            ),
+            &lines,
+        )?;
     }
     plan::paths::write_route(job.out, g.epsg, &line, &properties)?;
     if let Some(w) = job.wgs84 {

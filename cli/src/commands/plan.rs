@@ -46,6 +46,13 @@ pub struct Args {
     /// large for Float32); the route is then optimal for the quantised costs, and says so.
     #[arg(long)]
     quantise: bool,
+    /// Plan over (cell, heading) with this cost per 45° of heading change (cost·m; the first
+    /// move is free of turning), e.g. 2.
+    #[arg(long, allow_negative_numbers = true)]
+    turn_cost: Option<f64>,
+    /// Draw the route on the map (with --turn-cost, beside the route without turn costs).
+    #[arg(long)]
+    png: Option<PathBuf>,
     /// Also write the route in WGS84 lon/lat here.
     #[arg(long)]
     wgs84: Option<PathBuf>,
@@ -74,6 +81,8 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         max_memory: a.max_memory,
         snap: a.snap,
         quantise: a.quantise,
+        turn_cost: a.turn_cost,
+        png: a.png.as_deref(),
         wgs84: a.wgs84.as_deref(),
         out: &a.out,
     })?;

@@ -1,0 +1,166 @@
+//! Planning with turn costs (issue 18 §1, the motion-characterisation paper's straight and turn
+//! actions): A* over (cell, heading) states, the heading being the move that entered the cell.
+//! A move in heading h' from a state of heading h costs the step (as in [`super::astar`]) plus
+//! `turn_cost · |h' − h| / 45°` (cost·m per 45° of heading change, the smaller angle); the
+//! first move from the start is free of turning (the platform may start facing any way), and any
+//! heading at the goal will do.
+//!
+//! State: g as f32 (4 B) and one byte holding the predecessor's heading and the closed bit, so
+//! 5 B per state, 5 × neighbours B per cell (40 B with 8 neighbours: 40 MB on the 1 000² demo,
+//! 16 GB on a 20 000² map, beyond the 8 GB of plain planning). The heuristic is plain planning's
+//! (turn costs are ≥ 0, so it stays admissible and consistent).
+
+use super::search::{self, Move};
+use super::{LayeredMap, PlanOptions, Route};
+
+/// Closed bit of a state's byte; the low bits hold the predecessor's heading.
+const CLOSED: u8 = 0x80;
+/// The predecessor byte of a start state.
+const START: u8 = 0x7f;
+
+/// Turn units (multiples of 45°) between every pair of move headings.
+fn turn_units(moves: &[Move]) -> Vec<f64> {
+    let bearing = |m: &Move| (m.dc as f64).atan2(-(m.dr as f64)).to_degrees();
+    let mut units = Vec::with_capacity(moves.len() * moves.len());
+    for a in moves {
+        for b in moves {
+            let d = (bearing(b) - bearing(a)).rem_euclid(360.0);
+            units.push(d.min(360.0 - d) / 45.0);
+        }
+    }
+    units
+}
+
+/// A planned route with its turning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TurnRoute {
+    /// The route; its `cost` includes the turn penalties.
+    pub route: Route,
+    /// Σ |heading change| over the route [multiples of 45°].
+    pub turn_units: f64,
+    /// The part of the cost that is turning (`turn_cost · turn_units`).
+    pub turn_penalty: f64,
+}
+
+/// A* over (cell, heading) from `start` to `goal` with `turn_cost` per 45° of heading change.
+/// `None` when no route exists or the state space has 2^32 states.
+///
+/// Long: the search loop is one function so its hot state stays in locals (as in
+/// `search::search`).
+pub fn astar_turns(
+    map: &LayeredMap,
+    start: usize,
+    goal: usize,
+    opts: &PlanOptions,
+    turn_cost: f64,
+) -> Option<TurnRoute> {
+    use radix_heap::RadixHeapMap;
+    use std::cmp::Reverse;
+    let (cols, rows) = (map.grid.cols, map.grid.rows);
+    let n = cols * rows;
+    let moves = search::moves(map, opts.neighbours);
+    let hn = moves.len();
+    if start >= n || goal >= n || (n as u64) * (hn as u64) >= u32::MAX as u64 {
+        return None;
+    }
+    let units = turn_units(&moves);
+    let per_m = map.min_cost() + opts.distance_weight;
+    let (gc, gr) = ((goal % cols) as f64, (goal / cols) as f64);
+    let cell_m = map.grid.cell_m;
+    let sixteen = opts.neighbours == 16;
+    let h = |c: usize, r: usize| {
+        let (dx, dy) = ((c as f64 - gc).abs(), (r as f64 - gr).abs());
+        let len = if sixteen {
+            dx.hypot(dy)
+        } else {
+            dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
+        };
+        len * cell_m * per_m
+    };
+    let mut g = vec![f32::INFINITY; n * hn];
+    let mut pred = vec![START; n * hn];
+    let mut open: RadixHeapMap<Reverse<u32>, u32> = RadixHeapMap::new();
+    let key = |f: f64| (f as f32).to_bits();
+    for k in 0..hn {
+        g[start * hn + k] = 0.0;
+        open.push(
+            Reverse(key(h(start % cols, start / cols))),
+            (start * hn + k) as u32,
+        );
+    }
+    let mut expanded = 0;
+    let mut end = None;
+    while let Some((_, s)) = open.pop() {
+        let s = s as usize;
+        if pred[s] & CLOSED != 0 {
+            continue;
+        }
+        pred[s] |= CLOSED;
+        expanded += 1;
+        let (a, ha) = (s / hn, s % hn);
+        if a == goal {
+            end = Some(s);
+            break;
+        }
+        let (ac, ar) = (a % cols, a / cols);
+        let ga = g[s] as f64;
+        let first = pred[s] & !CLOSED == START && a == start;
+        let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
+        for (k, m) in moves.iter().enumerate() {
+            let (bc, br) = (ac as i32 + m.dc, ar as i32 + m.dr);
+            if !interior && (bc < 0 || br < 0 || bc >= cols as i32 || br >= rows as i32) {
+                continue;
+            }
+            let b = (a as isize + m.off) as usize;
+            let t = b * hn + k;
+            if pred[t] & CLOSED != 0 {
+                continue;
+            }
+            let Some(step) = map.step(a, m, opts) else {
+                continue;
+            };
+            let turn = if first {
+                0.0
+            } else {
+                turn_cost * units[ha * hn + k]
+            };
+            let ng = (ga + step + turn) as f32;
+            if ng < g[t] {
+                g[t] = ng;
+                pred[t] = ha as u8;
+                let top = open.top().map_or(0, |t| t.0);
+                let f = key(ng as f64 + h(bc as usize, br as usize)).max(top);
+                open.push(Reverse(f), t as u32);
+            }
+        }
+    }
+    let mut s = end?;
+    // Walk back: the state's heading is the move that entered its cell.
+    let mut states = vec![s];
+    while !(s / hn == start && pred[s] & !CLOSED == START) {
+        let (b, k) = (s / hn, s % hn);
+        let a = (b as isize - moves[k].off) as usize;
+        s = a * hn + (pred[s] & !CLOSED) as usize;
+        states.push(s);
+    }
+    states.reverse();
+    let cells: Vec<usize> = states.iter().map(|s| s / hn).collect();
+    let (step_cost, length_m) = super::cells_cost(map, &cells, opts)?;
+    // Headings of the moves taken (the start state's heading is not one).
+    let turn_units: f64 = states[1..]
+        .windows(2)
+        .map(|w| units[(w[0] % hn) * hn + w[1] % hn])
+        .sum();
+    let turn_penalty = turn_cost * turn_units;
+    Some(TurnRoute {
+        route: Route {
+            cells,
+            cost: step_cost + turn_penalty,
+            length_m,
+            expanded,
+            open_peak: 0,
+        },
+        turn_units,
+        turn_penalty,
+    })
+}
