@@ -47,11 +47,12 @@ pub struct BlockingFigure<'a> {
     pub legend: &'a [(String, BlockKind, f64)],
 }
 
-/// Draws the figure (≤ 1000 px on the long side of the map, the legend to its right).
+/// Draws the figure (≤ 700 px on the long side of the map, the legend below it, so it reads at
+/// the report's figure width).
 pub fn write_blocking_png(path: &Path, f: &BlockingFigure) -> Result<()> {
     super::register_fonts();
     let (cols, rows, cell_m) = f.size;
-    let stride = cols.max(rows).div_ceil(1000).max(1);
+    let stride = cols.max(rows).div_ceil(700).max(1);
     let (w, h) = (cols.div_ceil(stride), rows.div_ceil(stride));
     let err = |e: &dyn std::fmt::Display| -> Error { super::drawing_error(path, e) };
     let mut px = vec![RGBColor(255, 255, 255); w * h];
@@ -75,10 +76,10 @@ pub fn write_blocking_png(path: &Path, f: &BlockingFigure) -> Result<()> {
         let (c, r) = ((cell % cols) / stride, (cell / cols) / stride);
         front_px[r * w + c] = Some(front_px[r * w + c].map_or(kind, |k| k.min(kind)));
     }
-    let panel = 640;
+    let legend_h = 230 + 24 * f.legend.len().min(11) as u32;
     let pending = PendingFile::new(path)?;
     {
-        let root = BitMapBackend::new(pending.path(), ((w + panel) as u32, h.max(420) as u32))
+        let root = BitMapBackend::new(pending.path(), (w.max(700) as u32, h as u32 + legend_h))
             .into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         for r in 0..h {
@@ -112,19 +113,19 @@ pub fn write_blocking_png(path: &Path, f: &BlockingFigure) -> Result<()> {
             )
             .map_err(|e| err(&e))?;
         }
-        let x = w as i32 + 20;
-        let body = ("sans-serif", 14).into_font();
+        let (x, top) = (16, h as i32 + 12);
+        let body = ("sans-serif", 16).into_font();
         root.draw_text(
             "No route",
             &("sans-serif", 22).into_font().color(&BLACK),
-            (x, 14),
+            (x, top),
         )
         .map_err(|e| err(&e))?;
         for (k, line) in f.title.split('\n').enumerate() {
-            root.draw_text(line, &body.color(&BLACK), (x, 44 + 18 * k as i32))
+            root.draw_text(line, &body.color(&BLACK), (x, top + 30 + 20 * k as i32))
                 .map_err(|e| err(&e))?;
         }
-        let mut y = 92;
+        let mut y = top + 78;
         for (label, kind, share) in f.legend.iter().take(10) {
             root.draw(&Rectangle::new(
                 [(x, y), (x + 20, y + 14)],

@@ -303,7 +303,17 @@ fn summary_section(doc: &mut Doc, summary: &RunSummary) {
                 None => rows.push(vec![
                     p.name.clone(),
                     r.name.clone(),
-                    r.problem.clone().unwrap_or_default(),
+                    // The first clause; the platform's section has the classes that block it.
+                    format!(
+                        "{} (see {})",
+                        r.problem
+                            .as_deref()
+                            .unwrap_or_default()
+                            .split("; ")
+                            .next()
+                            .unwrap_or_default(),
+                        p.name
+                    ),
                     String::new(),
                     String::new(),
                     String::new(),
@@ -502,6 +512,12 @@ fn platform_section(
             );
         } else if let Some(problem) = &r.problem {
             doc.para(&format!("Route {}: {problem}.", r.name));
+            doc.figures(&[fig(
+                os,
+                &p.output_dir,
+                &format!("route_{}_blocked.png", r.name),
+                format!("{}: no route {}; what closes it off", p.name, r.name),
+            )])?;
         }
     }
     // Each figure is embedded once: this platform's map and routes are in "Side by side".

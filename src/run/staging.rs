@@ -79,13 +79,15 @@ impl Staging {
 }
 
 /// Whether `name` is one of the families of files a run writes per segment or per route:
-/// `validation_<k>.png`, `route_<name>.geojson`, `routes_<name>.csv`, `routes_<name>.png`.
+/// `validation_<k>.png`, `route_<name>.geojson`, `route_<name>_blocked.png` (no route),
+/// `routes_<name>.csv`, `routes_<name>.png`.
 pub fn is_generated(name: &str) -> bool {
     let numbered = name
         .strip_prefix("validation_")
         .and_then(|r| r.strip_suffix(".png"))
         .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()));
-    let route = (name.starts_with("route_") && name.ends_with(".geojson"))
+    let route = (name.starts_with("route_")
+        && (name.ends_with(".geojson") || name.ends_with("_blocked.png")))
         || (name.starts_with("routes_") && (name.ends_with(".csv") || name.ends_with(".png")));
     numbered || route
 }
@@ -134,5 +136,6 @@ mod tests {
             "new"
         );
         assert!(is_generated("validation_12.png") && !is_generated("validation_x.png"));
+        assert!(is_generated("route_a-to-b_blocked.png") && !is_generated("route_notes.png"));
     }
 }
