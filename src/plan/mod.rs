@@ -591,21 +591,7 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
     if goal >= cols * map.grid.rows {
         return None;
     }
-    let per_m = map.min_cost() + opts.distance_weight;
-    let (gc, gr) = ((goal % cols) as f64, (goal / cols) as f64);
-    let cell_m = map.grid.cell_m;
-    let sixteen = opts.neighbours == 16;
-    // Lower bound on the path length to the goal: octile distance for 8 neighbours (the
-    // shortest 8-connected path), the straight line with knight moves (they beat octile).
-    let h = |c: usize, r: usize| {
-        let (dx, dy) = ((c as f64 - gc).abs(), (r as f64 - gr).abs());
-        let len = if sixteen {
-            dx.hypot(dy)
-        } else {
-            dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
-        };
-        len * cell_m * per_m
-    };
+    let h = distance_bound(map, goal, opts);
     let stop = search::Stop {
         goal: Some(goal),
         max_cost: f64::INFINITY,
@@ -627,6 +613,30 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
         expanded: s.expanded,
         open_peak: s.peak_open,
     })
+}
+
+/// The heuristic of the module header for `goal`: a lower bound on the path length from cell
+/// (col, row) — octile distance for 8 neighbours (the shortest 8-connected path), the straight
+/// line with knight moves (they beat octile) — times the cheapest cost per metre.
+pub(crate) fn distance_bound(
+    map: &LayeredMap,
+    goal: usize,
+    opts: &PlanOptions,
+) -> impl Fn(usize, usize) -> f64 + use<> {
+    let cols = map.grid.cols;
+    let per_m = map.min_cost() + opts.distance_weight;
+    let (gc, gr) = ((goal % cols) as f64, (goal / cols) as f64);
+    let cell_m = map.grid.cell_m;
+    let sixteen = opts.neighbours == 16;
+    move |c: usize, r: usize| {
+        let (dx, dy) = ((c as f64 - gc).abs(), (r as f64 - gr).abs());
+        let len = if sixteen {
+            dx.hypot(dy)
+        } else {
+            dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
+        };
+        len * cell_m * per_m
+    }
 }
 
 /// The cost (Σ steps, f64, as the search charges them) and length [m] of a path of cells, each

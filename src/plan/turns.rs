@@ -64,19 +64,7 @@ pub fn astar_turns(
         return None;
     }
     let units = turn_units(&moves);
-    let per_m = map.min_cost() + opts.distance_weight;
-    let (gc, gr) = ((goal % cols) as f64, (goal / cols) as f64);
-    let cell_m = map.grid.cell_m;
-    let sixteen = opts.neighbours == 16;
-    let h = |c: usize, r: usize| {
-        let (dx, dy) = ((c as f64 - gc).abs(), (r as f64 - gr).abs());
-        let len = if sixteen {
-            dx.hypot(dy)
-        } else {
-            dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
-        };
-        len * cell_m * per_m
-    };
+    let h = super::distance_bound(map, goal, opts);
     let mut g = vec![f32::INFINITY; n * hn];
     let mut pred = vec![START; n * hn];
     let mut open: RadixHeapMap<Reverse<u32>, u32> = RadixHeapMap::new();
