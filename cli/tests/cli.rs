@@ -1153,10 +1153,13 @@ fn costdist_drain_and_corridor_agree_with_plan() {
         &sb,
         "--slack",
         "0.05",
+        "--png",
+        &p("corridor.png"),
         "--out",
         &p("corridor.tif"),
     ]));
     assert!(out.contains("within 5.0 %"), "{out}");
+    assert!(dir.path().join("corridor.png").is_file());
     let info = Command::new("gdalinfo")
         .args(["-stats", &p("corridor.tif")])
         .output()

@@ -175,6 +175,8 @@ pub struct Corridor {
     pub cells: usize,
     /// Cells closed by the two searches (and the A* that found the optimum).
     pub expanded: usize,
+    /// The optimal route's cells.
+    pub route: Vec<usize>,
 }
 
 /// The cells whose best path from `from` to `to` through them costs at most (1 + `slack`) ×
@@ -215,6 +217,7 @@ pub fn corridor(
         excess,
         optimum,
         expanded: route.expanded + forward.expanded + backward.expanded,
+        route: route.cells,
     })
 }
 

@@ -2,6 +2,7 @@
 //! with its licence) makes figures identical on every machine, with no system fonts needed.
 
 pub mod blocking_png;
+pub mod corridor_png;
 pub mod costmap_png;
 pub mod coverage_png;
 mod doc;

@@ -342,6 +342,8 @@ pub struct CorridorJob<'a> {
     pub slack: f64,
     /// The corridor raster to write.
     pub out: &'a Path,
+    /// Also draw it here.
+    pub png: Option<&'a Path>,
 }
 
 /// What `corridor` wrote.
@@ -405,6 +407,27 @@ pub fn corridor(job: CorridorJob) -> Result<CorridorReport> {
         expanded: c.expanded,
         snapped,
     };
+    if let Some(png) = job.png {
+        let passable: Vec<bool> = (0..c.excess.len())
+            .map(|i| crate::plan::passable(&map, i, st.options.impassable))
+            .collect();
+        crate::report::corridor_png::write_corridor_png(
+            png,
+            &crate::report::corridor_png::CorridorFigure {
+                size: (map.grid.cols, map.grid.rows, map.grid.cell_m),
+                excess: &c.excess,
+                passable: &passable,
+                route: &c.route,
+                slack: job.slack,
+                title: &format!(
+                    "Corridor: {} cells within {:.0} % of the optimum ({:.1})",
+                    c.cells,
+                    job.slack * 100.0,
+                    c.optimum
+                ),
+            },
+        )?;
+    }
     let mut excess = c.excess;
     for v in excess.iter_mut().filter(|v| v.is_nan()) {
         *v = NODATA;

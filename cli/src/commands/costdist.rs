@@ -196,6 +196,9 @@ pub struct CorridorArgs {
     /// [0, slack]; nodata -9999 outside.
     #[arg(long)]
     out: PathBuf,
+    /// Also draw the corridor and the optimal route here.
+    #[arg(long)]
+    png: Option<PathBuf>,
 }
 
 /// Writes the corridor and prints its size.
@@ -206,6 +209,7 @@ pub fn exec_corridor(a: CorridorArgs, g: &Global) -> Result<(), Error> {
         to: super::parse_xy("--to", &a.to)?,
         slack: a.slack,
         out: &a.out,
+        png: a.png.as_deref(),
     })?;
     if !g.quiet {
         for s in &r.snapped {
