@@ -88,10 +88,10 @@ pub fn surface(
         Towards::ToSources => map.search::<false>(sources, opts, |_, _| 0.0, stop)?,
     };
     let cols = map.grid.cols as i32;
-    let n = s.g.len();
+    let n = s.node.len();
     let mut backlink = vec![UNREACHED; n];
     for (i, link) in backlink.iter_mut().enumerate() {
-        if s.parent[i] & CLOSED == 0 {
+        if !s.closed(i) {
             continue;
         }
         *link = match s.parent_of(i) {
@@ -106,12 +106,17 @@ pub fn surface(
         };
     }
     let expanded = s.expanded;
-    let (mut cost, parent) = (s.g, s.parent);
-    for (c, p) in cost.iter_mut().zip(&parent) {
-        if p & CLOSED == 0 {
-            *c = f32::NAN;
-        }
-    }
+    let cost: Vec<f32> = s
+        .node
+        .iter()
+        .map(|nd| {
+            if nd.parent & CLOSED != 0 {
+                nd.g
+            } else {
+                f32::NAN
+            }
+        })
+        .collect();
     Some(Surface {
         cost,
         backlink,

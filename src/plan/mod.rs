@@ -235,7 +235,8 @@ impl LayeredMap {
     }
 
     /// Refuses planning on a map that would not fit in memory (`crate::memory::plan_bytes`
-    /// for `searches` searches held at once, costs at `precision`) against `max` bytes or,
+    /// for `searches` searches held at once and `written` bytes per cell of results, costs at
+    /// `precision`) against `max` bytes or,
     /// without it, the memory available: exit 3 with the estimate and the way out, instead of an
     /// allocation failure halfway.
     pub fn check_memory(
@@ -243,6 +244,7 @@ impl LayeredMap {
         max: Option<u64>,
         precision: Precision,
         searches: u64,
+        written: u64,
     ) -> Result<()> {
         let ds = crate::io::geotiff::open_raster(path)?;
         let (cols, rows) = ds.raster_size();
@@ -263,7 +265,7 @@ impl LayeredMap {
                     ""
                 }
             ),
-            crate::memory::plan_bytes(cells, headings as u64, bytes_per_cost, searches),
+            crate::memory::plan_bytes(cells, headings as u64, bytes_per_cost, searches, written),
             max,
             if precision == Precision::Float32 {
                 "hold the costs as UInt8 (--quantise: a quarter of the memory, the route optimal \

@@ -5,8 +5,9 @@
 //! `dist · (C_k(a) + C_k(b)) / 2 + dist · distance_weight`; a knight move is charged, and must be
 //! passable, over the two cells it crosses as well (see [`super::step_cost`], the reference).
 //!
-//! Search state is 8 bytes per cell: g as f32 and the parent as u32 whose top bit marks the
-//! cell closed, so a 20 000² map's state is 3.2 GB. g accumulates in f32 (each step's cost is
+//! Search state is 8 bytes per cell, [`Node`]: g as f32 and the parent as u32 whose top bit
+//! marks the cell closed, side by side so a neighbour's check and relaxation touch one cache
+//! line; a 20 000² map's state is 3.2 GB. g accumulates in f32 (each step's cost is
 //! computed in f64 and added, the sum rounded to f32): a route is optimal up to that rounding
 //! (≈ 6e-8 relative per step). Route costs are recomputed in f64 along the path found.
 
@@ -119,11 +120,18 @@ pub(crate) struct Stop {
     pub max_cost: f64,
 }
 
-/// The search's result: per cell g (f32) and parent (top bit: closed), nodes expanded, and
-/// the largest number of open-list entries held at once.
+/// One cell's search state: best cost so far and the parent, whose top bit marks the cell
+/// closed (cell indices stay below 2^31).
+#[derive(Clone, Copy)]
+pub(crate) struct Node {
+    pub g: f32,
+    pub parent: u32,
+}
+
+/// The search's result: per cell its [`Node`], nodes expanded, and the largest number of
+/// open-list entries held at once.
 pub(crate) struct Searched {
-    pub g: Vec<f32>,
-    pub parent: Vec<u32>,
+    pub node: Vec<Node>,
     pub expanded: usize,
     pub peak_open: usize,
 }
@@ -132,13 +140,13 @@ impl Searched {
     /// Whether cell `i` was closed (its g is the optimum).
     #[inline]
     pub fn closed(&self, i: usize) -> bool {
-        self.parent[i] & CLOSED != 0
+        self.node[i].parent & CLOSED != 0
     }
 
     /// The parent of cell `i`, `None` for a source or a cell not reached.
     #[inline]
     pub fn parent_of(&self, i: usize) -> Option<usize> {
-        let p = self.parent[i] & !CLOSED;
+        let p = self.node[i].parent & !CLOSED;
         (p != NO_PARENT).then_some(p as usize)
     }
 }
@@ -173,30 +181,35 @@ pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
     }
     let moves = moves(map, opts.neighbours);
     let hl = map.headings;
-    let mut g = vec![f32::INFINITY; n];
-    let mut parent = vec![NO_PARENT; n];
+    let mut node = vec![
+        Node {
+            g: f32::INFINITY,
+            parent: NO_PARENT,
+        };
+        n
+    ];
     let mut open: RadixHeapMap<Reverse<u32>, u32> = RadixHeapMap::new();
     let key = |f: f64| (f as f32).to_bits();
     for &s in sources {
-        g[s] = 0.0;
+        node[s].g = 0.0;
         open.push(Reverse(key(h(s % cols, s / cols))), s as u32);
     }
     let (mut expanded, mut peak_open) = (0, open.len());
     while let Some((Reverse(f), a)) = open.pop() {
         let a = a as usize;
-        if parent[a] & CLOSED != 0 {
+        if node[a].parent & CLOSED != 0 {
             continue;
         }
         if f32::from_bits(f) as f64 > stop.max_cost {
             break;
         }
-        parent[a] |= CLOSED;
+        node[a].parent |= CLOSED;
         expanded += 1;
         if stop.goal == Some(a) {
             break;
         }
         let (ac, ar) = (a % cols, a / cols);
-        let ga = g[a] as f64;
+        let ga = node[a].g as f64;
         // Two cells from every edge, no move can leave the grid.
         let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
         for m in &moves {
@@ -213,7 +226,7 @@ pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
             } else {
                 (a as isize - m.off) as usize
             };
-            if parent[b] & CLOSED != 0 {
+            if node[b].parent & CLOSED != 0 {
                 continue;
             }
             // The step runs a → b forwards, b → a backwards.
@@ -222,9 +235,11 @@ pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
                 continue;
             };
             let ng = (ga + step) as f32;
-            if ng < g[b] {
-                g[b] = ng;
-                parent[b] = a as u32;
+            if ng < node[b].g {
+                node[b] = Node {
+                    g: ng,
+                    parent: a as u32,
+                };
                 let top = open.top().map_or(0, |t| t.0);
                 let f = key(ng as f64 + h(bc as usize, br as usize)).max(top);
                 open.push(Reverse(f), b as u32);
@@ -233,8 +248,7 @@ pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
         }
     }
     Some(Searched {
-        g,
-        parent,
+        node,
         expanded,
         peak_open,
     })

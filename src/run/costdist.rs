@@ -107,7 +107,7 @@ pub fn costdist(job: CostDistJob) -> Result<CostDistReport> {
         st.unknown,
         st.quantise,
         st.max_memory,
-        1,
+        (1, 5),
         &named,
         st.crs,
     )?;
@@ -373,7 +373,7 @@ pub fn corridor(job: CorridorJob) -> Result<CorridorReport> {
         st.unknown,
         st.quantise,
         st.max_memory,
-        2,
+        (2, 5),
         &[("--from", job.from), ("--to", job.to)],
         st.crs,
     )?;

@@ -273,7 +273,7 @@ fn plan_routes(
     } else {
         "no route: every way crosses impassable cells for this platform".to_string()
     };
-    LayeredMap::check_memory(layers, None, plan::Precision::Float32, 1)?;
+    LayeredMap::check_memory(layers, None, plan::Precision::Float32, 1, 0)?;
     let map = LayeredMap::read(layers, unknown)?;
     let mut out = Vec::new();
     for r in &p.routes {

@@ -307,7 +307,8 @@ pub struct PlanReport {
 }
 
 /// Reads a map for planning (Float32, or quantised to UInt8) after checking that `searches`
-/// searches on it fit in memory and that every point (`(flag, (x, y))`, in the map's CRS or in
+/// searches and `written` bytes per cell of results (`crate::memory::plan_bytes`) fit in memory
+/// and that every point (`(flag, (x, y))`, in the map's CRS or in
 /// `crs`) lies on it, so a mistyped point fails before a large map is read. Returns the map and
 /// the points in its CRS.
 pub(crate) fn load_map(
@@ -315,7 +316,7 @@ pub(crate) fn load_map(
     unknown: crate::config::UnknownCost,
     quantise: bool,
     max_memory: Option<u64>,
-    searches: u64,
+    (searches, written): (u64, u64),
     points: &[(&str, (f64, f64))],
     crs: Option<&str>,
 ) -> Result<(LayeredMap, Vec<(f64, f64)>)> {
@@ -342,7 +343,7 @@ pub(crate) fn load_map(
             message,
         })?;
     }
-    LayeredMap::check_memory(path, max_memory, precision, searches)?;
+    LayeredMap::check_memory(path, max_memory, precision, searches, written)?;
     Ok((LayeredMap::read_as(path, unknown, precision)?, pts))
 }
 
@@ -384,7 +385,7 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         job.unknown,
         job.quantise,
         job.max_memory,
-        1,
+        (1, 0),
         &[("--from", job.from), ("--to", job.to)],
         job.crs,
     )?;

@@ -107,7 +107,7 @@ pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
     let f = &files;
     let min_samples = job.min_samples.unwrap_or(f.table.min_samples);
     let prior = UnknownCost::Cost(f.table.fallback_cost.clamp(0.0, 1.0));
-    LayeredMap::check_memory(&f.map, None, crate::plan::Precision::Float32, 1)?;
+    LayeredMap::check_memory(&f.map, None, crate::plan::Precision::Float32, 1, 0)?;
     let map = LayeredMap::read(&f.map, prior)?;
     let (from, to) = match job.crs {
         None => (job.from, job.to),
