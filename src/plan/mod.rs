@@ -414,8 +414,6 @@ pub struct Route {
     pub length_m: f64,
     /// Nodes the search expanded.
     pub expanded: usize,
-    /// The most open-list entries held at once (8 bytes each).
-    pub open_peak: usize,
 }
 
 impl Route {
@@ -522,7 +520,6 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
         cost,
         length_m,
         expanded: s.expanded,
-        open_peak: s.peak_open,
     })
 }
 

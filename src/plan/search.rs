@@ -128,12 +128,10 @@ pub(crate) struct Node {
     pub parent: u32,
 }
 
-/// The search's result: per cell its [`Node`], nodes expanded, and the largest number of
-/// open-list entries held at once.
+/// The search's result: per cell its [`Node`], and the nodes expanded.
 pub(crate) struct Searched {
     pub node: Vec<Node>,
     pub expanded: usize,
-    pub peak_open: usize,
 }
 
 impl Searched {
@@ -194,7 +192,7 @@ pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
         node[s].g = 0.0;
         open.push(Reverse(key(h(s % cols, s / cols))), s as u32);
     }
-    let (mut expanded, mut peak_open) = (0, open.len());
+    let mut expanded = 0;
     while let Some((Reverse(f), a)) = open.pop() {
         let a = a as usize;
         if node[a].parent & CLOSED != 0 {
@@ -243,13 +241,8 @@ pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
                 let top = open.top().map_or(0, |t| t.0);
                 let f = key(ng as f64 + h(bc as usize, br as usize)).max(top);
                 open.push(Reverse(f), b as u32);
-                peak_open = peak_open.max(open.len());
             }
         }
     }
-    Some(Searched {
-        node,
-        expanded,
-        peak_open,
-    })
+    Some(Searched { node, expanded })
 }

@@ -146,7 +146,6 @@ pub fn astar_turns(
             cost: step_cost + turn_penalty,
             length_m,
             expanded,
-            open_peak: 0,
         },
         turn_units,
         turn_penalty,

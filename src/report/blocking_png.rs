@@ -99,20 +99,8 @@ pub fn write_blocking_png(path: &Path, f: &BlockingFigure) -> Result<()> {
                 }
             }
         }
-        for (cell, label) in [(f.ends.0, "start"), (f.ends.1, "goal")] {
-            let (x, y) = (
-                ((cell % cols) / stride) as i32,
-                ((cell / cols) / stride) as i32,
-            );
-            root.draw(&Circle::new((x, y), 6, BLACK.stroke_width(2)))
-                .map_err(|e| err(&e))?;
-            root.draw_text(
-                label,
-                &("sans-serif", 16).into_font().color(&BLACK),
-                (x + 9, y - 8),
-            )
-            .map_err(|e| err(&e))?;
-        }
+        let pt = |i: usize| (((i % cols) / stride) as i32, ((i / cols) / stride) as i32);
+        super::draw_ends(&root, pt(f.ends.0), pt(f.ends.1), path)?;
         let (x, top) = (16, h as i32 + 12);
         let body = ("sans-serif", 16).into_font();
         root.draw_text(

@@ -64,20 +64,8 @@ pub fn write_corridor_png(path: &Path, f: &CorridorFigure) -> Result<()> {
             BLACK.stroke_width(2),
         ))
         .map_err(|e| err(&e))?;
-        for (i, label) in [
-            (f.route[0], "start"),
-            (*f.route.last().unwrap_or(&0), "goal"),
-        ] {
-            let (x, y) = pt(i);
-            root.draw(&Circle::new((x, y), 6, BLACK.stroke_width(2)))
-                .map_err(|e| err(&e))?;
-            root.draw_text(
-                label,
-                &("sans-serif", 16).into_font().color(&BLACK),
-                (x + 9, y - 8),
-            )
-            .map_err(|e| err(&e))?;
-        }
+        let (start, goal) = (f.route[0], *f.route.last().unwrap_or(&0));
+        super::draw_ends(&root, pt(start), pt(goal), path)?;
         let (x, top) = (16, h as i32 + 10);
         let body = ("sans-serif", 16).into_font();
         root.draw_text(f.title, &body.color(&BLACK), (x, top))

@@ -103,6 +103,30 @@ pub(crate) fn draw_scale_bar(
     .map_err(|e| err(&e))
 }
 
+/// Start and goal marked at pixel positions: a black ring each, labelled.
+pub(crate) fn draw_ends(
+    root: &plotters::drawing::DrawingArea<
+        plotters::backend::BitMapBackend<'_>,
+        plotters::coord::Shift,
+    >,
+    start: (i32, i32),
+    goal: (i32, i32),
+    path: &std::path::Path,
+) -> crate::Result<()> {
+    use plotters::prelude::*;
+    for ((x, y), label) in [(start, "start"), (goal, "goal")] {
+        root.draw(&Circle::new((x, y), 6, BLACK.stroke_width(2)))
+            .map_err(|e| drawing_error(path, e))?;
+        root.draw_text(
+            label,
+            &("sans-serif", 16).into_font().color(&BLACK),
+            (x + 9, y - 8),
+        )
+        .map_err(|e| drawing_error(path, e))?;
+    }
+    Ok(())
+}
+
 /// A vertical colour bar of costs 1 (top) to 0 (bottom) at (x, y), `len` pixels tall, labelled
 /// every quarter; `pale` mixes the colours with white as the route figures do.
 pub(crate) fn draw_cost_bar(

@@ -259,18 +259,7 @@ pub fn drain(job: DrainJob) -> Result<DrainReport> {
             ),
         });
     }
-    let mut p = [xy];
-    if let Some(c) = job.crs {
-        let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
-            flag: "--crs".into(),
-            message: format!("`{c}`: expected EPSG:<code>"),
-        })?;
-        let t = crate::geo_crs::transform(epsg, g.epsg, &p).map_err(|e| Error::Flag {
-            flag: "--crs".into(),
-            message: e.to_string(),
-        })?;
-        p = [t[0]];
-    }
+    let p = super::single::points_in(g.epsg, &[xy], job.crs)?;
     let (col, row) = g.cell_of(p[0].0, p[0].1).ok_or_else(|| Error::Flag {
         flag: flag.into(),
         message: format!("({}, {}) is off the surface's grid", xy.0, xy.1),

@@ -326,17 +326,8 @@ pub(crate) fn load_map(
         plan::Precision::Float32
     };
     let (_, grid) = crate::io::geotiff::open_projected(path)?;
-    let mut pts: Vec<(f64, f64)> = points.iter().map(|p| p.1).collect();
-    if let Some(c) = crs {
-        let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
-            flag: "--crs".into(),
-            message: format!("`{c}`: expected EPSG:<code>"),
-        })?;
-        pts = crate::geo_crs::transform(epsg, grid.epsg, &pts).map_err(|e| Error::Flag {
-            flag: "--crs".into(),
-            message: e.to_string(),
-        })?;
-    }
+    let raw: Vec<(f64, f64)> = points.iter().map(|p| p.1).collect();
+    let pts = points_in(grid.epsg, &raw, crs)?;
     for (&(flag, _), &p) in points.iter().zip(&pts) {
         plan::cell_on_grid(&grid, p).map_err(|message| Error::Flag {
             flag: flag.into(),
@@ -345,6 +336,26 @@ pub(crate) fn load_map(
     }
     LayeredMap::check_memory(path, max_memory, precision, searches, written)?;
     Ok((LayeredMap::read_as(path, unknown, precision)?, pts))
+}
+
+/// `points` given in `crs` (`--crs`, e.g. "EPSG:4326"; `None`: already in `epsg`) in EPSG
+/// `epsg`.
+pub(crate) fn points_in(
+    epsg: u32,
+    points: &[(f64, f64)],
+    crs: Option<&str>,
+) -> Result<Vec<(f64, f64)>> {
+    let Some(c) = crs else {
+        return Ok(points.to_vec());
+    };
+    let from = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
+        flag: "--crs".into(),
+        message: format!("`{c}`: expected EPSG:<code>"),
+    })?;
+    crate::geo_crs::transform(from, epsg, points).map_err(|e| Error::Flag {
+        flag: "--crs".into(),
+        message: e.to_string(),
+    })
 }
 
 /// The cells of points (`(flag, (x, y))` in the map's CRS), each on a passable cell or, with

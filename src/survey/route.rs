@@ -235,7 +235,6 @@ fn connect(
                         cost: 0.0,
                         length_m: 0.0,
                         expanded: 0,
-                        open_peak: 0,
                     })
                 } else {
                     plan::astar(map, a, b, &popts)
