@@ -208,7 +208,7 @@ pub fn filter_outliers(
     clean::gmm_filter(samples, &platform.features.enabled, &platform.gmm)
 }
 
-/// Writes samples (`t, x, y, heading_deg, speed_mps, sal|sparc, stability, dropped`, plus
+/// Writes samples (`t, x, y, heading_deg, turn_deg, speed_mps, sal|sparc, stability, dropped`, plus
 /// `recording` when there are several) as CSV or Parquet.
 pub fn write_samples(path: &Path, samples: &[Sample], platform: &PlatformConfig) -> Result<()> {
     let col = |f: fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
@@ -228,6 +228,7 @@ pub fn write_samples(path: &Path, samples: &[Sample], platform: &PlatformConfig)
         TableColumn::f64("x", col(|s| s.x), 3),
         TableColumn::f64("y", col(|s| s.y), 3),
         TableColumn::f64("heading_deg", col(|s| s.heading_deg), 2),
+        TableColumn::f64("turn_deg", col(|s| s.turn_deg), 2),
         TableColumn::f64("speed_mps", col(|s| s.value(FeatureName::Velocity)), 4),
         TableColumn::f64(smooth_name, col(|s| s.value(FeatureName::Smoothness)), 5),
         TableColumn::f64("stability", col(|s| s.value(FeatureName::Stability)), 6),
@@ -278,6 +279,9 @@ pub struct PlatformSamples {
     pub config_hash: String,
     /// CRS of the sample positions (the site's).
     pub epsg: u32,
+    /// Land cover under each `stationary` sample that turned (sample index → code): the
+    /// turn-in-place windows the turn-cost estimator uses (they have no heading, so no class).
+    pub in_place_land_covers: std::collections::BTreeMap<usize, u8>,
 }
 
 /// The platform `name` of a run config, or an error listing the ones it has.
@@ -375,8 +379,10 @@ pub fn platform_samples(
         &classes,
         platform.extra_cleaning() && platform.table.drop_mixed_land_cover,
     )?;
+    let in_place_land_covers = in_place_land_covers(&samples, rasters, site)?;
     Ok(PlatformSamples {
         platform,
+        in_place_land_covers,
         samples,
         recordings,
         filters,
@@ -389,6 +395,82 @@ pub fn platform_samples(
             .map(|b| format!("{b:02x}"))
             .collect(),
     })
+}
+
+/// The land cover under every `stationary` sample that turned at least
+/// [`crate::table::turns::TURNING_DEG`] (a turn in place), by sample index; off the rasters, on
+/// nodata or outside the legend it has none.
+fn in_place_land_covers(
+    samples: &[Sample],
+    rasters: &mut crate::terrain::raster::SiteRasters,
+    site: &crate::config::SiteConfig,
+) -> Result<std::collections::BTreeMap<usize, u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    for (i, s) in samples.iter().enumerate() {
+        if s.dropped != Some(DropReason::Stationary)
+            || s.turn_deg.is_nan()
+            || s.turn_deg.abs() < crate::table::turns::TURNING_DEG
+        {
+            continue;
+        }
+        let Some((c, r)) = rasters.land_cover.grid.cell_of(s.x, s.y) else {
+            continue;
+        };
+        if let Some(code) = rasters
+            .land_cover
+            .get(c, r)?
+            .filter(|&c| site.by_code(c).is_some())
+        {
+            out.insert(i, code);
+        }
+    }
+    Ok(out)
+}
+
+/// The windows the turn-cost estimator sees: the table's samples (kept or held out, classified)
+/// and the turn-in-place ones, each with its own cost (Eq. 6 on its normalised features).
+pub fn turn_windows(
+    samples: &[Sample],
+    data: &PlatformSamples,
+    table: &crate::table::CostTable,
+) -> Vec<crate::table::turns::TurnWindow> {
+    use crate::table::{Passability, turns::TurnWindow};
+    let (Some(scaling), Some(model)) = (&table.scaling, &table.model) else {
+        return Vec::new();
+    };
+    let window = &data.platform.window;
+    let duration_s = window.before_s() + window.after_s();
+    samples
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| {
+            let (land_cover, class_cost, in_place) = match (s.dropped, s.terrain) {
+                (None | Some(DropReason::HeldOut), Some(t)) => (
+                    t.land_cover,
+                    (table.passability(t.land_cover, t.slope_class) == Passability::Passable)
+                        .then(|| table.cost(t.land_cover, t.slope_class)),
+                    false,
+                ),
+                (Some(DropReason::Stationary), _) => {
+                    (*data.in_place_land_covers.get(&i)?, None, true)
+                }
+                _ => return None,
+            };
+            let l = scaling.normalise_sample(s);
+            let cost = model.cost(&l);
+            (cost.is_finite() && s.turn_deg.is_finite() && s.speed_mps().is_finite()).then_some(
+                TurnWindow {
+                    land_cover,
+                    class_cost,
+                    cost,
+                    speed_mps: s.speed_mps(),
+                    duration_s,
+                    turn_deg: s.turn_deg,
+                    in_place,
+                },
+            )
+        })
+        .collect()
 }
 
 /// Terrain classes of "attempted but not traversable" marks (CSV: t, lat, lon, heading_deg
@@ -444,7 +526,7 @@ pub fn table_from_samples(
     let model = CostModel::from_config(&p.cost, &features)?;
     let bins = bin_samples(samples, &scaling, p.table.aggregate);
     let land_covers: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
-    let table = build_table(
+    let mut table = build_table(
         &bins,
         &scaling,
         &model,
@@ -463,6 +545,12 @@ pub fn table_from_samples(
             slope_mode: p.table.slope_mode,
             method: p.method,
         },
+    );
+    let codes: Vec<u8> = land_covers.iter().map(|l| l.code).collect();
+    table.turn_costs = crate::table::turns::estimate(
+        &turn_windows(samples, data, &table),
+        &codes,
+        p.table.min_samples,
     );
     Ok((bins, table))
 }
@@ -697,6 +785,7 @@ pub fn write_table_files(dir: &Path, t: &PlatformTable) -> Result<()> {
     write_features_csv(&dir.join("features.csv"), &t.table, &t.bins)?;
     write_cost_table_csv(&dir.join("cost_table.csv"), &t.table)?;
     write_cost_table_json(&dir.join("cost_table.json"), &t.table)?;
+    write_turn_costs_csv(&dir.join("turn_costs.csv"), &t.table)?;
     crate::io::write_atomic(
         &dir.join("cost_table.md"),
         cost_table_markdown(&t.table).as_bytes(),

@@ -74,6 +74,10 @@ pub struct Sample {
     pub y: f64,
     /// Direction of the net displacement over the window [deg clockwise from grid north].
     pub heading_deg: f64,
+    /// Net heading change over the window [deg, counter-clockwise positive]: the IMU's yaw rate
+    /// integrated (trapezoid rule), so it is known also when the platform turns in place; NaN
+    /// where the window has no IMU samples.
+    pub turn_deg: f64,
     /// Raw feature values, indexed like [`FeatureName::ALL`]; NaN where not computed.
     pub values: [f64; 3],
     /// Why the sample was dropped, if it was.

@@ -1267,3 +1267,99 @@ fn no_route_names_the_classes_that_close_it_off_and_draws_them() {
     }
     assert!(named >= 3, "{err}");
 }
+
+/// `plan --turn-cost table` reads the map's `turn_cost` band, which holds the turn cost of each
+/// cell's land cover from `turn_costs.csv` (checked at points with gdallocationinfo on the map
+/// and on the land-cover raster), and pays for its turning.
+#[test]
+fn plan_with_the_turn_costs_of_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
+    let ok = |out: std::process::Output| {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    let layers = p("layers.tif");
+    ok(run(&[
+        "map",
+        "--site",
+        "rasters/seetal/site.toml",
+        "--table",
+        "cost_tables/tracked/cost_table.json",
+        "--out",
+        &layers,
+    ]));
+    // turn_costs.csv: code → turn cost per 45°.
+    let csv = std::fs::read_to_string(
+        std::path::Path::new(ROOT).join("cost_tables/tracked/turn_costs.csv"),
+    )
+    .unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let by_code: std::collections::BTreeMap<i64, f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[col("code")].parse().unwrap(),
+                f[col("turn_cost_per_45deg")].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert!(by_code.values().any(|&v| v > 0.0), "{csv}");
+    let band_value = |raster: &str, band: &str, x: f64, y: f64| -> f64 {
+        let out = Command::new("gdallocationinfo")
+            .args(["-valonly", "-b", band, "-geoloc", raster])
+            .args([x.to_string(), y.to_string()])
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&out.stdout).trim().parse().unwrap()
+    };
+    let land_cover = std::path::Path::new(ROOT).join("rasters/seetal/land_cover.tif");
+    let mut seen = std::collections::BTreeSet::new();
+    for k in 0..40 {
+        let (x, y) = (
+            468_700.0 + 37.0 * k as f64,
+            5_215_800.0 + 23.0 * (k % 17) as f64,
+        );
+        let code = band_value(land_cover.to_str().unwrap(), "1", x, y) as i64;
+        let turn = band_value(&layers, "10", x, y);
+        assert!(
+            (turn - by_code[&code]).abs() < 1e-4,
+            "({x}, {y}): land cover {code}, band {turn}, table {}",
+            by_code[&code]
+        );
+        seen.insert(code);
+    }
+    assert!(seen.len() >= 3, "{seen:?}");
+    let plan = |turn: &str| -> serde_json::Value {
+        let out = ok(run(&[
+            "plan",
+            "--map",
+            &layers,
+            "--from",
+            "469163,5215971",
+            "--to",
+            "470105,5216601",
+            "--snap",
+            "--turn-cost",
+            turn,
+            "--json",
+            "--out",
+            &p("r.geojson"),
+        ]));
+        serde_json::from_str(out.trim()).unwrap()
+    };
+    let (none, table) = (plan("none"), plan("table"));
+    assert_eq!(table["turn_cost_per_45deg"], "table");
+    let penalty = table["turn_penalty"].as_f64().unwrap();
+    assert!(penalty > 0.0, "{table}");
+    assert!(table["cost"].as_f64().unwrap() > none["cost"].as_f64().unwrap());
+    assert!(none.get("turn_penalty").is_none());
+}

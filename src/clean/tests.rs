@@ -11,6 +11,7 @@ fn sample(t: f64, v: f64, sal: f64, stab: f64) -> Sample {
         x: 0.0,
         y: 0.0,
         heading_deg: 0.0,
+        turn_deg: 0.0,
         values: [v, sal, stab],
         dropped: None,
         terrain: None,

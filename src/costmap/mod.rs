@@ -20,8 +20,12 @@ use crate::table::{CostTable, Passability};
 use crate::terrain::raster::{HaloBlock, block_gradient, halo_blocks};
 use std::path::Path;
 
-/// Name of the display band (the paper's Fig. 6 layer); every other band is a heading.
+/// Name of the display band (the paper's Fig. 6 layer); every band but it and [`TURN_BAND`]
+/// is a heading.
 pub const DISPLAY_BAND: &str = "max_uphill";
+/// Name of the optional last band: the turn cost of the cell's land cover [cost·m per 45° of
+/// heading change] (`plan --turn-cost table`), when the table has turn costs.
+pub const TURN_BAND: &str = "turn_cost";
 /// Nodata of the Float32 layers.
 pub const NODATA: f32 = -9999.0;
 /// A cell-heading that is never entered (blocked land cover, attempted but not traversable, a
@@ -235,6 +239,11 @@ pub fn write_layers(
     let dem_nd = nodata_of(&dem, dem_path, 1)?;
     let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table, opts.unknown);
+    let mut turn_of = [NODATA; 256];
+    for t in &table.turn_costs {
+        turn_of[t.land_cover as usize] = t.turn_cost as f32;
+    }
+    let turn_band = !table.turn_costs.is_empty();
     let headings = crate::heading::Headings::new(n);
     let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
     let (mut w, mut w8) = create_writers(out, opts.uint8, &grid, headings, table, opts.unknown)?;
@@ -254,7 +263,8 @@ pub fn write_layers(
         } = block;
         let g = block_gradient(&dem, dem_path, dem_nd, &block, grid.cell_m)?;
         let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
-        let mut bands: Vec<Vec<f32>> = (0..=n).map(|_| vec![NODATA; bw * bh]).collect();
+        let band_count = n + 1 + turn_band as usize;
+        let mut bands: Vec<Vec<f32>> = (0..band_count).map(|_| vec![NODATA; bw * bh]).collect();
         for r in 0..bh {
             for c in 0..bw {
                 let o = r * bw + c;
@@ -293,6 +303,9 @@ pub fn write_layers(
                     },
                 );
                 bands[n][o] = display;
+                if turn_band {
+                    bands[n + 1][o] = turn_of[code as usize];
+                }
                 if display <= 1.0 {
                     sum += display as f64;
                     costed_cells += 1;
@@ -305,7 +318,7 @@ pub fn write_layers(
             }
         }
         if let Some(w8) = w8.as_mut() {
-            for (k, b) in bands.iter().enumerate() {
+            for (k, b) in bands.iter().take(n + 1).enumerate() {
                 w8.write_window(k, c0, r0, bw, bh, to_uint8(b))?;
             }
         }
@@ -352,7 +365,12 @@ fn create_writers(
     let n = headings.count();
     let mut names: Vec<String> = (0..n).map(|k| headings.name(k)).collect();
     names.push(DISPLAY_BAND.into());
-    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    // The UInt8 copy holds costs only; the Float32 map also the turn costs, when there are.
+    let name_refs8: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut name_refs = name_refs8.clone();
+    if !table.turn_costs.is_empty() {
+        name_refs.push(TURN_BAND);
+    }
     let common = [
         ("LAYOUT", LAYOUT.to_string()),
         ("PLATFORM", table.platform.clone()),
@@ -379,6 +397,28 @@ fn create_writers(
         "1.5 + (land-cover code * 100 + slope class index) / 65536, in [1.5, 2)".into(),
     ));
     meta.extend(class_metadata(table));
+    if !table.turn_costs.is_empty() {
+        meta.push((
+            "TURN_COSTS",
+            table
+                .turn_costs
+                .iter()
+                .map(|t| {
+                    format!(
+                        "{}={:.4}/{}",
+                        t.land_cover,
+                        t.turn_cost,
+                        t.provenance.as_str()
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join(";"),
+        ));
+        meta.push((
+            "TURN_COST_UNITS",
+            "cost * m per 45 degrees of heading change (band turn_cost)".into(),
+        ));
+    }
     let w = TiledWriter::<f32>::create(
         out,
         grid,
@@ -405,7 +445,7 @@ fn create_writers(
             Some(TiledWriter::<u8>::create(
                 p,
                 grid,
-                &name_refs,
+                &name_refs8,
                 &WriteOptions {
                     nodata: Some(NODATA_U8 as f64),
                     metadata: &meta8,

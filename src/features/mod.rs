@@ -169,6 +169,7 @@ pub fn extract(
                     x,
                     y,
                     heading_deg: f64::NAN,
+                    turn_deg: f64::NAN,
                     values: [f64::NAN; 3],
                     dropped: None,
                     terrain: None,
@@ -191,6 +192,7 @@ pub fn extract(
                     roll: imu.roll.as_ref().map(|r| &r[i0..i1]),
                     imu_rate_hz,
                 };
+                s.turn_deg = net_turn_deg(w.imu_t, w.gyro[2]);
                 let (dx, dy) = (track.x[g1 - 1] - track.x[g0], track.y[g1 - 1] - track.y[g0]);
                 let duration = track.t[g1 - 1] - track.t[g0];
                 if dx.hypot(dy) >= window.min_speed_mps * duration && dx.hypot(dy) > 0.0 {
@@ -206,6 +208,17 @@ pub fn extract(
         )
         .collect();
     samples
+}
+
+/// The net heading change [deg] over a window: the yaw rate [rad/s] integrated by the
+/// trapezoid rule (counter-clockwise positive, as the IMU's z axis points up).
+pub fn net_turn_deg(t: &[f64], yaw_rate: &[f64]) -> f64 {
+    let radians: f64 = t
+        .windows(2)
+        .zip(yaw_rate.windows(2))
+        .map(|(t, w)| 0.5 * (w[0] + w[1]) * (t[1] - t[0]))
+        .sum();
+    radians.to_degrees()
 }
 
 /// Linear interpolation of the track at `t` (clamped to its ends).

@@ -348,7 +348,9 @@ pub(crate) fn heading_bands<'a>(
     let bands: Vec<(usize, &String)> = names
         .iter()
         .enumerate()
-        .filter(|(_, n)| n.as_str() != crate::costmap::DISPLAY_BAND)
+        .filter(|(_, n)| {
+            n.as_str() != crate::costmap::DISPLAY_BAND && n.as_str() != crate::costmap::TURN_BAND
+        })
         .collect();
     let headings = crate::heading::Headings::new(bands.len());
     let order: Vec<Option<usize>> = bands

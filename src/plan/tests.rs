@@ -432,7 +432,13 @@ fn quantised_maps_plan_optimally_for_their_rounded_costs() {
 /// Dijkstra (the `pathfinding` crate) over the expanded state graph: states (cell, heading of
 /// the move that entered it) plus one start state; each move costs the reference `step_cost`
 /// plus `turn` per 45° between the two headings (bearings from atan2, the smaller angle).
-fn turn_oracle(map: &LayeredMap, s: usize, g: usize, opts: &PlanOptions, turn: f64) -> Option<f64> {
+fn turn_oracle(
+    map: &LayeredMap,
+    s: usize,
+    g: usize,
+    opts: &PlanOptions,
+    turn: &dyn Fn(usize) -> f64,
+) -> Option<f64> {
     let cols = map.grid.cols as i32;
     let moves: Vec<(i32, i32)> = MOVES16[..opts.neighbours].to_vec();
     let bearing = |(dc, dr): (i32, i32)| (dc as f64).atan2(-(dr as f64)).to_degrees();
@@ -449,7 +455,7 @@ fn turn_oracle(map: &LayeredMap, s: usize, g: usize, opts: &PlanOptions, turn: f
                     0.0
                 } else {
                     let d = (bearing((dc, dr)) - bearing(moves[ha])).rem_euclid(360.0);
-                    turn * d.min(360.0 - d) / 45.0
+                    turn(a) * d.min(360.0 - d) / 45.0
                 };
                 Some(((b, k), ((c + t) * 1e9).round() as u64))
             })
@@ -471,9 +477,23 @@ fn turn_costs_plan_the_optimum_of_the_state_graph() {
             neighbours: if case % 2 == 0 { 8 } else { 16 },
             ..Default::default()
         };
-        let turn = [0.0, 0.5, 3.0][case % 3];
-        let got = turns::astar_turns(&map, s, g, &opts, turn);
-        match (turn_oracle(&map, s, g, &opts, turn), got) {
+        // Uniform turn costs, or one per cell (as a map's turn_cost band gives them).
+        let per_cell: Vec<f32> = (0..n).map(|_| rng.gen_range(0.0..4.0)).collect();
+        let (turn, costs): (Box<dyn Fn(usize) -> f64>, _) = match case % 4 {
+            3 => {
+                let v = per_cell.clone();
+                (
+                    Box::new(move |i| v[i] as f64),
+                    turns::TurnCosts::PerCell(per_cell),
+                )
+            }
+            k => {
+                let t = [0.0, 0.5, 3.0][k];
+                (Box::new(move |_| t), turns::TurnCosts::Uniform(t))
+            }
+        };
+        let got = turns::astar_turns(&map, s, g, &opts, &costs);
+        match (turn_oracle(&map, s, g, &opts, &turn), got) {
             (None, None) => {}
             (Some(w), Some(r)) => {
                 assert!(
@@ -483,7 +503,7 @@ fn turn_costs_plan_the_optimum_of_the_state_graph() {
                 );
                 let (steps, _) = cells_cost(&map, &r.route.cells, &opts).unwrap();
                 assert!((steps + r.turn_penalty - r.route.cost).abs() < 1e-9);
-                if turn == 0.0 {
+                if costs == turns::TurnCosts::Uniform(0.0) {
                     let plain = astar(&map, s, g, &opts).unwrap();
                     assert!((plain.cost - r.route.cost).abs() <= 1e-5 * w.max(1.0));
                 }
@@ -518,8 +538,8 @@ fn a_turn_cost_straightens_a_detour() {
     let map = LayeredMap::from_layers(grid(cols, rows), vec![costs]);
     let opts = PlanOptions::default();
     let (s, g) = (cols * 5, cols * 5 + 29);
-    let free = turns::astar_turns(&map, s, g, &opts, 0.0).unwrap();
-    let dear = turns::astar_turns(&map, s, g, &opts, 100.0).unwrap();
+    let free = turns::astar_turns(&map, s, g, &opts, &turns::TurnCosts::Uniform(0.0)).unwrap();
+    let dear = turns::astar_turns(&map, s, g, &opts, &turns::TurnCosts::Uniform(100.0)).unwrap();
     assert_eq!(free.turn_units, 4.0, "{:?}", free.route.cells);
     assert!(free.route.cost < 29.0 * 2.0 * 0.5);
     assert_eq!(dear.turn_units, 0.0, "a straight row costs no turning");

@@ -12,6 +12,99 @@
 
 use super::search::{self, Move};
 use super::{LayeredMap, PlanOptions, Route};
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// What a heading change costs, per 45° [cost·m], charged at the cell where the heading changes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TurnCosts {
+    /// The same everywhere (`plan --turn-cost C`).
+    Uniform(f64),
+    /// Per cell, row-major: the map's `turn_cost` band (`plan --turn-cost table`, the turn cost
+    /// of each cell's land cover estimated from the drives).
+    PerCell(Vec<f32>),
+}
+
+impl TurnCosts {
+    /// The cost per 45° at cell `i`.
+    #[inline]
+    pub fn at(&self, i: usize) -> f64 {
+        match self {
+            TurnCosts::Uniform(c) => *c,
+            TurnCosts::PerCell(v) => v[i] as f64,
+        }
+    }
+
+    /// The label of a route planned with these turn costs.
+    pub fn describe(&self) -> String {
+        match self {
+            TurnCosts::Uniform(c) => format!("turn cost {c}/45°"),
+            TurnCosts::PerCell(_) => "turn costs of the table".into(),
+        }
+    }
+}
+
+/// What `plan --turn-cost` asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TurnCostArg {
+    /// No turn costs (plain planning over cells).
+    None,
+    /// The map's `turn_cost` band: each land cover's turn cost estimated from the drives.
+    Table,
+    /// This cost per 45° everywhere [cost·m].
+    Cost(f64),
+}
+
+impl TurnCostArg {
+    /// `none`, `table` or a number (checked by the planner: finite and ≥ 0).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim() {
+            "none" => Some(Self::None),
+            "table" => Some(Self::Table),
+            t => t.parse().ok().map(Self::Cost),
+        }
+    }
+}
+
+/// The `turn_cost` band of a locomap map ([`crate::costmap::TURN_BAND`]): `None` when the map
+/// has none. Every cell must be a finite cost ≥ 0 or nodata (which costs 0: the cell's heading
+/// bands are nodata too, so it is never entered).
+pub fn read_turn_band(path: &Path) -> Result<Option<Vec<f32>>> {
+    let names = crate::io::geotiff::band_descriptions(path)?;
+    let Some(index) = names.iter().position(|n| n == crate::costmap::TURN_BAND) else {
+        return Ok(None);
+    };
+    let ds = crate::io::geotiff::open_raster(path)?;
+    let (cols, rows) = ds.raster_size();
+    let nodata = crate::io::geotiff::nodata_of(&ds, path, index + 1)?.map(|v| v as f32);
+    let mut out = Vec::with_capacity(cols * rows);
+    for row0 in (0..rows).step_by(256) {
+        let h = 256.min(rows - row0);
+        let values =
+            crate::io::geotiff::read_window::<f32>(&ds, path, index + 1, 0, row0, cols, h)?;
+        for (j, v) in values.into_iter().enumerate() {
+            if nodata == Some(v) || v.is_nan() {
+                out.push(0.0);
+            } else if v.is_finite() && v >= 0.0 {
+                out.push(v);
+            } else {
+                let i = row0 * cols + j;
+                return Err(Error::input(
+                    path,
+                    format!(
+                        "band {} ({}), cell (col {}, row {})",
+                        index + 1,
+                        crate::costmap::TURN_BAND,
+                        i % cols,
+                        i / cols
+                    ),
+                    format!("turn cost {v}: expected a finite cost ≥ 0 per 45°, or nodata"),
+                ));
+            }
+        }
+    }
+    Ok(Some(out))
+}
 
 /// Closed bit of a state's byte; the low bits hold the predecessor's heading.
 const CLOSED: u8 = 0x80;
@@ -38,12 +131,13 @@ pub struct TurnRoute {
     pub route: Route,
     /// Σ |heading change| over the route [multiples of 45°].
     pub turn_units: f64,
-    /// The part of the cost that is turning (`turn_cost · turn_units`).
+    /// The part of the cost that is turning (Σ turn cost at the cell × its turn units).
     pub turn_penalty: f64,
 }
 
-/// A* over (cell, heading) from `start` to `goal` with `turn_cost` per 45° of heading change.
-/// `None` when no route exists or the state space has 2^32 states.
+/// A* over (cell, heading) from `start` to `goal` with `turn_cost` per 45° of heading change at
+/// the cell where the heading changes. `None` when no route exists or the state space has 2^32
+/// states.
 ///
 /// Long: the search loop is one function so its hot state stays in locals (as in
 /// `search::search`).
@@ -52,7 +146,7 @@ pub fn astar_turns(
     start: usize,
     goal: usize,
     opts: &PlanOptions,
-    turn_cost: f64,
+    turn_cost: &TurnCosts,
 ) -> Option<TurnRoute> {
     use radix_heap::RadixHeapMap;
     use std::cmp::Reverse;
@@ -93,6 +187,7 @@ pub fn astar_turns(
         let (ac, ar) = (a % cols, a / cols);
         let ga = g[s] as f64;
         let first = pred[s] & !CLOSED == START && a == start;
+        let turn_here = turn_cost.at(a);
         let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
         for (k, m) in moves.iter().enumerate() {
             let (bc, br) = (ac as i32 + m.dc, ar as i32 + m.dr);
@@ -110,7 +205,7 @@ pub fn astar_turns(
             let turn = if first {
                 0.0
             } else {
-                turn_cost * units[ha * hn + k]
+                turn_here * units[ha * hn + k]
             };
             let ng = (ga + step + turn) as f32;
             if ng < g[t] {
@@ -134,12 +229,14 @@ pub fn astar_turns(
     states.reverse();
     let cells: Vec<usize> = states.iter().map(|s| s / hn).collect();
     let (step_cost, length_m) = super::cells_cost(map, &cells, opts)?;
-    // Headings of the moves taken (the start state's heading is not one).
-    let turn_units: f64 = states[1..]
-        .windows(2)
-        .map(|w| units[(w[0] % hn) * hn + w[1] % hn])
-        .sum();
-    let turn_penalty = turn_cost * turn_units;
+    // Headings of the moves taken (the start state's heading is not one); each turn is
+    // charged at the cell where it happens.
+    let (mut turn_units, mut turn_penalty) = (0.0, 0.0);
+    for w in states[1..].windows(2) {
+        let u = units[(w[0] % hn) * hn + w[1] % hn];
+        turn_units += u;
+        turn_penalty += turn_cost.at(w[0] / hn) * u;
+    }
     Some(TurnRoute {
         route: Route {
             cells,

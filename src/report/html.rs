@@ -443,6 +443,15 @@ fn platform_section(
             t.measured_mae, t.measured_n, t.filled_mae, t.filled_n
         ));
     }
+    if ts.join("turn_costs.csv").is_file() {
+        let (h, r) = read_csv(&ts.join("turn_costs.csv"))?;
+        doc.folded_table(
+            "Turn costs per land cover (cost·m per 45° of heading change, from the turning \
+             windows of the drives, turns in place included; `plan --turn-cost table` uses them)",
+            &h,
+            &r,
+        );
+    }
     let (h, r) = read_csv(&ts.join("validation.csv"))?;
     doc.table(
         "Table 7: validation on held-out segments (cost actual vs predicted by the table)",

@@ -286,8 +286,9 @@ pub struct PlanJob<'a> {
     /// Hold the costs as UInt8 codes (a quarter of the memory; the route is optimal for the
     /// quantised costs, and says so).
     pub quantise: bool,
-    /// Plan over (cell, heading) with this cost per 45° of heading change [cost·m].
-    pub turn_cost: Option<f64>,
+    /// Plan over (cell, heading) with this cost per 45° of heading change [cost·m], or the
+    /// map's turn costs (`table`).
+    pub turn_cost: plan::turns::TurnCostArg,
     /// Draw the route on the map here (with a turn cost, beside the route without one).
     pub png: Option<&'a Path>,
     /// Also write the route in WGS84 here.
@@ -391,6 +392,17 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             message: format!("{}: expected 8 or 16", opts.neighbours),
         });
     }
+    use plan::turns::{TurnCostArg, TurnCosts};
+    if let TurnCostArg::Cost(t) = job.turn_cost
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(Error::Flag {
+            flag: "--turn-cost".into(),
+            message: format!(
+                "{t}: expected a cost ≥ 0 per 45° of heading change, `table` or `none`"
+            ),
+        });
+    }
     let (map, pts) = load_map(
         job.map,
         job.unknown,
@@ -407,18 +419,26 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         opts.impassable,
         job.snap,
     )?;
-    if let Some(t) = job.turn_cost
-        && !(t.is_finite() && t >= 0.0)
-    {
-        return Err(Error::Flag {
-            flag: "--turn-cost".into(),
-            message: format!("{t}: expected a cost ≥ 0 per 45° of heading change"),
-        });
-    }
-    let planned = match job.turn_cost {
+    let turn_costs = match job.turn_cost {
+        TurnCostArg::None => None,
+        TurnCostArg::Cost(t) => Some(TurnCosts::Uniform(t)),
+        TurnCostArg::Table => Some(TurnCosts::PerCell(
+            plan::turns::read_turn_band(job.map)?.ok_or_else(|| Error::Flag {
+                flag: "--turn-cost".into(),
+                message: format!(
+                    "`table`: {} has no `{}` band (`locomap map` writes it when the cost table \
+                     has turn costs, as tables estimated from drives do); give a cost per 45° \
+                     instead",
+                    job.map.display(),
+                    crate::costmap::TURN_BAND
+                ),
+            })?,
+        )),
+    };
+    let planned = match &turn_costs {
         None => plan::astar(&map, cells[0], cells[1], opts).map(|r| (r, None)),
         Some(t) => plan::turns::astar_turns(&map, cells[0], cells[1], opts, t)
-            .map(|r| (r.route, Some((t, r.turn_units, r.turn_penalty)))),
+            .map(|r| (r.route, Some((r.turn_units, r.turn_penalty)))),
     };
     let Some((route, turning)) = planned else {
         let why = super::no_route::explain(job.map, &map, (cells[0], cells[1]), opts, job.out)?;
@@ -459,9 +479,15 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             )),
         ));
     }
-    if let Some((t, units, penalty)) = turning {
+    if let (Some(t), Some((units, penalty))) = (&turn_costs, turning) {
         properties.extend([
-            ("turn_cost_per_45deg", serde_json::json!(t)),
+            (
+                "turn_cost_per_45deg",
+                match t {
+                    TurnCosts::Uniform(c) => serde_json::json!(c),
+                    TurnCosts::PerCell(_) => serde_json::json!("table"),
+                },
+            ),
             (
                 "turns_45deg",
                 serde_json::json!((units * 1000.0).round() / 1000.0),
@@ -474,17 +500,16 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
     }
     if let Some(png) = job.png {
         let mut lines = vec![(
-            match turning {
-                Some((t, units, _)) => {
-                    format!("turn cost {t}/45°: {units:.0} × 45°")
-                }
-                None => "planned route".to_string(),
+            match (&turn_costs, turning) {
+                (Some(t), Some((units, _))) => format!("{}: {units:.0} × 45°", t.describe()),
+                _ => "planned route".to_string(),
             },
             line.clone(),
         )];
         if turning.is_some() {
-            let plain = plan::turns::astar_turns(&map, cells[0], cells[1], opts, 0.0)
-                .expect("a route with turn costs is a route without");
+            let plain =
+                plan::turns::astar_turns(&map, cells[0], cells[1], opts, &TurnCosts::Uniform(0.0))
+                    .expect("a route with turn costs is a route without");
             lines.push((
                 format!("no turn cost: {:.0} × 45°", plain.turn_units),
                 plain.route.line(&g),

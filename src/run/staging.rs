@@ -80,7 +80,8 @@ impl Staging {
 
 /// Whether `name` is one of the families of files a run writes per segment or per route:
 /// `validation_<k>.png`, `route_<name>.geojson`, `route_<name>_blocked.png` (no route),
-/// `routes_<name>.csv`, `routes_<name>.png`.
+/// `routes_<name>.csv`, `routes_<name>.png`, and `turn_costs.csv` (written only when the table
+/// has turn costs).
 pub fn is_generated(name: &str) -> bool {
     let numbered = name
         .strip_prefix("validation_")
@@ -89,7 +90,7 @@ pub fn is_generated(name: &str) -> bool {
     let route = (name.starts_with("route_")
         && (name.ends_with(".geojson") || name.ends_with("_blocked.png")))
         || (name.starts_with("routes_") && (name.ends_with(".csv") || name.ends_with(".png")));
-    numbered || route
+    numbered || route || name == "turn_costs.csv"
 }
 
 impl Drop for Staging {

@@ -133,6 +133,52 @@ pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
     write_table(path, &cols)
 }
 
+/// `turn_costs.csv`: one row per land cover ([`super::turns`]); nothing when the table has no
+/// turn costs.
+pub fn write_turn_costs_csv(path: &Path, table: &CostTable) -> Result<()> {
+    let t = &table.turn_costs;
+    if t.is_empty() {
+        return Ok(());
+    }
+    let opt = |f: fn(&super::turns::TurnCost) -> Option<f64>| -> Vec<f64> {
+        t.iter().map(|x| f(x).unwrap_or(f64::NAN)).collect()
+    };
+    let count = |f: fn(&super::turns::TurnCost) -> usize| -> Vec<i64> {
+        t.iter().map(|x| f(x) as i64).collect()
+    };
+    let name = |code: u8| {
+        table
+            .land_covers
+            .iter()
+            .find(|l| l.code == code)
+            .map(|l| l.name.clone())
+            .unwrap_or_default()
+    };
+    let cols = vec![
+        TableColumn::text("land_cover", t.iter().map(|x| name(x.land_cover)).collect()),
+        TableColumn::int("code", t.iter().map(|x| x.land_cover as i64).collect()),
+        TableColumn::f64(
+            "turn_cost_per_45deg",
+            t.iter().map(|x| x.turn_cost).collect(),
+            4,
+        ),
+        TableColumn::f64("estimate", opt(|x| x.estimate), 4),
+        TableColumn::f64("se", opt(|x| x.se), 4),
+        TableColumn::int("turning_windows", count(|x| x.turning_windows)),
+        TableColumn::int("in_place_windows", count(|x| x.in_place_windows)),
+        TableColumn::int("straight_windows", count(|x| x.straight_windows)),
+        TableColumn::f64("straight_speed_mps", opt(|x| x.straight_speed_mps), 3),
+        TableColumn::f64("turned_deg", t.iter().map(|x| x.turned_deg).collect(), 1),
+        TableColumn::text(
+            "provenance",
+            t.iter()
+                .map(|x| x.provenance.as_str().to_string())
+                .collect(),
+        ),
+    ];
+    write_table(path, &cols)
+}
+
 /// `cost_table.json`: the whole table with weights, limits, scaling and config hash.
 pub fn write_cost_table_json(path: &Path, table: &CostTable) -> Result<()> {
     let text = serde_json::to_string_pretty(table)

@@ -7,6 +7,7 @@ pub mod fill;
 pub mod io;
 pub mod normalise;
 pub mod truth;
+pub mod turns;
 
 pub use bins::{Bin, Bins, bin_samples};
 pub use cost::CostModel;
@@ -95,6 +96,10 @@ pub struct CostTable {
     /// The method that built it (`locomap` or `paper`).
     #[serde(default)]
     pub method: crate::config::Method,
+    /// Turn costs per land cover, in legend order, when the drives were estimated for them
+    /// ([`turns`]; empty for a hand-made table).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub turn_costs: Vec<turns::TurnCost>,
 }
 
 impl CostTable {
@@ -262,6 +267,7 @@ pub fn build_table(
         config_hash: inputs.config_hash.clone(),
         slope_mode: inputs.slope_mode,
         method: inputs.method,
+        turn_costs: Vec::new(),
     }
 }
 
@@ -332,6 +338,7 @@ pub fn fill_partial(
         config_hash: String::new(),
         slope_mode: crate::config::SlopeMode::AlongHeading,
         method: crate::config::Method::Locomap,
+        turn_costs: Vec::new(),
     }
 }
 

@@ -21,6 +21,7 @@ fn sample(lc: u8, sc: i32, v: [f64; 3]) -> Sample {
         x: 0.0,
         y: 0.0,
         heading_deg: 0.0,
+        turn_deg: 0.0,
         values: v,
         dropped: None,
         terrain: Some(TerrainClass {

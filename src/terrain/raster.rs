@@ -557,6 +557,7 @@ mod tests {
             x,
             y,
             heading_deg: 90.0,
+            turn_deg: 0.0,
             values: [1.0, -2.0, 0.01],
             dropped: None,
             terrain: None,

@@ -128,6 +128,7 @@ fn scoring_matches_a_hand_computed_segment() {
         x,
         y: 0.0,
         heading_deg: 90.0,
+        turn_deg: 0.0,
         values: [v, f64::NAN, f64::NAN],
         dropped: None,
         terrain: Some(TerrainClass {
@@ -236,6 +237,7 @@ fn segments_are_drawn_from_matching_runs_and_never_touch() {
                 x: i as f64,
                 y: 0.0,
                 heading_deg: 90.0,
+                turn_deg: 0.0,
                 values: [1.0, -2.0, 0.01],
                 dropped: None,
                 terrain: Some(TerrainClass {

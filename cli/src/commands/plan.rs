@@ -46,10 +46,11 @@ pub struct Args {
     /// large for Float32); the route is then optimal for the quantised costs, and says so.
     #[arg(long)]
     quantise: bool,
-    /// Plan over (cell, heading) with this cost per 45° of heading change (cost·m; the first
-    /// move is free of turning), e.g. 2.
-    #[arg(long, allow_negative_numbers = true)]
-    turn_cost: Option<f64>,
+    /// Plan over (cell, heading) with a cost per 45° of heading change (cost·m; the first move
+    /// is free of turning): `table` (the map's `turn_cost` band, each land cover's turn cost
+    /// estimated from the drives), a number such as 2 (everywhere), or `none`.
+    #[arg(long, allow_negative_numbers = true, default_value = "none", value_parser = parse_turn_cost)]
+    turn_cost: locomap::plan::turns::TurnCostArg,
     /// Draw the route on the map (with --turn-cost, beside the route without turn costs).
     #[arg(long)]
     png: Option<PathBuf>,
@@ -63,6 +64,12 @@ pub struct Args {
     /// `route`), .gpx (a route in WGS84).
     #[arg(long)]
     out: PathBuf,
+}
+
+/// `--turn-cost`: `table`, `none` or a number.
+fn parse_turn_cost(s: &str) -> Result<locomap::plan::turns::TurnCostArg, String> {
+    locomap::plan::turns::TurnCostArg::parse(s)
+        .ok_or_else(|| format!("`{s}`: expected `table`, `none` or a cost per 45° such as 2"))
 }
 
 /// Plans, writes the route and prints its length, cost and search effort.
