@@ -74,6 +74,12 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         locks.push(lock::lock_folder(&cost_tables_dir.join(&p.name))?);
         locks.push(lock::lock_folder(&output_dir.join(&p.name))?);
     }
+    // Staging folders a killed run left beside the folders locked above.
+    staging::remove_stale(&output_dir)?;
+    for p in &run.platforms {
+        staging::remove_stale(&cost_tables_dir.join(&p.name))?;
+        staging::remove_stale(&output_dir.join(&p.name))?;
+    }
     let mut staging = Staging::default();
     let report_stage = staging.stage(&output_dir)?;
     let mut stages = Vec::new();
