@@ -105,15 +105,10 @@ fn is_staging_name(name: &str) -> bool {
     name.starts_with('.') && name.contains(".partial-")
 }
 
-/// The names in a folder, sorted.
+/// The names in a folder but the manifest, sorted.
 fn file_names(dir: &Path) -> Result<Vec<std::ffi::OsString>> {
-    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-    let mut names: Vec<_> = entries
-        .map(|e| e.map(|e| e.file_name()))
-        .collect::<std::io::Result<_>>()
-        .map_err(|e| Error::io(dir, e))?;
+    let mut names = file_names_all(dir)?;
     names.retain(|n| n != MANIFEST);
-    names.sort();
     Ok(names)
 }
 
