@@ -734,3 +734,89 @@ fn a_full_disk_or_a_read_only_folder_fails_cleanly_and_keeps_the_previous_output
     assert!(err.contains("result") && !err.contains("panicked"), "{err}");
     assert!(before == tree(&disk.0), "a read-only folder changed");
 }
+
+/// The files directly in `dir` (relative name → bytes), staging folders and subfolders left out.
+fn folder_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().is_file())
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// `locomap run` killed after each step of its commit (`LOCOMAP_ABORT_AFTER_COMMIT_STEPS=k`;
+/// one platform: its table folder, its output folder and the report folder, then the removal
+/// of the old folders): every folder holds exactly the previous run's files or the new run's,
+/// and the next run succeeds, leaving the new run's files and no staging folder.
+#[test]
+fn a_run_killed_inside_its_commit_leaves_each_folder_one_runs_files() {
+    let dir = tempfile::tempdir().unwrap();
+    // One platform (tracked); the earlier run had only its first recording, so every folder's
+    // files differ between the two.
+    let one = |t: String| t[..t.find("[[platform]]\nname = \"wheeled\"").unwrap()].to_string();
+    let new_cfg = run_config(dir.path(), one);
+    let text = std::fs::read_to_string(&new_cfg).unwrap();
+    let route2 = text
+        .find("[[platform.recording]]\nname = \"route2\"")
+        .unwrap();
+    let end = route2 + text[route2..].find("\n\n").unwrap() + 2;
+    let old_cfg = dir.path().join("old.toml");
+    std::fs::write(&old_cfg, format!("{}{}", &text[..route2], &text[end..])).unwrap();
+    // Each case in its own folder, always `--out result` from there, so the reports (which
+    // name their folders) of all cases are comparable byte for byte.
+    let run_in = |base: &Path, cfg: &Path, abort: Option<u64>| {
+        std::fs::create_dir_all(base).unwrap();
+        let mut c = locomap();
+        c.current_dir(base)
+            .args(["run", "--config"])
+            .arg(cfg)
+            .args(["--out", "result"]);
+        if let Some(k) = abort {
+            c.env("LOCOMAP_ABORT_AFTER_COMMIT_STEPS", k.to_string());
+        }
+        c.output().unwrap()
+    };
+    let folders = ["", "tracked", "cost_tables/tracked"];
+    let files_of = |base: &Path| -> Vec<BTreeMap<String, Vec<u8>>> {
+        folders
+            .iter()
+            .map(|f| folder_files(&base.join("result").join(f)))
+            .collect()
+    };
+    let reference = |cfg: &Path, name: &str| {
+        let base = dir.path().join(name);
+        let r = run_in(&base, cfg, None);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        files_of(&base)
+    };
+    let (old, new) = (reference(&old_cfg, "old"), reference(&new_cfg, "new"));
+    assert!((0..3).all(|j| old[j] != new[j]));
+    for k in 0..=4 {
+        let base = dir.path().join(format!("k{k}"));
+        assert!(run_in(&base, &old_cfg, None).status.success());
+        let killed = run_in(&base, &new_cfg, Some(k));
+        assert!(!killed.status.success(), "k = {k}: not killed");
+        for (j, (got, f)) in files_of(&base).into_iter().zip(folders).enumerate() {
+            assert!(
+                got == old[j] || got == new[j],
+                "k = {k}, folder `{f}`: neither the old nor the new run's files ({:?})",
+                got.keys().collect::<Vec<_>>()
+            );
+        }
+        if k == 2 || k == 4 {
+            assert!(run_in(&base, &new_cfg, None).status.success(), "k = {k}");
+            assert!(files_of(&base) == new, "k = {k}: after the next run");
+            let stale: Vec<PathBuf> = tree(&base)
+                .into_keys()
+                .filter(|p| p.to_string_lossy().contains(".partial-"))
+                .collect();
+            assert!(stale.is_empty(), "k = {k}: {stale:?}");
+        }
+    }
+}
