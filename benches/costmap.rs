@@ -59,6 +59,8 @@ fn bench(c: &mut Criterion) {
                     unknown: locomap::config::UnknownCost::Impassable,
                     preview: false,
                     progress: None,
+                    compress: Default::default(),
+                    threads: None,
                 },
             )
             .unwrap()

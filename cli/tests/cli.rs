@@ -1363,3 +1363,90 @@ fn plan_with_the_turn_costs_of_the_table() {
     assert!(table["cost"].as_f64().unwrap() > none["cost"].as_f64().unwrap());
     assert!(none.get("turn_penalty").is_none());
 }
+
+/// `map --format cog`: GDAL's own gdalinfo reports a COG layout, overviews, the band names,
+/// nodata and statistics; the pixels equal the tiled GeoTIFF's (gdallocationinfo on both); the
+/// map is byte-identical whatever `--threads`; a QGIS style lies beside each map.
+#[test]
+fn map_as_cloud_optimised_geotiff_with_threads_and_styles() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let map = |out: &str, extra: &[&str]| {
+        let r = locomap()
+            .current_dir(ROOT)
+            .args([
+                "map",
+                "--site",
+                "rasters/seetal/site.toml",
+                "--table",
+                "cost_tables/tracked/cost_table.json",
+                "--out",
+                out,
+            ])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    };
+    map(
+        &p("t1.tif"),
+        &["--threads", "1", "--uint8", &p("t1_u8.tif")],
+    );
+    map(&p("t2.tif"), &["--threads", "2"]);
+    map(&p("cog.tif"), &["--format", "cog", "--compress", "zstd"]);
+    assert_eq!(
+        std::fs::read(p("t1.tif")).unwrap(),
+        std::fs::read(p("t2.tif")).unwrap(),
+        "1 and 2 threads write the same bytes"
+    );
+    let info = Command::new("gdalinfo").arg(p("cog.tif")).output().unwrap();
+    let info = String::from_utf8_lossy(&info.stdout);
+    for want in [
+        "LAYOUT=COG",
+        "COMPRESSION=ZSTD",
+        "Overviews: 500x500",
+        "Description = max_uphill",
+        "Description = turn_cost",
+        "NoData Value=-9999",
+        "STATISTICS_MEAN=",
+        "LAYOUT=locomap-layers-3",
+    ] {
+        assert!(info.contains(want), "gdalinfo lacks `{want}`:\n{info}");
+    }
+    for (x, y) in [
+        (469163.0, 5215971.0),
+        (470105.0, 5216601.0),
+        (469600.0, 5216300.0),
+    ] {
+        for band in ["1", "5", "9", "10"] {
+            let at = |raster: &str| -> String {
+                let o = Command::new("gdallocationinfo")
+                    .args(["-valonly", "-b", band, "-geoloc", raster])
+                    .args([x.to_string(), y.to_string()])
+                    .output()
+                    .unwrap();
+                String::from_utf8_lossy(&o.stdout).trim().to_string()
+            };
+            assert_eq!(
+                at(&p("cog.tif")),
+                at(&p("t1.tif")),
+                "band {band} at ({x}, {y})"
+            );
+        }
+    }
+    for style in ["t1.qml", "t1_u8.qml", "cog.qml"] {
+        let s = std::fs::read_to_string(p(style)).unwrap();
+        assert!(s.contains("singlebandpseudocolor"), "{style}");
+    }
+    assert!(
+        std::fs::read_to_string(p("t1.qml"))
+            .unwrap()
+            .contains("band=\"9\"")
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}

@@ -197,6 +197,7 @@ fn write_site(out: &Path, seed: u64, site: &Site, legend: &[LegendEntry]) -> Res
             nodata: Some(-9999.0),
             palette: None,
             metadata: &made_by,
+            ..Default::default()
         },
     )?;
     let palette: Vec<(u8, u8, u8, u8)> = legend
@@ -217,6 +218,7 @@ fn write_site(out: &Path, seed: u64, site: &Site, legend: &[LegendEntry]) -> Res
             nodata: Some(0.0),
             palette: Some(&palette),
             metadata: &made_by,
+            ..Default::default()
         },
     )?;
     let mut toml = String::new();

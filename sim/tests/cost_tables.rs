@@ -347,6 +347,8 @@ fn planned_routes_differ_between_platforms_the_way_their_tables_say() {
                 unknown: locomap::config::UnknownCost::Impassable,
                 preview: false,
                 progress: None,
+                compress: Default::default(),
+                threads: None,
             },
         )
         .unwrap();

@@ -11,6 +11,8 @@
 //! the raster size. Classes are found by comparing the directional *tangent* with the tangents
 //! of the class edges (precomputed), so no cell-heading needs an `atan`.
 
+pub mod qml;
+
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
 use crate::io::geotiff::{
@@ -18,6 +20,7 @@ use crate::io::geotiff::{
 };
 use crate::table::{CostTable, Passability};
 use crate::terrain::raster::{HaloBlock, block_gradient, halo_blocks};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// Name of the display band (the paper's Fig. 6 layer); every band but it and [`TURN_BAND`]
@@ -211,6 +214,10 @@ pub struct MapOptions<'a> {
     pub preview: bool,
     /// Advanced by one per block written (its length is set here).
     pub progress: Option<&'a indicatif::ProgressBar>,
+    /// Block compression and GDAL's compression threads of the written files.
+    pub compress: crate::io::geotiff::Compression,
+    /// `NUM_THREADS` for GDAL's compression (`None`: one thread).
+    pub threads: Option<usize>,
 }
 
 /// Computes the layers of `table` on the site's DEM and land cover and writes them to `out`.
@@ -246,7 +253,7 @@ pub fn write_layers(
     let turn_band = !table.turn_costs.is_empty();
     let headings = crate::heading::Headings::new(n);
     let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
-    let (mut w, mut w8) = create_writers(out, opts.uint8, &grid, headings, table, opts.unknown)?;
+    let (mut w, mut w8) = create_writers(out, opts, &grid, headings, table)?;
     // Preview: every `stride`-th cell, at most ~1000 px on the long side.
     let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
@@ -263,48 +270,80 @@ pub fn write_layers(
         } = block;
         let g = block_gradient(&dem, dem_path, dem_nd, &block, grid.cell_m)?;
         let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
-        let band_count = n + 1 + turn_band as usize;
-        let mut bands: Vec<Vec<f32>> = (0..band_count).map(|_| vec![NODATA; bw * bh]).collect();
+        // The cells' values, band-interleaved, computed row by row in parallel (rayon); the
+        // counts are integers, so their sums do not depend on the threads, and the mean is
+        // summed below in cell order as before.
+        let nb = n + 1 + turn_band as usize;
+        let mut cells = vec![NODATA; bw * bh * nb];
+        let counts: Vec<Result<[usize; 3]>> = cells
+            .par_chunks_mut(bw * nb)
+            .enumerate()
+            .map(|(r, row)| {
+                // nodata cells, impassable and unknown cell-headings of the row.
+                let mut counts = [0usize; 3];
+                for c in 0..bw {
+                    let o = r * bw + c;
+                    let i = block.halo_index(c, r);
+                    let code = codes[o];
+                    let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
+                    if gx.is_nan() || lc_nd == Some(code) {
+                        counts[0] += 1;
+                        continue;
+                    }
+                    let is_blocked = blocked.contains(&code);
+                    if !is_blocked && !lookup.knows(code) {
+                        return Err(Error::input(
+                            land_cover_path,
+                            format!("cell (col {}, row {})", c0 + c, r0 + r),
+                            format!(
+                                "land-cover code {code} is not in the legend of the site config \
+                                 (nor in the cost table)"
+                            ),
+                        ));
+                    }
+                    let cell = &mut row[c * nb..(c + 1) * nb];
+                    let display = cell_costs(
+                        &lookup,
+                        &dirs,
+                        table.slope_mode,
+                        code,
+                        is_blocked,
+                        (gx, gy),
+                        |k, cost| {
+                            cell[k] = cost;
+                            match reserved(cost) {
+                                Some((Reserved::Impassable, _)) => counts[1] += 1,
+                                Some((Reserved::Unknown, _)) => counts[2] += 1,
+                                None => {}
+                            }
+                        },
+                    );
+                    cell[n] = display;
+                    if turn_band {
+                        cell[n + 1] = turn_of[code as usize];
+                    }
+                }
+                Ok(counts)
+            })
+            .collect();
+        for row in counts {
+            let [nd, imp, unk] = row?;
+            nodata_cells += nd;
+            impassable += imp;
+            unknown += unk;
+        }
+        let mut bands: Vec<Vec<f32>> = (0..nb).map(|_| Vec::with_capacity(bw * bh)).collect();
+        for cell in cells.chunks_exact(nb) {
+            for (b, &v) in bands.iter_mut().zip(cell) {
+                b.push(v);
+            }
+        }
         for r in 0..bh {
             for c in 0..bw {
                 let o = r * bw + c;
-                let i = block.halo_index(c, r);
-                let code = codes[o];
-                let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
-                if gx.is_nan() || lc_nd == Some(code) {
-                    nodata_cells += 1;
+                let display = bands[n][o];
+                if display == NODATA {
                     continue;
-                }
-                let is_blocked = blocked.contains(&code);
-                if !is_blocked && !lookup.knows(code) {
-                    return Err(Error::input(
-                        land_cover_path,
-                        format!("cell (col {}, row {})", c0 + c, r0 + r),
-                        format!(
-                            "land-cover code {code} is not in the legend of the site config \
-                             (nor in the cost table)"
-                        ),
-                    ));
-                }
-                let display = cell_costs(
-                    &lookup,
-                    &dirs,
-                    table.slope_mode,
-                    code,
-                    is_blocked,
-                    (gx, gy),
-                    |k, cost| {
-                        bands[k][o] = cost;
-                        match reserved(cost) {
-                            Some((Reserved::Impassable, _)) => impassable += 1,
-                            Some((Reserved::Unknown, _)) => unknown += 1,
-                            None => {}
-                        }
-                    },
-                );
-                bands[n][o] = display;
-                if turn_band {
-                    bands[n + 1][o] = turn_of[code as usize];
                 }
                 if display <= 1.0 {
                     sum += display as f64;
@@ -312,8 +351,10 @@ pub fn write_layers(
                 }
                 let (gr, gc) = (r0 + r, c0 + c);
                 if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
-                    preview[(gr / stride) * pw + gc / stride] =
-                        (display, crate::terrain::hillshade(&g, i) as f32);
+                    preview[(gr / stride) * pw + gc / stride] = (
+                        display,
+                        crate::terrain::hillshade(&g, block.halo_index(c, r)) as f32,
+                    );
                 }
             }
         }
@@ -356,12 +397,12 @@ pub fn write_layers(
 /// optional UInt8 writer with the same bands and its own reserved values.
 fn create_writers(
     out: &Path,
-    uint8: Option<&Path>,
+    opts: &MapOptions,
     grid: &GridSpec,
     headings: crate::heading::Headings,
     table: &CostTable,
-    unknown: UnknownCost,
 ) -> Result<(TiledWriter<f32>, Option<TiledWriter<u8>>)> {
+    let (uint8, unknown) = (opts.uint8, opts.unknown);
     let n = headings.count();
     let mut names: Vec<String> = (0..n).map(|k| headings.name(k)).collect();
     names.push(DISPLAY_BAND.into());
@@ -426,6 +467,8 @@ fn create_writers(
         &WriteOptions {
             nodata: Some(NODATA as f64),
             metadata: &meta,
+            compress: opts.compress,
+            threads: opts.threads,
             ..Default::default()
         },
     )?;
@@ -449,6 +492,8 @@ fn create_writers(
                 &WriteOptions {
                     nodata: Some(NODATA_U8 as f64),
                     metadata: &meta8,
+                    compress: opts.compress,
+                    threads: opts.threads,
                     ..Default::default()
                 },
             )?)

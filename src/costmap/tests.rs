@@ -99,6 +99,8 @@ fn layers_follow_the_heading_and_the_rules() {
             unknown: UnknownCost::Impassable,
             preview: true,
             progress: None,
+            compress: Default::default(),
+            threads: None,
         },
     )
     .unwrap();
@@ -308,6 +310,8 @@ fn cells_on_block_boundaries_match_an_independent_horn() {
             unknown: UnknownCost::Impassable,
             preview: false,
             progress: None,
+            compress: Default::default(),
+            threads: None,
         },
     )
     .unwrap();

@@ -68,10 +68,62 @@ pub struct Band<'a, T> {
 pub struct WriteOptions<'a> {
     /// Nodata value declared on every band.
     pub nodata: Option<f64>,
+    /// Block compression (DEFLATE unless asked otherwise; ZSTD is faster, but older readers
+    /// lack it).
+    pub compress: Compression,
+    /// GDAL's worker threads for compressing blocks (`NUM_THREADS`; 1 when `None`). The file
+    /// is the same whatever the number: each block is compressed on its own.
+    pub threads: Option<usize>,
     /// Palette for a single-band UInt8 raster: (code, r, g, b).
     pub palette: Option<&'a [(u8, u8, u8, u8)]>,
     /// Dataset-level metadata items (key, value), e.g. which tool made the file.
     pub metadata: &'a [(&'a str, String)],
+}
+
+/// How the blocks of a written GeoTIFF are compressed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Compression {
+    /// DEFLATE (level 6) with the predictor of the type: what every reader knows.
+    #[default]
+    Deflate,
+    /// ZSTD (level 9) with the predictor: faster, GDAL ≥ 2.3 and QGIS builds with it.
+    Zstd,
+    /// Uncompressed.
+    None,
+}
+
+impl Compression {
+    /// `deflate`, `zstd` or `none`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "deflate" => Some(Self::Deflate),
+            "zstd" => Some(Self::Zstd),
+            "none" => Some(Self::None),
+            _ => None,
+        }
+    }
+
+    /// The creation options of GDAL's GTiff or COG driver for it (`predictor`: GTiff's 2 or 3).
+    fn options(self, predictor: &str, cog: bool) -> Vec<String> {
+        let predictor = match (cog, predictor) {
+            (false, p) => p.to_string(),
+            (true, "3") => "FLOATING_POINT".into(),
+            (true, _) => "STANDARD".into(),
+        };
+        match self {
+            Self::Deflate => vec![
+                "COMPRESS=DEFLATE".into(),
+                format!("{}=6", if cog { "LEVEL" } else { "ZLEVEL" }),
+                format!("PREDICTOR={predictor}"),
+            ],
+            Self::Zstd => vec![
+                "COMPRESS=ZSTD".into(),
+                format!("{}=9", if cog { "LEVEL" } else { "ZSTD_LEVEL" }),
+                format!("PREDICTOR={predictor}"),
+            ],
+            Self::None => vec!["COMPRESS=NONE".into()],
+        }
+    }
 }
 
 /// Writes `bands` as one tiled, DEFLATE-compressed GeoTIFF, atomically.
@@ -144,21 +196,24 @@ impl<T: GdalType + Copy> TiledWriter<T> {
             gdal::raster::GdalDataType::Float32 | gdal::raster::GdalDataType::Float64
         );
         let predictor = if is_float { "3" } else { "2" };
-        let creation: RasterCreationOptions = [
-            "TILED=YES",
-            "BLOCKXSIZE=256",
-            "BLOCKYSIZE=256",
-            "COMPRESS=DEFLATE",
-            "ZLEVEL=6",
-            &format!("PREDICTOR={predictor}"),
+        let mut creation: Vec<String> = vec![
+            "TILED=YES".into(),
+            "BLOCKXSIZE=256".into(),
+            "BLOCKYSIZE=256".into(),
+        ];
+        creation.extend(options.compress.options(predictor, false));
+        creation.push(
             if descriptions.len() > 1 {
                 "INTERLEAVE=BAND"
             } else {
                 "INTERLEAVE=PIXEL"
-            },
-        ]
-        .into_iter()
-        .collect();
+            }
+            .into(),
+        );
+        if let Some(n) = options.threads.filter(|&n| n > 1) {
+            creation.push(format!("NUM_THREADS={n}"));
+        }
+        let creation: RasterCreationOptions = creation.iter().map(String::as_str).collect();
         let mut ds = driver
             .create_with_band_type_with_options::<T, _>(
                 pending.path(),
@@ -235,6 +290,60 @@ impl<T: GdalType + Copy> TiledWriter<T> {
         let Self { pending, .. } = self;
         pending.commit()
     }
+}
+
+/// Copies a finished tiled GeoTIFF to `out` as a Cloud-Optimised GeoTIFF (GDAL's COG driver:
+/// 256 × 256 tiles, overviews by nearest neighbour, so a reserved value is never averaged into a
+/// cost), atomically, with each band's statistics computed first (they travel in the band
+/// metadata). `src` is opened for update to store the statistics.
+pub fn copy_to_cog(
+    src: &Path,
+    out: &Path,
+    compress: Compression,
+    threads: Option<usize>,
+) -> Result<()> {
+    let g = |e| Error::gdal(src, e);
+    let is_float;
+    {
+        let ds = Dataset::open_ex(
+            src,
+            gdal::DatasetOptions {
+                open_flags: gdal::GdalOpenFlags::GDAL_OF_UPDATE
+                    | gdal::GdalOpenFlags::GDAL_OF_RASTER,
+                ..Default::default()
+            },
+        )
+        .map_err(g)?;
+        is_float = matches!(
+            ds.rasterband(1).map_err(g)?.band_type(),
+            gdal::raster::GdalDataType::Float32 | gdal::raster::GdalDataType::Float64
+        );
+        for b in ds.rasterbands() {
+            b.map_err(g)?.get_statistics(true, false).map_err(g)?;
+        }
+        ds.close().map_err(g)?;
+    }
+    let ds = open_raster(src)?;
+    let pending = PendingFile::new(out)?;
+    let driver = DriverManager::get_driver_by_name("COG").map_err(|e| Error::gdal(out, e))?;
+    let mut creation = vec![
+        "BLOCKSIZE=256".to_string(),
+        "OVERVIEWS=AUTO".into(),
+        "RESAMPLING=NEAREST".into(),
+        "BIGTIFF=IF_SAFER".into(),
+    ];
+    creation.extend(compress.options(if is_float { "3" } else { "2" }, true));
+    if let Some(n) = threads.filter(|&n| n > 1) {
+        creation.push(format!("NUM_THREADS={n}"));
+    }
+    let creation: RasterCreationOptions = creation.iter().map(String::as_str).collect();
+    gdal_failure_reset();
+    let cog = ds
+        .create_copy(&driver, pending.path(), &creation)
+        .map_err(|e| Error::gdal(out, e))?;
+    cog.close().map_err(|e| Error::gdal(out, e))?;
+    gdal_failure(out)?;
+    pending.commit()
 }
 
 /// Clears GDAL's last error on this thread (see [`gdal_failure`]).

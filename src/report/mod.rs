@@ -42,8 +42,10 @@ pub(crate) fn drawing_error(path: &std::path::Path, e: impl std::fmt::Display) -
     }
 }
 
-/// Re-encodes a PNG that plotters wrote (fast deflate, one filter) with the best compression and
-/// adaptive filters, before it is moved into place: figures shrink 3–6×, the report with them.
+/// Re-encodes a PNG that plotters wrote (fast deflate, one filter) with adaptive filters and
+/// the default deflate level, before it is moved into place: figures shrink 3–6×, the report
+/// with them. (The best level saves another 3–4 % at 3.7× the time: 0.76 s instead of 0.21 s
+/// for a map preview, half of `locomap map` on the demo.)
 pub(crate) fn compress_png(
     path: &std::path::Path,
     shown_as: &std::path::Path,
@@ -62,7 +64,7 @@ pub(crate) fn compress_png(
         let mut enc = png::Encoder::new(&mut out, info.width, info.height);
         enc.set_color(info.color_type);
         enc.set_depth(info.bit_depth);
-        enc.set_compression(png::Compression::Best);
+        enc.set_compression(png::Compression::Default);
         enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let mut w = enc.write_header().map_err(|e| bad(&e))?;
         w.write_image_data(&pixels[..info.buffer_size()])

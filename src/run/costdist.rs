@@ -168,6 +168,7 @@ fn write_f32(
         nodata: Some(NODATA as f64),
         palette: None,
         metadata,
+        ..Default::default()
     };
     geotiff::write_band_strips(path, grid, band, values, &options)
 }
@@ -183,6 +184,7 @@ fn write_u8(
         nodata: Some(costdist::UNREACHED as f64),
         palette: None,
         metadata,
+        ..Default::default()
     };
     geotiff::write_band_strips(path, grid, band, values, &options)
 }

@@ -227,6 +227,8 @@ fn map_step(
             unknown: t.data.platform.map.unknown,
             preview: true,
             progress: None,
+            compress: Default::default(),
+            threads: None,
         },
     )?;
     if let Some(p) = &m.preview {

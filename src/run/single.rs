@@ -133,12 +133,15 @@ pub fn ingest(
 }
 
 /// Horn slope, aspect and gradient bands of a DEM (`locomap terrain`), warped to its UTM zone
-/// first when `reproject` is set. Returns the grid written.
+/// first when `reproject` is set, computed and compressed by `threads` threads (all cores by
+/// default; the bytes are the same whatever the number). Returns the grid written.
 pub fn terrain(
     dem: &Path,
     reproject: bool,
     out: &Path,
     progress: Option<&ProgressBar>,
+    compress: crate::io::geotiff::Compression,
+    threads: Option<usize>,
 ) -> Result<GridSpec> {
     let warped;
     let src = if reproject {
@@ -147,7 +150,18 @@ pub fn terrain(
     } else {
         dem
     };
-    crate::terrain::raster::write_terrain(src, out, progress)
+    let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+    thread_pool(threads)?.install(|| {
+        crate::terrain::raster::write_terrain(src, out, progress, compress, Some(threads))
+    })
+}
+
+/// A rayon pool of `threads` workers (the stages that take `--threads`).
+fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Invalid(format!("a pool of {threads} threads: {e}")))
 }
 
 /// What `table` and `validate` write.
@@ -231,9 +245,39 @@ pub struct MapJob<'a> {
     pub preview: &'a Path,
     /// Advanced once per raster block.
     pub progress: Option<&'a ProgressBar>,
+    /// A tiled GeoTIFF, or a Cloud-Optimised GeoTIFF (overviews, statistics).
+    pub format: MapFormat,
+    /// Block compression.
+    pub compress: crate::io::geotiff::Compression,
+    /// Threads computing blocks (rayon) and compressing them (GDAL); `None`: all cores.
+    pub threads: Option<usize>,
 }
 
-/// Writes the layered map of a table on a site, and its preview. A long-CSV table is named
+/// The file format of `locomap map`'s output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MapFormat {
+    /// A tiled GeoTIFF (256 × 256 blocks).
+    #[default]
+    GTiff,
+    /// A Cloud-Optimised GeoTIFF through GDAL's COG driver, written from a temporary tiled
+    /// GeoTIFF beside it.
+    Cog,
+}
+
+impl MapFormat {
+    /// `gtiff` or `cog`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "gtiff" | "tif" | "geotiff" => Some(Self::GTiff),
+            "cog" => Some(Self::Cog),
+            _ => None,
+        }
+    }
+}
+
+/// Writes the layered map of a table on a site, its preview, and a QGIS style beside each map
+/// file. As a COG the map is written to a temporary tiled GeoTIFF beside `out` first (removed
+/// afterwards, also on failure). A long-CSV table is named
 /// after its folder (`cost_tables/<platform>/…`).
 pub fn map(job: MapJob) -> Result<MapSummary> {
     let site = SiteConfig::load(job.site)?;
@@ -245,20 +289,53 @@ pub fn map(job: MapJob) -> Result<MapSummary> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let table = table::io::load_table(job.table, &legend, &paper::SLOPE_EDGES_DEG, &platform)?;
-    let s = crate::costmap::write_layers(
-        &site.dem_path(),
-        &site.land_cover_path(),
-        &site.blocked_codes(),
-        &table,
-        job.out,
-        &crate::costmap::MapOptions {
-            headings: job.headings,
-            uint8: job.uint8,
-            unknown: job.unknown,
-            preview: true,
-            progress: job.progress,
-        },
-    )?;
+    let parent = match job.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let source = match job.format {
+        MapFormat::GTiff => None,
+        MapFormat::Cog => Some(
+            tempfile::Builder::new()
+                .prefix(".locomap-cog-source-")
+                .suffix(".tif")
+                .tempfile_in(parent)
+                .map_err(|e| Error::io(parent, e))?
+                .into_temp_path(),
+        ),
+    };
+    // Blocks computed by `threads` rayon workers and compressed by as many GDAL threads (all
+    // cores by default); the bytes written are the same whatever the number.
+    let threads = job
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .max(1);
+    let s = thread_pool(threads)?.install(|| {
+        crate::costmap::write_layers(
+            &site.dem_path(),
+            &site.land_cover_path(),
+            &site.blocked_codes(),
+            &table,
+            source.as_deref().unwrap_or(job.out),
+            &crate::costmap::MapOptions {
+                headings: job.headings,
+                uint8: job.uint8,
+                unknown: job.unknown,
+                preview: true,
+                progress: job.progress,
+                compress: job.compress,
+                threads: Some(threads),
+            },
+        )
+    })?;
+    if let Some(src) = &source {
+        crate::io::geotiff::copy_to_cog(src, job.out, job.compress, Some(threads))?;
+    }
+    use crate::costmap::qml;
+    qml::write_style(job.out, &qml::float_map_style(job.headings + 1))?;
+    if let Some(u8_path) = job.uint8 {
+        qml::write_style(u8_path, &qml::uint8_map_style(job.headings + 1))?;
+    }
     if let Some(p) = &s.preview {
         crate::report::costmap_png::write_costmap_png(job.preview, p, &table.platform)?;
     }

@@ -242,6 +242,7 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
                     job.land_cover.display()
                 ),
             )],
+            ..Default::default()
         },
     )?;
     files.push((

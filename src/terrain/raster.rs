@@ -353,7 +353,10 @@ pub fn write_terrain(
     dem_path: &Path,
     out: &Path,
     progress: Option<&indicatif::ProgressBar>,
+    compress: crate::io::geotiff::Compression,
+    threads: Option<usize>,
 ) -> Result<GridSpec> {
+    use rayon::prelude::*;
     let (ds, grid) = open_projected(dem_path)?;
     let nodata = nodata_of(&ds, dem_path, 1)?;
     let names = ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"];
@@ -368,6 +371,8 @@ pub fn write_terrain(
                 ("SOURCE_DEM", dem_path.display().to_string()),
                 ("METHOD", "Horn (1981) 3x3".into()),
             ],
+            compress,
+            threads,
             ..Default::default()
         },
     )?;
@@ -380,15 +385,25 @@ pub fn write_terrain(
             ..
         } = block;
         let g = block_gradient(&ds, dem_path, nodata, &block, grid.cell_m)?;
-        let mut bands: Vec<Vec<f32>> = (0..4).map(|_| Vec::with_capacity(bw * bh)).collect();
-        for r in 0..bh {
-            for c in 0..bw {
-                let i = block.halo_index(c, r);
-                let v = [g.slope_deg(i), g.aspect_deg(i), g.dz_dx[i], g.dz_dy[i]];
-                for (b, x) in bands.iter_mut().zip(v) {
-                    // Like gdaldem: a flat cell has no aspect, so its aspect is nodata too.
-                    b.push(if x.is_nan() { nd_out } else { x });
+        // Rows in parallel (rayon), each cell's four values interleaved, then split by band.
+        let mut cells = vec![nd_out; bw * bh * 4];
+        cells
+            .par_chunks_mut(bw * 4)
+            .enumerate()
+            .for_each(|(r, row)| {
+                for c in 0..bw {
+                    let i = block.halo_index(c, r);
+                    let v = [g.slope_deg(i), g.aspect_deg(i), g.dz_dx[i], g.dz_dy[i]];
+                    for (o, x) in row[c * 4..c * 4 + 4].iter_mut().zip(v) {
+                        // Like gdaldem: a flat cell has no aspect, so its aspect is nodata too.
+                        *o = if x.is_nan() { nd_out } else { x };
+                    }
                 }
+            });
+        let mut bands: Vec<Vec<f32>> = (0..4).map(|_| Vec::with_capacity(bw * bh)).collect();
+        for cell in cells.chunks_exact(4) {
+            for (b, &v) in bands.iter_mut().zip(cell) {
+                b.push(v);
             }
         }
         for (k, b) in bands.into_iter().enumerate() {
@@ -509,7 +524,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let s = site(dir.path(), 32633);
         let out = dir.path().join("terrain.tif");
-        write_terrain(&s.dem_path(), &out, None).unwrap();
+        write_terrain(&s.dem_path(), &out, None, Default::default(), None).unwrap();
         let dem = read_band::<f32>(&s.dem_path(), 1).unwrap();
         let g = horn_gradient(&dem.values, 600, 300, 2.0, Some(-9999.0));
         let slope = read_band::<f32>(&out, 1).unwrap();

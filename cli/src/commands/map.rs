@@ -2,7 +2,8 @@
 
 use super::Global;
 use locomap::Error;
-use locomap::run::single::{MapJob, map};
+use locomap::io::geotiff::Compression;
+use locomap::run::single::{MapFormat, MapJob, map};
 use std::path::{Path, PathBuf};
 
 /// Flags of `locomap map`.
@@ -31,6 +32,33 @@ pub struct Args {
     /// Preview PNG (default: the output name with .png).
     #[arg(long)]
     preview: Option<PathBuf>,
+    /// `gtiff` (a tiled GeoTIFF) or `cog` (a Cloud-Optimised GeoTIFF with overviews and
+    /// statistics, for serving).
+    #[arg(long, default_value = "gtiff", value_parser = parse_format)]
+    format: MapFormat,
+    /// Block compression: `deflate` (what every reader knows), `zstd` (faster; older readers
+    /// lack it) or `none`.
+    #[arg(long, default_value = "deflate", value_parser = parse_compress)]
+    compress: Compression,
+    /// Threads computing and compressing blocks (default: all cores); the file is the same
+    /// whatever the number.
+    #[arg(long, value_parser = parse_threads)]
+    threads: Option<usize>,
+}
+
+pub(super) fn parse_threads(s: &str) -> Result<usize, String> {
+    s.parse::<usize>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| format!("`{s}`: expected a number of threads ≥ 1"))
+}
+
+fn parse_format(s: &str) -> Result<MapFormat, String> {
+    MapFormat::parse(s).ok_or_else(|| format!("`{s}`: expected `gtiff` or `cog`"))
+}
+
+pub(super) fn parse_compress(s: &str) -> Result<Compression, String> {
+    Compression::parse(s).ok_or_else(|| format!("`{s}`: expected `deflate`, `zstd` or `none`"))
 }
 
 /// Writes the map and its preview and prints the grid and the mean display cost.
@@ -46,6 +74,9 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         unknown: a.unknown,
         preview: &preview,
         progress: Some(&bar),
+        format: a.format,
+        compress: a.compress,
+        threads: a.threads,
     })?;
     bar.finish_and_clear();
     if !g.quiet {

@@ -16,12 +16,26 @@ pub struct Args {
     /// Output GeoTIFF.
     #[arg(long)]
     out: PathBuf,
+    /// Block compression: `deflate`, `zstd` or `none`.
+    #[arg(long, default_value = "deflate", value_parser = super::map::parse_compress)]
+    compress: locomap::io::geotiff::Compression,
+    /// Threads computing and compressing blocks (default: all cores); the file is the same
+    /// whatever the number.
+    #[arg(long, value_parser = super::map::parse_threads)]
+    threads: Option<usize>,
 }
 
 /// Writes the bands and prints the grid.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let bar = crate::progress::block_bar(g.quiet, "terrain");
-    let grid = locomap::run::single::terrain(&a.dem, a.reproject, &a.out, Some(&bar))?;
+    let grid = locomap::run::single::terrain(
+        &a.dem,
+        a.reproject,
+        &a.out,
+        Some(&bar),
+        a.compress,
+        a.threads,
+    )?;
     bar.finish_and_clear();
     if !g.quiet {
         println!(
