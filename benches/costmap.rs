@@ -61,6 +61,7 @@ fn bench(c: &mut Criterion) {
                     progress: None,
                     compress: Default::default(),
                     threads: None,
+                    tile: None,
                 },
             )
             .unwrap()

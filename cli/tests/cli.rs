@@ -1450,3 +1450,130 @@ fn map_as_cloud_optimised_geotiff_with_threads_and_styles() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+/// The per-band checksums `gdalinfo -checksum` reports for a raster.
+fn gdal_checksums(raster: &str) -> Vec<String> {
+    let o = Command::new("gdalinfo")
+        .args(["-checksum", raster])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .filter(|l| l.trim_start().starts_with("Checksum="))
+        .map(|l| l.trim().to_string())
+        .collect()
+}
+
+/// `map --tile I/N` and `mosaic` equal the single map pixel for pixel (GDAL's checksums of
+/// every band) for N = 1, 4 and 7 on a 2000² site (8 block rows: 7 tiles of 1, 1, …, 2), and
+/// so does deploy/local.sh (3 tiles, 2 at a time); the tile and mosaic recipes for Slurm and
+/// Kubernetes call the same scripts (checked statically: bash -n, the YAML parsed).
+#[test]
+fn tiles_and_their_mosaic_equal_the_single_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let root = std::path::Path::new(ROOT);
+    for (name, resampling) in [("dem.tif", "bilinear"), ("land_cover.tif", "nearest")] {
+        let o = Command::new("gdal_translate")
+            .args(["-q", "-outsize", "200%", "200%", "-r", resampling])
+            .arg(root.join("rasters/seetal").join(name))
+            .arg(p(name))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    std::fs::copy(root.join("rasters/seetal/site.toml"), p("site.toml")).unwrap();
+    let map = |out: &str, extra: &[&str]| {
+        let r = locomap()
+            .current_dir(ROOT)
+            .args(["-q", "map", "--site", &p("site.toml"), "--table"])
+            .arg("cost_tables/tracked/cost_table.json")
+            .args(["--out", out])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    };
+    map(&p("whole.tif"), &[]);
+    let whole = gdal_checksums(&p("whole.tif"));
+    assert_eq!(whole.len(), 10);
+    for n in [1, 4, 7] {
+        let tiles: Vec<String> = (1..=n).map(|i| p(&format!("n{n}_tile{i}.tif"))).collect();
+        for (i, t) in tiles.iter().enumerate() {
+            map(t, &["--tile", &format!("{}/{n}", i + 1)]);
+        }
+        let out = p(&format!("n{n}.tif"));
+        let r = locomap()
+            .args(["-q", "mosaic", "--out", &out])
+            .args(tiles.iter().rev())
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        assert_eq!(gdal_checksums(&out), whole, "{n} tiles");
+        if n == 7 {
+            // One tile missing: refused, naming how many are there.
+            let r = locomap()
+                .args(["-q", "mosaic", "--out", &p("missing.tif")])
+                .args(&tiles[..6])
+                .output()
+                .unwrap();
+            assert_eq!(r.status.code(), Some(1));
+            let err = String::from_utf8_lossy(&r.stderr);
+            assert!(err.contains("6 of 7 tiles given"), "{err}");
+            assert!(!std::path::Path::new(&p("missing.tif")).exists());
+        }
+    }
+    let local = Command::new("bash")
+        .arg(root.join("deploy/local.sh"))
+        .args(["3", "2", &p("site.toml")])
+        .arg(root.join("cost_tables/tracked/cost_table.json"))
+        .args([&p("tiles"), &p("local.tif")])
+        .env("LOCOMAP", env!("CARGO_BIN_EXE_locomap"))
+        .output()
+        .unwrap();
+    assert!(
+        local.status.success(),
+        "{}",
+        String::from_utf8_lossy(&local.stderr)
+    );
+    assert_eq!(gdal_checksums(&p("local.tif")), whole, "deploy/local.sh");
+    // The recipes, statically.
+    for script in ["tile.sh", "mosaic.sh", "local.sh", "slurm.sbatch"] {
+        let o = Command::new("bash")
+            .arg("-n")
+            .arg(root.join("deploy").join(script))
+            .output();
+        assert!(o.unwrap().status.success(), "bash -n {script}");
+    }
+    let slurm = std::fs::read_to_string(root.join("deploy/slurm.sbatch")).unwrap();
+    assert!(
+        slurm.contains("#SBATCH --array=")
+            && slurm.contains("deploy/tile.sh \"$SLURM_ARRAY_TASK_ID\"")
+    );
+    assert!(slurm.contains("deploy/mosaic.sh"));
+    let yaml = std::fs::read_to_string(root.join("deploy/k8s-job.yaml")).unwrap();
+    let docs: Vec<serde_yaml_ng::Value> = serde_yaml_ng::Deserializer::from_str(&yaml)
+        .map(|d| serde::Deserialize::deserialize(d).unwrap())
+        .collect();
+    assert_eq!(docs.len(), 2);
+    let tiles = &docs[0];
+    assert_eq!(tiles["kind"], "Job");
+    assert_eq!(tiles["spec"]["completionMode"], "Indexed");
+    let n = tiles["spec"]["completions"].as_u64().unwrap();
+    let args = tiles["spec"]["template"]["spec"]["containers"][0]["args"][0]
+        .as_str()
+        .unwrap();
+    assert!(
+        args.contains("deploy/tile.sh $((JOB_COMPLETION_INDEX + 1)) ")
+            && args.contains(&format!(" {n} ")),
+        "{args}"
+    );
+    let mosaic = docs[1]["spec"]["template"]["spec"]["containers"][0]["args"][0]
+        .as_str()
+        .unwrap();
+    assert!(
+        mosaic.contains(&format!("deploy/mosaic.sh {n} ")),
+        "{mosaic}"
+    );
+}

@@ -349,6 +349,7 @@ fn planned_routes_differ_between_platforms_the_way_their_tables_say() {
                 progress: None,
                 compress: Default::default(),
                 threads: None,
+                tile: None,
             },
         )
         .unwrap();

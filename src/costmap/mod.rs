@@ -19,7 +19,7 @@ use crate::io::geotiff::{
     GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
 };
 use crate::table::{CostTable, Passability};
-use crate::terrain::raster::{HaloBlock, block_gradient, halo_blocks};
+use crate::terrain::raster::{HaloBlock, block_gradient};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -218,6 +218,35 @@ pub struct MapOptions<'a> {
     pub compress: crate::io::geotiff::Compression,
     /// `NUM_THREADS` for GDAL's compression (`None`: one thread).
     pub threads: Option<usize>,
+    /// Write only tile I of N (1-based): a strip of whole block rows ([`tile_rows`]).
+    pub tile: Option<(usize, usize)>,
+}
+
+/// The rows of tile `i` of `n` (1-based) of a raster of `rows` rows: strips of
+/// ⌊B / n⌋ block rows of 256 (B the raster's block rows), the last taking the remainder; an
+/// error when `i` is not in 1..=n or the tile would be empty (n > B).
+pub fn tile_rows(i: usize, n: usize, rows: usize) -> Result<std::ops::Range<usize>> {
+    use crate::terrain::raster::BLOCK;
+    let block_rows = rows.div_ceil(BLOCK);
+    if n == 0 || i == 0 || i > n {
+        return Err(Error::Flag {
+            flag: "--tile".into(),
+            message: format!("{i}/{n}: expected I/N with 1 ≤ I ≤ N"),
+        });
+    }
+    if n > block_rows {
+        return Err(Error::Flag {
+            flag: "--tile".into(),
+            message: format!(
+                "{i}/{n}: the raster has {rows} rows, {block_rows} block rows of {BLOCK}, so at \
+                 most {block_rows} tiles"
+            ),
+        });
+    }
+    let per = block_rows / n;
+    let start = (i - 1) * per * BLOCK;
+    let end = if i == n { rows } else { i * per * BLOCK };
+    Ok(start..end)
 }
 
 /// Computes the layers of `table` on the site's DEM and land cover and writes them to `out`.
@@ -238,11 +267,21 @@ pub fn write_layers(
             message: format!("{n}: expected 4, 8 or 16"),
         });
     }
-    let (dem, grid) = open_projected(dem_path)?;
+    let (dem, full) = open_projected(dem_path)?;
     let (lc, lc_grid) = open_projected(land_cover_path)?;
-    if lc_grid != grid {
-        return Err(grid_mismatch(land_cover_path, dem_path, &lc_grid, &grid));
+    if lc_grid != full {
+        return Err(grid_mismatch(land_cover_path, dem_path, &lc_grid, &full));
     }
+    // A tile: its rows of the whole grid, written as a raster of its own.
+    let rows = match opts.tile {
+        Some((i, t)) => tile_rows(i, t, full.rows)?,
+        None => 0..full.rows,
+    };
+    let grid = GridSpec {
+        max_y: full.max_y - rows.start as f64 * full.cell_m,
+        rows: rows.len(),
+        ..full
+    };
     let dem_nd = nodata_of(&dem, dem_path, 1)?;
     let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table, opts.unknown);
@@ -253,14 +292,22 @@ pub fn write_layers(
     let turn_band = !table.turn_costs.is_empty();
     let headings = crate::heading::Headings::new(n);
     let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
-    let (mut w, mut w8) = create_writers(out, opts, &grid, headings, table)?;
+    let tile_meta = match opts.tile {
+        Some((i, t)) => vec![
+            ("TILE", format!("{i}/{t}")),
+            ("TILE_ROWS", format!("{},{}", rows.start, rows.end)),
+            ("FULL_GRID_ROWS", full.rows.to_string()),
+        ],
+        None => Vec::new(),
+    };
+    let (mut w, mut w8) = create_writers(out, opts, &grid, headings, table, &tile_meta)?;
     // Preview: every `stride`-th cell, at most ~1000 px on the long side.
     let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
     let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview { pw * ph } else { 0 }];
     let (mut nodata_cells, mut sum, mut costed_cells) = (0usize, 0.0f64, 0usize);
     let (mut impassable, mut unknown) = (0usize, 0usize);
-    for block in halo_blocks(&grid, opts.progress) {
+    for block in crate::terrain::raster::halo_blocks_in(&full, rows.clone(), opts.progress) {
         let HaloBlock {
             c0,
             r0,
@@ -268,7 +315,9 @@ pub fn write_layers(
             h: bh,
             ..
         } = block;
-        let g = block_gradient(&dem, dem_path, dem_nd, &block, grid.cell_m)?;
+        let g = block_gradient(&dem, dem_path, dem_nd, &block, full.cell_m)?;
+        // The block's first row in the written raster.
+        let wr0 = r0 - rows.start;
         let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
         // The cells' values, band-interleaved, computed row by row in parallel (rayon); the
         // counts are integers, so their sums do not depend on the threads, and the mean is
@@ -349,7 +398,7 @@ pub fn write_layers(
                     sum += display as f64;
                     costed_cells += 1;
                 }
-                let (gr, gc) = (r0 + r, c0 + c);
+                let (gr, gc) = (wr0 + r, c0 + c);
                 if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
                     preview[(gr / stride) * pw + gc / stride] = (
                         display,
@@ -360,11 +409,11 @@ pub fn write_layers(
         }
         if let Some(w8) = w8.as_mut() {
             for (k, b) in bands.iter().take(n + 1).enumerate() {
-                w8.write_window(k, c0, r0, bw, bh, to_uint8(b))?;
+                w8.write_window(k, c0, wr0, bw, bh, to_uint8(b))?;
             }
         }
         for (k, b) in bands.into_iter().enumerate() {
-            w.write_window(k, c0, r0, bw, bh, b)?;
+            w.write_window(k, c0, wr0, bw, bh, b)?;
         }
     }
     w.finish()?;
@@ -401,6 +450,7 @@ fn create_writers(
     grid: &GridSpec,
     headings: crate::heading::Headings,
     table: &CostTable,
+    tile_meta: &[(&'static str, String)],
 ) -> Result<(TiledWriter<f32>, Option<TiledWriter<u8>>)> {
     let (uint8, unknown) = (opts.uint8, opts.unknown);
     let n = headings.count();
@@ -428,6 +478,7 @@ fn create_writers(
         ),
     ];
     let mut meta = common.to_vec();
+    meta.extend(tile_meta.iter().cloned());
     meta.push(("COST_RANGE", "0,1".into()));
     meta.push((
         "IMPASSABLE_VALUES",

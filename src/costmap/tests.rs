@@ -101,6 +101,7 @@ fn layers_follow_the_heading_and_the_rules() {
             progress: None,
             compress: Default::default(),
             threads: None,
+            tile: None,
         },
     )
     .unwrap();
@@ -312,6 +313,7 @@ fn cells_on_block_boundaries_match_an_independent_horn() {
             progress: None,
             compress: Default::default(),
             threads: None,
+            tile: None,
         },
     )
     .unwrap();

@@ -346,6 +346,68 @@ pub fn copy_to_cog(
     pending.commit()
 }
 
+/// Joins rasters that tile one grid (same bands, CRS and cell size) into a tiled GeoTIFF at
+/// `out`, atomically, through an in-memory GDAL VRT (`gdalbuildvrt`'s engine): the first tile's
+/// dataset metadata (but `drop_keys`), band descriptions and nodata on the result, blocks of
+/// 256 × 256 with `compress` and `threads`.
+pub fn mosaic(
+    tiles: &[std::path::PathBuf],
+    out: &Path,
+    drop_keys: &[&str],
+    compress: Compression,
+    threads: Option<usize>,
+) -> Result<()> {
+    use gdal::Metadata;
+    let datasets: Vec<Dataset> = tiles
+        .iter()
+        .map(|t| open_raster(t))
+        .collect::<Result<_>>()?;
+    let first = &datasets[0];
+    let g = |e| Error::gdal(out, e);
+    let mut vrt = gdal::programs::raster::build_vrt(None, &datasets, None).map_err(g)?;
+    for item in first.metadata_domain("").unwrap_or_default() {
+        if let Some((k, v)) = item.split_once('=')
+            && !drop_keys.contains(&k)
+        {
+            vrt.set_metadata_item(k, v, "").map_err(g)?;
+        }
+    }
+    let is_float = matches!(
+        first.rasterband(1).map_err(g)?.band_type(),
+        gdal::raster::GdalDataType::Float32 | gdal::raster::GdalDataType::Float64
+    );
+    for i in 1..=first.raster_count() {
+        let src = first.rasterband(i).map_err(g)?;
+        let mut b = vrt.rasterband(i).map_err(g)?;
+        b.set_description(&src.description().unwrap_or_default())
+            .map_err(g)?;
+        if let Some(nd) = src.no_data_value() {
+            b.set_no_data_value(Some(nd)).map_err(g)?;
+        }
+    }
+    let mut creation: Vec<String> = vec![
+        "TILED=YES".into(),
+        "BLOCKXSIZE=256".into(),
+        "BLOCKYSIZE=256".into(),
+        "BIGTIFF=IF_SAFER".into(),
+        "INTERLEAVE=BAND".into(),
+    ];
+    creation.extend(compress.options(if is_float { "3" } else { "2" }, false));
+    if let Some(n) = threads.filter(|&n| n > 1) {
+        creation.push(format!("NUM_THREADS={n}"));
+    }
+    let creation: RasterCreationOptions = creation.iter().map(String::as_str).collect();
+    let pending = PendingFile::new(out)?;
+    let driver = DriverManager::get_driver_by_name("GTiff").map_err(g)?;
+    gdal_failure_reset();
+    let ds = vrt
+        .create_copy(&driver, pending.path(), &creation)
+        .map_err(g)?;
+    ds.close().map_err(g)?;
+    gdal_failure(out)?;
+    pending.commit()
+}
+
 /// Clears GDAL's last error on this thread (see [`gdal_failure`]).
 fn gdal_failure_reset() {
     // SAFETY: CPLErrorReset only clears this thread's error state.

@@ -8,6 +8,7 @@
 
 pub mod costdist;
 pub mod lock;
+pub mod mosaic;
 pub mod no_route;
 mod platform;
 pub mod single;

@@ -229,6 +229,7 @@ fn map_step(
             progress: None,
             compress: Default::default(),
             threads: None,
+            tile: None,
         },
     )?;
     if let Some(p) = &m.preview {

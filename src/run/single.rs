@@ -251,6 +251,8 @@ pub struct MapJob<'a> {
     pub compress: crate::io::geotiff::Compression,
     /// Threads computing blocks (rayon) and compressing them (GDAL); `None`: all cores.
     pub threads: Option<usize>,
+    /// Write only tile I of N ([`crate::costmap::tile_rows`]), for `locomap mosaic`.
+    pub tile: Option<(usize, usize)>,
 }
 
 /// The file format of `locomap map`'s output.
@@ -325,6 +327,7 @@ pub fn map(job: MapJob) -> Result<MapSummary> {
                 progress: job.progress,
                 compress: job.compress,
                 threads: Some(threads),
+                tile: job.tile,
             },
         )
     })?;

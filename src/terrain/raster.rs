@@ -317,15 +317,27 @@ pub fn halo_blocks<'a>(
     grid: &GridSpec,
     progress: Option<&'a indicatif::ProgressBar>,
 ) -> impl Iterator<Item = HaloBlock> + use<'a> {
+    halo_blocks_in(grid, 0..grid.rows, progress)
+}
+
+/// The blocks of [`halo_blocks`] whose rows lie in `rows` (which starts on a block row), their
+/// halos still reaching into the rows around (a tile of the map equals the same rows of the
+/// whole map).
+pub fn halo_blocks_in<'a>(
+    grid: &GridSpec,
+    rows_in: std::ops::Range<usize>,
+    progress: Option<&'a indicatif::ProgressBar>,
+) -> impl Iterator<Item = HaloBlock> + use<'a> {
     let (cols, rows) = (grid.cols, grid.rows);
+    let end = rows_in.end.min(rows);
     if let Some(b) = progress {
-        b.set_length((cols.div_ceil(BLOCK) * rows.div_ceil(BLOCK)) as u64);
+        b.set_length((cols.div_ceil(BLOCK) * (end - rows_in.start).div_ceil(BLOCK)) as u64);
     }
-    (0..rows)
+    (rows_in.start..end)
         .step_by(BLOCK)
         .flat_map(move |r0| {
             (0..cols).step_by(BLOCK).map(move |c0| {
-                let (w, h) = (BLOCK.min(cols - c0), BLOCK.min(rows - r0));
+                let (w, h) = (BLOCK.min(cols - c0), BLOCK.min(end - r0));
                 let (hc0, hr0) = (c0.saturating_sub(1), r0.saturating_sub(1));
                 let (hc1, hr1) = ((c0 + w + 1).min(cols), (r0 + h + 1).min(rows));
                 HaloBlock {

@@ -44,6 +44,19 @@ pub struct Args {
     /// whatever the number.
     #[arg(long, value_parser = parse_threads)]
     threads: Option<usize>,
+    /// Write only tile I of N: a strip of whole 256-row block rows (the last takes the
+    /// remainder), each computed with the rows around it, to be joined by `locomap mosaic`.
+    #[arg(long, value_parser = parse_tile)]
+    tile: Option<(usize, usize)>,
+}
+
+fn parse_tile(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("`{s}`: expected I/N, e.g. 3/8");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    Ok((
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 pub(super) fn parse_threads(s: &str) -> Result<usize, String> {
@@ -77,6 +90,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         format: a.format,
         compress: a.compress,
         threads: a.threads,
+        tile: a.tile,
     })?;
     bar.finish_and_clear();
     if !g.quiet {
@@ -105,4 +119,49 @@ fn print(out: &Path, s: &locomap::costmap::MapSummary, preview: &Path) {
 /// `n` as a percentage of the map's cell-headings with data.
 fn share(s: &locomap::costmap::MapSummary, n: usize) -> f64 {
     100.0 * n as f64 / ((s.cells - s.nodata_cells) * s.headings).max(1) as f64
+}
+
+/// Flags of `locomap mosaic`.
+#[derive(clap::Args)]
+pub struct MosaicArgs {
+    /// The joined map (a `.cog` name, or `--format cog`, writes a Cloud-Optimised GeoTIFF).
+    #[arg(long)]
+    out: PathBuf,
+    /// `gtiff` or `cog` (default: `cog` for a `.cog` name, else `gtiff`).
+    #[arg(long, value_parser = parse_format)]
+    format: Option<MapFormat>,
+    /// Block compression: `deflate`, `zstd` or `none`.
+    #[arg(long, default_value = "deflate", value_parser = parse_compress)]
+    compress: Compression,
+    /// GDAL threads compressing blocks (default: all cores).
+    #[arg(long, value_parser = parse_threads)]
+    threads: Option<usize>,
+    /// The tiles of `locomap map --tile I/N`, in any order.
+    #[arg(required = true)]
+    tiles: Vec<PathBuf>,
+}
+
+/// Joins the tiles and prints what was written.
+pub fn exec_mosaic(a: MosaicArgs, g: &Global) -> Result<(), Error> {
+    let format = a.format.unwrap_or(
+        if a.out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("cog"))
+        {
+            MapFormat::Cog
+        } else {
+            MapFormat::GTiff
+        },
+    );
+    locomap::run::mosaic::mosaic(locomap::run::mosaic::MosaicJob {
+        tiles: &a.tiles,
+        out: &a.out,
+        format,
+        compress: a.compress,
+        threads: a.threads,
+    })?;
+    if !g.quiet {
+        println!("{}: {} tiles joined", a.out.display(), a.tiles.len());
+    }
+    Ok(())
 }

@@ -80,6 +80,11 @@ pub enum Command {
     /// Example: locomap map --site rasters/seetal/site.toml --table cost_tables/tracked/cost_table.json
     /// --out /tmp/tracked_layers.tif
     Map(map::Args),
+    /// Join the tiles of `locomap map --tile I/N` into one map (through a GDAL VRT), after
+    /// checking they are all the tiles of one map.
+    ///
+    /// Example: locomap mosaic --out /tmp/layers.tif /tmp/tile_1.tif /tmp/tile_2.tif
+    Mosaic(map::MosaicArgs),
     /// A* route on a layered cost map.
     ///
     /// Example: locomap plan --map out/demo/tracked/layers.tif --from 469163,5215971
@@ -159,6 +164,7 @@ impl Command {
             Command::Table(a) => table::exec(a, g),
             Command::Validate(a) => validate::exec(a, g),
             Command::Map(a) => map::exec(a, g),
+            Command::Mosaic(a) => map::exec_mosaic(a, g),
             Command::Plan(a) => plan::exec(a, g),
             Command::Costdist(a) => costdist::exec_costdist(a, g),
             Command::Drain(a) => costdist::exec_drain(a, g),

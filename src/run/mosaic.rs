@@ -1,0 +1,151 @@
+//! `locomap mosaic`: the tiles of `locomap map --tile I/N` joined into one map (a tiled GeoTIFF
+//! or a COG), after checking they are the N tiles of one map: each index once, the same N,
+//! rows that follow each other from the first to the last row, the same bands and layout.
+
+use super::single::MapFormat;
+use crate::error::{Error, Result};
+use crate::io::geotiff::{self, Compression};
+use std::path::{Path, PathBuf};
+
+/// What `locomap mosaic` joins and writes.
+pub struct MosaicJob<'a> {
+    /// The tiles, in any order.
+    pub tiles: &'a [PathBuf],
+    /// The joined map.
+    pub out: &'a Path,
+    /// A tiled GeoTIFF or a COG.
+    pub format: MapFormat,
+    /// Block compression.
+    pub compress: Compression,
+    /// GDAL's compression threads (`None`: all cores).
+    pub threads: Option<usize>,
+}
+
+/// The metadata items of a tile that the joined map does not carry.
+const TILE_KEYS: [&str; 3] = ["TILE", "TILE_ROWS", "FULL_GRID_ROWS"];
+
+/// One tile's place: its index, the number of tiles, its rows of the whole grid.
+struct Place {
+    index: usize,
+    of: usize,
+    rows: (usize, usize),
+    full_rows: usize,
+}
+
+/// Reads a tile's `TILE`, `TILE_ROWS` and `FULL_GRID_ROWS`.
+fn place_of(tile: &Path) -> Result<Place> {
+    let item = |key: &str| -> Result<String> {
+        geotiff::metadata_item(tile, key)?.ok_or_else(|| {
+            Error::input(
+                tile,
+                format!("metadata `{key}`"),
+                "missing: not a tile of `locomap map --tile I/N`",
+            )
+        })
+    };
+    let bad =
+        |key: &str, v: &str| Error::input(tile, format!("metadata `{key}`"), format!("`{v}`"));
+    let pair = |key: &str, sep: char| -> Result<(usize, usize)> {
+        let v = item(key)?;
+        let (a, b) = v.split_once(sep).ok_or_else(|| bad(key, &v))?;
+        Ok((
+            a.parse().map_err(|_| bad(key, &v))?,
+            b.parse().map_err(|_| bad(key, &v))?,
+        ))
+    };
+    let (index, of) = pair("TILE", '/')?;
+    let rows = pair("TILE_ROWS", ',')?;
+    let full = item("FULL_GRID_ROWS")?;
+    Ok(Place {
+        index,
+        of,
+        rows,
+        full_rows: full.parse().map_err(|_| bad("FULL_GRID_ROWS", &full))?,
+    })
+}
+
+/// Checks the tiles, joins them (through a temporary tiled GeoTIFF for a COG) and writes the
+/// map's QGIS style beside it.
+pub fn mosaic(job: MosaicJob) -> Result<()> {
+    if job.tiles.is_empty() {
+        return Err(Error::Flag {
+            flag: "TILE".into(),
+            message: "no tiles given".into(),
+        });
+    }
+    let mut places: Vec<(Place, &PathBuf)> = job
+        .tiles
+        .iter()
+        .map(|t| place_of(t).map(|p| (p, t)))
+        .collect::<Result<_>>()?;
+    places.sort_by_key(|(p, _)| p.index);
+    let (n, full) = (places[0].0.of, places[0].0.full_rows);
+    let names = geotiff::band_descriptions(places[0].1)?;
+    let mut next_row = 0;
+    for (k, (p, t)) in places.iter().enumerate() {
+        let problem = if p.of != n || p.full_rows != full {
+            Some(format!(
+                "tile {}/{} of a map of {} rows, the others are of {n} tiles and {full} rows",
+                p.index, p.of, p.full_rows
+            ))
+        } else if p.index != k + 1 {
+            Some(format!(
+                "tile {}/{n} where tile {}/{n} was expected (each of the {n} tiles once)",
+                p.index,
+                k + 1
+            ))
+        } else if p.rows.0 != next_row {
+            Some(format!(
+                "starts at row {} where the tile before ended at {next_row}",
+                p.rows.0
+            ))
+        } else if geotiff::band_descriptions(t)? != names {
+            Some("has other bands than the first tile".into())
+        } else {
+            None
+        };
+        if let Some(problem) = problem {
+            return Err(Error::input(t, "tile", problem));
+        }
+        next_row = p.rows.1;
+    }
+    if places.len() != n || next_row != full {
+        return Err(Error::Flag {
+            flag: "TILE".into(),
+            message: format!(
+                "{} of {n} tiles given, covering rows 0–{next_row} of {full}: the map needs all \
+                 {n}",
+                places.len()
+            ),
+        });
+    }
+    let threads = job
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .max(1);
+    let tiles: Vec<PathBuf> = places.iter().map(|(_, t)| (*t).clone()).collect();
+    match job.format {
+        MapFormat::GTiff => {
+            geotiff::mosaic(&tiles, job.out, &TILE_KEYS, job.compress, Some(threads))?;
+        }
+        MapFormat::Cog => {
+            let parent = match job.out.parent() {
+                Some(p) if !p.as_os_str().is_empty() => p,
+                _ => Path::new("."),
+            };
+            let source = tempfile::Builder::new()
+                .prefix(".locomap-cog-source-")
+                .suffix(".tif")
+                .tempfile_in(parent)
+                .map_err(|e| Error::io(parent, e))?
+                .into_temp_path();
+            geotiff::mosaic(&tiles, &source, &TILE_KEYS, job.compress, Some(threads))?;
+            geotiff::copy_to_cog(&source, job.out, job.compress, Some(threads))?;
+        }
+    }
+    if let Some(display) = names.iter().position(|b| b == crate::costmap::DISPLAY_BAND) {
+        use crate::costmap::qml;
+        qml::write_style(job.out, &qml::float_map_style(display + 1))?;
+    }
+    Ok(())
+}
