@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 /// What a run produced, per platform: the numbers of the end-of-run table, the report and
 /// `summary.json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct RunSummary {
     /// The run config.
     pub config: PathBuf,
@@ -22,12 +22,16 @@ pub struct RunSummary {
     /// One entry per platform, in config order.
     pub platforms: Vec<PlatformSummary>,
     /// When this run closed a survey loop: the run before and the surveys driven since.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub survey_loop: Option<SurveyLoop>,
+    /// Whether the run wrote the report (not `run --platform`, which leaves it to `run
+    /// --report-only`).
+    #[serde(skip)]
+    pub report_written: bool,
 }
 
 /// A survey loop: the run before the surveys, and what each survey did.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct SurveyLoop {
     /// The run the surveys were planned from.
     pub before: Box<RunSummary>,
@@ -36,7 +40,7 @@ pub struct SurveyLoop {
 }
 
 /// One platform's survey: the plan and the drive.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct SurveyRecord {
     /// Platform name.
     pub platform: String,
@@ -65,7 +69,7 @@ pub struct SurveyRecord {
 }
 
 /// One platform's results.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct PlatformSummary {
     /// Platform name.
     pub name: String,
@@ -95,12 +99,12 @@ pub struct PlatformSummary {
     pub output_dir: PathBuf,
     /// What the readers warned about (a bag's stamps far from its receive times, a velocity
     /// topic left out), per recording; absent when there is nothing.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
 }
 
 /// A count with its name.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Count {
     /// What was counted (a drop reason, a provenance).
     pub what: String,
@@ -142,7 +146,7 @@ pub fn join_counts(counts: &[Count]) -> String {
 }
 
 /// A platform's validation.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct ValidationSummary {
     /// Held-out segments of the primary split.
     pub segments: usize,
@@ -166,7 +170,7 @@ pub struct ValidationSummary {
 }
 
 /// A platform's layered map.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct MapSummary {
     /// Heading layers.
     pub headings: usize,
@@ -187,7 +191,7 @@ pub struct MapSummary {
 
 /// On what a platform's map rests: shares of the map's cell-headings [%] per basis, and the
 /// classes with fewer than ε samples.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct CoverageSummary {
     /// Measured (at least ε samples).
     pub measured_pct: f64,
@@ -223,7 +227,7 @@ impl CoverageSummary {
 }
 
 /// One route of a platform.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct RouteSummary {
     /// Route name.
     pub name: String,
@@ -236,7 +240,7 @@ pub struct RouteSummary {
 }
 
 /// A planned route.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct PlannedRoute {
     /// Length [m].
     pub length_m: f64,
@@ -247,7 +251,7 @@ pub struct PlannedRoute {
 }
 
 /// One expert path against the planned route.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct ExpertRow {
     /// Expert file stem.
     pub name: String,
@@ -262,7 +266,7 @@ pub struct ExpertRow {
 }
 
 /// The table against the simulator's truth.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct TruthSummary {
     /// Mean absolute cost error over the measured classes.
     pub measured_mae: f64,
@@ -372,6 +376,14 @@ pub fn summary_table(s: &RunSummary) -> String {
             }
         }
     }
-    let _ = writeln!(o, "report: {}", s.report_html.display());
+    if s.report_written {
+        let _ = writeln!(o, "report: {}", s.report_html.display());
+    } else {
+        let _ = writeln!(
+            o,
+            "report: not written (one platform; `locomap run --report-only` assembles it from the \
+             finished platform folders)"
+        );
+    }
     o
 }

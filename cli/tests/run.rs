@@ -820,3 +820,51 @@ fn a_run_killed_inside_its_commit_leaves_each_folder_one_runs_files() {
         }
     }
 }
+
+/// Platforms as separate jobs: `run --platform` for each, then `run --report-only`, give the
+/// same files as one `run` (every platform folder and the report, byte for byte); a report
+/// asked for before every platform finished is refused, naming the platform to run.
+#[test]
+fn platforms_as_separate_jobs_then_the_report_equal_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = |t: String| t[..t.find("[[platform]]\nname = \"legged\"").unwrap()].to_string();
+    let cfg = run_config(dir.path(), two);
+    let run_in = |base: &Path, extra: &[&str]| {
+        std::fs::create_dir_all(base).unwrap();
+        locomap()
+            .current_dir(base)
+            .args(["run", "--config"])
+            .arg(&cfg)
+            .args(["--out", "result"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let (whole, jobs) = (dir.path().join("whole"), dir.path().join("jobs"));
+    let r = run_in(&whole, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = run_in(&jobs, &["--platform", "wheeled"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!jobs.join("result/report.html").exists());
+    let early = run_in(&jobs, &["--report-only"]);
+    assert_eq!(early.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&early.stderr);
+    assert!(
+        err.contains("platform `tracked` has no finished outputs")
+            && err.contains("--platform tracked"),
+        "{err}"
+    );
+    let r = run_in(&jobs, &["--platform", "tracked"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = run_in(&jobs, &["--report-only"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (a, b) = (tree(&whole.join("result")), tree(&jobs.join("result")));
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "the same files"
+    );
+    for (k, v) in &a {
+        assert!(b[k] == *v, "{} differs", k.display());
+    }
+}

@@ -44,7 +44,16 @@ pub struct RunOptions {
     pub survey_loop: Option<crate::summary::SurveyLoop>,
     /// Refuse runs expected to need more bytes than this (default: what is available).
     pub max_memory: Option<u64>,
+    /// Run only this platform (its table and output folders, and `platform_summary.json`; no
+    /// report), so platforms can run as separate jobs.
+    pub platform: Option<String>,
+    /// Run no platform: assemble the report and `summary.json` from the finished platform
+    /// folders (`platform_summary.json`, `cost_table.json` and the files beside them).
+    pub report_only: bool,
 }
+
+/// The file in each platform's output folder that `run --report-only` reads back.
+pub const PLATFORM_SUMMARY: &str = "platform_summary.json";
 
 /// Bytes of a run besides its platforms: the process, GDAL's block cache (256 MB cap, partly
 /// used), the report being assembled (measured about 120 MiB; docs/performance.md).
@@ -68,21 +77,39 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     if opts.method.is_some() {
         run.method = opts.method;
     }
+    if let Some(name) = &opts.platform {
+        let p = crate::pipeline::find_platform(&run, name)?.clone();
+        run.platforms = vec![p];
+    }
     let (output_dir, cost_tables_dir) = output_dirs(&run, opts.out.as_deref());
-    // One run at a time per folder written (released when the run returns).
-    let mut locks = vec![lock::lock_folder(&output_dir)?];
+    if opts.report_only {
+        return report_only(run_path, &run, &site, &output_dir, &cost_tables_dir);
+    }
+    let with_report = opts.platform.is_none();
+    // One run at a time per folder written (released when the run returns); one platform's
+    // run does not write (nor lock) the report folder.
+    let mut locks = Vec::new();
+    if with_report {
+        locks.push(lock::lock_folder(&output_dir)?);
+    }
     for p in &run.platforms {
         locks.push(lock::lock_folder(&cost_tables_dir.join(&p.name))?);
         locks.push(lock::lock_folder(&output_dir.join(&p.name))?);
     }
     // Staging folders a killed run left beside the folders locked above.
-    staging::remove_stale(&output_dir)?;
+    if with_report {
+        staging::remove_stale(&output_dir)?;
+    }
     for p in &run.platforms {
         staging::remove_stale(&cost_tables_dir.join(&p.name))?;
         staging::remove_stale(&output_dir.join(&p.name))?;
     }
     let mut staging = Staging::default();
-    let report_stage = staging.stage(&output_dir)?;
+    let report_stage = if with_report {
+        Some(staging.stage(&output_dir)?)
+    } else {
+        None
+    };
     let mut stages = Vec::new();
     for p in &run.platforms {
         let table_dir = cost_tables_dir.join(&p.name);
@@ -163,15 +190,92 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         cost_tables_dir,
         platforms: platforms.iter().map(|p| p.summary.clone()).collect(),
         survey_loop: opts.survey_loop.clone(),
+        report_written: with_report,
     };
-    let staged: Vec<(PathBuf, PathBuf)> = stages
-        .iter()
-        .map(|d| (d.table_stage.clone(), d.out_stage.clone()))
-        .collect();
-    crate::report::html::write_report(&report_stage, &summary, &platforms, &site, &staged)?;
-    let json = serde_json::to_string_pretty(&summary)
-        .map_err(|e| Error::Invalid(format!("summary.json: {e}")))?;
-    crate::io::write_atomic(&report_stage.join("summary.json"), json.as_bytes())?;
+    for (p, d) in platforms.iter().zip(&stages) {
+        write_json(&d.out_stage.join(PLATFORM_SUMMARY), &p.summary)?;
+    }
+    if let Some(report_stage) = &report_stage {
+        let staged: Vec<(PathBuf, PathBuf)> = stages
+            .iter()
+            .map(|d| (d.table_stage.clone(), d.out_stage.clone()))
+            .collect();
+        crate::report::html::write_report(report_stage, &summary, &platforms, &site, &staged)?;
+        write_json(&report_stage.join("summary.json"), &summary)?;
+    }
+    staging.commit()?;
+    drop(locks);
+    Ok(summary)
+}
+
+/// `value` as pretty JSON, atomically.
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let json = serde_json::to_string_pretty(value)
+        .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+    crate::io::write_atomic(path, json.as_bytes())
+}
+
+/// `run --report-only`: the report and `summary.json` of the run config's platforms from their
+/// finished folders (each platform's `platform_summary.json` and `cost_table.json`, and the
+/// figures and tables beside them), committed like a run's report folder.
+fn report_only(
+    run_path: &Path,
+    run: &RunConfig,
+    site: &crate::config::SiteConfig,
+    output_dir: &Path,
+    cost_tables_dir: &Path,
+) -> Result<RunSummary> {
+    let mut locks = vec![lock::lock_folder(output_dir)?];
+    for p in &run.platforms {
+        locks.push(lock::lock_folder(&cost_tables_dir.join(&p.name))?);
+        locks.push(lock::lock_folder(&output_dir.join(&p.name))?);
+    }
+    staging::remove_stale(output_dir)?;
+    let mut platforms = Vec::new();
+    let mut dirs = Vec::new();
+    for p in &run.platforms {
+        let (table_dir, out_dir) = (cost_tables_dir.join(&p.name), output_dir.join(&p.name));
+        let summary_path = out_dir.join(PLATFORM_SUMMARY);
+        let text = std::fs::read_to_string(&summary_path).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                Error::Invalid(format!(
+                    "platform `{}` has no finished outputs: {} is missing; run `locomap run \
+                     --config {} --platform {}` first",
+                    p.name,
+                    summary_path.display(),
+                    run_path.display(),
+                    p.name
+                ))
+            } else {
+                Error::io(&summary_path, e)
+            }
+        })?;
+        let summary: crate::summary::PlatformSummary =
+            serde_json::from_str(&text).map_err(|e| {
+                Error::input(
+                    &summary_path,
+                    "file",
+                    format!("not a platform summary: {e}"),
+                )
+            })?;
+        let table = crate::table::io::read_cost_table_json(&table_dir.join("cost_table.json"))?;
+        platforms.push(PlatformRun { summary, table });
+        dirs.push((table_dir, out_dir));
+    }
+    let summary = RunSummary {
+        config: run_path.to_path_buf(),
+        report_html: output_dir.join("report.html"),
+        report_md: output_dir.join("report.md"),
+        output_dir: output_dir.to_path_buf(),
+        cost_tables_dir: cost_tables_dir.to_path_buf(),
+        platforms: platforms.iter().map(|p| p.summary.clone()).collect(),
+        survey_loop: None,
+        report_written: true,
+    };
+    let mut staging = Staging::default();
+    let report_stage = staging.stage(output_dir)?;
+    crate::report::html::write_report(&report_stage, &summary, &platforms, site, &dirs)?;
+    write_json(&report_stage.join("summary.json"), &summary)?;
     staging.commit()?;
     drop(locks);
     Ok(summary)

@@ -11,6 +11,13 @@ pub struct Args {
     /// Run config (see docs/formats.md).
     #[arg(long)]
     config: PathBuf,
+    /// Run only this platform: its cost-table and output folders (with platform_summary.json),
+    /// no report; platforms run as separate jobs this way, then `--report-only` joins them.
+    #[arg(long, conflicts_with = "report_only")]
+    platform: Option<String>,
+    /// Run no platform: write the report and summary.json from the finished platform folders.
+    #[arg(long)]
+    report_only: bool,
     #[command(flatten)]
     run: RunArgs,
 }
@@ -49,6 +56,8 @@ impl RunArgs {
             method: self.paper.then_some(locomap::config::Method::Paper),
             survey_loop: None,
             max_memory: self.max_memory,
+            platform: None,
+            report_only: false,
         }
     }
 }
@@ -56,7 +65,12 @@ impl RunArgs {
 /// Runs the config and prints the summary.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let json = a.run.json;
-    let s = locomap::run::run(&a.config, &a.run.options(g))?;
+    let opts = locomap::run::RunOptions {
+        platform: a.platform,
+        report_only: a.report_only,
+        ..a.run.options(g)
+    };
+    let s = locomap::run::run(&a.config, &opts)?;
     print_summary(&s, json, g.quiet);
     Ok(())
 }
