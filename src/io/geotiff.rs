@@ -126,6 +126,24 @@ impl Compression {
     }
 }
 
+/// GDAL creation options: `base`, then the compression of `compress` (with the predictor of
+/// the data type, in the GTiff or the COG driver's spelling), then `NUM_THREADS` when
+/// `threads` > 1.
+fn creation_options(
+    base: &[&str],
+    compress: Compression,
+    is_float: bool,
+    cog: bool,
+    threads: Option<usize>,
+) -> Vec<String> {
+    let mut o: Vec<String> = base.iter().map(|s| s.to_string()).collect();
+    o.extend(compress.options(if is_float { "3" } else { "2" }, cog));
+    if let Some(n) = threads.filter(|&n| n > 1) {
+        o.push(format!("NUM_THREADS={n}"));
+    }
+    o
+}
+
 /// Writes `bands` as one tiled, DEFLATE-compressed GeoTIFF, atomically.
 pub fn write_bands<T: GdalType + Copy>(
     path: &Path,
@@ -195,24 +213,18 @@ impl<T: GdalType + Copy> TiledWriter<T> {
             T::datatype(),
             gdal::raster::GdalDataType::Float32 | gdal::raster::GdalDataType::Float64
         );
-        let predictor = if is_float { "3" } else { "2" };
-        let mut creation: Vec<String> = vec![
-            "TILED=YES".into(),
-            "BLOCKXSIZE=256".into(),
-            "BLOCKYSIZE=256".into(),
-        ];
-        creation.extend(options.compress.options(predictor, false));
-        creation.push(
-            if descriptions.len() > 1 {
-                "INTERLEAVE=BAND"
-            } else {
-                "INTERLEAVE=PIXEL"
-            }
-            .into(),
+        let interleave = if descriptions.len() > 1 {
+            "INTERLEAVE=BAND"
+        } else {
+            "INTERLEAVE=PIXEL"
+        };
+        let creation = creation_options(
+            &["TILED=YES", "BLOCKXSIZE=256", "BLOCKYSIZE=256", interleave],
+            options.compress,
+            is_float,
+            false,
+            options.threads,
         );
-        if let Some(n) = options.threads.filter(|&n| n > 1) {
-            creation.push(format!("NUM_THREADS={n}"));
-        }
         let creation: RasterCreationOptions = creation.iter().map(String::as_str).collect();
         let mut ds = driver
             .create_with_band_type_with_options::<T, _>(
@@ -326,16 +338,18 @@ pub fn copy_to_cog(
     let ds = open_raster(src)?;
     let pending = PendingFile::new(out)?;
     let driver = DriverManager::get_driver_by_name("COG").map_err(|e| Error::gdal(out, e))?;
-    let mut creation = vec![
-        "BLOCKSIZE=256".to_string(),
-        "OVERVIEWS=AUTO".into(),
-        "RESAMPLING=NEAREST".into(),
-        "BIGTIFF=IF_SAFER".into(),
-    ];
-    creation.extend(compress.options(if is_float { "3" } else { "2" }, true));
-    if let Some(n) = threads.filter(|&n| n > 1) {
-        creation.push(format!("NUM_THREADS={n}"));
-    }
+    let creation = creation_options(
+        &[
+            "BLOCKSIZE=256",
+            "OVERVIEWS=AUTO",
+            "RESAMPLING=NEAREST",
+            "BIGTIFF=IF_SAFER",
+        ],
+        compress,
+        is_float,
+        true,
+        threads,
+    );
     let creation: RasterCreationOptions = creation.iter().map(String::as_str).collect();
     gdal_failure_reset();
     let cog = ds
@@ -385,17 +399,19 @@ pub fn mosaic(
             b.set_no_data_value(Some(nd)).map_err(g)?;
         }
     }
-    let mut creation: Vec<String> = vec![
-        "TILED=YES".into(),
-        "BLOCKXSIZE=256".into(),
-        "BLOCKYSIZE=256".into(),
-        "BIGTIFF=IF_SAFER".into(),
-        "INTERLEAVE=BAND".into(),
-    ];
-    creation.extend(compress.options(if is_float { "3" } else { "2" }, false));
-    if let Some(n) = threads.filter(|&n| n > 1) {
-        creation.push(format!("NUM_THREADS={n}"));
-    }
+    let creation = creation_options(
+        &[
+            "TILED=YES",
+            "BLOCKXSIZE=256",
+            "BLOCKYSIZE=256",
+            "BIGTIFF=IF_SAFER",
+            "INTERLEAVE=BAND",
+        ],
+        compress,
+        is_float,
+        false,
+        threads,
+    );
     let creation: RasterCreationOptions = creation.iter().map(String::as_str).collect();
     let pending = PendingFile::new(out)?;
     let driver = DriverManager::get_driver_by_name("GTiff").map_err(g)?;
