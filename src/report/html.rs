@@ -447,7 +447,7 @@ fn platform_section(
         let (h, r) = read_csv(&ts.join("turn_costs.csv"))?;
         doc.folded_table(
             "Turn costs per land cover (cost·m per 45° of heading change, from the turning \
-             windows of the drives, turns in place included; `plan --turn-cost table` uses them)",
+             windows of the drives, turns in place included; plan --turn-cost table uses them)",
             &h,
             &r,
         );
