@@ -304,6 +304,21 @@ impl<T: GdalType + Copy> TiledWriter<T> {
     }
 }
 
+/// A temporary file beside `out` for the tiled GeoTIFF a COG is copied from (removed when
+/// dropped, also on failure).
+pub fn cog_source_beside(out: &Path) -> Result<tempfile::TempPath> {
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    Ok(tempfile::Builder::new()
+        .prefix(".locomap-cog-source-")
+        .suffix(".tif")
+        .tempfile_in(parent)
+        .map_err(|e| Error::io(parent, e))?
+        .into_temp_path())
+}
+
 /// Copies a finished tiled GeoTIFF to `out` as a Cloud-Optimised GeoTIFF (GDAL's COG driver:
 /// 256 × 256 tiles, overviews by nearest neighbour, so a reserved value is never averaged into a
 /// cost), atomically, with each band's statistics computed first (they travel in the band

@@ -129,16 +129,7 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
             geotiff::mosaic(&tiles, job.out, &TILE_KEYS, job.compress, Some(threads))?;
         }
         MapFormat::Cog => {
-            let parent = match job.out.parent() {
-                Some(p) if !p.as_os_str().is_empty() => p,
-                _ => Path::new("."),
-            };
-            let source = tempfile::Builder::new()
-                .prefix(".locomap-cog-source-")
-                .suffix(".tif")
-                .tempfile_in(parent)
-                .map_err(|e| Error::io(parent, e))?
-                .into_temp_path();
+            let source = geotiff::cog_source_beside(job.out)?;
             geotiff::mosaic(&tiles, &source, &TILE_KEYS, job.compress, Some(threads))?;
             geotiff::copy_to_cog(&source, job.out, job.compress, Some(threads))?;
         }

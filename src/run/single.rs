@@ -291,20 +291,9 @@ pub fn map(job: MapJob) -> Result<MapSummary> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let table = table::io::load_table(job.table, &legend, &paper::SLOPE_EDGES_DEG, &platform)?;
-    let parent = match job.out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
     let source = match job.format {
         MapFormat::GTiff => None,
-        MapFormat::Cog => Some(
-            tempfile::Builder::new()
-                .prefix(".locomap-cog-source-")
-                .suffix(".tif")
-                .tempfile_in(parent)
-                .map_err(|e| Error::io(parent, e))?
-                .into_temp_path(),
-        ),
+        MapFormat::Cog => Some(crate::io::geotiff::cog_source_beside(job.out)?),
     };
     // Blocks computed by `threads` rayon workers and compressed by as many GDAL threads (all
     // cores by default); the bytes written are the same whatever the number.

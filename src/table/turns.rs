@@ -151,38 +151,34 @@ fn one_land_cover(windows: &[TurnWindow], code: u8, min_windows: usize) -> TurnC
         .collect();
     let v_bar =
         (!straight.is_empty()).then(|| straight.iter().sum::<f64>() / straight.len() as f64);
-    // (excess e, turn units t) of the usable turning windows.
-    let points: Vec<(f64, f64)> = match v_bar {
-        Some(v) => here()
+    // The usable turning windows (none without a straight speed), and their (excess e, turn
+    // units t).
+    let turning: Vec<&TurnWindow> = match v_bar {
+        Some(_) => here()
             .filter(|w| w.is_turning() && (w.in_place || w.class_cost.is_some()))
-            .map(|w| {
-                let progress = if w.in_place {
-                    0.0
-                } else {
-                    w.class_cost.unwrap_or(0.0) * w.speed_mps * w.duration_s
-                };
-                (
-                    w.cost * v * w.duration_s - progress,
-                    w.turn_deg.abs() / 45.0,
-                )
-            })
             .collect(),
         None => Vec::new(),
     };
+    let v = v_bar.unwrap_or(0.0);
+    let points: Vec<(f64, f64)> = turning
+        .iter()
+        .map(|w| {
+            let progress = w.class_cost.unwrap_or(0.0) * w.speed_mps * w.duration_s;
+            let progress = if w.in_place { 0.0 } else { progress };
+            (
+                w.cost * v * w.duration_s - progress,
+                w.turn_deg.abs() / 45.0,
+            )
+        })
+        .collect();
     let stt: f64 = points.iter().map(|p| p.1 * p.1).sum();
     let estimate = (stt > 0.0).then(|| points.iter().map(|p| p.0 * p.1).sum::<f64>() / stt);
     let se = estimate.filter(|_| points.len() >= 2).map(|b| {
         let rss: f64 = points.iter().map(|p| (p.0 - b * p.1).powi(2)).sum();
         (rss / (points.len() - 1) as f64 / stt).sqrt()
     });
-    let in_place = here()
-        .filter(|w| w.in_place && w.is_turning() && v_bar.is_some())
-        .count();
-    let turned_deg = here()
-        .filter(|w| w.is_turning() && (w.in_place || w.class_cost.is_some()) && v_bar.is_some())
-        .map(|w| w.turn_deg.abs())
-        .sum::<f64>()
-        + 0.0; // an empty sum is −0
+    let in_place = turning.iter().filter(|w| w.in_place).count();
+    let turned_deg = turning.iter().map(|w| w.turn_deg.abs()).sum::<f64>() + 0.0; // −0 when empty
     let measured = points.len() >= min_windows.max(1) && estimate.is_some();
     TurnCost {
         land_cover: code,
