@@ -191,10 +191,18 @@ pub fn write_band_strips<T: GdalType + Copy>(
 
 /// A tiled GeoTIFF written window by window (so a large raster never sits in memory whole),
 /// committed atomically by [`TiledWriter::finish`].
+///
+/// Windows are written block row by block row, bands in order; once the last band's window
+/// reaches the grid's last column, the block row is handed to GDAL (its dirty blocks flushed to
+/// the compressor). So the file's block order does not depend on the size of GDAL's block cache
+/// (as long as it holds one block row) and at most a block row of output waits in memory.
 pub struct TiledWriter<T: GdalType + Copy> {
     pending: PendingFile,
     target: std::path::PathBuf,
     ds: Option<Dataset>,
+    /// The grid's columns and the file's bands (when a block row is complete).
+    cols: usize,
+    bands: usize,
     _values: std::marker::PhantomData<T>,
 }
 
@@ -262,6 +270,8 @@ impl<T: GdalType + Copy> TiledWriter<T> {
             pending,
             target: path.to_path_buf(),
             ds: Some(ds),
+            cols: grid.cols,
+            bands: descriptions.len(),
             _values: std::marker::PhantomData,
         })
     }
@@ -280,13 +290,16 @@ impl<T: GdalType + Copy> TiledWriter<T> {
         let g = |e| Error::gdal(&path, e);
         let ds = self
             .ds
-            .as_ref()
+            .as_mut()
             .ok_or_else(|| Error::Invalid("GeoTIFF writer already finished".into()))?;
         let mut b = ds.rasterband(band + 1).map_err(g)?;
         let mut buf = Buffer::new((w, h), values);
         gdal_failure_reset();
         b.write((col as isize, row as isize), (w, h), &mut buf)
             .map_err(g)?;
+        if band + 1 == self.bands && col + w == self.cols {
+            ds.flush_cache().map_err(g)?;
+        }
         // A block evicted from GDAL's cache is written now: a full disk shows here or at close.
         gdal_failure(&path)
     }
