@@ -17,6 +17,7 @@ pub mod geo_crs;
 pub mod heading;
 pub mod io;
 pub mod memory;
+pub mod models;
 pub mod pipeline;
 pub mod plan;
 pub mod recording;

@@ -523,7 +523,7 @@ pub fn table_from_samples(
     let p = &data.platform;
     let features = p.features.enabled.clone();
     let scaling = Scaling::fit(samples, &features)?;
-    let model = CostModel::from_config(&p.cost, &features)?;
+    let model = CostFunction::from_config(&p.cost, &features)?;
     let bins = bin_samples(samples, &scaling, p.table.aggregate);
     let land_covers: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
     let mut table = build_table(

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// Weights and safety limits of one cost profile, over the table's features.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CostModel {
+pub struct CostFunction {
     /// The weight profile's name.
     pub profile: String,
     /// The features, in table order.
@@ -18,7 +18,7 @@ pub struct CostModel {
     pub limits: Vec<Option<f64>>,
 }
 
-impl CostModel {
+impl CostFunction {
     /// The selected profile of a platform config, over `features`.
     pub fn from_config(cfg: &CostConfig, features: &[FeatureName]) -> Result<Self> {
         let Some(profile) = cfg.profiles.get(&cfg.profile) else {

@@ -10,7 +10,7 @@ pub mod truth;
 pub mod turns;
 
 pub use bins::{Bin, Bins, bin_samples};
-pub use cost::CostModel;
+pub use cost::CostFunction;
 pub use fill::{FillRules, Passability, Provenance, fill_column};
 pub use normalise::{FeatureScale, Scaling};
 
@@ -79,7 +79,7 @@ pub struct CostTable {
     /// The feature scaling the table was built with (reused by validation and updates).
     pub scaling: Option<Scaling>,
     /// The cost function.
-    pub model: Option<CostModel>,
+    pub model: Option<CostFunction>,
     /// ε.
     pub min_samples: usize,
     /// How bins were aggregated.
@@ -212,7 +212,7 @@ pub struct TableInputs<'a> {
 pub fn build_table(
     bins: &Bins,
     scaling: &Scaling,
-    model: &CostModel,
+    model: &CostFunction,
     inputs: &TableInputs,
 ) -> CostTable {
     let classes = crate::terrain::slope_classes(inputs.slope_edges_deg);

@@ -5,8 +5,8 @@ use proptest::prelude::*;
 
 const F: [FeatureName; 3] = FeatureName::ALL;
 
-fn model(w: [f64; 3], rho: f64) -> CostModel {
-    CostModel {
+fn model(w: [f64; 3], rho: f64) -> CostFunction {
+    CostFunction {
         profile: "test".into(),
         features: F.to_vec(),
         weights: w.to_vec(),
@@ -35,7 +35,7 @@ fn sample(lc: u8, sc: i32, v: [f64; 3]) -> Sample {
 
 #[test]
 fn paper_weights_and_limits() {
-    let m = CostModel::from_config(&CostConfig::default(), &F).unwrap();
+    let m = CostFunction::from_config(&CostConfig::default(), &F).unwrap();
     assert_eq!(m.weights, vec![1.0, 0.5, 0.0]);
     assert!((m.cost(&[0.3, 0.2, 0.9]) - 0.4).abs() < 1e-12);
     assert_eq!(

@@ -121,7 +121,7 @@ fn segments_at_cost_1_on_both_sides_are_counted() {
 fn scoring_matches_a_hand_computed_segment() {
     use crate::config::{FeatureName, ValidationConfig};
     use crate::sample::{Sample, TerrainClass};
-    use crate::table::{CostModel, FeatureScale, FillRules, LandCover, Provenance, Scaling};
+    use crate::table::{CostFunction, FeatureScale, FillRules, LandCover, Provenance, Scaling};
     let sample = |x: f64, v: f64| Sample {
         recording: 0,
         t: x,
@@ -166,7 +166,7 @@ fn scoring_matches_a_hand_computed_segment() {
             inverted: true,
         }],
     });
-    table.model = Some(CostModel {
+    table.model = Some(CostFunction {
         profile: "v".into(),
         features: vec![FeatureName::Velocity],
         weights: vec![1.0],

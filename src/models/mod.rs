@@ -1,0 +1,171 @@
+//! Learned cost models (issue 19, METHOD.md §7 "beyond"): regressors from a sample's terrain
+//! descriptor (land cover, directional slope in degrees) to its own cost, each with a predictive
+//! standard deviation, behind one trait ([`CostModel`]) so the ordinal filling of the table
+//! (`linear`) and the hexapod papers' learners can be compared on the same samples.
+//!
+//! - [`linear`]: the table's own filling (bins by class, linear along the slope axis), the
+//!   baseline;
+//! - [`gp`]: an exact Gaussian process (RBF × amplitude + noise, nalgebra Cholesky);
+//! - [`bcm`]: the robust Bayesian committee machine of GP experts (the RBCM paper, Eq. 7–9).
+//!
+//! The target of every model is a sample's own cost: the cost function (Eq. 6) on its
+//! normalised features, as validation's "actual" cost ([`observations`]).
+
+pub mod bcm;
+pub mod gp;
+pub mod linear;
+
+use crate::error::{Error, Result};
+use crate::sample::Sample;
+use crate::table::{CostFunction, Scaling};
+use serde::{Deserialize, Serialize};
+
+/// Where a cost is asked for: a land cover (its index in the table's land covers) and a
+/// directional slope [deg], positive uphill.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Descriptor {
+    /// Index of the land cover in the table's (legend's) land covers.
+    pub land_cover: usize,
+    /// Directional slope [deg].
+    pub slope_deg: f64,
+}
+
+/// One training pair: a sample's descriptor and its own cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Where the sample was.
+    pub x: Descriptor,
+    /// Its cost (Eq. 6 on its normalised features), in [0, 1].
+    pub cost: f64,
+}
+
+/// A model's answer: the predictive mean of the cost and the standard deviation of the latent
+/// cost (without observation noise; NaN where the model gives none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    /// Predictive mean.
+    pub mean: f64,
+    /// Predictive standard deviation of the latent cost.
+    pub sd: f64,
+}
+
+/// A cost model over descriptors.
+pub trait CostModel: Send + Sync {
+    /// Which model it is.
+    fn kind(&self) -> ModelKind;
+    /// Fits the model to `obs` (replacing what it had learned).
+    fn fit(&mut self, obs: &[Observation]) -> Result<()>;
+    /// Adds `obs` to what the model has learned: incrementally where the algorithm is, by a
+    /// refit over everything seen otherwise.
+    fn update(&mut self, obs: &[Observation]) -> Result<()>;
+    /// The prediction at `x`.
+    fn predict(&self, x: &Descriptor) -> Prediction;
+}
+
+/// The models, by the name used in configs and files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// Today's ordinal filling (the baseline).
+    Linear,
+    /// Exact Gaussian process (the robust BCM of GP experts above [`gp::MAX_EXACT`] samples).
+    Gp,
+    /// Robust Bayesian committee machine of GP experts.
+    Bcm,
+}
+
+impl ModelKind {
+    /// Every model, in benchmark order.
+    pub const ALL: [ModelKind; 3] = [ModelKind::Linear, ModelKind::Gp, ModelKind::Bcm];
+
+    /// The name used in configs and files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModelKind::Linear => "linear",
+            ModelKind::Gp => "gp",
+            ModelKind::Bcm => "bcm",
+        }
+    }
+
+    /// The provenance name of a class this model filled.
+    pub fn provenance_str(self) -> &'static str {
+        match self {
+            ModelKind::Linear => "predicted:linear",
+            ModelKind::Gp => "predicted:gp",
+            ModelKind::Bcm => "predicted:bcm",
+        }
+    }
+
+    /// The model of a name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.as_str() == s)
+    }
+
+    /// A new, unfitted model for a table of `land_covers` land covers and these slope-class
+    /// edges and ε (the baseline's binning).
+    pub fn build(
+        self,
+        land_covers: usize,
+        slope_edges_deg: &[f64],
+        min_samples: usize,
+    ) -> Box<dyn CostModel> {
+        match self {
+            ModelKind::Linear => Box::new(linear::Linear::new(
+                land_covers,
+                slope_edges_deg,
+                min_samples,
+            )),
+            ModelKind::Gp => Box::new(gp::GpModel::new()),
+            ModelKind::Bcm => Box::new(bcm::BcmModel::new()),
+        }
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The training observations of a platform: every kept, classified sample, its land cover as an
+/// index into `land_covers` (codes), its directional slope, and its cost from `cost_fn` on its
+/// features normalised by `scaling`.
+pub fn observations(
+    samples: &[Sample],
+    land_covers: &[u8],
+    scaling: &Scaling,
+    cost_fn: &CostFunction,
+) -> Vec<Observation> {
+    samples
+        .iter()
+        .filter(|s| s.kept())
+        .filter_map(|s| {
+            let t = s.terrain?;
+            let lc = land_covers.iter().position(|&c| c == t.land_cover)?;
+            Some(Observation {
+                x: Descriptor {
+                    land_cover: lc,
+                    slope_deg: t.slope_deg,
+                },
+                cost: cost_fn.cost(&scaling.normalise_sample(s)),
+            })
+        })
+        .collect()
+}
+
+/// The slope [deg] a slope class stands for when a model predicts the class as a whole: the
+/// middle of its edges.
+pub fn class_slope_deg(slope_edges_deg: &[f64], slope_class: i32) -> f64 {
+    let k = (slope_class + crate::terrain::zero_class_index(slope_edges_deg) as i32) as usize;
+    0.5 * (slope_edges_deg[k] + slope_edges_deg[k + 1])
+}
+
+/// The error of a model that was given no observations.
+pub(crate) fn no_data(kind: ModelKind) -> Error {
+    Error::Invalid(format!(
+        "the {kind} cost model has no samples to learn from"
+    ))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,251 @@
+use super::gp::{Gp, Hyper, Kernel};
+use super::*;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+fn obs(lc: usize, slope: f64, cost: f64) -> Observation {
+    Observation {
+        x: Descriptor {
+            land_cover: lc,
+            slope_deg: slope,
+        },
+        cost,
+    }
+}
+
+/// scikit-learn's `GaussianProcessRegressor` (optimizer=None, normalize_y=False) on the
+/// fixtures of `scripts/gp_fixtures.py`: means, latent sds and log marginal likelihoods to 1e-6.
+#[test]
+fn exact_gp_equals_scikit_learn() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/models/gp_sklearn.json"
+    ))
+    .unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 3);
+    for c in cases {
+        let f = |k: &str| c[k].as_f64().unwrap();
+        let hyper = Hyper {
+            kernel: match c["kernel"].as_str().unwrap() {
+                "rbf" => Kernel::Rbf,
+                _ => Kernel::Exponential,
+            },
+            amplitude: f("amplitude"),
+            length_scale: f("length_scale"),
+            noise: f("noise"),
+            slope_unit_deg: f("slope_unit_deg"),
+        };
+        let train: Vec<Observation> = c["train"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                obs(
+                    r[0].as_u64().unwrap() as usize,
+                    r[1].as_f64().unwrap(),
+                    r[2].as_f64().unwrap(),
+                )
+            })
+            .collect();
+        let gp = Gp::fit(&train, hyper, f("prior_mean")).unwrap();
+        let name = c["name"].as_str().unwrap();
+        let lml = gp.log_marginal_likelihood();
+        assert!(
+            (lml - f("log_marginal_likelihood")).abs() < 1e-6,
+            "{name}: log marginal likelihood {lml} vs {}",
+            f("log_marginal_likelihood")
+        );
+        for (i, t) in c["test"].as_array().unwrap().iter().enumerate() {
+            let x = Descriptor {
+                land_cover: t[0].as_u64().unwrap() as usize,
+                slope_deg: t[1].as_f64().unwrap(),
+            };
+            let p = gp.predict(&x);
+            let (m, s) = (
+                c["mean"][i].as_f64().unwrap(),
+                c["latent_sd"][i].as_f64().unwrap(),
+            );
+            assert!(
+                (p.mean - m).abs() < 1e-6,
+                "{name} #{i}: mean {} vs {m}",
+                p.mean
+            );
+            assert!((p.sd - s).abs() < 1e-6, "{name} #{i}: sd {} vs {s}", p.sd);
+        }
+    }
+}
+
+/// The robust BCM of two one-sample experts against Eq. 7–9 worked by hand: a GP on one sample
+/// (x₁, y₁) has mean m + k(x*, x₁)(y₁ − m)/(C + σ²) and variance C − k(x*, x₁)²/(C + σ²).
+#[test]
+fn robust_bcm_of_two_experts_is_the_papers_formula() {
+    let hyper = Hyper {
+        kernel: Kernel::Rbf,
+        amplitude: 0.05,
+        length_scale: 1.0,
+        noise: 0.004,
+        slope_unit_deg: 10.0,
+    };
+    let m = 0.3;
+    let (a, b) = (obs(0, -5.0, 0.2), obs(0, 12.0, 0.6));
+    let experts = vec![
+        Gp::fit(&[a], hyper, m).unwrap(),
+        Gp::fit(&[b], hyper, m).unwrap(),
+    ];
+    let committee = super::bcm::Rbcm::of_experts(experts, hyper, m);
+    for slope in [-20.0, -5.0, 0.0, 4.0, 12.0, 30.0] {
+        let x = Descriptor {
+            land_cover: 0,
+            slope_deg: slope,
+        };
+        let c = 0.05;
+        let k = |s: f64| c * (-0.5 * ((slope - s) / 10.0).powi(2)).exp();
+        let one = |s: f64, y: f64| {
+            let mean = m + k(s) * (y - m) / (c + 0.004);
+            let var = c - k(s) * k(s) / (c + 0.004);
+            (mean, var)
+        };
+        let ((m1, v1), (m2, v2)) = (one(-5.0, 0.2), one(12.0, 0.6));
+        let (b1, b2) = (0.5 * (c.ln() - v1.ln()), 0.5 * (c.ln() - v2.ln()));
+        let precision = (1.0 - b1 - b2) / c + b1 / v1 + b2 / v2;
+        let var = 1.0 / precision;
+        let mean = var * (b1 * m1 / v1 + b2 * m2 / v2 + (1.0 - b1 - b2) * m / c);
+        let p = committee.predict(&x);
+        assert!(
+            (p.mean - mean).abs() < 1e-12,
+            "{slope}: {} vs {mean}",
+            p.mean
+        );
+        assert!(
+            (p.sd - var.sqrt()).abs() < 1e-12,
+            "{slope}: {} vs {}",
+            p.sd,
+            var.sqrt()
+        );
+    }
+}
+
+/// A noise-free cost curve in [0, 1] over slope, one land cover, 200 samples.
+fn curve(slope: f64) -> f64 {
+    0.35 + 0.25 * (slope / 18.0).sin() + 0.0001 * slope * slope
+}
+
+fn curve_samples(rng: &mut Xoshiro256PlusPlus) -> Vec<Observation> {
+    (0..200)
+        .map(|_| {
+            let s: f64 = rng.gen_range(-40.0..40.0);
+            obs(0, s, curve(s))
+        })
+        .collect()
+}
+
+fn rmse(model: &dyn CostModel) -> f64 {
+    let grid: Vec<f64> = (0..=80).map(|k| -40.0 + k as f64).collect();
+    let se: f64 = grid
+        .iter()
+        .map(|&s| {
+            let p = model.predict(&Descriptor {
+                land_cover: 0,
+                slope_deg: s,
+            });
+            (p.mean - curve(s)).powi(2)
+        })
+        .sum();
+    (se / grid.len() as f64).sqrt()
+}
+
+/// Each model recovers the curve: GP and BCM within RMSE 0.05; the linear baseline is
+/// piecewise constant over the paper's slope classes (up to 30° wide), its documented limit
+/// is the RMSE of the class means themselves, 0.12.
+#[test]
+fn every_model_recovers_a_smooth_cost_curve() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+    let data = curve_samples(&mut rng);
+    let edges = crate::config::paper::slope_edges_deg();
+    for (kind, limit) in [
+        (ModelKind::Linear, 0.12),
+        (ModelKind::Gp, 0.05),
+        (ModelKind::Bcm, 0.05),
+    ] {
+        let mut m = kind.build(1, &edges, 6);
+        m.fit(&data).unwrap();
+        let e = rmse(m.as_ref());
+        assert!(e <= limit, "{kind}: RMSE {e} > {limit}");
+    }
+}
+
+/// The learners predict the same whatever the order of the samples: linear and gp exactly (to
+/// rounding), the committee within 0.02 (its experts are other subsets).
+#[test]
+fn predictions_do_not_depend_on_the_order_of_the_samples() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    let mut data: Vec<Observation> = (0..400)
+        .map(|_| {
+            let lc = rng.gen_range(0..2usize);
+            let s: f64 = rng.gen_range(-30.0..30.0);
+            let noise: f64 = rng.gen_range(-0.03..0.03);
+            obs(lc, s, curve(s) + 0.1 * lc as f64 + noise)
+        })
+        .collect();
+    let edges = crate::config::paper::slope_edges_deg();
+    let probe: Vec<Descriptor> = (0..2)
+        .flat_map(|lc| {
+            [-25.0, -8.0, 0.0, 7.0, 22.0].map(|s| Descriptor {
+                land_cover: lc,
+                slope_deg: s,
+            })
+        })
+        .collect();
+    for (kind, tol) in [
+        (ModelKind::Linear, 1e-12),
+        (ModelKind::Gp, 1e-9),
+        (ModelKind::Bcm, 0.02),
+    ] {
+        let mut first: Option<Vec<f64>> = None;
+        for _ in 0..5 {
+            data.shuffle(&mut rng);
+            let mut m = kind.build(2, &edges, 6);
+            m.fit(&data).unwrap();
+            let p: Vec<f64> = probe.iter().map(|x| m.predict(x).mean).collect();
+            match &first {
+                None => first = Some(p),
+                Some(f) => {
+                    for (a, b) in f.iter().zip(&p) {
+                        assert!((a - b).abs() <= tol, "{kind}: {a} vs {b} after a shuffle");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Updating with the second half equals fitting on all for the baseline; the committee's
+/// update only adds experts.
+#[test]
+fn updates_add_to_what_was_learned() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+    let data = curve_samples(&mut rng);
+    let edges = crate::config::paper::slope_edges_deg();
+    let mut all = ModelKind::Linear.build(1, &edges, 6);
+    all.fit(&data).unwrap();
+    let mut inc = ModelKind::Linear.build(1, &edges, 6);
+    inc.fit(&data[..100]).unwrap();
+    inc.update(&data[100..]).unwrap();
+    for s in [-30.0, -12.0, 0.0, 5.0, 20.0] {
+        let x = Descriptor {
+            land_cover: 0,
+            slope_deg: s,
+        };
+        assert_eq!(all.predict(&x), inc.predict(&x));
+    }
+    let mut bcm = super::bcm::BcmModel::new();
+    bcm.fit(&data[..120]).unwrap();
+    bcm.update(&data[120..]).unwrap();
+    // 120 samples are experts of 50, 50, 20; the update fills the third to 50, then adds one.
+    assert_eq!(bcm.experts(), 4);
+    let e = rmse(&bcm);
+    assert!(e <= 0.05, "updated committee RMSE {e}");
+}
