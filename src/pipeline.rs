@@ -547,6 +547,10 @@ pub fn table_from_samples(
         },
     );
     let codes: Vec<u8> = land_covers.iter().map(|l| l.code).collect();
+    if p.table.fill_model != crate::models::ModelKind::Linear {
+        let obs = crate::models::observations(samples, &codes, &scaling, &model);
+        crate::models::fill::fill_with_model(&mut table, p.table.fill_model, &obs)?;
+    }
     table.turn_costs = crate::table::turns::estimate(
         &turn_windows(samples, data, &table),
         &codes,

@@ -868,3 +868,139 @@ fn platforms_as_separate_jobs_then_the_report_equal_one_run() {
         assert!(b[k] == *v, "{} differs", k.display());
     }
 }
+
+/// `[table] fill_model = "bcm"` fills the tracked table's unmeasured classes with the committee
+/// (provenance `predicted:bcm`, an sd column) and the map takes it; `locomap models` writes its
+/// benchmark, the same bytes twice (timings apart), with the scores its per-class file implies.
+#[test]
+fn learned_models_fill_a_table_and_are_benchmarked_deterministically() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = world().display().to_string();
+    let platform = std::fs::read_to_string(world().join("platforms/tracked.toml")).unwrap();
+    assert!(platform.contains("\nfallback_cost = 1.0\n"));
+    let bcm_cfg = dir.path().join("tracked_bcm.toml");
+    std::fs::write(
+        &bcm_cfg,
+        platform.replace(
+            "\nfallback_cost = 1.0\n",
+            "\nfallback_cost = 1.0\nfill_model = \"bcm\"\n",
+        ),
+    )
+    .unwrap();
+    let one = |t: String| {
+        t[..t.find("[[platform]]\nname = \"wheeled\"").unwrap()].replace(
+            &format!("\"{w}/platforms/tracked.toml\""),
+            &format!("\"{}\"", bcm_cfg.display()),
+        )
+    };
+    let cfg = run_config(dir.path(), one);
+    let ok = |args: &[&str]| {
+        let out = locomap().args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let d = |p: &str| dir.path().join(p).display().to_string();
+    let cfg_s = cfg.display().to_string();
+    let said = ok(&[
+        "table",
+        "--config",
+        &cfg_s,
+        "--platform",
+        "tracked",
+        "--out",
+        &d("t"),
+    ]);
+    assert!(said.contains("predicted:bcm"), "{said}");
+    let csv = std::fs::read_to_string(dir.path().join("t/cost_table.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let (p, sd) = (
+        header.iter().position(|h| *h == "provenance").unwrap(),
+        header.iter().position(|h| *h == "cost_sd").unwrap(),
+    );
+    let mut predicted = 0;
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[p] == "predicted:bcm" {
+            predicted += 1;
+            let s: f64 = f[sd].parse().unwrap();
+            assert!(s > 0.0 && s < 1.0, "{line}");
+        }
+    }
+    assert!(predicted > 0, "{csv}");
+    ok(&[
+        "map",
+        "--site",
+        &format!("{w}/rasters/seetal/site.toml"),
+        "--table",
+        &d("t/cost_table.json"),
+        "--out",
+        &d("m.tif"),
+    ]);
+    let bench = |out: &str| {
+        ok(&[
+            "models",
+            "--config",
+            &cfg_s,
+            "--platform",
+            "tracked",
+            "--models",
+            "linear,bcm",
+            "--out",
+            &d(out),
+        ])
+    };
+    bench("b1");
+    bench("b2");
+    for f in ["models.csv", "models_classes.csv", "models_over_time.csv"] {
+        let a = std::fs::read(dir.path().join("b1").join(f)).unwrap();
+        assert_eq!(
+            a,
+            std::fs::read(dir.path().join("b2").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(
+        dir.path().join("b1/models.png").exists()
+            && dir.path().join("b1/models_timing.csv").exists()
+    );
+    // models.csv's MAE and R are what models_classes.csv's rows add up to.
+    let classes = std::fs::read_to_string(dir.path().join("b1/models_classes.csv")).unwrap();
+    let models = std::fs::read_to_string(dir.path().join("b1/models.csv")).unwrap();
+    for line in models.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let rows: Vec<Vec<f64>> = classes
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(3) == Some(f[0]))
+            .map(|l| {
+                l.split(',')
+                    .skip(4)
+                    .map(|v| v.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect();
+        let n: f64 = classes
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(3) == Some(f[0]))
+            .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap())
+            .sum();
+        let mae = rows.iter().map(|r| (r[1] - r[0]).abs()).sum::<f64>() / rows.len() as f64;
+        let r = rows.iter().map(|r| r[3]).sum::<f64>() / n;
+        let (got_mae, got_r): (f64, f64) = (f[2].parse().unwrap(), f[4].parse().unwrap());
+        assert!(
+            (got_mae - mae).abs() < 2e-4,
+            "{}: MAE {got_mae} vs {mae}",
+            f[0]
+        );
+        assert!(
+            (got_r - r).abs() < 1e-4 && (0.0..=1.0).contains(&r),
+            "{}: R {got_r} vs {r}",
+            f[0]
+        );
+    }
+}

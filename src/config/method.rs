@@ -59,6 +59,7 @@ impl PlatformConfig {
         self.table.aggregate = super::Aggregate::Mean;
         self.table.slope_edges_deg = paper::slope_edges_deg();
         self.table.extrapolate = true;
+        self.table.fill_model = crate::models::ModelKind::Linear;
         self.cost.profiles.insert(
             PAPER_PROFILE.into(),
             BTreeMap::from([

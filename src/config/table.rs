@@ -85,6 +85,10 @@ pub struct TableConfig {
     pub extrapolate: bool,
     /// Cost of a class that stays unknown after filling, default 1.
     pub fallback_cost: f64,
+    /// What fills the classes without ε samples: `"linear"` (the paper's ordinal filling, the
+    /// default) or a learned cost model (`"gp"`, `"bcm"`; docs/method.md, "Learned cost
+    /// models"), whose predictions carry provenance `predicted:<model>` and an sd.
+    pub fill_model: crate::models::ModelKind,
     /// Which slope classes a sample: along its heading (default) or the terrain's, signed.
     pub slope_mode: SlopeMode,
     /// Drop samples whose window starts or ends on another land cover than its centre
@@ -104,6 +108,7 @@ impl Default for TableConfig {
             slope_edges_deg: paper::slope_edges_deg(),
             extrapolate: true,
             fallback_cost: 1.0,
+            fill_model: crate::models::ModelKind::Linear,
             slope_mode: SlopeMode::AlongHeading,
             drop_mixed_land_cover: true,
             drop_implausible_speed: false,

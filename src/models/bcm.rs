@@ -100,6 +100,12 @@ impl Rbcm {
         Ok(())
     }
 
+    /// Bytes of its experts and of the growing expert's samples.
+    pub fn memory_bytes(&self) -> usize {
+        self.experts.iter().map(Gp::memory_bytes).sum::<usize>()
+            + self.last.len() * std::mem::size_of::<Observation>()
+    }
+
     /// The committee's prediction at `x` (Eq. 8–9).
     pub fn predict(&self, x: &Descriptor) -> Prediction {
         let prior = self.hyper.k(x, x);
@@ -167,6 +173,10 @@ impl CostModel for BcmModel {
             Some(c) => c.add(obs),
             None => self.fit(obs),
         }
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.committee.as_ref().map_or(0, Rbcm::memory_bytes)
     }
 
     fn predict(&self, x: &Descriptor) -> Prediction {

@@ -126,6 +126,12 @@ impl Gp {
         self.x.is_empty()
     }
 
+    /// Bytes of its samples, Cholesky factor and weights.
+    pub fn memory_bytes(&self) -> usize {
+        self.x.len() * std::mem::size_of::<Descriptor>()
+            + (self.l.len() + self.alpha.len() + self.centred.len()) * 8
+    }
+
     /// Predictive mean and latent standard deviation at `x`.
     pub fn predict(&self, x: &Descriptor) -> Prediction {
         let ks = DVector::from_iterator(self.x.len(), self.x.iter().map(|xi| self.hyper.k(xi, x)));
@@ -139,6 +145,17 @@ impl Gp {
             mean,
             sd: var.sqrt(),
         }
+    }
+
+    /// The predictive mean alone: m + k*ᵀα.
+    pub fn predict_mean(&self, x: &Descriptor) -> f64 {
+        self.prior_mean
+            + self
+                .x
+                .iter()
+                .zip(self.alpha.iter())
+                .map(|(xi, a)| self.hyper.k(xi, x) * a)
+                .sum::<f64>()
     }
 
     /// log p(y | X) = −½ (y−m)ᵀα − Σ log Lᵢᵢ − n/2 log 2π (Rasmussen & Williams Eq. 2.30).
@@ -258,6 +275,23 @@ impl CostModel for GpModel {
     fn update(&mut self, obs: &[Observation]) -> Result<()> {
         self.seen.extend_from_slice(obs);
         self.refit()
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.seen.len() * std::mem::size_of::<Observation>()
+            + match &self.fitted {
+                Some(Fitted::Exact(g)) => g.memory_bytes(),
+                Some(Fitted::Committee(c)) => c.memory_bytes(),
+                None => 0,
+            }
+    }
+
+    fn predict_mean(&self, x: &Descriptor) -> f64 {
+        match &self.fitted {
+            Some(Fitted::Exact(g)) => g.predict_mean(x),
+            Some(Fitted::Committee(c)) => c.predict(x).mean,
+            None => f64::NAN,
+        }
     }
 
     fn predict(&self, x: &Descriptor) -> Prediction {

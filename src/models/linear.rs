@@ -119,6 +119,11 @@ impl CostModel for Linear {
         Ok(())
     }
 
+    fn memory_bytes(&self) -> usize {
+        self.moments.iter().map(|c| c.len()).sum::<usize>()
+            * (std::mem::size_of::<Moments>() + std::mem::size_of::<Prediction>())
+    }
+
     fn predict(&self, x: &Descriptor) -> Prediction {
         let zero = crate::terrain::zero_class_index(&self.slope_edges_deg) as i32;
         let c = crate::terrain::slope_class(x.slope_deg, &self.slope_edges_deg);

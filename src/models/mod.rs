@@ -8,10 +8,15 @@
 //! - [`gp`]: an exact Gaussian process (RBF × amplitude + noise, nalgebra Cholesky);
 //! - [`bcm`]: the robust Bayesian committee machine of GP experts (the RBCM paper, Eq. 7–9).
 //!
+//! [`fill`] fills a table's unmeasured classes with one of them (`[table] fill_model`);
+//! [`benchmark`] scores them all on a platform's samples (`locomap models`).
+//!
 //! The target of every model is a sample's own cost: the cost function (Eq. 6) on its
 //! normalised features, as validation's "actual" cost ([`observations`]).
 
 pub mod bcm;
+pub mod benchmark;
+pub mod fill;
 pub mod gp;
 pub mod linear;
 
@@ -37,6 +42,9 @@ pub struct Observation {
     pub x: Descriptor,
     /// Its cost (Eq. 6 on its normalised features), in [0, 1].
     pub cost: f64,
+    /// Driving time before it [s]: the recordings in the run config's order, each from its
+    /// first sample (for adding the drives in time order).
+    pub elapsed_s: f64,
 }
 
 /// A model's answer: the predictive mean of the cost and the standard deviation of the latent
@@ -60,6 +68,12 @@ pub trait CostModel: Send + Sync {
     fn update(&mut self, obs: &[Observation]) -> Result<()>;
     /// The prediction at `x`.
     fn predict(&self, x: &Descriptor) -> Prediction;
+    /// The predictive mean alone (cheaper for a GP: no triangular solve).
+    fn predict_mean(&self, x: &Descriptor) -> f64 {
+        self.predict(x).mean
+    }
+    /// Bytes the fitted model holds (its matrices and stored samples, approximately).
+    fn memory_bytes(&self) -> usize;
 }
 
 /// The models, by the name used in configs and files.
@@ -136,6 +150,23 @@ pub fn observations(
     scaling: &Scaling,
     cost_fn: &CostFunction,
 ) -> Vec<Observation> {
+    // Each recording's first time and the driving time of the recordings before it.
+    let mut spans: Vec<(f64, f64)> = Vec::new();
+    for s in samples {
+        if spans.len() <= s.recording {
+            spans.resize(s.recording + 1, (f64::INFINITY, f64::NEG_INFINITY));
+        }
+        let sp = &mut spans[s.recording];
+        *sp = (sp.0.min(s.t), sp.1.max(s.t));
+    }
+    let mut offset = Vec::with_capacity(spans.len());
+    let mut total = 0.0;
+    for &(a, b) in &spans {
+        offset.push(total);
+        if a.is_finite() {
+            total += b - a;
+        }
+    }
     samples
         .iter()
         .filter(|s| s.kept())
@@ -148,6 +179,7 @@ pub fn observations(
                     slope_deg: t.slope_deg,
                 },
                 cost: cost_fn.cost(&scaling.normalise_sample(s)),
+                elapsed_s: offset[s.recording] + s.t - spans[s.recording].0,
             })
         })
         .collect()

@@ -11,6 +11,7 @@ fn obs(lc: usize, slope: f64, cost: f64) -> Observation {
             slope_deg: slope,
         },
         cost,
+        elapsed_s: 0.0,
     }
 }
 
@@ -248,4 +249,79 @@ fn updates_add_to_what_was_learned() {
     assert_eq!(bcm.experts(), 4);
     let e = rmse(&bcm);
     assert!(e <= 0.05, "updated committee RMSE {e}");
+}
+
+/// `[table] fill_model = "gp"`: the classes the ordinal filling interpolated, extrapolated or
+/// left to the fallback get the GP's prediction at their mid slope and its sd; measured
+/// classes keep their cost and get the standard error of their samples' mean; a blocked land
+/// cover and one never measured stay as they were.
+#[test]
+fn a_learned_model_fills_the_unmeasured_classes_of_a_table() {
+    use crate::table::{FillRules, LandCover, Provenance, fill_partial};
+    let edges = crate::config::paper::slope_edges_deg();
+    let lc = |code: u8, blocked: bool| LandCover {
+        code,
+        abbr: format!("L{code}"),
+        name: format!("land cover {code}"),
+        blocked,
+    };
+    let land_covers = [lc(1, false), lc(2, false), lc(3, true)];
+    // Land cover 1 driven on classes −1, 0, 1 (the cost rises with slope); 2 never.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+    let truth = |s: f64| 0.3 + 0.01 * s;
+    let data: Vec<Observation> = (0..300)
+        .map(|_| {
+            let s: f64 = rng.gen_range(-9.9..9.9);
+            obs(0, s, truth(s) + rng.gen_range(-0.02..0.02))
+        })
+        .collect();
+    let mut known = std::collections::BTreeMap::new();
+    for sc in [-1, 0, 1] {
+        let se = super::fill::standard_error(&data, 0, sc, &edges);
+        assert!(se > 0.0 && se < 0.01, "class {sc}: standard error {se}");
+        let mean = data
+            .iter()
+            .filter(|o| crate::terrain::slope_class(o.x.slope_deg, &edges) == sc)
+            .map(|o| o.cost)
+            .sum::<f64>()
+            / data
+                .iter()
+                .filter(|o| crate::terrain::slope_class(o.x.slope_deg, &edges) == sc)
+                .count() as f64;
+        known.insert((1u8, sc), (mean, Provenance::Measured));
+    }
+    let rules = FillRules {
+        extrapolate: true,
+        fallback_cost: 1.0,
+    };
+    let mut table = fill_partial(&land_covers, &edges, &known, &Default::default(), rules);
+    let before = table.clone();
+    super::fill::fill_with_model(&mut table, ModelKind::Gp, &data).unwrap();
+    for (a, b) in before.cells.iter().zip(&table.cells) {
+        match (a.land_cover, a.provenance) {
+            (1, Provenance::Measured) => {
+                assert_eq!(a.cost, b.cost);
+                assert_eq!(b.provenance, Provenance::Measured);
+                assert!(b.cost_sd.is_some_and(|s| s > 0.0 && s < 0.01));
+            }
+            (1, p) => {
+                assert!(p.is_filled());
+                assert_eq!(b.provenance, Provenance::Predicted(ModelKind::Gp));
+                let sd = b.cost_sd.unwrap();
+                assert!(sd > 0.0, "class {}: sd {sd}", a.slope_class);
+                // Next to the data the GP follows the trend; far from it, it returns towards
+                // its prior mean with a larger sd.
+                if a.slope_class == 2 {
+                    assert!((b.cost - truth(12.5)).abs() < 0.05, "class 2: {}", b.cost);
+                }
+            }
+            _ => assert_eq!(a, b, "land cover {} changed", a.land_cover),
+        }
+    }
+    let sd_of = |sc: i32| table.cell(1, sc).unwrap().cost_sd.unwrap();
+    assert!(sd_of(3) > sd_of(2) && sd_of(2) > sd_of(1));
+    // The ordinal filling is the table's own: `linear` changes nothing.
+    let mut same = before.clone();
+    super::fill::fill_with_model(&mut same, ModelKind::Linear, &data).unwrap();
+    assert_eq!(same, before);
 }

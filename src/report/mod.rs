@@ -8,6 +8,7 @@ pub mod coverage_png;
 mod doc;
 pub mod figures;
 pub mod html;
+pub mod models_png;
 pub mod preview;
 pub mod routes_png;
 mod survey_section;

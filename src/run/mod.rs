@@ -8,6 +8,7 @@
 
 pub mod costdist;
 pub mod lock;
+pub mod models;
 pub mod mosaic;
 pub mod no_route;
 mod platform;

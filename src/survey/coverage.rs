@@ -46,7 +46,9 @@ impl Basis {
             Provenance::Blocked => Basis::Blocked,
             Provenance::Measured | Provenance::Saturated | Provenance::OverLimit => Basis::Measured,
             Provenance::NotTraversable => Basis::Marked,
-            Provenance::Interpolated | Provenance::Extrapolated => Basis::Filled,
+            Provenance::Interpolated | Provenance::Extrapolated | Provenance::Predicted(_) => {
+                Basis::Filled
+            }
             Provenance::Fallback => Basis::Unknown,
         }
     }

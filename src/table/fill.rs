@@ -16,11 +16,11 @@
 //! not-traversable marks is not filled from them but falls back (6), so it stays unknown to the
 //! map rather than becoming drivable at the marks' cost 1 (docs/method.md, "What cost 1 means").
 
+use crate::models::ModelKind;
 use serde::{Deserialize, Serialize};
 
-/// Where a cell's cost came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+/// Where a cell's cost came from (in files by [`Provenance::as_str`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Provenance {
     /// At least ε samples.
     Measured,
@@ -38,10 +38,27 @@ pub enum Provenance {
     NotTraversable,
     /// Nothing else filled it (the fallback cost).
     Fallback,
+    /// Predicted by a learned cost model (`[table] fill_model`, [`crate::models`]).
+    Predicted(ModelKind),
+}
+
+impl Serialize for Provenance {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for Provenance {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Provenance::parse(&s)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown provenance `{s}`")))
+    }
 }
 
 impl Provenance {
-    /// Every provenance, in table order.
+    /// Every provenance of the ordinal filling, in table order (the predicted ones follow in
+    /// [`Provenance::all`]).
     pub const ALL: [Provenance; 8] = [
         Provenance::Measured,
         Provenance::Saturated,
@@ -52,6 +69,13 @@ impl Provenance {
         Provenance::NotTraversable,
         Provenance::Fallback,
     ];
+
+    /// Every provenance: [`Provenance::ALL`], then one per learned model.
+    pub fn all() -> impl Iterator<Item = Provenance> {
+        Self::ALL
+            .into_iter()
+            .chain(ModelKind::ALL.into_iter().map(Provenance::Predicted))
+    }
 
     /// The name used in files.
     pub fn as_str(self) -> &'static str {
@@ -64,12 +88,13 @@ impl Provenance {
             Provenance::Blocked => "blocked",
             Provenance::NotTraversable => "not_traversable",
             Provenance::Fallback => "fallback",
+            Provenance::Predicted(m) => m.provenance_str(),
         }
     }
 
     /// The provenance of a file name.
     pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|p| p.as_str() == s)
+        Self::all().find(|p| p.as_str() == s)
     }
 
     /// Whether a class of this provenance can be driven (METHOD.md §6): blocked land cover,
@@ -85,7 +110,8 @@ impl Provenance {
             Provenance::Measured
             | Provenance::Saturated
             | Provenance::Interpolated
-            | Provenance::Extrapolated => Passability::Passable,
+            | Provenance::Extrapolated
+            | Provenance::Predicted(_) => Passability::Passable,
         }
     }
 
@@ -101,7 +127,10 @@ impl Provenance {
     pub fn is_filled(self) -> bool {
         matches!(
             self,
-            Provenance::Interpolated | Provenance::Extrapolated | Provenance::Fallback
+            Provenance::Interpolated
+                | Provenance::Extrapolated
+                | Provenance::Fallback
+                | Provenance::Predicted(_)
         )
     }
 }

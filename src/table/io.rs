@@ -120,6 +120,17 @@ pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
         ),
         TableColumn::int("n", cells.iter().map(|c| c.n as i64).collect()),
     ]);
+    // A learned model's sd (the ordinal filling has none, and the file keeps its columns).
+    if cells.iter().any(|c| c.cost_sd.is_some()) {
+        cols.push(TableColumn::f64(
+            "cost_sd",
+            cells
+                .iter()
+                .map(|c| c.cost_sd.unwrap_or(f64::NAN))
+                .collect(),
+            4,
+        ));
+    }
     for (j, f) in table.features.iter().enumerate() {
         cols.push(TableColumn::f64(
             &format!("{}_L", f.as_str()),
@@ -213,6 +224,7 @@ pub fn marker(p: Provenance) -> &'static str {
         Provenance::Fallback => "f",
         Provenance::Blocked => "B",
         Provenance::NotTraversable => "NT",
+        Provenance::Predicted(_) => "p",
     }
 }
 
@@ -273,6 +285,16 @@ pub fn cost_table_markdown(table: &CostTable) -> String {
          the map unless `map.unknown` gives a cost). Impassable: B blocked land cover, NT \
          attempted but not traversable, L a feature at or above its safety limit ρ.\n",
     );
+    if let Some(m) = table.cells.iter().find_map(|c| match c.provenance {
+        Provenance::Predicted(m) => Some(m),
+        _ => None,
+    }) {
+        let _ = writeln!(
+            s,
+            "p: predicted by the `{m}` cost model (`[table] fill_model`), its sd in \
+             cost_table.csv."
+        );
+    }
     s
 }
 

@@ -59,6 +59,11 @@ pub struct TableCell {
     pub l: Option<Vec<f64>>,
     /// σ of each normalised feature (measured cells).
     pub sd: Option<Vec<f64>>,
+    /// Standard deviation of the cost, when a learned model filled the table: of a measured
+    /// class the standard error of its samples' mean cost, of a predicted one the model's
+    /// predictive sd (absent with the ordinal filling).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_sd: Option<f64>,
 }
 
 /// A platform's cost table.
@@ -175,11 +180,10 @@ impl CostTable {
         Ok(())
     }
 
-    /// Cells per provenance, in [`Provenance::ALL`] order.
+    /// Cells per provenance, in [`Provenance::all`] order.
     pub fn provenance_counts(&self) -> Vec<(Provenance, usize)> {
-        Provenance::ALL
-            .iter()
-            .map(|&p| (p, self.cells.iter().filter(|c| c.provenance == p).count()))
+        Provenance::all()
+            .map(|p| (p, self.cells.iter().filter(|c| c.provenance == p).count()))
             .collect()
     }
 }
@@ -248,6 +252,7 @@ pub fn build_table(
                 n: b.map(|b| b.n).unwrap_or(0),
                 l: b.map(|b| b.l.clone()),
                 sd: b.map(|b| b.sd.clone()),
+                cost_sd: None,
             });
         }
     }
@@ -319,6 +324,7 @@ pub fn fill_partial(
                 n: 0,
                 l: None,
                 sd: None,
+                cost_sd: None,
             });
         }
     }

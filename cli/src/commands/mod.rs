@@ -9,6 +9,7 @@ mod demo;
 mod features;
 mod ingest;
 mod map;
+mod models;
 mod plan;
 mod run;
 mod simulate;
@@ -75,6 +76,14 @@ pub enum Command {
     ///
     /// Example: locomap validate --config demo.toml --platform tracked
     Validate(validate::Args),
+    /// Benchmark the learned cost models (linear, gp, bcm) on a platform's samples:
+    /// leave-one-class-out error, the correctness ratio R, and R as the drives are added.
+    ///
+    /// Writes models.csv, models_classes.csv, models_over_time.csv, models_timing.csv and
+    /// models.png.
+    ///
+    /// Example: locomap models --config demo.toml --platform tracked
+    Models(models::Args),
     /// Layered, direction-dependent cost map: one Float32 band per heading plus max_uphill.
     ///
     /// Example: locomap map --site rasters/seetal/site.toml --table cost_tables/tracked/cost_table.json
@@ -163,6 +172,7 @@ impl Command {
             Command::Terrain(a) => terrain::exec(a, g),
             Command::Table(a) => table::exec(a, g),
             Command::Validate(a) => validate::exec(a, g),
+            Command::Models(a) => models::exec(a, g),
             Command::Map(a) => map::exec(a, g),
             Command::Mosaic(a) => map::exec_mosaic(a, g),
             Command::Plan(a) => plan::exec(a, g),

@@ -1,0 +1,57 @@
+//! `locomap models`: every learned cost model benchmarked on one platform's training samples
+//! ([`crate::models::benchmark`]), written beside the platform's outputs.
+
+use crate::config::{RunConfig, SiteConfig};
+use crate::error::Result;
+use crate::models::{ModelKind, benchmark};
+use crate::pipeline;
+use std::path::{Path, PathBuf};
+
+/// What [`models`] computed and where it wrote it.
+pub struct ModelsReport {
+    /// The folder written.
+    pub dir: PathBuf,
+    /// The scores.
+    pub benchmark: benchmark::Benchmark,
+    /// Training observations the models learned from.
+    pub observations: usize,
+}
+
+/// Builds the platform's table as `locomap table` does, then benchmarks `kinds` on its training
+/// samples (held-out validation segments excluded) and writes `models*.csv` and `models.png`
+/// into `out` (default `<output>/<platform>/models`).
+pub fn models(
+    config: &Path,
+    platform: &str,
+    out: Option<&Path>,
+    kinds: &[ModelKind],
+) -> Result<ModelsReport> {
+    let run = RunConfig::load(config)?;
+    pipeline::find_platform(&run, platform)?;
+    let site = SiteConfig::load(&run.resolve(&run.site))?;
+    let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
+    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
+    let t = pipeline::platform_table(data, &site)?;
+    let (Some(scaling), Some(cost_fn)) = (&t.table.scaling, &t.table.model) else {
+        return Err(crate::Error::Invalid(format!(
+            "{platform}: the table has no feature scaling or cost function to cost samples with"
+        )));
+    };
+    let codes: Vec<u8> = t.table.land_covers.iter().map(|l| l.code).collect();
+    let obs = crate::models::observations(&t.samples, &codes, scaling, cost_fn);
+    let b = benchmark::run(&t.table, &obs, kinds)?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => super::output_dirs(&run, None)
+            .0
+            .join(platform)
+            .join("models"),
+    };
+    benchmark::write_files(&dir, &b, &t.table)?;
+    crate::report::models_png::write_models_png(&dir.join("models.png"), platform, &b)?;
+    Ok(ModelsReport {
+        dir,
+        benchmark: b,
+        observations: obs.len(),
+    })
+}
