@@ -940,6 +940,91 @@ fn learned_models_fill_a_table_and_are_benchmarked_deterministically() {
         "--out",
         &d("m.tif"),
     ]);
+    // The confidence band: at cells across the map, one of the sds of the cell's land cover's
+    // classes in cost_table.csv (land cover read by GDAL's own tool), or nodata.
+    let lc_col = header.iter().position(|h| *h == "code").unwrap();
+    let band = |b: usize, raster: &str, x: f64, y: f64| -> f64 {
+        let out = std::process::Command::new("gdallocationinfo")
+            .args(["-valonly", "-b", &b.to_string(), "-geoloc", raster])
+            .args([x.to_string(), y.to_string()])
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&out.stdout).trim().parse().unwrap()
+    };
+    let info = std::process::Command::new("gdalinfo")
+        .arg(d("m.tif"))
+        .output()
+        .unwrap();
+    let info = String::from_utf8_lossy(&info.stdout);
+    let bands: Vec<&str> = info
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("Description = "))
+        .collect();
+    let sd_band = bands
+        .iter()
+        .position(|b| *b == "cost_sd")
+        .expect("a cost_sd band")
+        + 1;
+    assert_eq!(sd_band, bands.len(), "{bands:?}");
+    let mut checked = 0;
+    for i in 0..40 {
+        let (x, y) = (468_700.0 + 48.0 * i as f64, 5_215_400.0 + 47.0 * i as f64);
+        let code = band(1, &format!("{w}/rasters/seetal/land_cover.tif"), x, y);
+        let v = band(sd_band, &d("m.tif"), x, y);
+        if v == -9999.0 {
+            continue;
+        }
+        let sds: Vec<f64> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[lc_col].parse::<f64>().ok() == Some(code) && !f[sd].is_empty())
+            .map(|f| f[sd].parse().unwrap())
+            .collect();
+        assert!(
+            sds.iter().any(|s| (s - v).abs() < 1e-4),
+            "({x}, {y}) land cover {code}: sd {v} not among {sds:?}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 20, "{checked} cells checked");
+    // plan --risk: K = 0 is the plain route, a larger K costs more; a map without the band is
+    // refused naming it.
+    let plan = |risk: Option<&str>, out: &str, map: &str| {
+        let mut args = vec![
+            "plan",
+            "--map",
+            map,
+            "--from",
+            "469163,5215971",
+            "--to",
+            "470105,5216601",
+            "--snap",
+            "--json",
+            "--out",
+        ];
+        let o = d(out);
+        args.push(&o);
+        if let Some(k) = risk {
+            args.extend(["--risk", k]);
+        }
+        locomap().args(&args).output().unwrap()
+    };
+    let cost_of = |o: &std::process::Output| -> f64 {
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["cost"].as_f64().unwrap()
+    };
+    let plain = plan(None, "r0.geojson", &d("m.tif"));
+    let zero = plan(Some("0"), "r1.geojson", &d("m.tif"));
+    let risky = plan(Some("5"), "r2.geojson", &d("m.tif"));
+    assert!(plain.status.success() && zero.status.success() && risky.status.success());
+    assert_eq!(cost_of(&plain), cost_of(&zero));
+    assert!(
+        cost_of(&risky) > cost_of(&plain),
+        "{} vs {}",
+        cost_of(&risky),
+        cost_of(&plain)
+    );
     let bench = |out: &str| {
         ok(&[
             "models",

@@ -90,8 +90,10 @@ fn parent_of(path: &Path) -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
-/// What kind of config a file is, told by its name: `site.toml`, a file in a `platforms/`
-/// folder, or else a run config.
+/// What kind of config a file is: told by its tables when it parses as TOML (a `[platform]`
+/// table: a platform config; `[[platform]]` entries or a `site = "…"` path: a run config; a
+/// `[site]` table or `[[legend]]` entries: a site config), else by its name (`site.toml`, a file in a `platforms/` folder, or a run
+/// config), so a config named anything, anywhere, is checked as what it is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ConfigKind {
     /// `site.toml`.
@@ -113,12 +115,36 @@ impl ConfigKind {
             .parent()
             .and_then(|p| p.file_name())
             .is_some_and(|n| n == "platforms");
+        if let Some(kind) = std::fs::read_to_string(path)
+            .ok()
+            .and_then(|t| t.parse::<toml::Table>().ok())
+            .and_then(|t| Self::of_tables(&t))
+        {
+            return kind;
+        }
         if name == "site.toml" {
             ConfigKind::Site
         } else if in_platforms {
             ConfigKind::Platform
         } else {
             ConfigKind::Run
+        }
+    }
+}
+
+impl ConfigKind {
+    /// The kind a parsed config's top-level keys say, if they say one.
+    fn of_tables(t: &toml::Table) -> Option<Self> {
+        match t.get("platform") {
+            Some(toml::Value::Table(_)) => return Some(ConfigKind::Platform),
+            Some(toml::Value::Array(_)) => return Some(ConfigKind::Run),
+            _ => {}
+        }
+        match t.get("site") {
+            Some(toml::Value::String(_)) => Some(ConfigKind::Run),
+            Some(toml::Value::Table(_)) => Some(ConfigKind::Site),
+            _ if t.contains_key("legend") => Some(ConfigKind::Site),
+            _ => None,
         }
     }
 }

@@ -157,3 +157,39 @@ fn both_slope_readings() {
         SlopeMode::AlongHeading
     );
 }
+
+/// A config is checked as what its tables say, whatever its name and folder; a file that does
+/// not parse falls back to its name.
+#[test]
+fn config_kind_follows_the_contents_then_the_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let kind = |p: &std::path::Path| super::ConfigKind::of(p);
+    assert_eq!(
+        kind(&write("mybot.toml", "[platform]\nname = \"x\"\n")),
+        super::ConfigKind::Platform
+    );
+    assert_eq!(
+        kind(&write("area.toml", "[site]\ndem = \"d.tif\"\n")),
+        super::ConfigKind::Site
+    );
+    assert_eq!(
+        kind(&write(
+            "field.toml",
+            "site = \"s.toml\"\n[[platform]]\nname = \"a\"\n"
+        )),
+        super::ConfigKind::Run
+    );
+    assert_eq!(
+        kind(&write("site.toml", "not = [toml")),
+        super::ConfigKind::Site
+    );
+    assert_eq!(
+        kind(&write("other.toml", "not = [toml")),
+        super::ConfigKind::Run
+    );
+}

@@ -23,12 +23,17 @@ use crate::terrain::raster::{HaloBlock, block_gradient};
 use rayon::prelude::*;
 use std::path::Path;
 
-/// Name of the display band (the paper's Fig. 6 layer); every band but it and [`TURN_BAND`]
-/// is a heading.
+/// Name of the display band (the paper's Fig. 6 layer); every band but it, [`TURN_BAND`] and
+/// [`SD_BAND`] is a heading.
 pub const DISPLAY_BAND: &str = "max_uphill";
 /// Name of the optional last band: the turn cost of the cell's land cover [cost·m per 45° of
 /// heading change] (`plan --turn-cost table`), when the table has turn costs.
 pub const TURN_BAND: &str = "turn_cost";
+/// Name of the optional confidence band, after the turn costs: the largest over the cell's
+/// headings of the standard deviation of the class the heading falls in (`cost_sd` of
+/// `cost_table.csv`), when a learned model filled the table (`[table] fill_model`); nodata where
+/// no heading's class has one. `plan --risk K` plans on cost + K · this band.
+pub const SD_BAND: &str = "cost_sd";
 /// Nodata of the Float32 layers.
 pub const NODATA: f32 = -9999.0;
 /// A cell-heading that is never entered (blocked land cover, attempted but not traversable, a
@@ -200,6 +205,8 @@ pub struct Preview {
     pub rows: usize,
     /// Size of a preview cell [m].
     pub cell_m: f64,
+    /// The `cost_sd` band at the same cells (NaN: none), when the map has it; else empty.
+    pub sd: Vec<f32>,
 }
 
 /// Options of [`write_layers`].
@@ -290,6 +297,9 @@ pub fn write_layers(
         turn_of[t.land_cover as usize] = t.turn_cost as f32;
     }
     let turn_band = !table.turn_costs.is_empty();
+    // The classes' sds by land-cover code and class index (NaN: none), when the table has any.
+    let sd_of = class_sds(table);
+    let sd_band = sd_of.is_some();
     let headings = crate::heading::Headings::new(n);
     let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
     let tile_meta = match opts.tile {
@@ -305,6 +315,7 @@ pub fn write_layers(
     let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
     let mut preview = vec![(f32::NAN, 0.5f32); if opts.preview { pw * ph } else { 0 }];
+    let mut preview_sd = vec![f32::NAN; if opts.preview && sd_band { pw * ph } else { 0 }];
     let (mut nodata_cells, mut sum, mut costed_cells) = (0usize, 0.0f64, 0usize);
     let (mut impassable, mut unknown) = (0usize, 0usize);
     for block in crate::terrain::raster::halo_blocks_in(&full, rows.clone(), opts.progress) {
@@ -322,7 +333,7 @@ pub fn write_layers(
         // The cells' values, band-interleaved, computed row by row in parallel (rayon); the
         // counts are integers, so their sums do not depend on the threads, and the mean is
         // summed below in cell order as before.
-        let nb = n + 1 + turn_band as usize;
+        let nb = n + 1 + turn_band as usize + sd_band as usize;
         let mut cells = vec![NODATA; bw * bh * nb];
         let counts: Vec<Result<[usize; 3]>> = cells
             .par_chunks_mut(bw * nb)
@@ -371,6 +382,17 @@ pub fn write_layers(
                     if turn_band {
                         cell[n + 1] = turn_of[code as usize];
                     }
+                    if let Some(sds) = &sd_of {
+                        let largest = dirs
+                            .iter()
+                            .map(|&dir| {
+                                let tan = table.slope_mode.tangent((gx, gy), dir);
+                                sds[code as usize][lookup.class_index(tan)]
+                            })
+                            .filter(|v| !v.is_nan())
+                            .fold(f32::NAN, f32::max);
+                        cell[nb - 1] = if largest.is_nan() { NODATA } else { largest };
+                    }
                 }
                 Ok(counts)
             })
@@ -404,6 +426,11 @@ pub fn write_layers(
                         display,
                         crate::terrain::hillshade(&g, block.halo_index(c, r)) as f32,
                     );
+                    if sd_band {
+                        let v = bands[nb - 1][o];
+                        preview_sd[(gr / stride) * pw + gc / stride] =
+                            if v == NODATA { f32::NAN } else { v };
+                    }
                 }
             }
         }
@@ -437,6 +464,7 @@ pub fn write_layers(
             cols: pw,
             rows: ph,
             cell_m: stride as f64 * grid.cell_m,
+            sd: preview_sd,
         }),
     })
 }
@@ -461,6 +489,9 @@ fn create_writers(
     let mut name_refs = name_refs8.clone();
     if !table.turn_costs.is_empty() {
         name_refs.push(TURN_BAND);
+    }
+    if class_sds(table).is_some() {
+        name_refs.push(SD_BAND);
     }
     let common = [
         ("LAYOUT", LAYOUT.to_string()),
@@ -509,6 +540,15 @@ fn create_writers(
         meta.push((
             "TURN_COST_UNITS",
             "cost * m per 45 degrees of heading change (band turn_cost)".into(),
+        ));
+    }
+    if class_sds(table).is_some() {
+        meta.push((
+            "COST_SD",
+            "band cost_sd: the largest over the headings of the sd of the heading's class (the \
+             standard error of a measured class's mean cost, a learned model's predictive sd of \
+             a predicted one); plan --risk K plans on cost + K * cost_sd"
+                .into(),
         ));
     }
     let w = TiledWriter::<f32>::create(
@@ -615,6 +655,26 @@ fn cell_costs(
         }
     }
     if max_up.is_nan() { max_all } else { max_up }
+}
+
+/// Each class's cost sd by land-cover code (256 rows) and slope class index, NaN where it has
+/// none (blocked, not traversable, fallback); `None` when no cell of the table has one (the
+/// ordinal filling).
+fn class_sds(table: &CostTable) -> Option<Vec<Vec<f32>>> {
+    if table.cells.iter().all(|c| c.cost_sd.is_none()) {
+        return None;
+    }
+    let k = table.slope_classes.len();
+    let mut sds = vec![vec![f32::NAN; k]; 256];
+    for c in &table.cells {
+        if let (Some(sd), Some(j)) = (
+            c.cost_sd,
+            table.slope_classes.iter().position(|&s| s == c.slope_class),
+        ) {
+            sds[c.land_cover as usize][j] = sd as f32;
+        }
+    }
+    Some(sds)
 }
 
 /// What names the classes a reserved value carries: `SLOPE_EDGES_DEG` (the slope class index k

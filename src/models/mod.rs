@@ -6,7 +6,9 @@
 //! - [`linear`]: the table's own filling (bins by class, linear along the slope axis), the
 //!   baseline;
 //! - [`gp`]: an exact Gaussian process (RBF × amplitude + noise, nalgebra Cholesky);
-//! - [`bcm`]: the robust Bayesian committee machine of GP experts (the RBCM paper, Eq. 7–9).
+//! - [`bcm`]: the robust Bayesian committee machine of GP experts (the RBCM paper, Eq. 7–9);
+//! - [`igmn`]: the incremental Gaussian mixture network (the benchmark paper's best);
+//! - [`gng`]: growing neural gas (the GNG paper).
 //!
 //! [`fill`] fills a table's unmeasured classes with one of them (`[table] fill_model`);
 //! [`benchmark`] scores them all on a platform's samples (`locomap models`).
@@ -17,7 +19,9 @@
 pub mod bcm;
 pub mod benchmark;
 pub mod fill;
+pub mod gng;
 pub mod gp;
+pub mod igmn;
 pub mod linear;
 
 use crate::error::{Error, Result};
@@ -86,11 +90,21 @@ pub enum ModelKind {
     Gp,
     /// Robust Bayesian committee machine of GP experts.
     Bcm,
+    /// Incremental Gaussian mixture network.
+    Igmn,
+    /// Growing neural gas.
+    Gng,
 }
 
 impl ModelKind {
     /// Every model, in benchmark order.
-    pub const ALL: [ModelKind; 3] = [ModelKind::Linear, ModelKind::Gp, ModelKind::Bcm];
+    pub const ALL: [ModelKind; 5] = [
+        ModelKind::Linear,
+        ModelKind::Gp,
+        ModelKind::Bcm,
+        ModelKind::Igmn,
+        ModelKind::Gng,
+    ];
 
     /// The name used in configs and files.
     pub fn as_str(self) -> &'static str {
@@ -98,6 +112,8 @@ impl ModelKind {
             ModelKind::Linear => "linear",
             ModelKind::Gp => "gp",
             ModelKind::Bcm => "bcm",
+            ModelKind::Igmn => "igmn",
+            ModelKind::Gng => "gng",
         }
     }
 
@@ -107,6 +123,8 @@ impl ModelKind {
             ModelKind::Linear => "predicted:linear",
             ModelKind::Gp => "predicted:gp",
             ModelKind::Bcm => "predicted:bcm",
+            ModelKind::Igmn => "predicted:igmn",
+            ModelKind::Gng => "predicted:gng",
         }
     }
 
@@ -131,6 +149,8 @@ impl ModelKind {
             )),
             ModelKind::Gp => Box::new(gp::GpModel::new()),
             ModelKind::Bcm => Box::new(bcm::BcmModel::new()),
+            ModelKind::Igmn => Box::new(igmn::Igmn::new(land_covers)),
+            ModelKind::Gng => Box::new(gng::Gng::new(land_covers)),
         }
     }
 }

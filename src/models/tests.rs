@@ -170,16 +170,22 @@ fn every_model_recovers_a_smooth_cost_curve() {
         (ModelKind::Linear, 0.12),
         (ModelKind::Gp, 0.05),
         (ModelKind::Bcm, 0.05),
+        (ModelKind::Igmn, 0.05),
+        (ModelKind::Gng, 0.05),
     ] {
         let mut m = kind.build(1, &edges, 6);
         m.fit(&data).unwrap();
         let e = rmse(m.as_ref());
+        eprintln!("{kind}: RMSE {e}");
         assert!(e <= limit, "{kind}: RMSE {e} > {limit}");
     }
 }
 
-/// The learners predict the same whatever the order of the samples: linear and gp exactly (to
-/// rounding), the committee within 0.02 (its experts are other subsets).
+/// The learners predict the same whatever the order of the samples, within what each allows:
+/// linear and gp exactly (to rounding), the committee within 0.02 (its experts are other
+/// subsets; measured ≤ 0.002), GNG within 0.05 (measured ≤ 0.033); the IGMN is order-sensitive
+/// on these descriptors — its components form where the early samples fall — and moves by up
+/// to 0.27 (tolerance 0.3; docs/method.md, "Learned cost models").
 #[test]
 fn predictions_do_not_depend_on_the_order_of_the_samples() {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
@@ -204,6 +210,8 @@ fn predictions_do_not_depend_on_the_order_of_the_samples() {
         (ModelKind::Linear, 1e-12),
         (ModelKind::Gp, 1e-9),
         (ModelKind::Bcm, 0.02),
+        (ModelKind::Igmn, 0.3),
+        (ModelKind::Gng, 0.05),
     ] {
         let mut first: Option<Vec<f64>> = None;
         for _ in 0..5 {
@@ -214,6 +222,12 @@ fn predictions_do_not_depend_on_the_order_of_the_samples() {
             match &first {
                 None => first = Some(p),
                 Some(f) => {
+                    let worst = f
+                        .iter()
+                        .zip(&p)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max);
+                    eprintln!("{kind}: worst change after a shuffle {worst}");
                     for (a, b) in f.iter().zip(&p) {
                         assert!((a - b).abs() <= tol, "{kind}: {a} vs {b} after a shuffle");
                     }

@@ -61,6 +61,21 @@ impl LayeredMap {
         }
     }
 
+    /// Adds `k` · `sd[cell]` to every finite cost of every heading (`plan --risk K`: a cost
+    /// the table is less sure of weighs more). Float32 costs only; quantised ones are left.
+    pub fn add_risk(&mut self, sd: &[f32], k: f32) {
+        let h = self.headings;
+        if let Costs::Float32(costs) = &mut self.costs {
+            for (i, &s) in sd.iter().enumerate() {
+                for c in &mut costs[i * h..(i + 1) * h] {
+                    if c.is_finite() {
+                        *c += k * s;
+                    }
+                }
+            }
+        }
+    }
+
     /// The same map with its costs quantised to UInt8 codes in 254 steps from 0 to the largest
     /// finite cost.
     pub fn quantised(&self) -> Self {
@@ -349,7 +364,12 @@ pub(crate) fn heading_bands<'a>(
         .iter()
         .enumerate()
         .filter(|(_, n)| {
-            n.as_str() != crate::costmap::DISPLAY_BAND && n.as_str() != crate::costmap::TURN_BAND
+            ![
+                crate::costmap::DISPLAY_BAND,
+                crate::costmap::TURN_BAND,
+                crate::costmap::SD_BAND,
+            ]
+            .contains(&n.as_str())
         })
         .collect();
     let headings = crate::heading::Headings::new(bands.len());

@@ -70,8 +70,25 @@ impl TurnCostArg {
 /// has none. Every cell must be a finite cost ≥ 0 or nodata (which costs 0: the cell's heading
 /// bands are nodata too, so it is never entered).
 pub fn read_turn_band(path: &Path) -> Result<Option<Vec<f32>>> {
+    read_extra_band(
+        path,
+        crate::costmap::TURN_BAND,
+        "turn cost",
+        "a finite cost ≥ 0 per 45°",
+    )
+}
+
+/// A map's band `name` (turn costs, cost sds) cell by cell: `None` when the map has none;
+/// nodata cells read 0, every other cell must be finite and ≥ 0 (`what` and `expected` name the
+/// value in the error).
+pub fn read_extra_band(
+    path: &Path,
+    name: &str,
+    what: &str,
+    expected: &str,
+) -> Result<Option<Vec<f32>>> {
     let names = crate::io::geotiff::band_descriptions(path)?;
-    let Some(index) = names.iter().position(|n| n == crate::costmap::TURN_BAND) else {
+    let Some(index) = names.iter().position(|n| n == name) else {
         return Ok(None);
     };
     let ds = crate::io::geotiff::open_raster(path)?;
@@ -92,13 +109,12 @@ pub fn read_turn_band(path: &Path) -> Result<Option<Vec<f32>>> {
                 return Err(Error::input(
                     path,
                     format!(
-                        "band {} ({}), cell (col {}, row {})",
+                        "band {} ({name}), cell (col {}, row {})",
                         index + 1,
-                        crate::costmap::TURN_BAND,
                         i % cols,
                         i / cols
                     ),
-                    format!("turn cost {v}: expected a finite cost ≥ 0 per 45°, or nodata"),
+                    format!("{what} {v}: expected {expected}, or nodata"),
                 ));
             }
         }

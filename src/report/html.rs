@@ -364,6 +364,21 @@ fn side_by_side_section(
     doc.figures(&each("layers.png", false, &|p| {
         format!("{}: max cost over uphill headings", p.name)
     }))?;
+    // The confidence layer of the maps whose tables a learned model filled.
+    let sd = each("layers_sd.png", false, &|p| {
+        format!(
+            "{}: sd of the cost (confidence; the largest heading)",
+            p.name
+        )
+    });
+    if sd.iter().any(|f| f.staged.is_file()) {
+        doc.heading(
+            3,
+            "Confidence: the cost's standard deviation (tables a learned model filled)",
+            "sbs-confidence",
+        );
+        doc.figures(&sd)?;
+    }
     let route_names: Vec<String> = summary
         .platforms
         .iter()
@@ -510,6 +525,23 @@ fn platform_section(
         "coverage.png",
         format!("{}: on what each cell's cost rests", p.name),
     )])?;
+    let models = os.join("models");
+    if models.join("models.csv").is_file() {
+        let (h, r) = read_csv(&models.join("models.csv"))?;
+        doc.table(
+            "Learned cost models (run --models): leave-one-class-out error against the measured \
+             classes' costs, and the correctness ratio R (the benchmark paper's Eq. 3–4) against \
+             reference GPs of the held-out classes",
+            &h,
+            &r,
+        );
+        doc.figures(&[fig(
+            &models,
+            &p.output_dir.join("models"),
+            "models.png",
+            format!("{}: R as the drives are added in time order", p.name),
+        )])?;
+    }
     for r in &p.routes {
         let csv = os.join(format!("routes_{}.csv", r.name));
         if csv.is_file() {

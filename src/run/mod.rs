@@ -51,6 +51,9 @@ pub struct RunOptions {
     /// Run no platform: assemble the report and `summary.json` from the finished platform
     /// folders (`platform_summary.json`, `cost_table.json` and the files beside them).
     pub report_only: bool,
+    /// Also benchmark the learned cost models on every platform (`<platform>/models/`, as
+    /// `locomap models`; the report shows them).
+    pub models: bool,
 }
 
 /// The file in each platform's output folder that `run --report-only` reads back.
@@ -173,7 +176,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
                 bar,
                 log: &|l| log(&p.name, l),
             };
-            let r = run_platform(&run, &site, p, dirs, &progress);
+            let r = run_platform(&run, &site, p, dirs, &progress, opts.models);
             bar.finish_with_message(if r.is_ok() { "done" } else { "failed" });
             r
         }));

@@ -32,6 +32,29 @@ pub fn models(
     let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
     let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
     let t = pipeline::platform_table(data, &site)?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => super::output_dirs(&run, None)
+            .0
+            .join(platform)
+            .join("models"),
+    };
+    let (benchmark, observations) = benchmark_table(&t, &dir, kinds)?;
+    Ok(ModelsReport {
+        dir,
+        benchmark,
+        observations,
+    })
+}
+
+/// Benchmarks `kinds` on a built table's training samples and writes the files and figure
+/// into `dir`; returns the scores and the number of observations.
+pub fn benchmark_table(
+    t: &pipeline::PlatformTable,
+    dir: &Path,
+    kinds: &[ModelKind],
+) -> Result<(benchmark::Benchmark, usize)> {
+    let platform = &t.table.platform;
     let (Some(scaling), Some(cost_fn)) = (&t.table.scaling, &t.table.model) else {
         return Err(crate::Error::Invalid(format!(
             "{platform}: the table has no feature scaling or cost function to cost samples with"
@@ -40,18 +63,7 @@ pub fn models(
     let codes: Vec<u8> = t.table.land_covers.iter().map(|l| l.code).collect();
     let obs = crate::models::observations(&t.samples, &codes, scaling, cost_fn);
     let b = benchmark::run(&t.table, &obs, kinds)?;
-    let dir = match out {
-        Some(d) => d.to_path_buf(),
-        None => super::output_dirs(&run, None)
-            .0
-            .join(platform)
-            .join("models"),
-    };
-    benchmark::write_files(&dir, &b, &t.table)?;
+    benchmark::write_files(dir, &b, &t.table)?;
     crate::report::models_png::write_models_png(&dir.join("models.png"), platform, &b)?;
-    Ok(ModelsReport {
-        dir,
-        benchmark: b,
-        observations: obs.len(),
-    })
+    Ok((b, obs.len()))
 }

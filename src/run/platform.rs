@@ -54,6 +54,7 @@ pub fn run_platform(
     p: &RunPlatform,
     dirs: &PlatformDirs,
     progress: &Progress,
+    benchmark_models: bool,
 ) -> Result<PlatformRun> {
     let (bar, log) = (progress.bar, progress.log);
     let mut lap = Lap(std::time::Instant::now());
@@ -130,6 +131,22 @@ pub fn run_platform(
         }
         None => None,
     };
+
+    if benchmark_models {
+        bar.set_message("learned models");
+        let dir = dirs.out_stage.join("models");
+        let (b, n) = super::models::benchmark_table(&t, &dir, &crate::models::ModelKind::ALL)?;
+        log(format!(
+            "learned models: {} on {n} samples, {} classes held out [{:.2} s]",
+            b.scores
+                .iter()
+                .map(|s| format!("{} MAE {:.3} R {:.2}", s.model, s.mae, s.correctness_ratio))
+                .collect::<Vec<_>>()
+                .join(", "),
+            b.scores.first().map_or(0, |s| s.classes),
+            lap.take()
+        ));
+    }
 
     bar.set_message("layered map");
     let layers = dirs.out_stage.join("layers.tif");
@@ -234,6 +251,13 @@ fn map_step(
     )?;
     if let Some(p) = &m.preview {
         crate::report::costmap_png::write_costmap_png(preview, p, &t.table.platform)?;
+        if !p.sd.is_empty() {
+            crate::report::costmap_png::write_confidence_png(
+                &crate::report::costmap_png::confidence_path(preview),
+                p,
+                &t.table.platform,
+            )?;
+        }
     }
     let data_cell_headings = (m.cells - m.nodata_cells) * m.headings;
     let share = |n: usize| 100.0 * n as f64 / data_cell_headings.max(1) as f64;

@@ -330,6 +330,13 @@ pub fn map(job: MapJob) -> Result<MapSummary> {
     }
     if let Some(p) = &s.preview {
         crate::report::costmap_png::write_costmap_png(job.preview, p, &table.platform)?;
+        if !p.sd.is_empty() {
+            crate::report::costmap_png::write_confidence_png(
+                &crate::report::costmap_png::confidence_path(job.preview),
+                p,
+                &table.platform,
+            )?;
+        }
     }
     Ok(s)
 }
@@ -358,6 +365,8 @@ pub struct PlanJob<'a> {
     /// Plan over (cell, heading) with this cost per 45° of heading change [cost·m], or the
     /// map's turn costs (`table`).
     pub turn_cost: plan::turns::TurnCostArg,
+    /// Plan on cost + K · the map's `cost_sd` band (the confidence of a learned model's table).
+    pub risk: Option<f64>,
     /// Draw the route on the map here (with a turn cost, beside the route without one).
     pub png: Option<&'a Path>,
     /// Also write the route in WGS84 here.
@@ -472,7 +481,23 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             ),
         });
     }
-    let (map, pts) = load_map(
+    if let Some(k) = job.risk {
+        if !(k.is_finite() && k >= 0.0) {
+            return Err(Error::Flag {
+                flag: "--risk".into(),
+                message: format!("{k}: expected a factor K ≥ 0 of the cost's sd"),
+            });
+        }
+        if job.quantise {
+            return Err(Error::Flag {
+                flag: "--risk".into(),
+                message: "cannot be combined with --quantise (the risk raises costs above the \
+                          quantised range)"
+                    .into(),
+            });
+        }
+    }
+    let (mut map, pts) = load_map(
         job.map,
         job.unknown,
         job.quantise,
@@ -481,6 +506,24 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         &[("--from", job.from), ("--to", job.to)],
         job.crs,
     )?;
+    if let Some(k) = job.risk {
+        let sd = plan::turns::read_extra_band(
+            job.map,
+            crate::costmap::SD_BAND,
+            "cost sd",
+            "a finite sd ≥ 0",
+        )?
+        .ok_or_else(|| Error::Flag {
+            flag: "--risk".into(),
+            message: format!(
+                "{} has no `{}` band (`locomap map` writes it when a learned cost model filled \
+                 the table: `[table] fill_model`)",
+                job.map.display(),
+                crate::costmap::SD_BAND
+            ),
+        })?;
+        map.add_risk(&sd, k as f32);
+    }
     let g = map.grid;
     let (cells, snapped) = resolve_points(
         &map,
@@ -540,6 +583,9 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         ("neighbours", serde_json::json!(opts.neighbours)),
         ("map", serde_json::json!(job.map.display().to_string())),
     ]);
+    if let Some(k) = job.risk {
+        properties.push(("risk_sd_factor", serde_json::json!(k)));
+    }
     if let Some(step) = map.costs.quantised_step() {
         properties.push((
             "costs",

@@ -248,8 +248,8 @@ pub fn remove_stale(final_dir: &Path) -> Result<()> {
 
 /// Whether `name` is one of the families of files a run writes per segment or per route:
 /// `validation_<k>.png`, `route_<name>.geojson`, `route_<name>_blocked.png` (no route),
-/// `routes_<name>.csv`, `routes_<name>.png`, and `turn_costs.csv` (written only when the table
-/// has turn costs).
+/// `routes_<name>.csv`, `routes_<name>.png`, `turn_costs.csv` (written only when the table
+/// has turn costs) and `layers_sd.png` (only when a learned model filled it).
 pub fn is_generated(name: &str) -> bool {
     let numbered = name
         .strip_prefix("validation_")
@@ -258,7 +258,7 @@ pub fn is_generated(name: &str) -> bool {
     let route = (name.starts_with("route_")
         && (name.ends_with(".geojson") || name.ends_with("_blocked.png")))
         || (name.starts_with("routes_") && (name.ends_with(".csv") || name.ends_with(".png")));
-    numbered || route || name == "turn_costs.csv"
+    numbered || route || name == "turn_costs.csv" || name == "layers_sd.png"
 }
 
 impl Drop for Staging {

@@ -51,6 +51,10 @@ pub struct Args {
     /// estimated from the drives), a number such as 2 (everywhere), or `none`.
     #[arg(long, allow_negative_numbers = true, default_value = "none", value_parser = parse_turn_cost)]
     turn_cost: locomap::plan::turns::TurnCostArg,
+    /// Plan on cost + K · sd, the map's `cost_sd` band (maps of tables a learned model filled:
+    /// `[table] fill_model`), so less certain terrain weighs more.
+    #[arg(long)]
+    risk: Option<f64>,
     /// Draw the route on the map (with --turn-cost, beside the route without turn costs).
     #[arg(long)]
     png: Option<PathBuf>,
@@ -89,6 +93,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         snap: a.snap,
         quantise: a.quantise,
         turn_cost: a.turn_cost,
+        risk: a.risk,
         png: a.png.as_deref(),
         wgs84: a.wgs84.as_deref(),
         out: &a.out,

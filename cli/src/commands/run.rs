@@ -43,6 +43,10 @@ pub struct RunArgs {
     /// ρ = 0.95, G = 1, λ = 0.01, ε = 6, T = 1 s, no extra cleaning), whatever the configs say.
     #[arg(long)]
     paper: bool,
+    /// Also benchmark the learned cost models on every platform (<platform>/models/, as
+    /// `locomap models`; minutes per platform), shown in the report.
+    #[arg(long)]
+    models: bool,
 }
 
 impl RunArgs {
@@ -58,6 +62,7 @@ impl RunArgs {
             max_memory: self.max_memory,
             platform: None,
             report_only: false,
+            models: self.models,
         }
     }
 }
