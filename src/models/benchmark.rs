@@ -14,7 +14,8 @@
 //!   R = correct descriptors / all held-out descriptors.
 //! - **R over time** (the paper's Figs. 2–5): the drives are added in time order in chunks of
 //!   [`CHUNK_S`] driving time (by each model's `update`), and after each chunk R is computed over
-//!   every measured class's samples against per-class references fitted on all their samples.
+//!   every measured class's samples (every k-th, about [`OVER_TIME_DESCRIPTORS`] in all) against
+//!   per-class references fitted on all their samples.
 //!
 //! Timings and memory are measured (wall clock, so they differ between runs and machines) and
 //! kept apart from the scores, which are deterministic.
@@ -28,6 +29,8 @@ use std::time::Instant;
 
 /// Driving time per chunk of R over time [s] (the 10 minutes).
 pub const CHUNK_S: f64 = 600.0;
+/// R over time is scored at about this many descriptors (every k-th sample of each class).
+pub const OVER_TIME_DESCRIPTORS: usize = 1000;
 
 /// One model's scores.
 #[derive(Debug, Clone, PartialEq)]
@@ -262,15 +265,21 @@ fn over_time(
         .par_iter()
         .map(|c| reference(&c.samples.iter().map(|&i| obs[i]).collect::<Vec<_>>()))
         .collect::<Result<_>>()?;
+    // The descriptors R is scored at after each chunk: every k-th sample of each class, at
+    // most about OVER_TIME_DESCRIPTORS in all (a committee's prediction costs O(m²) per expert).
+    let total: usize = classes.iter().map(|c| c.samples.len()).sum();
+    let k = total.div_ceil(OVER_TIME_DESCRIPTORS).max(1);
+    let probe: Vec<(usize, usize)> = classes
+        .iter()
+        .enumerate()
+        .flat_map(|(ci, c)| c.samples.iter().step_by(k).map(move |&i| (ci, i)))
+        .collect();
     let ratio = |m: &dyn CostModel| {
-        let (mut ok, mut all) = (0usize, 0usize);
-        for (c, r) in classes.iter().zip(&references) {
-            for &i in &c.samples {
-                ok += correct(m, r, &obs[i]) as usize;
-                all += 1;
-            }
-        }
-        ok as f64 / all.max(1) as f64
+        let ok: usize = probe
+            .par_iter()
+            .map(|&(ci, i)| correct(m, &references[ci], &obs[i]) as usize)
+            .sum();
+        ok as f64 / probe.len().max(1) as f64
     };
     // Observations in time order, cut at every CHUNK_S of driving time.
     let mut order: Vec<usize> = (0..obs.len()).collect();

@@ -153,17 +153,19 @@ impl Gng {
             // Step 6: connect s1 and s2 (age 0).
             *self.edge(s1, s2) = Some(0);
         }
-        // Step 7: drop edges older than a_max, then units left without edges.
-        for i in 0..self.units.len() {
-            for j in i + 1..self.units.len() {
-                if self.edges[i][j].is_some_and(|a| a > A_MAX) {
-                    self.edges[i][j] = None;
-                }
+        // Step 7: drop edges older than a_max, then units left without edges. Only the winner's
+        // edges aged, so only they can be too old, and only the units at their other end (or
+        // the winner) can be left without an edge.
+        let mut dropped = Vec::new();
+        for n in self.neighbours(s1) {
+            if self.edge(s1, n).is_some_and(|a| a > A_MAX) {
+                *self.edge(s1, n) = None;
+                dropped.push(n);
             }
         }
-        let mut k = self.units.len();
-        while k > 0 {
-            k -= 1;
+        dropped.push(s1);
+        dropped.sort_unstable();
+        for &k in dropped.iter().rev() {
             if self.units.len() > 2 && self.neighbours(k).is_empty() {
                 self.remove_unit(k);
             }

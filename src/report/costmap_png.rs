@@ -13,6 +13,34 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
     super::drawing_error(path, e)
 }
 
+/// Draws every preview cell that has data in `colour(cell index)`, darkened or lightened by
+/// its hillshade.
+fn draw_shaded(
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    preview: &Preview,
+    path: &Path,
+    colour: impl Fn(usize) -> (u8, u8, u8),
+) -> Result<()> {
+    let w = preview.cols;
+    for r in 0..preview.rows {
+        for c in 0..w {
+            let (cost, shade) = preview.cells[r * w + c];
+            if cost.is_nan() {
+                continue;
+            }
+            let base = colour(r * w + c);
+            let s = 0.55 + 0.6 * shade as f64;
+            let m = |v: u8| ((v as f64 * s).clamp(0.0, 255.0)) as u8;
+            root.draw_pixel(
+                (c as i32, r as i32),
+                &RGBColor(m(base.0), m(base.1), m(base.2)),
+            )
+            .map_err(|e| err(path, e))?;
+        }
+    }
+    Ok(())
+}
+
 /// Draws the decimated display band of [`Preview`] (nodata white) with its colour and scale bars.
 pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Result<()> {
     let (cells, w, h, px_m) = (
@@ -28,22 +56,10 @@ pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Resu
         let root = BitMapBackend::new(pending.path(), ((w + panel) as u32, h.max(420) as u32))
             .into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(path, e))?;
-        for r in 0..h {
-            for c in 0..w {
-                let (cost, shade) = cells[r * w + c];
-                if cost.is_nan() {
-                    continue;
-                }
-                let base = map_value_colour(cost);
-                let s = 0.55 + 0.6 * shade as f64;
-                let m = |v: u8| ((v as f64 * s).clamp(0.0, 255.0)) as u8;
-                root.draw_pixel(
-                    (c as i32, r as i32),
-                    &RGBColor(m(base.0), m(base.1), m(base.2)),
-                )
-                .map_err(|e| err(path, e))?;
-            }
-        }
+        draw_shaded(&root, preview, path, |i| {
+            let c = map_value_colour(cells[i].0);
+            (c.0, c.1, c.2)
+        })?;
         let x = w as i32 + 20;
         let title = ("sans-serif", 20).into_font();
         let body = ("sans-serif", 14).into_font();
@@ -115,27 +131,14 @@ pub fn write_confidence_png(path: &Path, preview: &Preview, platform: &str) -> R
         let root = BitMapBackend::new(pending.path(), ((w + panel) as u32, h.max(420) as u32))
             .into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(path, e))?;
-        for r in 0..h {
-            for c in 0..w {
-                let (cost, shade) = preview.cells[r * w + c];
-                if cost.is_nan() {
-                    continue;
-                }
-                let sd = preview.sd.get(r * w + c).copied().unwrap_or(f32::NAN);
-                let base = if sd.is_nan() {
-                    (200, 200, 200)
-                } else {
-                    sd_colour((sd / SD_RAMP_MAX) as f64)
-                };
-                let s = 0.55 + 0.6 * shade as f64;
-                let m = |v: u8| ((v as f64 * s).clamp(0.0, 255.0)) as u8;
-                root.draw_pixel(
-                    (c as i32, r as i32),
-                    &RGBColor(m(base.0), m(base.1), m(base.2)),
-                )
-                .map_err(|e| err(path, e))?;
+        draw_shaded(&root, preview, path, |i| {
+            let sd = preview.sd.get(i).copied().unwrap_or(f32::NAN);
+            if sd.is_nan() {
+                (200, 200, 200)
+            } else {
+                sd_colour((sd / SD_RAMP_MAX) as f64)
             }
-        }
+        })?;
         let x = w as i32 + 20;
         let title = ("sans-serif", 20).into_font();
         let body = ("sans-serif", 14).into_font();

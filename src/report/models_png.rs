@@ -38,7 +38,7 @@ pub fn write_models_png(path: &Path, platform: &str, b: &Benchmark) -> Result<()
             .max(1.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("{platform}: correctness ratio R as the drives are added"),
+                format!("{platform}: R over the measured classes as the drives are added"),
                 ("sans-serif", 17),
             )
             .margin(12)
@@ -49,7 +49,7 @@ pub fn write_models_png(path: &Path, platform: &str, b: &Benchmark) -> Result<()
         chart
             .configure_mesh()
             .x_desc("driving time learned from [min]")
-            .y_desc("R (within 2σ of the reference)")
+            .y_desc("R (within 2σ of the class's reference GP)")
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(|e| err(path, e))?;

@@ -1,7 +1,6 @@
 //! `locomap models`: every learned cost model benchmarked on one platform's training samples
 //! ([`crate::models::benchmark`]), written beside the platform's outputs.
 
-use crate::config::{RunConfig, SiteConfig};
 use crate::error::Result;
 use crate::models::{ModelKind, benchmark};
 use crate::pipeline;
@@ -26,12 +25,7 @@ pub fn models(
     out: Option<&Path>,
     kinds: &[ModelKind],
 ) -> Result<ModelsReport> {
-    let run = RunConfig::load(config)?;
-    pipeline::find_platform(&run, platform)?;
-    let site = SiteConfig::load(&run.resolve(&run.site))?;
-    let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
-    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
-    let t = pipeline::platform_table(data, &site)?;
+    let (run, _, t) = super::single::platform_table_of(config, platform)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => super::output_dirs(&run, None)

@@ -183,6 +183,21 @@ pub struct TableReport {
     pub validation: Option<Validation>,
 }
 
+/// The run config at `config`, its site, and the table of its platform `platform` (recordings
+/// read, cleaned and classified once, the validation segments held out).
+pub fn platform_table_of(
+    config: &Path,
+    platform: &str,
+) -> Result<(RunConfig, SiteConfig, PlatformTable)> {
+    let run = RunConfig::load(config)?;
+    pipeline::find_platform(&run, platform)?;
+    let site = SiteConfig::load(&run.resolve(&run.site))?;
+    let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
+    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
+    let t = pipeline::platform_table(data, &site)?;
+    Ok((run, site, t))
+}
+
 /// Reads, cleans and classifies a platform's recordings once, builds its table, and writes the
 /// table files or the validation files into `out` (default: the run config's
 /// `cost_tables/<platform>`).
@@ -192,12 +207,7 @@ pub fn table_or_validation(
     out: Option<&Path>,
     what: TableOutputs,
 ) -> Result<TableReport> {
-    let run = RunConfig::load(config)?;
-    pipeline::find_platform(&run, platform)?;
-    let site = SiteConfig::load(&run.resolve(&run.site))?;
-    let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
-    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
-    let t = pipeline::platform_table(data, &site)?;
+    let (run, site, t) = platform_table_of(config, platform)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => run.resolve(&run.cost_tables).join(platform),

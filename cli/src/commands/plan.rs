@@ -53,7 +53,7 @@ pub struct Args {
     turn_cost: locomap::plan::turns::TurnCostArg,
     /// Plan on cost + K · sd, the map's `cost_sd` band (maps of tables a learned model filled:
     /// `[table] fill_model`), so less certain terrain weighs more.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     risk: Option<f64>,
     /// Draw the route on the map (with --turn-cost, beside the route without turn costs).
     #[arg(long)]
