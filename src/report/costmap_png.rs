@@ -13,6 +13,23 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
     super::drawing_error(path, e)
 }
 
+/// The panel's title and the line under it, at column `x`.
+fn draw_titles(
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    x: i32,
+    title: &str,
+    subtitle: &str,
+    path: &Path,
+) -> Result<()> {
+    let t = ("sans-serif", 20).into_font();
+    let body = ("sans-serif", 14).into_font();
+    root.draw_text(title, &t.color(&BLACK), (x, 16))
+        .map_err(|e| err(path, e))?;
+    root.draw_text(subtitle, &body.color(&BLACK), (x, 46))
+        .map_err(|e| err(path, e))?;
+    Ok(())
+}
+
 /// Draws every preview cell that has data in `colour(cell index)`, darkened or lightened by
 /// its hillshade.
 fn draw_shaded(
@@ -61,20 +78,14 @@ pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Resu
             (c.0, c.1, c.2)
         })?;
         let x = w as i32 + 20;
-        let title = ("sans-serif", 20).into_font();
         let body = ("sans-serif", 14).into_font();
-        root.draw_text(
+        draw_titles(
+            &root,
+            x,
             &format!("Cost map: {platform}"),
-            &title.color(&BLACK),
-            (x, 16),
-        )
-        .map_err(|e| err(path, e))?;
-        root.draw_text(
             "max cost over uphill headings",
-            &body.color(&BLACK),
-            (x, 46),
-        )
-        .map_err(|e| err(path, e))?;
+            path,
+        )?;
         super::draw_cost_bar(&root, (x, 74), 200, false, path)?;
         for (k, (colour, label)) in [
             (IMPASSABLE_COLOUR, "impassable"),
@@ -140,20 +151,14 @@ pub fn write_confidence_png(path: &Path, preview: &Preview, platform: &str) -> R
             }
         })?;
         let x = w as i32 + 20;
-        let title = ("sans-serif", 20).into_font();
         let body = ("sans-serif", 14).into_font();
-        root.draw_text(
+        draw_titles(
+            &root,
+            x,
             &format!("Confidence: {platform}"),
-            &title.color(&BLACK),
-            (x, 16),
-        )
-        .map_err(|e| err(path, e))?;
-        root.draw_text(
             "sd of the cost (largest heading)",
-            &body.color(&BLACK),
-            (x, 46),
-        )
-        .map_err(|e| err(path, e))?;
+            path,
+        )?;
         let (y0, len) = (74, 200);
         for k in 0..len {
             let c = sd_colour(1.0 - k as f64 / (len - 1) as f64);
