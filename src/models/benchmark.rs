@@ -180,6 +180,13 @@ pub fn run(table: &CostTable, obs: &[Observation], kinds: &[ModelKind]) -> Resul
         )
     };
     let classes = measured_classes(table, obs);
+    if classes.is_empty() {
+        return Err(crate::Error::Invalid(format!(
+            "{}: no measured class (≥ ε = {} samples) to hold out, so the models cannot be \
+             scored; drive more (`locomap survey`) or lower `[table] min_samples`",
+            table.platform, table.min_samples
+        )));
+    }
     // Leave one class out, classes in parallel.
     let folds: Vec<Result<HeldOutClass>> = classes
         .par_iter()

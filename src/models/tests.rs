@@ -339,3 +339,34 @@ fn a_learned_model_fills_the_unmeasured_classes_of_a_table() {
     super::fill::fill_with_model(&mut same, ModelKind::Linear, &data).unwrap();
     assert_eq!(same, before);
 }
+
+/// A table without a measured class has nothing to hold out: the benchmark says so instead of
+/// scoring nothing as 0.
+#[test]
+fn a_benchmark_without_measured_classes_is_refused() {
+    use crate::table::{FillRules, LandCover, fill_partial};
+    let edges = crate::config::paper::slope_edges_deg();
+    let lc = LandCover {
+        code: 1,
+        abbr: "NF".into(),
+        name: "natural floor".into(),
+        blocked: false,
+    };
+    let rules = FillRules {
+        extrapolate: true,
+        fallback_cost: 1.0,
+    };
+    let table = fill_partial(
+        &[lc],
+        &edges,
+        &Default::default(),
+        &Default::default(),
+        rules,
+    );
+    let data = vec![obs(0, 0.0, 0.3); 3];
+    let e = super::benchmark::run(&table, &data, &ModelKind::ALL)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(e.contains("no measured class"), "{e}");
+}
