@@ -365,8 +365,7 @@ fn a_benchmark_without_measured_classes_is_refused() {
     );
     let data = vec![obs(0, 0.0, 0.3); 3];
     let e = super::benchmark::run(&table, &data, &ModelKind::ALL)
-        .err()
-        .expect("refused")
+        .expect_err("refused")
         .to_string();
     assert!(e.contains("no measured class"), "{e}");
 }
