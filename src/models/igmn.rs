@@ -48,42 +48,21 @@ pub struct Igmn {
     components: Vec<Component>,
 }
 
-/// log N(x; μ, C) and the Cholesky factor's success.
-fn log_density(x: &DVector<f64>, mean: &DVector<f64>, cov: &DMatrix<f64>) -> f64 {
-    let d = x.len();
-    let mut c = cov.clone();
-    for i in 0..d {
-        c[(i, i)] += JITTER;
-    }
-    let Some(ch) = c.cholesky() else {
-        return f64::NEG_INFINITY;
-    };
-    let e = x - mean;
-    let z = ch
-        .l()
-        .solve_lower_triangular(&e)
-        .unwrap_or_else(|| DVector::zeros(d));
-    let log_det = 2.0 * ch.l().diagonal().iter().map(|v| v.ln()).sum::<f64>();
-    -0.5 * (z.dot(&z) + log_det + d as f64 * (2.0 * std::f64::consts::PI).ln())
-}
-
-/// The squared Mahalanobis distance of x to a component.
-fn mahalanobis2(x: &DVector<f64>, c: &Component) -> f64 {
+/// The squared Mahalanobis distance of x to a component and the log-determinant of its
+/// (jittered) covariance, from one Cholesky factorisation; `None` when it does not factorise.
+fn mahalanobis2_and_log_det(x: &DVector<f64>, c: &Component) -> Option<(f64, f64)> {
     let d = x.len();
     let mut cov = c.cov.clone();
     for i in 0..d {
         cov[(i, i)] += JITTER;
     }
-    match cov.cholesky() {
-        Some(ch) => {
-            let z = ch
-                .l()
-                .solve_lower_triangular(&(x - &c.mean))
-                .unwrap_or_else(|| DVector::zeros(d));
-            z.dot(&z)
-        }
-        None => f64::INFINITY,
-    }
+    let ch = cov.cholesky()?;
+    let z = ch
+        .l()
+        .solve_lower_triangular(&(x - &c.mean))
+        .unwrap_or_else(|| DVector::zeros(d));
+    let log_det = 2.0 * ch.l().diagonal().iter().map(|v| v.ln()).sum::<f64>();
+    Some((z.dot(&z), log_det))
 }
 
 /// χ²_D(0.9) by Wilson–Hilferty.
@@ -132,10 +111,15 @@ impl Igmn {
     fn learn(&mut self, x: DVector<f64>) {
         let d = x.len();
         let sigma = self.sigma_ini.clone().expect("σ_ini set at fit");
-        let novel = self
+        // One factorisation per component serves the novelty test and the posteriors.
+        let terms: Vec<Option<(f64, f64)>> = self
             .components
             .iter()
-            .all(|c| mahalanobis2(&x, c) > chi2_09(d));
+            .map(|c| mahalanobis2_and_log_det(&x, c))
+            .collect();
+        let novel = terms
+            .iter()
+            .all(|t| t.is_none_or(|(d2, _)| d2 > chi2_09(d)));
         if novel && self.components.len() < MAX_COMPONENTS {
             let cov = DMatrix::from_diagonal(&sigma.map(|s| (DELTA * s).powi(2)));
             self.components.push(Component {
@@ -146,10 +130,15 @@ impl Igmn {
             });
         } else {
             let sp_total: f64 = self.components.iter().map(|c| c.sp).sum();
+            let log_2pi = d as f64 * (2.0 * std::f64::consts::PI).ln();
             let logs: Vec<f64> = self
                 .components
                 .iter()
-                .map(|c| log_density(&x, &c.mean, &c.cov) + (c.sp / sp_total).ln())
+                .zip(&terms)
+                .map(|(c, t)| match t {
+                    Some((d2, log_det)) => -0.5 * (d2 + log_det + log_2pi) + (c.sp / sp_total).ln(),
+                    None => f64::NEG_INFINITY,
+                })
                 .collect();
             let post = normalise(&logs);
             for (c, p) in self.components.iter_mut().zip(post) {
