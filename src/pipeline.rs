@@ -277,6 +277,10 @@ pub struct PlatformSamples {
     pub attempted: std::collections::BTreeSet<(u8, i32)>,
     /// SHA-256 of the platform and site configs and the recording names.
     pub config_hash: String,
+    /// The platform and site config files, as read.
+    pub files: ConfigFiles,
+    /// The cleaning of an earlier table, when the samples were cleaned by it.
+    pub frozen: Option<crate::table::state::FrozenCleaning>,
     /// CRS of the sample positions (the site's).
     pub epsg: u32,
     /// Land cover under each `stationary` sample that turned (sample index → code): the
@@ -312,75 +316,48 @@ pub fn platform_samples(
     rasters: &mut crate::terrain::raster::SiteRasters,
     name: &str,
 ) -> Result<PlatformSamples> {
-    use sha2::Digest;
+    platform_samples_with(run, site, rasters, name, None)
+}
+
+/// [`platform_samples`], with the cleaning of an earlier table (`frozen`: its GMM mixtures
+/// instead of a fresh fit; [`platform_table`] then holds out its segments) when given.
+pub fn platform_samples_with(
+    run: &crate::config::RunConfig,
+    site: &crate::config::SiteConfig,
+    rasters: &mut crate::terrain::raster::SiteRasters,
+    name: &str,
+    frozen: Option<&crate::table::state::TableState>,
+) -> Result<PlatformSamples> {
     let entry = find_platform(run, name)?;
     let config_path = run.resolve(&entry.config);
     let loaded = PlatformConfig::load(&config_path)?;
     let method = run.method.unwrap_or(loaded.method);
     let platform = loaded.with_method(method);
     let epsg = rasters.dem.grid.epsg;
-    let edges = platform.table.slope_edges_deg.clone();
-    let classes = crate::terrain::raster::SlopeClassing {
-        edges: &edges,
-        mode: platform.table.slope_mode,
-    };
-    let mut hasher = sha2::Sha256::new();
-    for p in [&config_path, &run.resolve(&run.site)] {
-        hasher.update(std::fs::read(p).map_err(|e| crate::Error::io(p, e))?);
-    }
-    // The method can come from the run (`--paper`): the same config file under another method
-    // is another table.
-    hasher.update(method.as_str().as_bytes());
+    let files = ConfigFiles::read(&config_path, &run.resolve(&run.site))?;
     let mut samples = Vec::new();
     let mut recordings = Vec::new();
     let mut attempted = std::collections::BTreeSet::new();
     for (i, rec) in entry.recordings.iter().enumerate() {
-        hasher.update(rec.name.as_bytes());
-        let resolved = |p: &Option<std::path::PathBuf>| p.as_ref().map(|p| run.resolve(p));
-        let (gnss, imu, bag) = (resolved(&rec.gnss), resolved(&rec.imu), resolved(&rec.bag));
-        let interventions = rec.interventions.as_ref().map(|p| run.resolve(p));
-        let streams = match (&bag, &gnss, &imu) {
-            (Some(path), _, _) => Streams::Bag {
-                path,
-                topics: BagTopics {
-                    gnss: rec.gnss_topic.clone(),
-                    imu: rec.imu_topic.clone(),
-                    velocity: rec.velocity_topic.clone(),
-                },
-            },
-            (None, Some(gnss), Some(imu)) => Streams::Tables { gnss, imu },
-            _ => {
-                return Err(crate::Error::Invalid(format!(
-                    "recording {:?}: needs a bag or gnss and imu files",
-                    rec.name
-                )));
-            }
-        };
-        let files = RecordingFiles {
-            streams,
-            interventions: interventions.as_deref(),
-            options: ReadOptions::from_entry(rec),
-        };
-        let r = recording_samples(&files, &platform, Some(epsg), i)?;
+        let (r, marks) = read_recording(run, rec, i, &platform, rasters, site)?;
         samples.extend(r.samples.iter().cloned());
-        if let Some(a) = &rec.attempts {
-            let path = run.resolve(a);
-            for (lc, class) in attempted_classes(&path, epsg, rasters, &classes, site)? {
-                attempted.insert((lc, class));
-            }
-        }
+        attempted.extend(marks);
         recordings.push((rec.name.clone(), r));
     }
-    let filters = filter_outliers(&mut samples, &platform)?;
-    let classify = crate::terrain::raster::classify_samples(
-        &mut samples,
-        site,
-        rasters,
-        &classes,
-        platform.extra_cleaning() && platform.table.drop_mixed_land_cover,
-    )?;
+    let filters = match frozen {
+        Some(state) => {
+            let f = frozen_mixtures(state, &platform)?;
+            clean::apply_mixtures(&mut samples, f, platform.gmm.density_threshold)
+        }
+        None => filter_outliers(&mut samples, &platform)?,
+    };
+    let classify = classify(&mut samples, &platform, rasters, site)?;
     let in_place_land_covers = in_place_land_covers(&samples, rasters, site)?;
+    let names: Vec<&str> = recordings.iter().map(|(n, _)| n.as_str()).collect();
     Ok(PlatformSamples {
+        config_hash: files.table_hash(method, &names),
+        files,
+        frozen: frozen.map(|s| s.cleaning.clone()),
         platform,
         in_place_land_covers,
         samples,
@@ -389,18 +366,174 @@ pub fn platform_samples(
         classify,
         attempted,
         epsg,
-        config_hash: hasher
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect(),
     })
+}
+
+/// The platform and site config files a table is built from, as read.
+#[derive(Debug, Clone)]
+pub struct ConfigFiles {
+    /// The platform config's bytes.
+    platform: Vec<u8>,
+    /// The site config's bytes.
+    site: Vec<u8>,
+}
+
+impl ConfigFiles {
+    /// Reads both files.
+    pub fn read(platform: &Path, site: &Path) -> Result<Self> {
+        let read = |p: &Path| std::fs::read(p).map_err(|e| crate::Error::io(p, e));
+        Ok(Self {
+            platform: read(platform)?,
+            site: read(site)?,
+        })
+    }
+
+    /// SHA-256 of the platform config and of the site config, hex.
+    pub fn sha256(&self) -> (String, String) {
+        use sha2::Digest;
+        (
+            hex(&sha2::Sha256::digest(&self.platform)),
+            hex(&sha2::Sha256::digest(&self.site)),
+        )
+    }
+
+    /// A table's `config_hash`: SHA-256 of both files, the method (the same config file under
+    /// another method is another table) and the recordings' names in order.
+    pub fn table_hash(&self, method: crate::config::Method, names: &[&str]) -> String {
+        use sha2::Digest;
+        let mut hasher = sha2::Sha256::new();
+        hasher.update(&self.platform);
+        hasher.update(&self.site);
+        hasher.update(method.as_str().as_bytes());
+        for n in names {
+            hasher.update(n.as_bytes());
+        }
+        hex(&hasher.finalize())
+    }
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Reads recording `i` of a run config's platform entry (features, interventions masked) and
+/// the classes of its "attempted but not traversable" marks.
+pub fn read_recording(
+    run: &crate::config::RunConfig,
+    rec: &crate::config::RecordingEntry,
+    i: usize,
+    platform: &PlatformConfig,
+    rasters: &mut crate::terrain::raster::SiteRasters,
+    site: &crate::config::SiteConfig,
+) -> Result<(RecordingSamples, Vec<(u8, i32)>)> {
+    let epsg = rasters.dem.grid.epsg;
+    let resolved = |p: &Option<std::path::PathBuf>| p.as_ref().map(|p| run.resolve(p));
+    let (gnss, imu, bag) = (resolved(&rec.gnss), resolved(&rec.imu), resolved(&rec.bag));
+    let interventions = rec.interventions.as_ref().map(|p| run.resolve(p));
+    let streams = match (&bag, &gnss, &imu) {
+        (Some(path), _, _) => Streams::Bag {
+            path,
+            topics: BagTopics {
+                gnss: rec.gnss_topic.clone(),
+                imu: rec.imu_topic.clone(),
+                velocity: rec.velocity_topic.clone(),
+            },
+        },
+        (None, Some(gnss), Some(imu)) => Streams::Tables { gnss, imu },
+        _ => {
+            return Err(crate::Error::Invalid(format!(
+                "recording {:?}: needs a bag or gnss and imu files",
+                rec.name
+            )));
+        }
+    };
+    let files = RecordingFiles {
+        streams,
+        interventions: interventions.as_deref(),
+        options: ReadOptions::from_entry(rec),
+    };
+    let r = recording_samples(&files, platform, Some(epsg), i)?;
+    let marks = match &rec.attempts {
+        Some(a) => {
+            let edges = &platform.table.slope_edges_deg;
+            let classes = crate::terrain::raster::SlopeClassing {
+                edges,
+                mode: platform.table.slope_mode,
+            };
+            attempted_classes(&run.resolve(a), epsg, rasters, &classes, site)?
+        }
+        None => Vec::new(),
+    };
+    Ok((r, marks))
+}
+
+/// Terrain classes of the samples still kept (off the rasters, nodata and, with the extra
+/// cleaning, mixed land cover dropped).
+pub fn classify(
+    samples: &mut [Sample],
+    platform: &PlatformConfig,
+    rasters: &mut crate::terrain::raster::SiteRasters,
+    site: &crate::config::SiteConfig,
+) -> Result<crate::terrain::raster::ClassifyReport> {
+    let classes = crate::terrain::raster::SlopeClassing {
+        edges: &platform.table.slope_edges_deg,
+        mode: platform.table.slope_mode,
+    };
+    crate::terrain::raster::classify_samples(
+        samples,
+        site,
+        rasters,
+        &classes,
+        platform.extra_cleaning() && platform.table.drop_mixed_land_cover,
+    )
+}
+
+/// A table state's GMM mixtures, checked against the platform's enabled features.
+pub fn frozen_mixtures(
+    state: &crate::table::state::TableState,
+    platform: &PlatformConfig,
+) -> Result<
+    Vec<(
+        crate::features::Sensor,
+        Vec<FeatureName>,
+        clean::GaussianMixture,
+    )>,
+> {
+    let invalid =
+        |m: String| crate::Error::Invalid(format!("{}: {m}", crate::table::state::STATE_FILE));
+    if platform.gmm.enabled == state.cleaning.gmm.is_empty() {
+        return Err(invalid(format!(
+            "the frozen cleaning has {} GMM mixture(s) but the platform config has the GMM \
+             filter {}",
+            state.cleaning.gmm.len(),
+            if platform.gmm.enabled { "on" } else { "off" }
+        )));
+    }
+    state
+        .cleaning
+        .gmm
+        .iter()
+        .map(|f| {
+            let bad = !f
+                .features
+                .iter()
+                .all(|x| platform.features.enabled.contains(x));
+            if bad || f.features.len() != f.mixture.scaling.len() {
+                return Err(invalid(format!(
+                    "the {:?} mixture is over {:?}, not the platform's enabled features",
+                    f.sensor, f.features
+                )));
+            }
+            let m = clean::GaussianMixture::from_parts(&f.mixture).map_err(invalid)?;
+            Ok((f.sensor, f.features.clone(), m))
+        })
+        .collect()
 }
 
 /// The land cover under every `stationary` sample that turned at least
 /// [`crate::table::turns::TURNING_DEG`] (a turn in place), by sample index; off the rasters, on
 /// nodata or outside the legend it has none.
-fn in_place_land_covers(
+pub fn in_place_land_covers(
     samples: &[Sample],
     rasters: &mut crate::terrain::raster::SiteRasters,
     site: &crate::config::SiteConfig,
@@ -434,7 +567,7 @@ pub fn turn_windows(
     data: &PlatformSamples,
     table: &crate::table::CostTable,
 ) -> Vec<crate::table::turns::TurnWindow> {
-    use crate::table::{Passability, turns::TurnWindow};
+    use crate::table::state::TurnRecord;
     let (Some(scaling), Some(model)) = (&table.scaling, &table.model) else {
         return Vec::new();
     };
@@ -444,32 +577,10 @@ pub fn turn_windows(
         .iter()
         .enumerate()
         .filter_map(|(i, s)| {
-            let (land_cover, class_cost, in_place) = match (s.dropped, s.terrain) {
-                (None | Some(DropReason::HeldOut), Some(t)) => (
-                    t.land_cover,
-                    (table.passability(t.land_cover, t.slope_class) == Passability::Passable)
-                        .then(|| table.cost(t.land_cover, t.slope_class)),
-                    false,
-                ),
-                (Some(DropReason::Stationary), _) => {
-                    (*data.in_place_land_covers.get(&i)?, None, true)
-                }
-                _ => return None,
-            };
-            let l = scaling.normalise_sample(s);
-            let cost = model.cost(&l);
-            (cost.is_finite() && s.turn_deg.is_finite() && s.speed_mps().is_finite()).then_some(
-                TurnWindow {
-                    land_cover,
-                    class_cost,
-                    cost,
-                    speed_mps: s.speed_mps(),
-                    duration_s,
-                    turn_deg: s.turn_deg,
-                    in_place,
-                },
-            )
+            let in_place = data.in_place_land_covers.get(&i).copied();
+            TurnRecord::of(s, in_place, &table.features)
         })
+        .map(|r| r.window(scaling, model, table, duration_s))
         .collect()
 }
 
@@ -559,19 +670,167 @@ pub fn table_from_samples(
     Ok((bins, table))
 }
 
+/// The state `table update` continues from: the table's frozen cleaning and the sufficient
+/// statistics of its training samples ([`crate::table::state`]).
+pub fn table_state(t: &PlatformTable) -> crate::table::state::TableState {
+    use crate::table::state::*;
+    let data = &t.data;
+    let (platform_sha, site_sha) = data.files.sha256();
+    let names: Vec<String> = data.recordings.iter().map(|(n, _)| n.clone()).collect();
+    let window = &data.platform.window;
+    let mut state = TableState {
+        version: STATE_VERSION,
+        platform: t.table.platform.clone(),
+        method: data.platform.method,
+        platform_config_sha256: platform_sha,
+        site_config_sha256: site_sha,
+        epsg: data.epsg,
+        window_s: window.before_s() + window.after_s(),
+        features: t.table.features.clone(),
+        cleaning: FrozenCleaning {
+            gmm: data
+                .filters
+                .iter()
+                .map(|f| FrozenFilter {
+                    sensor: f.sensor,
+                    features: f.features.clone(),
+                    mixture: f.mixture.to_parts(),
+                })
+                .collect(),
+            holdout: t
+                .holdout
+                .segments
+                .iter()
+                .map(|seg| {
+                    let (first, last) = (
+                        &data.samples[seg.samples[0]],
+                        &data.samples[seg.samples[seg.samples.len() - 1]],
+                    );
+                    HeldOutSegment {
+                        recording: names[first.recording].clone(),
+                        description: seg.description,
+                        t_first: first.t,
+                        t_last: last.t,
+                        samples: seg.samples.len(),
+                        length_m: seg.length_m,
+                    }
+                })
+                .collect(),
+            unmatched: t.holdout.unmatched.clone(),
+        },
+        recordings: names,
+        classes: Vec::new(),
+        attempted: data.attempted.iter().copied().collect(),
+        straight: Vec::new(),
+        turning: Vec::new(),
+    };
+    state.add_samples(&t.samples, &data.in_place_land_covers);
+    state
+}
+
+/// Why a platform's table cannot be updated from its state, if it cannot: median aggregation
+/// and a learned `fill_model` need every sample (the message names the key).
+pub fn updatable(p: &PlatformConfig) -> std::result::Result<(), String> {
+    if p.table.aggregate == crate::config::Aggregate::Median {
+        return Err(
+            "[table] aggregate = \"median\": a median cannot be updated from the kept statistics \
+             (count, mean, spread); rebuild the table from every recording with `locomap table`"
+                .into(),
+        );
+    }
+    if p.table.fill_model != crate::models::ModelKind::Linear {
+        return Err(format!(
+            "[table] fill_model = \"{}\": a learned model is fitted on every sample's cost, \
+             which new drives rescale; rebuild the table from every recording with `locomap table`",
+            p.table.fill_model.as_str()
+        ));
+    }
+    Ok(())
+}
+
+/// The table of a state (after `table update` added drives to it): scaling, bins and turn
+/// costs from the sufficient statistics, costed and filled by the same rules as
+/// [`table_from_samples`]. Refuses what the statistics cannot give: median aggregation and a
+/// learned `fill_model` (both need every sample).
+pub fn table_from_state(
+    state: &crate::table::state::TableState,
+    p: &PlatformConfig,
+    site: &crate::config::SiteConfig,
+    config_hash: String,
+) -> Result<(crate::table::Bins, crate::table::CostTable)> {
+    use crate::table::*;
+    updatable(p).map_err(crate::Error::Invalid)?;
+    let features = p.features.enabled.clone();
+    if features != state.features {
+        return Err(crate::Error::Invalid(format!(
+            "{}: the table has features {:?}, the platform config enables {:?}",
+            state::STATE_FILE,
+            state.features,
+            features
+        )));
+    }
+    let scaling = state.scaling()?;
+    let model = CostFunction::from_config(&p.cost, &features)?;
+    let bins = state.bins(&scaling);
+    let land_covers: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
+    let attempted: std::collections::BTreeSet<(u8, i32)> =
+        state.attempted.iter().copied().collect();
+    let mut table = build_table(
+        &bins,
+        &scaling,
+        &model,
+        &TableInputs {
+            platform: &p.platform.name,
+            land_covers: &land_covers,
+            slope_edges_deg: &p.table.slope_edges_deg,
+            min_samples: p.table.min_samples,
+            aggregate: p.table.aggregate,
+            rules: FillRules {
+                extrapolate: p.table.extrapolate,
+                fallback_cost: p.table.fallback_cost,
+            },
+            attempted: &attempted,
+            config_hash,
+            slope_mode: p.table.slope_mode,
+            method: p.method,
+        },
+    );
+    let windows: Vec<turns::TurnWindow> = state
+        .turning
+        .iter()
+        .map(|r| r.window(&scaling, &model, &table, state.window_s))
+        .collect();
+    let codes: Vec<u8> = land_covers.iter().map(|l| l.code).collect();
+    table.turn_costs = turns::estimate_from(
+        &state.straight_speeds(),
+        &windows,
+        &codes,
+        p.table.min_samples,
+    );
+    Ok((bins, table))
+}
+
 /// Holds out the primary validation segments, then builds the table from the rest.
 pub fn platform_table(
     data: PlatformSamples,
     site: &crate::config::SiteConfig,
 ) -> Result<PlatformTable> {
     let p = &data.platform;
-    let holdout = crate::validate::select_segments(
-        &data.samples,
-        &p.validation,
-        site,
-        p.window.period_s,
-        p.validation.seed,
-    );
+    let holdout = match &data.frozen {
+        Some(f) => {
+            let names: Vec<String> = data.recordings.iter().map(|(n, _)| n.clone()).collect();
+            f.holdout_in(&data.samples, &names).map_err(|m| {
+                crate::Error::Invalid(format!("{}: {m}", crate::table::state::STATE_FILE))
+            })?
+        }
+        None => crate::validate::select_segments(
+            &data.samples,
+            &p.validation,
+            site,
+            p.window.period_s,
+            p.validation.seed,
+        ),
+    };
     let mut samples = data.samples.clone();
     crate::validate::hold_out(&mut samples, &holdout);
     let (bins, table) = table_from_samples(&samples, &data, site)?;
@@ -783,16 +1042,30 @@ struct ValidationRow {
     both_cost_1: i64,
 }
 
-/// Writes a platform's table files into `dir` (the figures are `report`'s).
+/// Writes a platform's table files and the state `table update` continues from into `dir`
+/// (the figures are `report`'s).
 pub fn write_table_files(dir: &Path, t: &PlatformTable) -> Result<()> {
+    write_table_and_state(dir, &t.table, &t.bins, &table_state(t))
+}
+
+/// Writes a table's files (features.csv, cost_table.csv/.json/.md, turn_costs.csv) and its
+/// state (table_state.json) into `dir`.
+pub fn write_table_and_state(
+    dir: &Path,
+    table: &crate::table::CostTable,
+    bins: &crate::table::Bins,
+    state: &crate::table::state::TableState,
+) -> Result<()> {
     use crate::table::io::*;
-    write_features_csv(&dir.join("features.csv"), &t.table, &t.bins)?;
-    write_cost_table_csv(&dir.join("cost_table.csv"), &t.table)?;
-    write_cost_table_json(&dir.join("cost_table.json"), &t.table)?;
-    write_turn_costs_csv(&dir.join("turn_costs.csv"), &t.table)?;
+    write_features_csv(&dir.join("features.csv"), table, bins)?;
+    write_cost_table_csv(&dir.join("cost_table.csv"), table)?;
+    write_cost_table_json(&dir.join("cost_table.json"), table)?;
+    write_turn_costs_csv(&dir.join("turn_costs.csv"), table)?;
     crate::io::write_atomic(
         &dir.join("cost_table.md"),
-        cost_table_markdown(&t.table).as_bytes(),
+        cost_table_markdown(table).as_bytes(),
     )?;
-    Ok(())
+    let json = serde_json::to_vec(state)
+        .map_err(|e| crate::Error::Invalid(format!("table state: {e}")))?;
+    crate::io::write_atomic(&dir.join(crate::table::state::STATE_FILE), &json)
 }

@@ -1089,3 +1089,155 @@ fn learned_models_fill_a_table_and_are_benchmarked_deterministically() {
         );
     }
 }
+
+/// Whether two JSON documents are equal, numbers to `rel` relative (absolute below 1); the
+/// first difference's path otherwise.
+fn json_close(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    rel: f64,
+    path: &str,
+) -> Result<(), String> {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            if (x - y).abs() <= rel * x.abs().max(y.abs()).max(1.0) {
+                Ok(())
+            } else {
+                Err(format!("{path}: {x} vs {y}"))
+            }
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .try_for_each(|(k, (x, y))| json_close(x, y, rel, &format!("{path}[{k}]"))),
+        (Value::Object(x), Value::Object(y)) if x.keys().eq(y.keys()) => x
+            .iter()
+            .try_for_each(|(k, v)| json_close(v, &y[k], rel, &format!("{path}.{k}"))),
+        _ if a == b => Ok(()),
+        _ => Err(format!("{path}: {a} vs {b}")),
+    }
+}
+
+#[test]
+fn a_table_updated_with_a_new_drive_equals_the_batch_build_with_the_same_frozen_cleaning() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |p: &str| dir.path().join(p).display().to_string();
+    // One platform (tracked), with both routes, and with route1 only.
+    let tracked = |t: String| t[..t.find("[[platform]]\nname = \"wheeled\"").unwrap()].to_string();
+    std::fs::create_dir_all(dir.path().join("all")).unwrap();
+    std::fs::create_dir_all(dir.path().join("first")).unwrap();
+    let all = run_config(&dir.path().join("all"), tracked);
+    let first = run_config(&dir.path().join("first"), |t| {
+        let t = tracked(t);
+        let a = t.find("[[platform.recording]]\nname = \"route2\"").unwrap();
+        let b = a + t[a..].find("\n\n").unwrap() + 2;
+        format!("{}{}", &t[..a], &t[b..])
+    });
+    let ok = |args: &[&str]| {
+        let out = locomap().args(args).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let (all_s, first_s) = (all.display().to_string(), first.display().to_string());
+    let table = |cfg: &str, out: &str, frozen: Option<&str>| {
+        let mut args = vec![
+            "table",
+            "--config",
+            cfg,
+            "--platform",
+            "tracked",
+            "--out",
+            out,
+        ];
+        if let Some(f) = frozen {
+            args.extend(["--frozen-cleaning", f]);
+        }
+        ok(&args)
+    };
+    table(&first_s, &d("first_table"), None);
+    // Update a copy in place; the original stays as the frozen cleaning's source.
+    std::fs::create_dir_all(dir.path().join("updated")).unwrap();
+    for e in std::fs::read_dir(dir.path().join("first_table")).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.path().join("updated").join(p.file_name().unwrap())).unwrap();
+    }
+    let said = ok(&[
+        "table",
+        "update",
+        "--table",
+        &d("updated"),
+        "--config",
+        &all_s,
+        "--platform",
+        "tracked",
+        "--recordings",
+        "route2",
+    ]);
+    assert!(
+        said.contains("added route2") && said.contains("velocity.png"),
+        "{said}"
+    );
+    assert!(!dir.path().join("updated/velocity.png").exists());
+    table(&all_s, &d("batch"), Some(&d("first_table")));
+    let read = |p: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(dir.path().join(p)).unwrap()).unwrap()
+    };
+    let (updated, batch, before) = (
+        read("updated/cost_table.json"),
+        read("batch/cost_table.json"),
+        read("first_table/cost_table.json"),
+    );
+    if let Err(e) = json_close(&updated, &batch, 1e-9, "cost_table") {
+        panic!("updated and frozen batch tables differ at {e}");
+    }
+    // The update did add the drive: more training samples than before, and a changed table.
+    let n = |v: &serde_json::Value| -> u64 {
+        v["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["n"].as_u64().unwrap())
+            .sum()
+    };
+    assert!(
+        n(&updated) > n(&before) + 100,
+        "{} vs {}",
+        n(&updated),
+        n(&before)
+    );
+    assert!(json_close(&updated, &before, 1e-9, "").is_err());
+    // The frozen batch's own state continues like the updated one: the same classes, counts
+    // and turn windows.
+    let (su, sb) = (
+        read("updated/table_state.json"),
+        read("batch/table_state.json"),
+    );
+    if let Err(e) = json_close(&su, &sb, 1e-9, "table_state") {
+        panic!("states differ at {e}");
+    }
+    // Adding the same drive twice is refused, naming it.
+    let out = locomap()
+        .args([
+            "table",
+            "update",
+            "--table",
+            &d("updated"),
+            "--config",
+            &all_s,
+        ])
+        .args(["--platform", "tracked", "--recordings", "route2"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("`route2` is already in the table"),
+        "{err}"
+    );
+}

@@ -307,6 +307,7 @@ fn committed_cost_tables_are_what_the_pipeline_makes() {
             "cost_table.csv",
             "cost_table.json",
             "cost_table.md",
+            "table_state.json",
         ] {
             let fresh = std::fs::read_to_string(out.path().join(f)).unwrap();
             let committed = std::fs::read_to_string(root.join(&t.table.platform).join(f)).unwrap();
@@ -385,6 +386,55 @@ fn planned_routes_differ_between_platforms_the_way_their_tables_say() {
                 "{} and {} plan (almost) the same route",
                 routes[i].0,
                 routes[j].0
+            );
+        }
+    }
+}
+
+/// Every demo table rebuilt from its own state (`table_state.json`: the kept statistics and
+/// turn windows, no samples) is the table the samples gave, to rounding: what `table update`
+/// continues from.
+#[test]
+fn every_table_rebuilt_from_its_state_is_the_table() {
+    let d = demo();
+    for (t, _) in &d.tables {
+        let state = pipeline::table_state(t);
+        let (_, rebuilt) = pipeline::table_from_state(
+            &state,
+            &t.data.platform,
+            &d.site,
+            t.table.config_hash.clone(),
+        )
+        .unwrap();
+        let (a, b) = (&t.table, &rebuilt);
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0);
+        let vec_close = |x: &Option<Vec<f64>>, y: &Option<Vec<f64>>| match (x, y) {
+            (Some(x), Some(y)) => x.iter().zip(y).all(|(x, y)| close(*x, *y)),
+            (None, None) => true,
+            _ => false,
+        };
+        assert_eq!(a.cells.len(), b.cells.len());
+        for (x, y) in a.cells.iter().zip(&b.cells) {
+            assert!(
+                x.provenance == y.provenance
+                    && x.n == y.n
+                    && close(x.cost, y.cost)
+                    && vec_close(&x.l, &y.l)
+                    && vec_close(&x.sd, &y.sd),
+                "{}: {x:?} vs {y:?}",
+                a.platform
+            );
+        }
+        assert_eq!(a.scaling, b.scaling, "{}", a.platform);
+        assert_eq!(a.turn_costs.len(), b.turn_costs.len());
+        for (x, y) in a.turn_costs.iter().zip(&b.turn_costs) {
+            assert!(
+                x.provenance == y.provenance
+                    && x.turning_windows == y.turning_windows
+                    && x.straight_windows == y.straight_windows
+                    && close(x.turn_cost, y.turn_cost),
+                "{}: {x:?} vs {y:?}",
+                a.platform
             );
         }
     }

@@ -75,6 +75,88 @@ impl GaussianMixture {
     }
 }
 
+/// A mixture as plain numbers: what a table keeps so that later drives are filtered by the
+/// same fit (`locomap table update`). The Cholesky factor is kept, not the covariance, so the
+/// density of a read-back mixture is bit-for-bit the fitted one's.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MixtureParts {
+    /// Per-feature (mean, sd) of the z-scoring ((0, 1) without).
+    pub scaling: Vec<(f64, f64)>,
+    /// The components.
+    pub components: Vec<ComponentParts>,
+}
+
+/// One component as plain numbers.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ComponentParts {
+    /// Mixing weight.
+    pub weight: f64,
+    /// Mean.
+    pub mean: Vec<f64>,
+    /// Lower Cholesky factor of the covariance, row by row (row i has i + 1 entries).
+    pub cholesky_lower: Vec<Vec<f64>>,
+    /// ln of the normalising constant.
+    pub log_norm: f64,
+}
+
+impl GaussianMixture {
+    /// The mixture as plain numbers.
+    pub fn to_parts(&self) -> MixtureParts {
+        MixtureParts {
+            scaling: self.scaling.clone(),
+            components: self
+                .components
+                .iter()
+                .map(|c| ComponentParts {
+                    weight: c.weight,
+                    mean: c.mean.iter().copied().collect(),
+                    cholesky_lower: (0..c.mean.len())
+                        .map(|i| (0..=i).map(|j| c.chol_l[(i, j)]).collect())
+                        .collect(),
+                    log_norm: c.log_norm,
+                })
+                .collect(),
+        }
+    }
+
+    /// A mixture from its parts; an error says which part does not fit the others.
+    pub fn from_parts(p: &MixtureParts) -> std::result::Result<Self, String> {
+        let d = p.scaling.len();
+        let mut components = Vec::with_capacity(p.components.len());
+        for (k, c) in p.components.iter().enumerate() {
+            let rows_ok = c.cholesky_lower.len() == d
+                && c.cholesky_lower
+                    .iter()
+                    .enumerate()
+                    .all(|(i, r)| r.len() == i + 1);
+            if c.mean.len() != d || !rows_ok {
+                return Err(format!(
+                    "component {k}: mean and Cholesky factor must have {d} features like the scaling"
+                ));
+            }
+            components.push(Component {
+                weight: c.weight,
+                mean: DVector::from_column_slice(&c.mean),
+                chol_l: DMatrix::from_fn(
+                    d,
+                    d,
+                    |i, j| {
+                        if j <= i { c.cholesky_lower[i][j] } else { 0.0 }
+                    },
+                ),
+                log_norm: c.log_norm,
+            });
+        }
+        if components.is_empty() {
+            return Err("a mixture needs at least one component".into());
+        }
+        Ok(Self {
+            components,
+            scaling: p.scaling.clone(),
+        })
+    }
+}
+
 /// Fits a G-component mixture to `rows` (one feature vector per sample, features `names`).
 /// Degenerate input is an error with advice, never a NaN.
 pub fn fit_mixture(rows: &[Vec<f64>], names: &[&str], cfg: &GmmConfig) -> Result<GaussianMixture> {

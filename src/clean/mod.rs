@@ -74,32 +74,38 @@ pub fn gmm_filter(
     if !cfg.enabled {
         return Ok(Vec::new());
     }
-    let candidates: Vec<usize> = (0..samples.len()).filter(|&i| samples[i].kept()).collect();
+    let candidates = candidates(samples);
+    let mut fitted = Vec::new();
+    for (sensor, fs) in sensor_features(features) {
+        let data = rows(samples, &candidates, &fs);
+        let names: Vec<&str> = fs.iter().map(|f| f.as_str()).collect();
+        let mixture = fit_mixture(&data, &names, cfg)?;
+        fitted.push((sensor, fs, mixture));
+    }
+    Ok(apply_mixtures(samples, fitted, cfg.density_threshold))
+}
+
+/// The GMM filter with mixtures fitted before (a table's frozen cleaning): every kept sample
+/// below `density_threshold` under its sensor's mixture is dropped, as [`gmm_filter`] drops
+/// them under a fresh fit. Reports count the samples the mixtures were applied to.
+pub fn apply_mixtures(
+    samples: &mut [Sample],
+    mixtures: Vec<(Sensor, Vec<FeatureName>, GaussianMixture)>,
+    density_threshold: f64,
+) -> Vec<SensorFilter> {
+    let candidates = candidates(samples);
     let mut reports = Vec::new();
     // Each sensor is filtered on the same candidate set (Eq. 5 defines the sets per sensor);
     // a sample is then dropped if any sensor rejected it.
     let mut rejected: Vec<(usize, DropReason)> = Vec::new();
-    for (sensor, reason) in [
-        (Sensor::Gnss, DropReason::GmmGnss),
-        (Sensor::Imu, DropReason::GmmImu),
-    ] {
-        let fs: Vec<FeatureName> = features
-            .iter()
-            .copied()
-            .filter(|&f| sensor_of(f) == sensor)
-            .collect();
-        if fs.is_empty() {
-            continue;
-        }
-        let data: Vec<Vec<f64>> = candidates
-            .iter()
-            .map(|&i| fs.iter().map(|&f| samples[i].value(f)).collect())
-            .collect();
-        let names: Vec<&str> = fs.iter().map(|f| f.as_str()).collect();
-        let mixture = fit_mixture(&data, &names, cfg)?;
+    for (sensor, fs, mixture) in mixtures {
+        let reason = match sensor {
+            Sensor::Gnss => DropReason::GmmGnss,
+            Sensor::Imu => DropReason::GmmImu,
+        };
         let mut dropped = 0;
-        for (row, &i) in data.iter().zip(&candidates) {
-            if mixture.density(row) < cfg.density_threshold {
+        for (row, &i) in rows(samples, &candidates, &fs).iter().zip(&candidates) {
+            if mixture.density(row) < density_threshold {
                 rejected.push((i, reason));
                 dropped += 1;
             }
@@ -115,7 +121,36 @@ pub fn gmm_filter(
     for (i, reason) in rejected {
         samples[i].drop_for(reason);
     }
-    Ok(reports)
+    reports
+}
+
+/// Indices of the samples still kept (what the filter sees).
+fn candidates(samples: &[Sample]) -> Vec<usize> {
+    (0..samples.len()).filter(|&i| samples[i].kept()).collect()
+}
+
+/// The sensors with enabled features, GNSS first, each with its features in enabled order.
+fn sensor_features(features: &[FeatureName]) -> Vec<(Sensor, Vec<FeatureName>)> {
+    [Sensor::Gnss, Sensor::Imu]
+        .into_iter()
+        .map(|sensor| {
+            let fs: Vec<FeatureName> = features
+                .iter()
+                .copied()
+                .filter(|&f| sensor_of(f) == sensor)
+                .collect();
+            (sensor, fs)
+        })
+        .filter(|(_, fs)| !fs.is_empty())
+        .collect()
+}
+
+/// One feature vector per candidate.
+fn rows(samples: &[Sample], candidates: &[usize], fs: &[FeatureName]) -> Vec<Vec<f64>> {
+    candidates
+        .iter()
+        .map(|&i| fs.iter().map(|&f| samples[i].value(f)).collect())
+        .collect()
 }
 
 #[cfg(test)]

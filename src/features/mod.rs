@@ -20,7 +20,8 @@ use crate::sample::{DropReason, Sample};
 use rayon::prelude::*;
 
 /// Which stream a feature is computed from (the GMM filter runs per sensor).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Sensor {
     /// GNSS-derived features (velocity).
     Gnss,

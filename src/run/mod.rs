@@ -15,6 +15,7 @@ mod platform;
 pub mod single;
 mod staging;
 pub mod survey;
+pub mod update;
 
 use crate::config::{RunConfig, RunPlatform};
 use crate::error::{Error, Result};

@@ -189,11 +189,23 @@ pub fn platform_table_of(
     config: &Path,
     platform: &str,
 ) -> Result<(RunConfig, SiteConfig, PlatformTable)> {
+    platform_table_frozen(config, platform, None)
+}
+
+/// [`platform_table_of`], cleaned by the frozen cleaning of the table in `frozen` (its
+/// `table_state.json`: GMM mixtures and hold-out) when given.
+pub fn platform_table_frozen(
+    config: &Path,
+    platform: &str,
+    frozen: Option<&Path>,
+) -> Result<(RunConfig, SiteConfig, PlatformTable)> {
+    let state = frozen.map(super::update::read_state).transpose()?;
     let run = RunConfig::load(config)?;
     pipeline::find_platform(&run, platform)?;
     let site = SiteConfig::load(&run.resolve(&run.site))?;
     let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
-    let data = pipeline::platform_samples(&run, &site, &mut rasters, platform)?;
+    let data =
+        pipeline::platform_samples_with(&run, &site, &mut rasters, platform, state.as_ref())?;
     let t = pipeline::platform_table(data, &site)?;
     Ok((run, site, t))
 }
@@ -206,8 +218,9 @@ pub fn table_or_validation(
     platform: &str,
     out: Option<&Path>,
     what: TableOutputs,
+    frozen: Option<&Path>,
 ) -> Result<TableReport> {
-    let (run, site, t) = platform_table_of(config, platform)?;
+    let (run, site, t) = platform_table_frozen(config, platform, frozen)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => run.resolve(&run.cost_tables).join(platform),

@@ -6,6 +6,7 @@ pub mod cost;
 pub mod fill;
 pub mod io;
 pub mod normalise;
+pub mod state;
 pub mod truth;
 pub mod turns;
 

@@ -237,3 +237,102 @@ fn load_table_takes_the_slope_edges_from_the_table() {
         "{err}"
     );
 }
+
+/// Welford's update and Chan's merge against the textbook formulas on numbers by hand:
+/// {1, 2, 4} has mean 7/3 and Σ(v − mean)² = 14/3; with {10} merged, mean 17/4 and
+/// Σ(v − mean)² = 1 + 4 + 16 + 100 − 17²/4 = 48.75.
+#[test]
+fn raw_stats_follow_the_closed_form() {
+    use state::RawStats;
+    let mut a = RawStats::default();
+    for v in [1.0, 2.0, 4.0] {
+        a.add(v);
+    }
+    assert_eq!(a.n, 3);
+    assert!((a.mean - 7.0 / 3.0).abs() < 1e-15);
+    assert!((a.m2 - 14.0 / 3.0).abs() < 1e-14);
+    assert_eq!((a.min, a.max), (1.0, 4.0));
+    let mut b = RawStats::default();
+    b.add(10.0);
+    let m = a.merge(&b);
+    assert_eq!(m.n, 4);
+    assert!((m.mean - 4.25).abs() < 1e-15);
+    assert!((m.m2 - 48.75).abs() < 1e-12);
+    assert!((m.sd() - (48.75f64 / 4.0).sqrt()).abs() < 1e-14);
+    assert_eq!((m.min, m.max), (1.0, 10.0));
+    assert_eq!(RawStats::default().merge(&b), b);
+}
+
+/// A state's bins (from the kept statistics) are the per-sample bins of the same samples:
+/// means and σ of the normalised features, raw means, counts, and the marginals.
+#[test]
+fn state_bins_equal_the_bins_of_the_samples() {
+    let samples: Vec<Sample> = (0..60)
+        .map(|k| {
+            let x = k as f64;
+            sample(
+                1 + (k % 3) as u8,
+                (k % 4) as i32 - 1,
+                [
+                    0.5 + (x * 0.37).sin().abs(),
+                    -2.0 + (x * 0.11).cos(),
+                    0.01 * (1.0 + (x * 0.7).sin()),
+                ],
+            )
+        })
+        .collect();
+    let scaling = Scaling::fit(&samples, &F).unwrap();
+    let direct = bin_samples(&samples, &scaling, crate::config::Aggregate::Mean);
+    let mut st = state::TableState {
+        version: state::STATE_VERSION,
+        platform: "p".into(),
+        method: crate::config::Method::Locomap,
+        platform_config_sha256: String::new(),
+        site_config_sha256: String::new(),
+        recordings: vec![],
+        epsg: 32633,
+        window_s: 2.0,
+        features: F.to_vec(),
+        cleaning: state::FrozenCleaning {
+            gmm: vec![],
+            holdout: vec![],
+            unmatched: vec![],
+        },
+        classes: vec![],
+        attempted: vec![],
+        straight: vec![],
+        turning: vec![],
+    };
+    // In two parts, as an update adds them.
+    st.add_samples(&samples[..25], &Default::default());
+    st.add_samples(&samples[25..], &Default::default());
+    assert_eq!(st.scaling().unwrap(), scaling);
+    let from_state = st.bins(&scaling);
+    let close = |a: &Bin, b: &Bin| {
+        a.n == b.n
+            && [(&a.l, &b.l), (&a.sd, &b.sd), (&a.raw, &b.raw)]
+                .iter()
+                .all(|(x, y)| x.iter().zip(y.iter()).all(|(x, y)| (x - y).abs() < 1e-12))
+    };
+    assert_eq!(from_state.cells.len(), direct.cells.len());
+    for (k, b) in &direct.cells {
+        assert!(
+            close(&from_state.cells[k], b),
+            "{k:?}: {:?} vs {b:?}",
+            from_state.cells[k]
+        );
+    }
+    for (k, b) in &direct.by_land_cover {
+        assert!(close(&from_state.by_land_cover[k], b), "land cover {k}");
+    }
+    for (k, b) in &direct.by_slope_class {
+        assert!(close(&from_state.by_slope_class[k], b), "slope class {k}");
+    }
+    assert!(close(&from_state.overall, &direct.overall));
+    // Serialised and read back, the state is the same.
+    let json = serde_json::to_string(&st).unwrap();
+    assert_eq!(
+        serde_json::from_str::<state::TableState>(&json).unwrap(),
+        st
+    );
+}

@@ -12,6 +12,7 @@
 //! e = c·v̄·T − c_k·L on the turn units t = |Δφ| / 45°: β = Σ e·t / Σ t².
 
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// A window turning at least this much [deg] is a turning window (half a planner heading step).
 pub const TURNING_DEG: f64 = 22.5;
@@ -115,9 +116,31 @@ pub struct TurnCost {
 /// The turn cost of every land cover in `land_covers` from `windows`; a land cover is measured
 /// from at least `min_windows` turning windows (the table's ε).
 pub fn estimate(windows: &[TurnWindow], land_covers: &[u8], min_windows: usize) -> Vec<TurnCost> {
+    estimate_from(&straight_speeds(windows), windows, land_covers, min_windows)
+}
+
+/// Per land cover, the straight windows' count and summed speed (in window order).
+pub fn straight_speeds(windows: &[TurnWindow]) -> BTreeMap<u8, (usize, f64)> {
+    let mut out: BTreeMap<u8, (usize, f64)> = BTreeMap::new();
+    for w in windows.iter().filter(|w| w.is_straight()) {
+        let e = out.entry(w.land_cover).or_insert((0, 0.0));
+        e.0 += 1;
+        e.1 += w.speed_mps;
+    }
+    out
+}
+
+/// [`estimate`] from the straight windows' speeds (`straight`, by land cover) and the turning
+/// windows (`windows`; others are ignored): what a table's state keeps (`table update`).
+pub fn estimate_from(
+    straight: &BTreeMap<u8, (usize, f64)>,
+    windows: &[TurnWindow],
+    land_covers: &[u8],
+    min_windows: usize,
+) -> Vec<TurnCost> {
     let mut out: Vec<TurnCost> = land_covers
         .iter()
-        .map(|&code| one_land_cover(windows, code, min_windows))
+        .map(|&code| one_land_cover(straight, windows, code, min_windows))
         .collect();
     let measured: Vec<&TurnCost> = out
         .iter()
@@ -143,14 +166,15 @@ pub fn estimate(windows: &[TurnWindow], land_covers: &[u8], min_windows: usize) 
 }
 
 /// β of one land cover (provenance `Measured`, or `NoData` until [`estimate`] fills it).
-fn one_land_cover(windows: &[TurnWindow], code: u8, min_windows: usize) -> TurnCost {
+fn one_land_cover(
+    straight: &BTreeMap<u8, (usize, f64)>,
+    windows: &[TurnWindow],
+    code: u8,
+    min_windows: usize,
+) -> TurnCost {
     let here = || windows.iter().filter(move |w| w.land_cover == code);
-    let straight: Vec<f64> = here()
-        .filter(|w| w.is_straight())
-        .map(|w| w.speed_mps)
-        .collect();
-    let v_bar =
-        (!straight.is_empty()).then(|| straight.iter().sum::<f64>() / straight.len() as f64);
+    let (straight_windows, speed_sum) = straight.get(&code).copied().unwrap_or((0, 0.0));
+    let v_bar = (straight_windows > 0).then(|| speed_sum / straight_windows as f64);
     // The usable turning windows (none without a straight speed), and their (excess e, turn
     // units t).
     let turning: Vec<&TurnWindow> = match v_bar {
@@ -191,7 +215,7 @@ fn one_land_cover(windows: &[TurnWindow], code: u8, min_windows: usize) -> TurnC
         se,
         turning_windows: points.len(),
         in_place_windows: in_place,
-        straight_windows: straight.len(),
+        straight_windows,
         straight_speed_mps: v_bar,
         turned_deg,
         provenance: if measured {

@@ -21,6 +21,11 @@ pub struct Args {
     /// Output folder (default: the run config's cost_tables/<platform>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Clean by the frozen cleaning of the table in this folder (its table_state.json: the
+    /// GMM mixtures and the hold-out) instead of fitting it: the batch build `table update`
+    /// equals.
+    #[arg(long, value_name = "DIR")]
+    frozen_cleaning: Option<PathBuf>,
 }
 
 #[derive(clap::Subcommand)]
@@ -49,6 +54,33 @@ enum Action {
         #[arg(long, default_value_t = 1.0)]
         fallback: f64,
     },
+    /// Add drives to a table without re-reading the ones it holds.
+    ///
+    /// The table's state (table_state.json, written by `locomap table` and `locomap run`) keeps
+    /// its frozen cleaning and per class the count, mean, spread and extremes of every raw
+    /// feature; the new drives are cleaned by the same GMM mixtures, hold nothing out, and the
+    /// table is rebuilt exactly. The platform and site configs must be unchanged; tables
+    /// aggregated by median or filled by a learned model are refused (they need every sample).
+    ///
+    /// Example: locomap table update --table cost_tables/tracked --config demo.toml --platform tracked --recordings route3
+    Update {
+        /// The table folder.
+        #[arg(long)]
+        table: PathBuf,
+        /// Run config naming the site, the platform config and the recordings (the new ones
+        /// among them).
+        #[arg(long)]
+        config: PathBuf,
+        /// Platform name in the run config.
+        #[arg(long)]
+        platform: String,
+        /// Names of the run config's recordings to add.
+        #[arg(long, num_args = 1.., required = true, value_delimiter = ',')]
+        recordings: Vec<String>,
+        /// Output folder (default: the table folder, updated in place).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// "measured 12, interpolated 3, ..." of a table.
@@ -76,13 +108,58 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         }
         return Ok(());
     }
+    if let Some(Action::Update {
+        table,
+        config,
+        platform,
+        recordings,
+        out,
+    }) = a.action
+    {
+        let r = locomap::run::update::update(locomap::run::update::UpdateJob {
+            table: &table,
+            config: &config,
+            platform: &platform,
+            recordings: &recordings,
+            out: out.as_deref(),
+        })?;
+        if !g.quiet {
+            let c = &r.classify;
+            println!(
+                "{platform}: added {}: {}; classified {}, off the rasters {}, on nodata {}",
+                recordings.join(", "),
+                locomap::pipeline::summary_line(&r.samples),
+                c.classified,
+                c.off_raster,
+                c.nodata
+            );
+            println!(
+                "{platform}: cost table updated in {} ({})",
+                r.dir.display(),
+                provenance_line(&r.table)
+            );
+            if !r.removed.is_empty() {
+                println!(
+                    "{platform}: removed what described the table before the update: {}",
+                    r.removed.join(", ")
+                );
+            }
+        }
+        return Ok(());
+    }
     let (Some(config), Some(platform)) = (a.config, a.platform) else {
         return Err(Error::Flag {
             flag: "--config/--platform".into(),
             message: "`locomap table` needs --config RUN.toml and --platform NAME (or the `fill` subcommand)".into(),
         });
     };
-    let r = table_or_validation(&config, &platform, a.out.as_deref(), TableOutputs::Table)?;
+    let r = table_or_validation(
+        &config,
+        &platform,
+        a.out.as_deref(),
+        TableOutputs::Table,
+        a.frozen_cleaning.as_deref(),
+    )?;
     if !g.quiet {
         let c = &r.table.data.classify;
         println!(

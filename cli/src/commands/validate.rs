@@ -26,6 +26,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         &a.platform,
         a.out.as_deref(),
         TableOutputs::Validation,
+        None,
     )?;
     let Some(v) = r.validation else {
         return Ok(());
