@@ -272,7 +272,7 @@ fn state_bins_equal_the_bins_of_the_samples() {
             let x = k as f64;
             sample(
                 1 + (k % 3) as u8,
-                (k % 4) as i32 - 1,
+                (k % 4) - 1,
                 [
                     0.5 + (x * 0.37).sin().abs(),
                     -2.0 + (x * 0.11).cos(),
