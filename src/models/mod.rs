@@ -8,7 +8,9 @@
 //! - [`gp`]: an exact Gaussian process (RBF × amplitude + noise, nalgebra Cholesky);
 //! - [`bcm`]: the robust Bayesian committee machine of GP experts (the RBCM paper, Eq. 7–9);
 //! - [`igmn`]: the incremental Gaussian mixture network (the benchmark paper's best);
-//! - [`gng`]: growing neural gas (the GNG paper).
+//! - [`gng`]: growing neural gas (the GNG paper);
+//! - [`lwpr`]: locally weighted projection regression (the benchmark paper's LWPR⁺, a port of
+//!   the reference library).
 //!
 //! [`fill`] fills a table's unmeasured classes with one of them (`[table] fill_model`);
 //! [`benchmark`] scores them all on a platform's samples (`locomap models`).
@@ -23,6 +25,7 @@ pub mod gng;
 pub mod gp;
 pub mod igmn;
 pub mod linear;
+pub mod lwpr;
 
 use crate::error::{Error, Result};
 use crate::sample::Sample;
@@ -94,16 +97,19 @@ pub enum ModelKind {
     Igmn,
     /// Growing neural gas.
     Gng,
+    /// Locally weighted projection regression.
+    Lwpr,
 }
 
 impl ModelKind {
     /// Every model, in benchmark order.
-    pub const ALL: [ModelKind; 5] = [
+    pub const ALL: [ModelKind; 6] = [
         ModelKind::Linear,
         ModelKind::Gp,
         ModelKind::Bcm,
         ModelKind::Igmn,
         ModelKind::Gng,
+        ModelKind::Lwpr,
     ];
 
     /// The name used in configs and files.
@@ -114,6 +120,7 @@ impl ModelKind {
             ModelKind::Bcm => "bcm",
             ModelKind::Igmn => "igmn",
             ModelKind::Gng => "gng",
+            ModelKind::Lwpr => "lwpr",
         }
     }
 
@@ -125,6 +132,7 @@ impl ModelKind {
             ModelKind::Bcm => "predicted:bcm",
             ModelKind::Igmn => "predicted:igmn",
             ModelKind::Gng => "predicted:gng",
+            ModelKind::Lwpr => "predicted:lwpr",
         }
     }
 
@@ -151,6 +159,7 @@ impl ModelKind {
             ModelKind::Bcm => Box::new(bcm::BcmModel::new()),
             ModelKind::Igmn => Box::new(igmn::Igmn::new(land_covers)),
             ModelKind::Gng => Box::new(gng::Gng::new(land_covers)),
+            ModelKind::Lwpr => Box::new(lwpr::Lwpr::new(land_covers)),
         }
     }
 }

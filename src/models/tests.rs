@@ -17,6 +17,113 @@ fn obs(lc: usize, slope: f64, cost: f64) -> Observation {
 
 /// scikit-learn's `GaussianProcessRegressor` (optimizer=None, normalize_y=False) on the
 /// fixtures of `scripts/gp_fixtures.py`: means, latent sds and log marginal likelihoods to 1e-6.
+/// The training rows of `scripts/lwpr_fixtures.c`'s generated cases ("cross", "four"): its
+/// linear congruential sequence from the case's seed and the library example's cross function.
+fn lwpr_generated(name: &str, seed: u64, n: usize) -> Vec<Vec<f64>> {
+    let mut state: u64 = seed;
+    let mut u = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / 9007199254740992.0
+    };
+    let cross = |x1: f64, x2: f64| {
+        let (a, b) = ((-10.0 * x1 * x1).exp(), (-50.0 * x2 * x2).exp());
+        let c = 1.25 * (-5.0 * (x1 * x1 + x2 * x2)).exp();
+        let m = if a > b { a } else { b };
+        if m > c { m } else { c }
+    };
+    (0..n)
+        .map(|_| {
+            if name == "cross" {
+                let (x0, x1) = (2.0 * u() - 1.0, 2.0 * u() - 1.0);
+                vec![x0, x1, cross(x0, x1) + 0.1 * (u() - 0.5)]
+            } else {
+                let x = [
+                    2.0 * u() - 1.0,
+                    2.0 * u() - 1.0,
+                    0.05 * (2.0 * u() - 1.0),
+                    0.0025 * (2.0 * u() - 1.0),
+                ];
+                let y = x[0] + 20.0 * x[2] + 200.0 * x[3] + 0.2 * x[1] * x[1] + 0.02 * (u() - 0.5);
+                vec![x[0], x[1], x[2], x[3], y]
+            }
+        })
+        .collect()
+}
+
+/// The LWPR port equals the reference C library (fixtures it wrote itself,
+/// `scripts/lwpr_fixtures.sh`): on locomap's descriptor with the benchmark's LWPR⁺ settings,
+/// and on the library's own 2-D example (two inputs varying in each field: the projections and
+/// the metric learning at work), the same number of receptive fields and the same prediction
+/// and confidence bound at every query, inside and outside the data (bit for bit here; 1e-9
+/// allows another libm).
+#[test]
+fn lwpr_equals_the_reference_library() {
+    use super::lwpr::{LwprParams, LwprRegressor};
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/models/lwpr_library.json"
+    ))
+    .unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let row = |r: &serde_json::Value| -> Vec<f64> {
+        r.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 3);
+    for c in cases {
+        let n = c["n_in"].as_u64().unwrap() as usize;
+        let params = LwprParams {
+            init_d: c["init_d"].as_f64().unwrap(),
+            init_alpha: c["init_alpha"].as_f64().unwrap(),
+            w_gen: c["w_gen"].as_f64().unwrap(),
+            ..LwprParams::BENCHMARK
+        };
+        let name = c["name"].as_str().unwrap();
+        let stored: Vec<Vec<f64>> = c["train"].as_array().unwrap().iter().map(row).collect();
+        let n_train = c["n_train"].as_u64().unwrap() as usize;
+        let train = if name == "descriptor" {
+            stored.clone()
+        } else {
+            let t = lwpr_generated(name, c["seed"].as_u64().unwrap(), n_train);
+            // The regenerated rows are the library's: first two and last two.
+            let ends: Vec<Vec<f64>> = t[..2].iter().chain(&t[n_train - 2..]).cloned().collect();
+            assert_eq!(ends, stored, "{name}: regenerated training rows");
+            t
+        };
+        let mut m = LwprRegressor::new(n, params);
+        for r in &train {
+            m.update(&r[..n], r[n]);
+        }
+        assert_eq!(m.fields() as u64, c["fields"].as_u64().unwrap(), "{name}");
+        if name == "four" {
+            // Some field grew a third projection: the PLS addition is exercised too.
+            assert!(
+                m.projections()[3..].iter().sum::<usize>() > 0,
+                "{:?}",
+                m.projections()
+            );
+        }
+        for r in c["predict"].as_array().unwrap() {
+            let r = row(r);
+            let (y, conf) = m.predict(&r[..n]).unwrap();
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-3);
+            assert!(
+                close(y, r[n]) && close(conf, r[n + 1]),
+                "{name} at {:?}: ({y}, {conf}) vs ({}, {})",
+                &r[..n],
+                r[n],
+                r[n + 1]
+            );
+        }
+    }
+}
+
 #[test]
 fn exact_gp_equals_scikit_learn() {
     let text = std::fs::read_to_string(concat!(
@@ -158,7 +265,8 @@ fn rmse(model: &dyn CostModel) -> f64 {
     (se / grid.len() as f64).sqrt()
 }
 
-/// Each model recovers the curve: GP and BCM within RMSE 0.05; the linear baseline is
+/// Each model recovers the curve: GP, BCM, IGMN, GNG and LWPR within RMSE 0.05 (LWPR measured
+/// 0.003); the linear baseline is
 /// piecewise constant over the paper's slope classes (up to 30° wide), its documented limit
 /// is the RMSE of the class means themselves, 0.12.
 #[test]
@@ -172,6 +280,7 @@ fn every_model_recovers_a_smooth_cost_curve() {
         (ModelKind::Bcm, 0.05),
         (ModelKind::Igmn, 0.05),
         (ModelKind::Gng, 0.05),
+        (ModelKind::Lwpr, 0.05),
     ] {
         let mut m = kind.build(1, &edges, 6);
         m.fit(&data).unwrap();
@@ -183,7 +292,8 @@ fn every_model_recovers_a_smooth_cost_curve() {
 
 /// The learners predict the same whatever the order of the samples, within what each allows:
 /// linear and gp exactly (to rounding), the committee within 0.02 (its experts are other
-/// subsets; measured ≤ 0.002), GNG within 0.05 (measured ≤ 0.033); the IGMN is order-sensitive
+/// subsets; measured ≤ 0.002), GNG within 0.05 (measured ≤ 0.033), LWPR within 0.02 (its
+/// fields are founded where the first samples fall; measured ≤ 0.012); the IGMN is order-sensitive
 /// on these descriptors — its components form where the early samples fall — and moves by up
 /// to 0.27 (tolerance 0.3; docs/method.md, "Learned cost models").
 #[test]
@@ -212,6 +322,7 @@ fn predictions_do_not_depend_on_the_order_of_the_samples() {
         (ModelKind::Bcm, 0.02),
         (ModelKind::Igmn, 0.3),
         (ModelKind::Gng, 0.05),
+        (ModelKind::Lwpr, 0.02),
     ] {
         let mut first: Option<Vec<f64>> = None;
         for _ in 0..5 {
