@@ -24,6 +24,9 @@
 //! answers NaN, so a table keeps its ordinal fill there. The equality with the library is a
 //! test on fixtures written by the library itself (`scripts/lwpr_fixtures.c`).
 
+// The loops index like the library's C, so the port reads line by line beside it.
+#![allow(clippy::needless_range_loop)]
+
 use super::{CostModel, Descriptor, ModelKind, Observation, Prediction};
 use crate::error::Result;
 
