@@ -60,6 +60,9 @@ pub fn read_state(dir: &Path) -> Result<TableState> {
             format!("not a table state: {e}"),
         )
     })?;
+    state
+        .check()
+        .map_err(|(place, message)| Error::input(&path, place, message))?;
     if state.version != STATE_VERSION {
         return Err(Error::input(
             &path,

@@ -454,6 +454,39 @@ impl TableState {
         }
     }
 
+    /// Checks a state read from a file: one statistic per feature in every class, one raw
+    /// value per feature in every turning window, finite window length. The error names the
+    /// field.
+    pub fn check(&self) -> std::result::Result<(), (String, String)> {
+        let d = self.features.len();
+        if !(self.window_s.is_finite() && self.window_s > 0.0) {
+            return Err(("window_s".into(), format!("{} is not a window length", self.window_s)));
+        }
+        for (k, c) in self.classes.iter().enumerate() {
+            if c.features.len() != d {
+                return Err((
+                    format!("classes[{k}].features"),
+                    format!("{} statistics for {d} features", c.features.len()),
+                ));
+            }
+            if c.features.windows(2).any(|w| w[0].n != w[1].n) {
+                return Err((
+                    format!("classes[{k}].features"),
+                    "the features' counts n differ".into(),
+                ));
+            }
+        }
+        for (k, t) in self.turning.iter().enumerate() {
+            if t.raw.len() != d {
+                return Err((
+                    format!("turning[{k}].raw"),
+                    format!("{} values for {d} features", t.raw.len()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The straight speeds by land cover (the estimator's v̄ inputs).
     pub fn straight_speeds(&self) -> BTreeMap<u8, (usize, f64)> {
         self.straight
