@@ -624,6 +624,30 @@ pub struct PlatformTable {
     pub table: crate::table::CostTable,
 }
 
+/// What a table of platform `p` is built from besides its bins.
+fn table_inputs<'a>(
+    p: &'a PlatformConfig,
+    land_covers: &'a [crate::table::LandCover],
+    attempted: &'a std::collections::BTreeSet<(u8, i32)>,
+    config_hash: String,
+) -> crate::table::TableInputs<'a> {
+    crate::table::TableInputs {
+        platform: &p.platform.name,
+        land_covers,
+        slope_edges_deg: &p.table.slope_edges_deg,
+        min_samples: p.table.min_samples,
+        aggregate: p.table.aggregate,
+        rules: crate::table::FillRules {
+            extrapolate: p.table.extrapolate,
+            fallback_cost: p.table.fallback_cost,
+        },
+        attempted,
+        config_hash,
+        slope_mode: p.table.slope_mode,
+        method: p.method,
+    }
+}
+
 /// Scaling → bins → cost → filled table from samples whose held-out ones are already marked.
 pub fn table_from_samples(
     samples: &[Sample],
@@ -641,21 +665,7 @@ pub fn table_from_samples(
         &bins,
         &scaling,
         &model,
-        &TableInputs {
-            platform: &p.platform.name,
-            land_covers: &land_covers,
-            slope_edges_deg: &p.table.slope_edges_deg,
-            min_samples: p.table.min_samples,
-            aggregate: p.table.aggregate,
-            rules: FillRules {
-                extrapolate: p.table.extrapolate,
-                fallback_cost: p.table.fallback_cost,
-            },
-            attempted: &data.attempted,
-            config_hash: data.config_hash.clone(),
-            slope_mode: p.table.slope_mode,
-            method: p.method,
-        },
+        &table_inputs(p, &land_covers, &data.attempted, data.config_hash.clone()),
     );
     let codes: Vec<u8> = land_covers.iter().map(|l| l.code).collect();
     if p.table.fill_model != crate::models::ModelKind::Linear {
@@ -779,21 +789,7 @@ pub fn table_from_state(
         &bins,
         &scaling,
         &model,
-        &TableInputs {
-            platform: &p.platform.name,
-            land_covers: &land_covers,
-            slope_edges_deg: &p.table.slope_edges_deg,
-            min_samples: p.table.min_samples,
-            aggregate: p.table.aggregate,
-            rules: FillRules {
-                extrapolate: p.table.extrapolate,
-                fallback_cost: p.table.fallback_cost,
-            },
-            attempted: &attempted,
-            config_hash,
-            slope_mode: p.table.slope_mode,
-            method: p.method,
-        },
+        &table_inputs(p, &land_covers, &attempted, config_hash),
     );
     let windows: Vec<turns::TurnWindow> = state
         .turning

@@ -58,6 +58,17 @@ fn tree(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
+/// Runs `locomap args`, asserting success; its stdout.
+fn ok(args: &[&str]) -> String {
+    let out = locomap().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
 fn run(cfg: &Path, out: &Path) -> std::process::Output {
     locomap()
         .args(["run", "--config"])
@@ -894,15 +905,6 @@ fn learned_models_fill_a_table_and_are_benchmarked_deterministically() {
         )
     };
     let cfg = run_config(dir.path(), one);
-    let ok = |args: &[&str]| {
-        let out = locomap().args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout).into_owned()
-    };
     let d = |p: &str| dir.path().join(p).display().to_string();
     let cfg_s = cfg.display().to_string();
     let said = ok(&[
@@ -1136,15 +1138,6 @@ fn a_table_updated_with_a_new_drive_equals_the_batch_build_with_the_same_frozen_
         let b = a + t[a..].find("\n\n").unwrap() + 2;
         format!("{}{}", &t[..a], &t[b..])
     });
-    let ok = |args: &[&str]| {
-        let out = locomap().args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout).into_owned()
-    };
     let (all_s, first_s) = (all.display().to_string(), first.display().to_string());
     let table = |cfg: &str, out: &str, frozen: Option<&str>| {
         let mut args = vec![

@@ -33,6 +33,26 @@ impl FeatureScale {
     }
 }
 
+impl FeatureScale {
+    /// The scaling of `f` between the training samples' extremes `lo` and `hi`; an error when
+    /// they do not spread.
+    pub fn of_extremes(f: FeatureName, lo: f64, hi: f64) -> Result<Self> {
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+            return Err(Error::NoResult(format!(
+                "feature `{}`: no spread over the training samples (min {lo}, max {hi}); \
+                 a cost cannot be scaled from it — check the recordings or disable the feature",
+                f.as_str()
+            )));
+        }
+        Ok(FeatureScale {
+            feature: f,
+            min: lo,
+            max: hi,
+            inverted: lower_is_worse(f),
+        })
+    }
+}
+
 /// Whether lower raw values of a feature are worse (then it is inverted).
 pub fn lower_is_worse(f: FeatureName) -> bool {
     matches!(f, FeatureName::Velocity | FeatureName::Smoothness)
@@ -58,19 +78,7 @@ impl Scaling {
                     hi = hi.max(v);
                 }
             }
-            if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-                return Err(Error::NoResult(format!(
-                    "feature `{}`: no spread over the training samples (min {lo}, max {hi}); \
-                     a cost cannot be scaled from it — check the recordings or disable the feature",
-                    f.as_str()
-                )));
-            }
-            out.push(FeatureScale {
-                feature: f,
-                min: lo,
-                max: hi,
-                inverted: lower_is_worse(f),
-            });
+            out.push(FeatureScale::of_extremes(f, lo, hi)?);
         }
         Ok(Self { features: out })
     }

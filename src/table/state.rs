@@ -383,19 +383,7 @@ impl TableState {
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
                     (lo.min(c.features[j].min), hi.max(c.features[j].max))
                 });
-            if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-                return Err(crate::Error::NoResult(format!(
-                    "feature `{}`: no spread over the training samples (min {lo}, max {hi}); \
-                     a cost cannot be scaled from it — check the recordings or disable the feature",
-                    f.as_str()
-                )));
-            }
-            out.push(FeatureScale {
-                feature: f,
-                min: lo,
-                max: hi,
-                inverted: crate::table::normalise::lower_is_worse(f),
-            });
+            out.push(FeatureScale::of_extremes(f, lo, hi)?);
         }
         Ok(Scaling { features: out })
     }
@@ -460,7 +448,10 @@ impl TableState {
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
         let d = self.features.len();
         if !(self.window_s.is_finite() && self.window_s > 0.0) {
-            return Err(("window_s".into(), format!("{} is not a window length", self.window_s)));
+            return Err((
+                "window_s".into(),
+                format!("{} is not a window length", self.window_s),
+            ));
         }
         for (k, c) in self.classes.iter().enumerate() {
             if c.features.len() != d {
