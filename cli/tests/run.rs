@@ -1161,18 +1161,20 @@ fn a_table_updated_with_a_new_drive_equals_the_batch_build_with_the_same_frozen_
         let p = e.unwrap().path();
         std::fs::copy(&p, dir.path().join("updated").join(p.file_name().unwrap())).unwrap();
     }
-    let said = ok(&[
+    let updated = d("updated");
+    let update_args = [
         "table",
         "update",
         "--table",
-        &d("updated"),
+        &updated,
         "--config",
         &all_s,
         "--platform",
         "tracked",
         "--recordings",
         "route2",
-    ]);
+    ];
+    let said = ok(&update_args);
     assert!(
         said.contains("added route2") && said.contains("velocity.png"),
         "{said}"
@@ -1216,18 +1218,7 @@ fn a_table_updated_with_a_new_drive_equals_the_batch_build_with_the_same_frozen_
         panic!("states differ at {e}");
     }
     // Adding the same drive twice is refused, naming it.
-    let out = locomap()
-        .args([
-            "table",
-            "update",
-            "--table",
-            &d("updated"),
-            "--config",
-            &all_s,
-        ])
-        .args(["--platform", "tracked", "--recordings", "route2"])
-        .output()
-        .unwrap();
+    let out = locomap().args(update_args).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         !out.status.success() && err.contains("`route2` is already in the table"),

@@ -110,18 +110,15 @@ impl Field {
     /// `lwpr_aux_init_rf`: a field at `xc` with initial output `y`, its metric, rates and
     /// number of projections from `template` when given.
     fn new(n_in: usize, p: &LwprParams, template: Option<&Field>, xc: &[f64], y: f64) -> Self {
-        let (n_reg, m, alpha, beta0) = match template {
-            Some(t) => (t.n_reg, t.m.clone(), t.alpha.clone(), t.beta0),
+        let (n_reg, d, m, alpha, beta0) = match template {
+            Some(t) => (t.n_reg, t.d.clone(), t.m.clone(), t.alpha.clone(), t.beta0),
             None => (
                 if n_in > 1 { 2 } else { 1 },
+                vec![p.init_d; n_in],
                 vec![p.init_d.sqrt(); n_in],
                 vec![p.init_alpha; n_in],
                 y,
             ),
-        };
-        let d = match template {
-            Some(t) => t.d.clone(),
-            None => vec![p.init_d; n_in],
         };
         let unit = |r: usize| (0..n_in).map(|i| if i == r { 1.0 } else { 0.0 }).collect();
         let zeros = |k: usize| vec![0.0; k];
