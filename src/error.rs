@@ -48,6 +48,16 @@ pub enum Error {
         /// What is wrong and what was expected.
         message: String,
     },
+    /// An option of a library call is out of range. `field` is the option's name in its
+    /// options struct (`distance_weight`); the CLI names it by its flag (`--distance-weight`,
+    /// the field with `-` for `_`).
+    #[error("option `{field}`: {message}")]
+    Option {
+        /// The options struct's field, e.g. `distance_weight`.
+        field: &'static str,
+        /// The value given, what is wrong and what was expected.
+        message: String,
+    },
     /// The work would allocate more memory than is available: refused before it starts.
     #[error(
         "{what} needs about {} of memory, more than the {} {limit_source}; {way_out}",
@@ -96,12 +106,22 @@ impl Error {
     /// The exit code the CLI returns for this error.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Config { .. } | Error::Input { .. } | Error::Flag { .. } | Error::Invalid(_) => {
-                exit_code::BAD_INPUT
-            }
+            Error::Config { .. }
+            | Error::Input { .. }
+            | Error::Flag { .. }
+            | Error::Option { .. }
+            | Error::Invalid(_) => exit_code::BAD_INPUT,
             Error::NoResult(_) => exit_code::NO_RESULT,
             Error::TooBig { .. } => exit_code::TOO_BIG,
             Error::Io { .. } | Error::Gdal { .. } => exit_code::IO,
+        }
+    }
+
+    /// An option error for the options struct's field `field`.
+    pub fn option(field: &'static str, message: impl Into<String>) -> Self {
+        Error::Option {
+            field,
+            message: message.into(),
         }
     }
 

@@ -10,20 +10,108 @@ fn srs(epsg: u32) -> Result<SpatialRef, gdal::errors::GdalError> {
     Ok(s)
 }
 
+/// How a CRS's EPSG code was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CrsMatch {
+    /// The EPSG code.
+    pub epsg: u32,
+    /// PROJ's confidence that the CRS is this code's, in % (100: the file names the code, or
+    /// an equivalent definition; 90: equivalent but for names; 70: same definition, other
+    /// details), from `OSRFindMatches` (what `gdalsrsinfo -e` uses).
+    pub confidence: i32,
+    /// Whether the file itself carried the code (otherwise it was matched).
+    pub declared: bool,
+}
+
+/// Lowest PROJ match confidence [%] accepted for a CRS without an EPSG code: 70 is "the same
+/// definition, up to details such as names or the towgs84 terms"; 50 and 25 are partial
+/// matches (another datum, another unit) that must not be taken for the CRS.
+pub const MIN_MATCH_CONFIDENCE: i32 = 70;
+
 /// The EPSG code of a CRS: its authority code when the authority is EPSG, else the code GDAL
 /// identifies (a GeoTIFF or layer whose WKT lacks the code, or names another authority).
 pub fn epsg_of(srs: &gdal::spatial_ref::SpatialRef) -> Option<u32> {
+    identify(srs).map(|m| m.epsg)
+}
+
+/// The EPSG code of a CRS and how it was found: the code the CRS declares, else GDAL's
+/// `AutoIdentifyEPSG` (UTM and a few others), else the best of PROJ's matches against the EPSG
+/// database (`OSRFindMatches`, as `gdalsrsinfo -e`) at [`MIN_MATCH_CONFIDENCE`] or more, e.g.
+/// an unnamed NAD27 / UTM zone 10 from an ESRI `.prj` is EPSG:26710. `None`: nothing matches.
+pub fn identify(srs: &gdal::spatial_ref::SpatialRef) -> Option<CrsMatch> {
     let code = |s: &gdal::spatial_ref::SpatialRef| {
         (s.auth_name().as_deref() == Some("EPSG"))
             .then(|| s.auth_code().ok())
             .flatten()
             .and_then(|c| u32::try_from(c).ok())
     };
-    code(srs).or_else(|| {
-        let mut s = srs.clone();
-        s.auto_identify_epsg().ok()?;
-        code(&s)
-    })
+    if let Some(epsg) = code(srs) {
+        return Some(CrsMatch {
+            epsg,
+            confidence: 100,
+            declared: true,
+        });
+    }
+    let mut s = srs.clone();
+    if s.auto_identify_epsg().is_ok()
+        && let Some(epsg) = code(&s)
+    {
+        return Some(CrsMatch {
+            epsg,
+            confidence: 100,
+            declared: false,
+        });
+    }
+    best_match(srs)
+        .filter(|&(_, c)| c >= MIN_MATCH_CONFIDENCE)
+        .map(|(epsg, confidence)| CrsMatch {
+            epsg,
+            confidence,
+            declared: false,
+        })
+}
+
+/// PROJ's best EPSG match for `srs` and its confidence (`OSRFindMatches`; the matches come
+/// sorted by confidence, best first).
+///
+/// Hand-written FFI: the gdal crate (0.19) does not wrap `OSRFindMatches`.
+fn best_match(srs: &gdal::spatial_ref::SpatialRef) -> Option<(u32, i32)> {
+    use std::ffi::CStr;
+    let mut n: std::ffi::c_int = 0;
+    let mut confidence: *mut std::ffi::c_int = std::ptr::null_mut();
+    // SAFETY: `srs` is a live handle; GDAL returns an array of `n` handles and `n` ints that
+    // we free with the matching GDAL functions after copying the codes out.
+    unsafe {
+        let matches = gdal_sys::OSRFindMatches(
+            srs.to_c_hsrs(),
+            std::ptr::null_mut(),
+            &mut n,
+            &mut confidence,
+        );
+        if matches.is_null() {
+            return None;
+        }
+        let mut best = None;
+        for i in 0..usize::try_from(n).unwrap_or(0) {
+            let h = *matches.add(i);
+            let (auth, code) = (
+                gdal_sys::OSRGetAuthorityName(h, std::ptr::null()),
+                gdal_sys::OSRGetAuthorityCode(h, std::ptr::null()),
+            );
+            if auth.is_null() || code.is_null() {
+                continue;
+            }
+            if CStr::from_ptr(auth).to_bytes() == b"EPSG"
+                && let Ok(c) = CStr::from_ptr(code).to_string_lossy().parse::<u32>()
+            {
+                best = Some((c, *confidence.add(i)));
+                break;
+            }
+        }
+        gdal_sys::OSRFreeSRSArray(matches);
+        gdal_sys::VSIFree(confidence.cast());
+        best
+    }
 }
 
 /// Points from EPSG `from` to EPSG `to` (traditional GIS axis order on both sides).

@@ -18,6 +18,7 @@ pub mod heading;
 pub mod io;
 pub mod memory;
 pub mod models;
+pub mod ops;
 pub mod pipeline;
 pub mod plan;
 pub mod recording;

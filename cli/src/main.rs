@@ -49,9 +49,16 @@ fn main() -> ExitCode {
     }
 }
 
-/// The error, then each cause that adds something the message does not already say.
+/// The error, then each cause that adds something the message does not already say. An option
+/// the library names by its field is named by its flag: the field with `-` for `_` (every
+/// command's flags are its options' fields).
 fn print_error(e: &locomap::Error) {
-    let message = e.to_string();
+    let message = match e {
+        locomap::Error::Option { field, message } => {
+            format!("--{}: {message}", field.replace('_', "-"))
+        }
+        e => e.to_string(),
+    };
     eprintln!("locomap: error: {message}");
     let mut src = std::error::Error::source(e);
     while let Some(s) = src {

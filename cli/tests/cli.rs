@@ -1141,6 +1141,39 @@ fn costdist_drain_and_corridor_agree_with_plan() {
     assert_eq!(wrong.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&wrong.stderr).contains("drain takes --from"));
     assert!(!dir.path().join("x.geojson").exists());
+    // A surface and the backlinks of another run (from B instead of A) are refused, naming the
+    // metadata item that differs: their route's cost would belong to neither.
+    ok(run(&[
+        "costdist",
+        "--map",
+        &layers,
+        "--from",
+        &sb,
+        "--out",
+        &p("from_b.tif"),
+        "--backlink",
+        &p("from_b_dir.tif"),
+    ]));
+    let mixed = run(&[
+        "drain",
+        "--cum",
+        &p("from_a.tif"),
+        "--backlink",
+        &p("from_b_dir.tif"),
+        "--to",
+        "469400,5216100",
+        "--out",
+        &p("x.geojson"),
+    ]);
+    assert_eq!(mixed.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&mixed.stderr);
+    assert!(
+        err.contains("from_b_dir.tif")
+            && err.contains("COSTDIST_SOURCES")
+            && err.contains("different `locomap costdist` runs"),
+        "{err}"
+    );
+    assert!(!dir.path().join("x.geojson").exists());
     // The corridor holds the planned route (excess 0) and nothing dearer than the slack, as
     // GDAL's own statistics read it.
     let out = ok(run(&[
@@ -1524,6 +1557,54 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
             assert!(!std::path::Path::new(&p("missing.tif")).exists());
         }
     }
+    // A tile of another map is refused, naming it: another platform's table (its metadata), or
+    // a crop of the site two columns narrower (its grid).
+    std::fs::create_dir_all(p("crop")).unwrap();
+    for name in ["dem.tif", "land_cover.tif"] {
+        let o = Command::new("gdal_translate")
+            .args(["-q", "-srcwin", "2", "0", "3998", "4000", &p(name)])
+            .arg(p(&format!("crop/{name}")))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    std::fs::copy(p("site.toml"), p("crop/site.toml")).unwrap();
+    let odd_tile = |site: &str, table: &str, name: &str| {
+        let r = locomap()
+            .current_dir(ROOT)
+            .args(["-q", "map", "--site", site, "--table", table])
+            .args(["--out", &p(name), "--tile", "2/4"])
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let r = locomap()
+            .args(["-q", "mosaic", "--out", &p("odd.tif")])
+            .args([&p("n4_tile1.tif"), &p(name)])
+            .args([&p("n4_tile3.tif"), &p("n4_tile4.tif")])
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(1), "{name}");
+        assert!(!std::path::Path::new(&p("odd.tif")).exists());
+        String::from_utf8_lossy(&r.stderr).into_owned()
+    };
+    let err = odd_tile(
+        &p("site.toml"),
+        "cost_tables/wheeled/cost_table.json",
+        "wheeled_tile2.tif",
+    );
+    assert!(
+        err.contains("wheeled_tile2.tif") && err.contains("tile of another map"),
+        "{err}"
+    );
+    let err = odd_tile(
+        &p("crop/site.toml"),
+        "cost_tables/tracked/cost_table.json",
+        "crop_tile2.tif",
+    );
+    assert!(
+        err.contains("crop_tile2.tif") && err.contains("is not on the grid"),
+        "{err}"
+    );
     let local = Command::new("bash")
         .arg(root.join("deploy/local.sh"))
         .args(["3", "2", &p("site.toml")])

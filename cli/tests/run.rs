@@ -163,6 +163,45 @@ fn run_writes_report_summary_and_every_platform_and_reruns_byte_identical() {
     }
     assert!(links >= 4 * 5, "{links} figures linked");
 
+    // `locomap map` and `locomap plan --snap` on the run's table write the run's files, byte for
+    // byte: the run calls the same map writer and planner (the route names its map `layers.tif`,
+    // as it lies beside the route file, in both).
+    let single = dir.path().join("single");
+    std::fs::create_dir_all(&single).unwrap();
+    let site = world().join("rasters/seetal/site.toml");
+    let table = out_dir.join("cost_tables/tracked/cost_table.json");
+    let layers = single.join("layers.tif");
+    ok(&[
+        "-q",
+        "map",
+        "--site",
+        site.to_str().unwrap(),
+        "--table",
+        table.to_str().unwrap(),
+        "--out",
+        layers.to_str().unwrap(),
+    ]);
+    let route = "route_village-to-alpine-pasture.geojson";
+    ok(&[
+        "-q",
+        "plan",
+        "--map",
+        layers.to_str().unwrap(),
+        "--from",
+        "469163,5215971",
+        "--to",
+        "470105,5216601",
+        "--snap",
+        "--out",
+        single.join(route).to_str().unwrap(),
+    ]);
+    for f in ["layers.tif", "layers.qml", "layers.png", route] {
+        assert!(
+            std::fs::read(single.join(f)).unwrap() == files[&Path::new("tracked").join(f)],
+            "{f}: `locomap map`/`plan` and `locomap run` differ"
+        );
+    }
+
     // The same run again, verbose: a line per stage, then the summary table (not JSON), and the
     // same bytes, file for file.
     let second = locomap()
@@ -627,6 +666,31 @@ fn the_demo_closes_the_survey_loop_and_every_platform_reaches_the_pasture_or_can
             k.display()
         );
     }
+
+    // `demo --out DIR` with no run in the config's folders: every path follows DIR (the survey
+    // loop reads DIR's maps and tables), nothing lands in the config's `out/`.
+    std::fs::remove_dir_all(world().join("out")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mine = dir.path().join("mine");
+    let moved = locomap()
+        .args(["demo", "-q", "--root"])
+        .arg(world())
+        .arg("--out")
+        .arg(&mine)
+        .output()
+        .unwrap();
+    assert!(
+        moved.status.success(),
+        "{}",
+        String::from_utf8_lossy(&moved.stderr)
+    );
+    assert!(mine.join("survey/ackermann/survey.geojson").is_file());
+    assert!(dir.path().join("mine_surveyed/report.html").is_file());
+    assert!(dir.path().join("mine_surveyed.toml").is_file());
+    assert!(
+        !world().join("out").exists(),
+        "nothing in the config's out/"
+    );
 }
 
 /// Two runs at once into the same folder: the second is refused at once, naming the first's

@@ -1,4 +1,4 @@
-//! The table state `locomap table update` reads (table_state.json, `run::update::read_state`)
+//! The table state `locomap table update` reads (table_state.json, `ops::update::read_state`)
 //! on arbitrary bytes, then what the update computes from it before any recording is read:
 //! the scaling, the bins, the frozen hold-out and the GMM mixtures. Errors, never panics.
 #![no_main]
@@ -8,7 +8,7 @@ mod common;
 
 fuzz_target!(|data: &[u8]| {
     let file = common::input_file("table_state.json", data);
-    let Ok(state) = locomap::run::update::read_state(file.parent().unwrap()) else {
+    let Ok(state) = locomap::ops::update::read_state(file.parent().unwrap()) else {
         return;
     };
     if let Ok(scaling) = state.scaling() {

@@ -11,8 +11,8 @@
 use crate::{DriveJob, SimOptions, drive_routes};
 use locomap::config::{RecordingEntry, RunConfig};
 use locomap::error::{Error, Result};
+use locomap::ops::survey::{SurveyJob, run_platform_files, survey_files, unmeasured_m};
 use locomap::run::RunOptions;
-use locomap::run::survey::{SurveyJob, run_platform_files, survey_files, unmeasured_m};
 use locomap::summary::{RunSummary, SurveyLoop, SurveyRecord};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -22,12 +22,17 @@ pub const BUDGET_M: f64 = 8_000.0;
 
 /// Why a platform of `first` needs a survey, if it does: a route it cannot plan, or metres of
 /// its planned route on classes it never measured.
-fn reason(run_path: &Path, first: &RunSummary, platform: usize) -> Result<Option<String>> {
+fn reason(
+    run_path: &Path,
+    run_out: Option<&Path>,
+    first: &RunSummary,
+    platform: usize,
+) -> Result<Option<String>> {
     let p = &first.platforms[platform];
     if let Some(r) = p.routes.iter().find(|r| r.planned.is_none()) {
         return Ok(Some(format!("no route for {}", r.name)));
     }
-    let files = run_platform_files(run_path, &p.name)?;
+    let files = run_platform_files(run_path, &p.name, run_out)?;
     let mut unmeasured = 0.0;
     for r in &p.routes {
         let file = p.output_dir.join(format!("route_{}.geojson", r.name));
@@ -39,7 +44,7 @@ fn reason(run_path: &Path, first: &RunSummary, platform: usize) -> Result<Option
 }
 
 fn files_grid(
-    f: &locomap::run::survey::RunPlatformFiles,
+    f: &locomap::ops::survey::RunPlatformFiles,
 ) -> Result<locomap::io::geotiff::GridSpec> {
     Ok(locomap::io::geotiff::open_projected(&f.site.dem_path())?.1)
 }
@@ -56,7 +61,7 @@ pub fn close_the_loop(
     let run = RunConfig::load(run_path)?;
     let mut chosen = Vec::new();
     for (k, p) in first.platforms.iter().enumerate() {
-        if let Some(why) = reason(run_path, first, k)? {
+        if let Some(why) = reason(run_path, opts.out.as_deref(), first, k)? {
             chosen.push((p.name.clone(), why));
         }
     }
@@ -82,6 +87,7 @@ pub fn close_the_loop(
             let plan = survey_files(&SurveyJob {
                 config: run_path,
                 platform: name,
+                run_out: opts.out.as_deref(),
                 from,
                 to: None,
                 crs: None,
@@ -224,6 +230,7 @@ fn write_surveyed_config(
                 time_unit: Default::default(),
                 gyro_unit: Default::default(),
                 columns: Default::default(),
+                imu_axes: Default::default(),
             });
         }
     }

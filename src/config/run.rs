@@ -28,6 +28,126 @@ pub enum AngleUnit {
     Deg,
 }
 
+/// The canonical columns a recording's files may name otherwise (`--column CANONICAL=NAME`,
+/// a run config's `columns`): GNSS, then IMU.
+pub const RENAMABLE_COLUMNS: [&str; 12] = [
+    "t",
+    "lat",
+    "lon",
+    "alt",
+    "speed_mps",
+    "gx",
+    "gy",
+    "gz",
+    "ax",
+    "ay",
+    "az",
+    "roll",
+];
+
+/// Why `canonical` cannot be renamed (it is no column locomap reads), or `None`.
+pub fn unknown_column(canonical: &str) -> Option<String> {
+    (!RENAMABLE_COLUMNS.contains(&canonical)).then(|| {
+        format!(
+            "`{canonical}` is not a column locomap reads; the columns that can be renamed are {}",
+            RENAMABLE_COLUMNS.join(", ")
+        )
+    })
+}
+
+/// How an IMU's axes lie in the body frame locomap reads (ROS REP 103: x forward, y left, z
+/// up): for each body axis x, y, z, the sensor axis it is and its sign. `flu` (the default, ROS)
+/// is `x,y,z`; `frd` (automotive, aerospace, PX4: x forward, y right, z down) is `x,-y,-z`; any
+/// other mount is written as such a list, e.g. `y,-x,z` for a sensor turned 90° to the left.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImuAxes {
+    /// For body axis x, y, z: (sensor axis 0–2, sign ±1).
+    pub axes: [(usize, i8); 3],
+}
+
+impl Default for ImuAxes {
+    fn default() -> Self {
+        Self {
+            axes: [(0, 1), (1, 1), (2, 1)],
+        }
+    }
+}
+
+impl ImuAxes {
+    /// Whether this is the body frame itself (nothing to change).
+    pub fn is_identity(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+impl std::fmt::Display for ImuAxes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let parts: Vec<String> = self
+            .axes
+            .iter()
+            .map(|&(a, s)| format!("{}{}", if s < 0 { "-" } else { "" }, ["x", "y", "z"][a]))
+            .collect();
+        f.write_str(&parts.join(","))
+    }
+}
+
+impl std::str::FromStr for ImuAxes {
+    type Err = String;
+
+    /// `flu`, `frd`, or three signed axes such as `x,-y,-z` (each sensor axis once).
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let t = s.trim().to_ascii_lowercase();
+        let list = match t.as_str() {
+            "flu" => "x,y,z",
+            "frd" => "x,-y,-z",
+            other => other,
+        };
+        let bad = || {
+            format!(
+                "`{s}`: expected `flu` (ROS: x forward, y left, z up), `frd` (x forward, y right, \
+                 z down) or the sensor axis of body x, y, z with signs, e.g. `x,-y,-z`"
+            )
+        };
+        let parts: Vec<&str> = list.split(',').map(str::trim).collect();
+        if parts.len() != 3 {
+            return Err(bad());
+        }
+        let mut axes = [(0usize, 1i8); 3];
+        for (k, part) in parts.iter().enumerate() {
+            let (sign, name) = match part.strip_prefix('-') {
+                Some(n) => (-1, n),
+                None => (1, part.strip_prefix('+').unwrap_or(part)),
+            };
+            let axis = ["x", "y", "z"]
+                .iter()
+                .position(|a| *a == name)
+                .ok_or_else(bad)?;
+            axes[k] = (axis, sign);
+        }
+        let mut seen = [false; 3];
+        for &(a, _) in &axes {
+            if std::mem::replace(&mut seen[a], true) {
+                return Err(bad());
+            }
+        }
+        Ok(Self { axes })
+    }
+}
+
+impl Serialize for ImuAxes {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(&self.to_string())
+    }
+}
+
+impl<'de> Deserialize<'de> for ImuAxes {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        String::deserialize(d)?
+            .parse()
+            .map_err(serde::de::Error::custom)
+    }
+}
+
 /// One recording of a platform.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -68,6 +188,10 @@ pub struct RecordingEntry {
     /// Column renames: canonical name → name in the file.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub columns: BTreeMap<String, String>,
+    /// How the IMU's axes lie in the body frame (default `flu`, ROS REP 103; `frd` for
+    /// automotive/aerospace/PX4 IMUs; or e.g. `y,-x,z`).
+    #[serde(default, skip_serializing_if = "ImuAxes::is_identity")]
+    pub imu_axes: ImuAxes,
 }
 
 /// One start/goal pair and the expert paths drawn for it.
@@ -200,6 +324,11 @@ impl RunConfig {
                         r.name
                     ));
                 }
+                for canonical in r.columns.keys() {
+                    if let Some(m) = unknown_column(canonical) {
+                        c.fail(format!("platform[{i}].recording[{j}].columns: {m}"));
+                    }
+                }
                 let topics =
                     r.gnss_topic.is_some() || r.imu_topic.is_some() || r.velocity_topic.is_some();
                 match (&r.bag, &r.gnss, &r.imu) {
@@ -219,7 +348,15 @@ impl RunConfig {
                     )),
                 }
             }
+            let mut route_names = std::collections::BTreeSet::new();
             for (j, r) in p.routes.iter().enumerate() {
+                if !route_names.insert(&r.name) {
+                    c.fail(format!(
+                        "platform[{i}].route[{j}].name = {:?}: duplicate (route names name the \
+                         route's files, so a second one would overwrite the first)",
+                        r.name
+                    ));
+                }
                 if !file_safe(&r.name) {
                     c.fail(format!(
                         "platform[{i}].route[{j}].name = {:?}: must be letters, digits, '-', '_' \

@@ -274,7 +274,7 @@ pub fn write_layers(
             message: format!("{n}: expected 4, 8 or 16"),
         });
     }
-    let (dem, full) = open_projected(dem_path)?;
+    let (dem, full) = crate::terrain::dem::open_dem(dem_path)?;
     let (lc, lc_grid) = open_projected(land_cover_path)?;
     if lc_grid != full {
         return Err(grid_mismatch(land_cover_path, dem_path, &lc_grid, &full));

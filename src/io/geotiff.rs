@@ -43,6 +43,16 @@ impl GridSpec {
         )
     }
 
+    /// The grid's extent: (min x, min y, max x, max y).
+    pub fn extent(&self) -> (f64, f64, f64, f64) {
+        (
+            self.min_x,
+            self.max_y - self.rows as f64 * self.cell_m,
+            self.min_x + self.cols as f64 * self.cell_m,
+            self.max_y,
+        )
+    }
+
     /// The cell containing (x, y), or `None` outside the grid.
     pub fn cell_of(&self, x: f64, y: f64) -> Option<(usize, usize)> {
         let c = ((x - self.min_x) / self.cell_m).floor();
@@ -324,6 +334,7 @@ pub fn cog_source_beside(out: &Path) -> Result<tempfile::TempPath> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     Ok(tempfile::Builder::new()
         .prefix(".locomap-cog-source-")
         .suffix(".tif")
@@ -554,6 +565,26 @@ pub fn open_projected(path: &Path) -> Result<(Dataset, GridSpec)> {
             "the raster is in geographic coordinates (degrees), not in a projected CRS (metres); warp it first (`locomap terrain --reproject`, or gdalwarp -t_srs EPSG:<UTM zone>)",
         ));
     }
+    let unit = srs.linear_units();
+    if (unit - 1.0).abs() > 1e-9 {
+        return Err(Error::input(
+            path,
+            "CRS",
+            format!(
+                "the CRS ({}) measures x and y in {} ({unit} m), not in metres: cells of {} {} \
+                 would be read as {} m; reproject it to a metric CRS (`locomap site init \
+                 --reproject` or `locomap terrain --reproject` warp a DEM to its UTM zone; or \
+                 gdalwarp -t_srs EPSG:<UTM zone> {} out.tif)",
+                srs.name().unwrap_or_default(),
+                srs.linear_units_name()
+                    .unwrap_or_else(|| "another unit".into()),
+                gt[1],
+                srs.linear_units_name().unwrap_or_default(),
+                gt[1],
+                path.display()
+            ),
+        ));
+    }
     if (gt[1] + gt[5]).abs() > 1e-9 * gt[1].abs() {
         return Err(Error::input(
             path,
@@ -566,9 +597,12 @@ pub fn open_projected(path: &Path) -> Result<(Dataset, GridSpec)> {
             path,
             "CRS",
             format!(
-                "the CRS ({}) has no EPSG code GDAL can identify; assign one (gdal_edit -a_srs \
-                 EPSG:<code>)",
-                srs.name().unwrap_or_default()
+                "the CRS ({}) matches no EPSG code (PROJ's best match against the EPSG database \
+                 is below {} % confidence: `gdalsrsinfo -e {}` lists them); assign the right one \
+                 (gdal_edit.py -a_srs EPSG:<code>)",
+                srs.name().unwrap_or_default(),
+                crate::geo_crs::MIN_MATCH_CONFIDENCE,
+                path.display()
             ),
         )
     })?;
@@ -604,6 +638,21 @@ pub fn read_band<T: GdalType + Copy>(path: &Path, index: usize) -> Result<Raster
 pub fn metadata_item(path: &Path, key: &str) -> Result<Option<String>> {
     use gdal::Metadata;
     Ok(open_raster(path)?.metadata_item(key, ""))
+}
+
+/// Every dataset-level metadata item of `path` (default domain), as (key, value) in the file's
+/// order.
+pub fn metadata_items(path: &Path) -> Result<Vec<(String, String)>> {
+    use gdal::Metadata;
+    Ok(open_raster(path)?
+        .metadata_domain("")
+        .unwrap_or_default()
+        .into_iter()
+        .map(|kv| match kv.split_once('=') {
+            Some((k, v)) => (k.to_string(), v.to_string()),
+            None => (kv, String::new()),
+        })
+        .collect())
 }
 
 /// Band descriptions of `path`, in order.

@@ -88,18 +88,20 @@ pub fn read_streams(
     files: &RecordingFiles,
     gap_periods: f64,
 ) -> Result<(recording::Gnss, recording::Imu, Option<BagReport>)> {
-    match &files.streams {
-        Streams::Tables { gnss, imu } => Ok((
+    let (gnss, mut imu, report) = match &files.streams {
+        Streams::Tables { gnss, imu } => (
             recording::read_gnss(gnss, &files.options, gap_periods)?,
             recording::read_imu(imu, &files.options, gap_periods)?,
             None,
-        )),
+        ),
         Streams::Bag { path, topics } => {
             let bag = recording::bag::Bag::open(path)?;
             let s = recording::bag::read(&bag, topics, gap_periods)?;
-            Ok((s.gnss, s.imu, Some(s.report)))
+            (s.gnss, s.imu, Some(s.report))
         }
-    }
+    };
+    imu.to_body(files.options.imu_axes)?;
+    Ok((gnss, imu, report))
 }
 
 /// Samples of one recording before the GMM filter (gaps and interventions marked).

@@ -415,6 +415,35 @@ pub struct PlanOptions {
     pub distance_weight: f64,
 }
 
+impl PlanOptions {
+    /// Checks each option's range (errors name the field): 8 or 16 neighbours, an impassable
+    /// threshold that is a number (+∞: none), a finite distance weight ≥ 0 (a negative one makes
+    /// longer routes cheaper, without bound on a map with cheap cells).
+    pub fn validate(&self) -> crate::error::Result<()> {
+        use crate::error::Error;
+        if ![8, 16].contains(&self.neighbours) {
+            return Err(Error::option(
+                "neighbours",
+                format!("{}: expected 8 or 16", self.neighbours),
+            ));
+        }
+        if self.impassable.is_nan() {
+            return Err(Error::option("impassable", "NaN: expected a cost"));
+        }
+        if !(self.distance_weight.is_finite() && self.distance_weight >= 0.0) {
+            return Err(Error::option(
+                "distance_weight",
+                format!(
+                    "{}: expected a finite cost per metre ≥ 0 (a negative weight rewards \
+                     longer routes)",
+                    self.distance_weight
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for PlanOptions {
     fn default() -> Self {
         Self {

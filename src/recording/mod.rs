@@ -63,7 +63,11 @@ pub struct ReadOptions {
     pub gyro_unit: AngleUnit,
     /// Canonical column name → the name in the file.
     pub columns: BTreeMap<String, String>,
+    /// How the IMU's axes lie in the body frame (applied on reading, to tables and bags alike).
+    pub imu_axes: crate::config::ImuAxes,
 }
+
+pub use crate::config::{RENAMABLE_COLUMNS, unknown_column};
 
 impl ReadOptions {
     /// The options a run config gives one recording.
@@ -72,6 +76,7 @@ impl ReadOptions {
             time_unit: e.time_unit,
             gyro_unit: e.gyro_unit,
             columns: e.columns.clone(),
+            imu_axes: e.imu_axes,
         }
     }
 
@@ -133,6 +138,42 @@ pub struct Imu {
     pub roll: Option<Vec<f64>>,
     /// Rows, duplicates and gaps.
     pub stats: StreamStats,
+}
+
+impl Imu {
+    /// Turns the sensor's axes into the body frame locomap reads (x forward, y left, z up):
+    /// each body axis takes its sensor axis with its sign, for the rates and the accelerations.
+    /// A recorded roll angle is about the sensor's x axis: it follows body x when that is the
+    /// sensor's x (with its sign); under another mount it is refused, as it is no roll.
+    pub fn to_body(&mut self, axes: crate::config::ImuAxes) -> Result<()> {
+        if axes.is_identity() {
+            return Ok(());
+        }
+        let pick = |cols: [&Vec<f64>; 3]| -> [Vec<f64>; 3] {
+            axes.axes
+                .map(|(a, s)| cols[a].iter().map(|v| f64::from(s) * v).collect())
+        };
+        let [gx, gy, gz] = pick([&self.gx, &self.gy, &self.gz]);
+        let [ax, ay, az] = pick([&self.ax, &self.ay, &self.az]);
+        (self.gx, self.gy, self.gz, self.ax, self.ay, self.az) = (gx, gy, gz, ax, ay, az);
+        if let Some(roll) = &mut self.roll {
+            match axes.axes[0] {
+                (0, s) => roll.iter_mut().for_each(|v| *v *= f64::from(s)),
+                _ => {
+                    return Err(Error::input(
+                        &self.path,
+                        "column `roll`",
+                        format!(
+                            "is the roll about the sensor's x axis, which imu_axes = \"{axes}\" \
+                             does not make the body's x (forward); drop the column or give the \
+                             roll about the forward axis"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// What ingest noticed about one stream.

@@ -6,16 +6,9 @@
 //! only when every platform has succeeded, so a failed or interrupted run leaves the previous
 //! outputs as they were.
 
-pub mod costdist;
 pub mod lock;
-pub mod models;
-pub mod mosaic;
-pub mod no_route;
 mod platform;
-pub mod single;
 mod staging;
-pub mod survey;
-pub mod update;
 
 use crate::config::{RunConfig, RunPlatform};
 use crate::error::{Error, Result};

@@ -135,7 +135,7 @@ pub fn run_platform(
     if benchmark_models {
         bar.set_message("learned models");
         let dir = dirs.out_stage.join("models");
-        let (b, n) = super::models::benchmark_table(&t, &dir, &crate::models::ModelKind::ALL)?;
+        let (b, n) = crate::ops::models::benchmark_table(&t, &dir, &crate::models::ModelKind::ALL)?;
         log(format!(
             "learned models: {} on {n} samples, {} classes held out [{:.2} s]",
             b.scores
@@ -159,7 +159,7 @@ pub fn run_platform(
     ));
     bar.inc(1);
 
-    let cov = super::survey::write_coverage(
+    let cov = crate::ops::survey::write_coverage(
         site,
         &t.table,
         t.data.platform.map.headings,
@@ -225,40 +225,29 @@ fn validation_step(
     })
 }
 
-/// Writes the layered map and its preview.
+/// Writes the layered map, its QGIS style and its previews (as `locomap map` does).
 fn map_step(
     site: &SiteConfig,
     t: &PlatformTable,
     layers: &Path,
     preview: &Path,
 ) -> Result<MapSummary> {
-    let m = crate::costmap::write_layers(
-        &site.dem_path(),
-        &site.land_cover_path(),
-        &site.blocked_codes(),
+    let m = crate::ops::map::write_map(
+        site,
         &t.table,
         layers,
-        &crate::costmap::MapOptions {
+        &crate::ops::map::MapWrite {
             headings: t.data.platform.map.headings,
             uint8: None,
             unknown: t.data.platform.map.unknown,
-            preview: true,
+            preview,
             progress: None,
+            format: Default::default(),
             compress: Default::default(),
             threads: None,
             tile: None,
         },
     )?;
-    if let Some(p) = &m.preview {
-        crate::report::costmap_png::write_costmap_png(preview, p, &t.table.platform)?;
-        if !p.sd.is_empty() {
-            crate::report::costmap_png::write_confidence_png(
-                &crate::report::costmap_png::confidence_path(preview),
-                p,
-                &t.table.platform,
-            )?;
-        }
-    }
     let data_cell_headings = (m.cells - m.nodata_cells) * m.headings;
     let share = |n: usize| 100.0 * n as f64 / data_cell_headings.max(1) as f64;
     Ok(MapSummary {
@@ -313,7 +302,7 @@ fn plan_routes(
                 None => {
                     let file = dir.join(format!("route_{}.geojson", r.name));
                     Err(
-                        match super::no_route::explain(layers, &map, (a, b), &opts, &file)? {
+                        match crate::ops::no_route::explain(layers, &map, (a, b), &opts, &file)? {
                             Some((why, png)) => format!(
                                 "{no_route}; {why} ({})",
                                 png.file_name().unwrap_or_default().to_string_lossy()
@@ -327,7 +316,15 @@ fn plan_routes(
         };
         progress.bar.inc(1);
         match route {
-            Ok(route) => out.push(route_outputs(dir, p, r, &map, &route, experts, progress)?),
+            Ok(route) => out.push(route_outputs(
+                dir,
+                p,
+                r,
+                (&map, &opts),
+                &route,
+                experts,
+                progress,
+            )?),
             Err(problem) => {
                 (progress.log)(format!("route {}: {problem}", r.name));
                 out.push(RouteSummary {
@@ -394,18 +391,20 @@ fn route_outputs(
     dir: &Path,
     p: &RunPlatform,
     r: &crate::config::RouteEntry,
-    map: &LayeredMap,
+    (map, opts): (&LayeredMap, &PlanOptions),
     route: &plan::Route,
     experts: Vec<compare::NamedLine>,
     progress: &Progress,
 ) -> Result<RouteSummary> {
     let line = route.line(&map.grid);
-    geojson_io::write_line(
-        &dir.join(format!("route_{}.geojson", r.name)),
-        map.grid.epsg,
-        &line,
-        &route.properties(),
-    )?;
+    let file = dir.join(format!("route_{}.geojson", r.name));
+    let properties = crate::ops::plan::route_properties(
+        route,
+        opts,
+        map,
+        &crate::ops::plan::map_name(&dir.join("layers.tif"), &file),
+    );
+    geojson_io::write_line(&file, map.grid.epsg, &line, &properties)?;
     let rows = compare::compare_paths(map, &line, &experts, 1.0);
     compare::write_rows(&dir.join(format!("routes_{}.csv", r.name)), &rows)?;
     let mut drawn = vec![("planned".to_string(), line)];

@@ -11,7 +11,7 @@ pub mod ways;
 
 use crate::config::{LegendEntry, SiteConfig, SiteInfo};
 use crate::error::{Error, Result};
-use crate::io::geotiff::{Band, GridSpec, WriteOptions, open_projected, open_raster, write_bands};
+use crate::io::geotiff::{Band, GridSpec, WriteOptions, open_raster, write_bands};
 use mapping::{mapping_text, raster_legend, read_mapping, read_ways_mapping, ways_mapping_text};
 use presets::{MappingRow, Preset, WayRow};
 use std::collections::BTreeMap;
@@ -49,6 +49,8 @@ pub struct SiteInit {
 pub struct SiteInitReport {
     /// The DEM grid.
     pub grid: GridSpec,
+    /// How the DEM's EPSG code was found (declared in the file, or matched).
+    pub dem_crs: crate::geo_crs::CrsMatch,
     /// The land cover's CRS (EPSG).
     pub land_cover_epsg: u32,
     /// Its cell size measured in the DEM's CRS [m].
@@ -94,13 +96,24 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
     let warped_dem;
     if !job.reproject
         && let Ok(srs) = open_raster(&job.dem)?.spatial_ref()
-        && srs.is_geographic()
+        && (srs.is_geographic() || (srs.linear_units() - 1.0).abs() > 1e-9)
     {
+        let unit = if srs.is_geographic() {
+            "geographic coordinates (degrees)".to_string()
+        } else {
+            format!(
+                "a CRS measured in {} ({} m)",
+                srs.linear_units_name().unwrap_or_default(),
+                srs.linear_units()
+            )
+        };
         return Err(Error::input(
             &job.dem,
             "CRS",
-            "the DEM is in geographic coordinates (degrees); pass --reproject to warp it to its \
-             UTM zone (written as dem_utm.tif beside the site config)",
+            format!(
+                "the DEM is in {unit}, not metres; pass --reproject to warp it to its UTM zone \
+                 (written as dem_utm.tif beside the site config)"
+            ),
         ));
     }
     let dem_src: &Path = if job.reproject {
@@ -109,7 +122,12 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
     } else {
         &job.dem
     };
-    let (_, grid) = open_projected(dem_src)?;
+    let (dem_ds, grid) = crate::terrain::dem::open_dem(dem_src)?;
+    let dem_crs = dem_ds
+        .spatial_ref()
+        .ok()
+        .and_then(|s| crate::geo_crs::identify(&s))
+        .ok_or_else(|| Error::Invalid(format!("{}: CRS lost", dem_src.display())))?;
     let (lc_epsg, lc_cell) = land_cover_cell(&job.land_cover, grid.epsg)?;
     let resampling = if lc_cell < grid.cell_m * 0.999 {
         "mode"
@@ -130,6 +148,28 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         .copied()
         .filter(|&c| c != WARPED_NODATA)
         .collect();
+    if present.is_empty() {
+        let (a, b) = (extent_in(&job.land_cover, grid.epsg)?, grid.extent());
+        return Err(Error::input(
+            &job.land_cover,
+            "extent",
+            format!(
+                "no land-cover cell falls on the DEM: in EPSG:{} the land cover spans x {:.0}–{:.0}, \
+                 y {:.0}–{:.0} and the DEM {} x {:.0}–{:.0}, y {:.0}–{:.0} (or the overlap is all \
+                 nodata); give the land-cover tile that covers the DEM",
+                grid.epsg,
+                a.0,
+                a.2,
+                a.1,
+                a.3,
+                job.dem.display(),
+                b.0,
+                b.2,
+                b.1,
+                b.3
+            ),
+        ));
+    }
     let (mapping, mapping_source, own_legend) = match (&job.mapping, job.preset) {
         (Some(p), _) => (read_mapping(p)?, p.display().to_string(), false),
         (None, Some(preset)) => (
@@ -215,7 +255,9 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         None => (Vec::new(), Vec::new()),
     };
 
-    // Stage everything, then move it in.
+    // Stage everything, then move it in (the site's folder made first, as a new user's
+    // `--out mysite/site.toml` names one that does not exist yet).
+    std::fs::create_dir_all(&out_dir).map_err(|e| Error::io(&out_dir, e))?;
     let staging = tempfile::Builder::new()
         .prefix(".locomap-site-")
         .tempdir_in(&out_dir)
@@ -315,6 +357,7 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         resampling,
         codes: report_codes,
         no_land_cover,
+        dem_crs,
         ways: ways_burnt,
         ways_skipped,
         written,
@@ -335,7 +378,7 @@ fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
         Error::input(
             path,
             "CRS",
-            "the CRS has no EPSG code GDAL can identify; assign one (gdal_edit -a_srs EPSG:<code>)",
+            "the CRS matches no EPSG code (`gdalsrsinfo -e` lists PROJ's matches); assign the right one (gdal_edit.py -a_srs EPSG:<code>)",
         )
     })?;
     let (cols, rows) = ds.raster_size();
@@ -346,6 +389,37 @@ fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
     let (ux, uy) = (p[1].0 - p[0].0, p[1].1 - p[0].1);
     let (vx, vy) = (p[2].0 - p[0].0, p[2].1 - p[0].1);
     Ok((epsg, (ux * vy - uy * vx).abs().sqrt()))
+}
+
+/// The extent (min x, min y, max x, max y) of a raster in EPSG `epsg`: its corners and edge
+/// midpoints transformed there.
+fn extent_in(path: &Path, epsg: u32) -> Result<(f64, f64, f64, f64)> {
+    let ds = open_raster(path)?;
+    let gt = ds
+        .geo_transform()
+        .map_err(|_| Error::input(path, "georeferencing", "the raster has no geotransform"))?;
+    let srs = ds
+        .spatial_ref()
+        .map_err(|_| Error::input(path, "CRS", "the raster declares no CRS"))?;
+    let from = crate::geo_crs::epsg_of(&srs)
+        .ok_or_else(|| Error::input(path, "CRS", "the CRS matches no EPSG code"))?;
+    let (cols, rows) = ds.raster_size();
+    let mut pts = Vec::new();
+    for c in [0.0, cols as f64 / 2.0, cols as f64] {
+        for r in [0.0, rows as f64 / 2.0, rows as f64] {
+            pts.push((gt[0] + c * gt[1] + r * gt[2], gt[3] + c * gt[4] + r * gt[5]));
+        }
+    }
+    let p = crate::geo_crs::transform(from, epsg, &pts).map_err(|e| Error::gdal(path, e))?;
+    let fold = |f: fn(f64, f64) -> f64, init: f64, get: fn(&(f64, f64)) -> f64| {
+        p.iter().map(get).fold(init, f)
+    };
+    Ok((
+        fold(f64::min, f64::INFINITY, |q| q.0),
+        fold(f64::min, f64::INFINITY, |q| q.1),
+        fold(f64::max, f64::NEG_INFINITY, |q| q.0),
+        fold(f64::max, f64::NEG_INFINITY, |q| q.1),
+    ))
 }
 
 /// `gdalwarp` of the land cover onto the DEM grid (UInt16, 65535 outside).

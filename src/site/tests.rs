@@ -324,7 +324,10 @@ fn a_crs_given_as_a_proj_string_is_read_as_its_epsg_code() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(open_projected(&bare).unwrap().1.epsg, 32633);
+    assert_eq!(
+        crate::io::geotiff::open_projected(&bare).unwrap().1.epsg,
+        32633
+    );
 }
 
 /// Without a preset or a mapping, the raster's own category names and colours are the legend.

@@ -23,7 +23,7 @@ pub fn visit_classes(
     mut visit: impl FnMut(&HaloBlock, &[u16], &[(f32, f32)]) -> Result<()>,
 ) -> Result<GridSpec> {
     let (dem_path, lc_path) = (site.dem_path(), site.land_cover_path());
-    let (dem, grid) = open_projected(&dem_path)?;
+    let (dem, grid) = crate::terrain::dem::open_dem(&dem_path)?;
     let (lc, lc_grid) = open_projected(&lc_path)?;
     if lc_grid != grid {
         return Err(Error::Invalid(format!(

@@ -7,6 +7,56 @@
 use crate::error::{Error, Result};
 use std::path::Path;
 
+/// Metres per unit of the elevation units other than metres that DEMs are published in
+/// (GDAL's band unit type, as USGS, county and State Plane products write it).
+const FOOT_UNITS: [(&str, f64); 7] = [
+    ("ft", 0.3048),
+    ("foot", 0.3048),
+    ("feet", 0.3048),
+    ("international foot", 0.3048),
+    ("us-ft", 1200.0 / 3937.0),
+    ("ftus", 1200.0 / 3937.0),
+    ("us survey foot", 1200.0 / 3937.0),
+];
+
+/// Checks that band 1 of the DEM `ds` (at `path`) holds metres: its unit type (`gdalinfo`'s
+/// "Unit Type", `gdal_edit.py -units`) is empty or a metre; feet and any other unit are refused
+/// with the command that converts the DEM, so elevations are never read in the wrong unit.
+pub fn check_elevation_unit(ds: &gdal::Dataset, path: &Path) -> Result<()> {
+    let band = ds.rasterband(1).map_err(|e| Error::gdal(path, e))?;
+    let unit = band.unit();
+    let u = unit.trim().to_ascii_lowercase();
+    if ["", "m", "metre", "meter", "metres", "meters"].contains(&u.as_str()) {
+        return Ok(());
+    }
+    let factor = FOOT_UNITS.iter().find(|(n, _)| *n == u).map(|(_, f)| *f);
+    let nodata = band
+        .no_data_value()
+        .map_or(String::new(), |v| format!(" --NoDataValue={v}"));
+    let way_out = match factor {
+        Some(f) => format!(
+            "convert it to metres: gdal_calc.py -A {p} --calc=\"A*{f}\" --type=Float32{nodata} \
+             --outfile=dem_m.tif && gdal_edit.py -units m dem_m.tif",
+            p = path.display()
+        ),
+        None => "convert it to metres and set its unit (gdal_calc.py, then gdal_edit.py -units m)"
+            .to_string(),
+    };
+    Err(Error::input(
+        path,
+        "band 1 unit",
+        format!("elevations are in `{unit}`, not metres; {way_out}"),
+    ))
+}
+
+/// Opens a DEM: a north-up raster in a metric projected CRS (`open_projected`) whose
+/// elevations are metres ([`check_elevation_unit`]).
+pub fn open_dem(path: &Path) -> Result<(gdal::Dataset, crate::io::geotiff::GridSpec)> {
+    let (ds, grid) = crate::io::geotiff::open_projected(path)?;
+    check_elevation_unit(&ds, path)?;
+    Ok((ds, grid))
+}
+
 /// Lowest elevation accepted [m].
 pub const MIN_ELEVATION_M: f64 = -11_000.0;
 /// Highest elevation accepted [m].

@@ -72,6 +72,7 @@ pub struct SiteRasters {
 impl SiteRasters {
     /// Opens both rasters and checks they share a CRS.
     pub fn open(site: &SiteConfig) -> Result<Self> {
+        super::dem::open_dem(&site.dem_path())?;
         let dem = BlockCache::open(&site.dem_path())?;
         let land_cover = BlockCache::open(&site.land_cover_path())?;
         if dem.grid.epsg != land_cover.grid.epsg {
@@ -369,7 +370,7 @@ pub fn write_terrain(
     threads: Option<usize>,
 ) -> Result<GridSpec> {
     use rayon::prelude::*;
-    let (ds, grid) = open_projected(dem_path)?;
+    let (ds, grid) = super::dem::open_dem(dem_path)?;
     let nodata = nodata_of(&ds, dem_path, 1)?;
     let names = ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"];
     let nd_out = -9999.0f32;
@@ -439,17 +440,31 @@ impl WarpedDem {
     }
 }
 
-/// Warps a DEM in geographic coordinates to the UTM zone of its centre with `gdalwarp`
-/// (bilinear), so the Horn slope is computed in metres.
+/// Warps a DEM in geographic coordinates, or in a projected CRS measured in feet, to the UTM
+/// zone of its centre with `gdalwarp` (bilinear), so the Horn slope is computed in metres.
+/// Elevations keep their unit (a DEM in feet is refused when it is read).
 pub fn warp_to_utm(dem: &Path) -> Result<WarpedDem> {
+    use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
     let ds = crate::io::geotiff::open_raster(dem)?;
     let gt = ds
         .geo_transform()
         .map_err(|_| Error::input(dem, "georeferencing", "the raster has no geotransform"))?;
     let (cols, rows) = ds.raster_size();
-    let lon = gt[0] + gt[1] * cols as f64 / 2.0;
-    let lat = gt[3] + gt[5] * rows as f64 / 2.0;
-    let epsg = crate::geo_crs::utm_epsg(lon, lat);
+    let mut x = [gt[0] + gt[1] * cols as f64 / 2.0];
+    let mut y = [gt[3] + gt[5] * rows as f64 / 2.0];
+    let mut srs = ds
+        .spatial_ref()
+        .map_err(|_| Error::input(dem, "CRS", "the raster declares no CRS"))?;
+    if !srs.is_geographic() {
+        let g = |e| Error::gdal(dem, e);
+        let mut wgs84 = SpatialRef::from_epsg(4326).map_err(g)?;
+        srs.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
+        wgs84.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
+        CoordTransform::new(&srs, &wgs84)
+            .and_then(|t| t.transform_coords(&mut x, &mut y, &mut []))
+            .map_err(g)?;
+    }
+    let epsg = crate::geo_crs::utm_epsg(x[0], y[0]);
     let dir = tempfile::tempdir().map_err(|e| Error::io(dem, e))?;
     let path = dir.path().join("dem_utm.tif");
     let status = std::process::Command::new("gdalwarp")

@@ -30,7 +30,7 @@ pub struct Args {
 
 /// Compares, writes the CSV (and figure) and prints one row per path.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
-    let r = locomap::run::single::compare(
+    let r = locomap::ops::compare::compare(
         &a.map,
         &a.planned,
         &a.experts,

@@ -3,9 +3,9 @@
 
 use super::Global;
 use locomap::Error;
+use locomap::ops::costdist::{self, CorridorJob, CostDistJob, DrainJob, MapSettings};
 use locomap::plan::PlanOptions;
 use locomap::plan::costdist::Towards;
-use locomap::run::costdist::{self, CorridorJob, CostDistJob, DrainJob, MapSettings};
 use std::path::PathBuf;
 
 /// How the map is read and searched (shared by costdist and corridor).

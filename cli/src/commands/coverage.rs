@@ -14,6 +14,10 @@ pub struct Args {
     /// Platform name in the run config.
     #[arg(long)]
     platform: String,
+    /// The folder the run wrote into, when it was given `run --out DIR` (default: the run
+    /// config's `output` and `cost_tables`).
+    #[arg(long)]
+    run_out: Option<PathBuf>,
     /// Output folder (default: the platform's output folder).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -21,11 +25,11 @@ pub struct Args {
 
 /// Computes the coverage, writes its files and prints the shares.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
-    let f = locomap::run::survey::run_platform_files(&a.config, &a.platform)?;
+    let f = locomap::ops::survey::run_platform_files(&a.config, &a.platform, a.run_out.as_deref())?;
     let dir = a.out.unwrap_or_else(|| f.out_dir.clone());
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let cov =
-        locomap::run::survey::write_coverage(&f.site, &f.table, f.platform.map.headings, &dir)?;
+        locomap::ops::survey::write_coverage(&f.site, &f.table, f.platform.map.headings, &dir)?;
     if !g.quiet {
         let below = cov
             .classes

@@ -3,10 +3,10 @@
 use super::Global;
 use locomap::Error;
 use locomap::config::{AngleUnit, TimeUnit};
+use locomap::ops::features::{FeaturesJob, features};
 use locomap::pipeline::Streams;
 use locomap::recording::ReadOptions;
 use locomap::recording::bag::BagTopics;
-use locomap::run::single::{FeaturesJob, features};
 use std::path::PathBuf;
 
 /// Flags of `locomap features`.
@@ -57,6 +57,11 @@ pub struct Args {
     /// Unit of the gyro (and roll) columns.
     #[arg(long, value_enum, default_value = "rad")]
     gyro_unit: GyroUnitArg,
+    /// How the IMU's axes lie in the body frame: `flu` (ROS REP 103: x forward, y left, z up),
+    /// `frd` (automotive, aerospace, PX4: x forward, y right, z down), or the sensor axis of body
+    /// x, y, z with signs, e.g. `y,-x,z`.
+    #[arg(long, default_value = "flu", allow_hyphen_values = true)]
+    imu_axes: locomap::config::ImuAxes,
     /// A column with another name: CANONICAL=NAME, e.g. --column t=time --column gx=wx.
     #[arg(long = "column", value_name = "CANONICAL=NAME")]
     columns: Vec<String>,
@@ -92,6 +97,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             GyroUnitArg::Rad => AngleUnit::Rad,
             GyroUnitArg::Deg => AngleUnit::Deg,
         },
+        imu_axes: a.imu_axes,
         ..Default::default()
     };
     for c in &a.columns {
@@ -101,6 +107,12 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
                 message: format!("`{c}`: expected CANONICAL=NAME, e.g. t=time"),
             });
         };
+        if let Some(message) = locomap::recording::unknown_column(canonical.trim()) {
+            return Err(Error::Flag {
+                flag: "--column".into(),
+                message: format!("`{c}`: {message}"),
+            });
+        }
         options
             .columns
             .insert(canonical.trim().into(), name.trim().into());

@@ -4,8 +4,8 @@
 use super::Global;
 use locomap::Error;
 use locomap::config::PlatformConfig;
+use locomap::ops::ingest::ingest;
 use locomap::recording::bag::{Bag, BagTopics};
-use locomap::run::single::ingest;
 use std::path::PathBuf;
 
 /// Flags of `locomap ingest`.
@@ -32,6 +32,11 @@ pub struct Args {
     /// Only list the bag's topics (types and message counts); write nothing.
     #[arg(long)]
     list: bool,
+    /// How the IMU's axes lie in the body frame: `flu` (ROS REP 103: x forward, y left, z up),
+    /// `frd` (automotive, aerospace, PX4: x forward, y right, z down), or the sensor axis of body
+    /// x, y, z with signs, e.g. `y,-x,z`.
+    #[arg(long, default_value = "flu", allow_hyphen_values = true)]
+    imu_axes: locomap::config::ImuAxes,
     /// Output folder for gnss.parquet and imu.parquet, e.g. --out recordings/tracked/day1.
     #[arg(long, required_unless_present = "list")]
     out: Option<PathBuf>,
@@ -72,7 +77,13 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         imu: a.imu_topic,
         velocity: a.velocity_topic,
     };
-    let done = ingest(&a.bag, &topics, platform.window.gap_periods, out)?;
+    let done = ingest(
+        &a.bag,
+        &topics,
+        a.imu_axes,
+        platform.window.gap_periods,
+        out,
+    )?;
     let s = &done.streams;
     let r = &s.report;
     for w in &r.warnings {

@@ -3,7 +3,7 @@
 use super::Global;
 use locomap::Error;
 use locomap::io::geotiff::Compression;
-use locomap::run::single::{MapFormat, MapJob, map};
+use locomap::ops::map::{MapFormat, MapJob, map};
 use std::path::{Path, PathBuf};
 
 /// Flags of `locomap map`.
@@ -153,7 +153,7 @@ pub fn exec_mosaic(a: MosaicArgs, g: &Global) -> Result<(), Error> {
             MapFormat::GTiff
         },
     );
-    locomap::run::mosaic::mosaic(locomap::run::mosaic::MosaicJob {
+    locomap::ops::mosaic::mosaic(locomap::ops::mosaic::MosaicJob {
         tiles: &a.tiles,
         out: &a.out,
         format,

@@ -37,7 +37,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     } else {
         a.models
     };
-    let r = locomap::run::models::models(&a.config, &a.platform, a.out.as_deref(), &kinds)?;
+    let r = locomap::ops::models::models(&a.config, &a.platform, a.out.as_deref(), &kinds)?;
     if !g.quiet {
         let b = &r.benchmark;
         println!(

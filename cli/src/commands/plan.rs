@@ -2,8 +2,8 @@
 
 use super::Global;
 use locomap::Error;
+use locomap::ops::plan::{PlanJob, plan};
 use locomap::plan::PlanOptions;
-use locomap::run::single::{PlanJob, plan};
 use std::path::PathBuf;
 
 /// Flags of `locomap plan`.

@@ -102,6 +102,13 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         "DEM grid: {} × {} cells of {} m, EPSG:{}",
         gr.cols, gr.rows, gr.cell_m, gr.epsg
     );
+    if !r.dem_crs.declared {
+        println!(
+            "  the DEM's CRS carries no EPSG code: matched EPSG:{} against the EPSG database \
+             (confidence {} %)",
+            r.dem_crs.epsg, r.dem_crs.confidence
+        );
+    }
     println!(
         "{}: EPSG:{}, cells of {:.1} m on the DEM grid → {} ({})",
         a.land_cover.display(),
@@ -122,8 +129,9 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         );
     }
     if r.no_land_cover > 0 {
-        println!(
-            "  {} cells ({:.1} %) have no land cover (outside the raster or its nodata)",
+        eprintln!(
+            "locomap site init: warning: {} of the DEM's cells ({:.1} %) have no land cover \
+             (outside the land-cover raster or on its nodata); they are nodata on the site",
             r.no_land_cover,
             100.0 * r.no_land_cover as f64 / total
         );

@@ -2,7 +2,7 @@
 
 use super::Global;
 use locomap::Error;
-use locomap::run::survey::{SurveyJob, survey_files};
+use locomap::ops::survey::{SurveyJob, survey_files};
 use std::path::PathBuf;
 
 /// Flags of `locomap survey`.
@@ -14,6 +14,10 @@ pub struct Args {
     /// Platform name in the run config.
     #[arg(long)]
     platform: String,
+    /// The folder the run wrote into, when it was given `run --out DIR` (default: the run
+    /// config's `output` and `cost_tables`).
+    #[arg(long)]
+    run_out: Option<PathBuf>,
     /// Start X,Y (in the site's CRS, or in --crs).
     #[arg(long, allow_hyphen_values = true)]
     from: String,
@@ -39,6 +43,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let plan = survey_files(&SurveyJob {
         config: &a.config,
         platform: &a.platform,
+        run_out: a.run_out.as_deref(),
         from: super::parse_xy("--from", &a.from)?,
         to: a
             .to

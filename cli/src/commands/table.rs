@@ -3,7 +3,7 @@
 
 use super::Global;
 use locomap::Error;
-use locomap::run::single::{TableOutputs, fill_table, table_or_validation};
+use locomap::ops::table::{TableOutputs, fill_table, table_or_validation};
 use locomap::table::{CostTable, FillRules};
 use std::path::PathBuf;
 
@@ -116,7 +116,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         out,
     }) = a.action
     {
-        let r = locomap::run::update::update(locomap::run::update::UpdateJob {
+        let r = locomap::ops::update::update(locomap::ops::update::UpdateJob {
             table: &table,
             config: &config,
             platform: &platform,

@@ -28,7 +28,7 @@ pub struct Args {
 /// Writes the bands and prints the grid.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let bar = crate::progress::block_bar(g.quiet, "terrain");
-    let grid = locomap::run::single::terrain(
+    let grid = locomap::ops::terrain::terrain(
         &a.dem,
         a.reproject,
         &a.out,

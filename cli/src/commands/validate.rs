@@ -2,7 +2,7 @@
 
 use super::Global;
 use locomap::Error;
-use locomap::run::single::{TableOutputs, table_or_validation};
+use locomap::ops::table::{TableOutputs, table_or_validation};
 use std::path::PathBuf;
 
 /// Flags of `locomap validate`.

@@ -40,23 +40,29 @@ pub struct RunPlatformFiles {
     pub out_dir: PathBuf,
 }
 
-/// Reads what `locomap run` left for `platform`; a missing table or map is an error that says
-/// which command makes it.
-pub fn run_platform_files(config: &Path, platform: &str) -> Result<RunPlatformFiles> {
+/// Reads what `locomap run` left for `platform` (in the run config's folders, or under
+/// `run_out` when the run was given `--out`); a missing table or map is an error that says which
+/// command makes it.
+pub fn run_platform_files(
+    config: &Path,
+    platform: &str,
+    run_out: Option<&Path>,
+) -> Result<RunPlatformFiles> {
     let run = RunConfig::load(config)?;
     let p = crate::pipeline::find_platform(&run, platform)?;
     let site = SiteConfig::load(&run.resolve(&run.site))?;
     let pc = PlatformConfig::load(&run.resolve(&p.config))?;
-    let (out, tables) = super::output_dirs(&run, None);
+    let (out, tables) = crate::run::output_dirs(&run, run_out);
     let table_path = tables.join(platform).join("cost_table.json");
     let map = out.join(platform).join("layers.tif");
     for f in [&table_path, &map] {
         if !f.is_file() {
             return Err(Error::Invalid(format!(
-                "{}: no such file; run `locomap run --config {}` first (it writes the table and \
-                 the map of every platform)",
+                "{}: no such file; run `locomap run --config {}{}` first (it writes the table \
+                 and the map of every platform)",
                 f.display(),
-                config.display()
+                config.display(),
+                run_out.map_or(String::new(), |o| format!(" --out {}", o.display()))
             )));
         }
     }
@@ -75,6 +81,8 @@ pub struct SurveyJob<'a> {
     pub config: &'a Path,
     /// The platform in it.
     pub platform: &'a str,
+    /// The folder the run wrote into when it was given `--out` (default: the config's).
+    pub run_out: Option<&'a Path>,
     /// Start [x, y] in the site CRS.
     pub from: (f64, f64),
     /// End (default: back to the start).
@@ -103,7 +111,7 @@ pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
             message: "0: expected at least 1".into(),
         });
     }
-    let files = run_platform_files(job.config, job.platform)?;
+    let files = run_platform_files(job.config, job.platform, job.run_out)?;
     let f = &files;
     let min_samples = job.min_samples.unwrap_or(f.table.min_samples);
     let prior = UnknownCost::Cost(f.table.fallback_cost.clamp(0.0, 1.0));

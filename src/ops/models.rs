@@ -25,10 +25,10 @@ pub fn models(
     out: Option<&Path>,
     kinds: &[ModelKind],
 ) -> Result<ModelsReport> {
-    let (run, _, t) = super::single::platform_table_of(config, platform)?;
+    let (run, _, t) = super::table::platform_table_of(config, platform)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
-        None => super::output_dirs(&run, None)
+        None => crate::run::output_dirs(&run, None)
             .0
             .join(platform)
             .join("models"),

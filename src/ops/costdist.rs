@@ -1,7 +1,7 @@
 //! `locomap costdist`, `drain` and `corridor` on files: read the map, place the points, run
 //! [`crate::plan::costdist`], write the rasters (tiled GeoTIFF, atomically) or the path.
 
-use super::single::{load_map, resolve_points};
+use super::plan::{load_map, resolve_points};
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
 use crate::io::geotiff::{self, GridSpec, WriteOptions};
@@ -44,14 +44,9 @@ impl MapSettings<'_> {
         m
     }
 
-    fn check_neighbours(&self) -> Result<()> {
-        if [8, 16].contains(&self.options.neighbours) {
-            return Ok(());
-        }
-        Err(Error::Flag {
-            flag: "--neighbours".into(),
-            message: format!("{}: expected 8 or 16", self.options.neighbours),
-        })
+    /// Checks the search options (neighbours, impassable, distance weight).
+    fn check_options(&self) -> Result<()> {
+        self.options.validate()
     }
 }
 
@@ -88,7 +83,7 @@ pub struct CostDistReport {
 /// Computes and writes a cost-distance surface (and its backlinks).
 pub fn costdist(job: CostDistJob) -> Result<CostDistReport> {
     let st = &job.settings;
-    st.check_neighbours()?;
+    st.check_options()?;
     if let Some(c) = job.max_cost
         && (c.is_nan() || c < 0.0)
     {
@@ -233,6 +228,7 @@ pub fn drain(job: DrainJob) -> Result<DrainReport> {
             ),
         ));
     }
+    same_costdist_run(job.cum, job.backlink)?;
     let direction = geotiff::metadata_item(job.backlink, "COSTDIST_DIRECTION")?;
     let towards = match direction.as_deref() {
         Some("from") => Towards::FromSources,
@@ -261,7 +257,7 @@ pub fn drain(job: DrainJob) -> Result<DrainReport> {
             ),
         });
     }
-    let p = super::single::points_in(g.epsg, &[xy], job.crs)?;
+    let p = super::plan::points_in(g.epsg, &[xy], job.crs)?;
     let (col, row) = g.cell_of(p[0].0, p[0].1).ok_or_else(|| Error::Flag {
         flag: flag.into(),
         message: format!("({}, {}) is off the surface's grid", xy.0, xy.1),
@@ -321,6 +317,48 @@ pub fn drain(job: DrainJob) -> Result<DrainReport> {
     })
 }
 
+/// The metadata items that say which `costdist` run wrote a surface or its backlinks.
+const RUN_KEYS: [&str; 7] = [
+    "MAP",
+    "NEIGHBOURS",
+    "DISTANCE_WEIGHT",
+    "COSTS",
+    "COSTDIST_DIRECTION",
+    "COSTDIST_SOURCES",
+    "MAX_COST",
+];
+
+/// Refuses a surface and a backlink raster that two different `costdist` runs wrote (another
+/// map, sources, direction, neighbours, distance weight, quantisation or cost limit): draining
+/// one by the other's links gives a route whose cost belongs to neither.
+fn same_costdist_run(cum: &Path, backlink: &Path) -> Result<()> {
+    for key in RUN_KEYS {
+        let (a, b) = (
+            geotiff::metadata_item(cum, key)?,
+            geotiff::metadata_item(backlink, key)?,
+        );
+        if a != b {
+            let show = |v: &Option<String>| match v {
+                Some(v) => format!("`{v}`"),
+                None => "none".to_string(),
+            };
+            return Err(Error::input(
+                backlink,
+                format!("metadata {key}"),
+                format!(
+                    "{} where the surface {} has {}: the two rasters come from different \
+                     `locomap costdist` runs; give the --backlink file of the run that wrote \
+                     the surface",
+                    show(&b),
+                    cum.display(),
+                    show(&a)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A `locomap corridor` job.
 pub struct CorridorJob<'a> {
     /// Map and search settings.
@@ -352,7 +390,7 @@ pub struct CorridorReport {
 /// Computes and writes the corridor between two points.
 pub fn corridor(job: CorridorJob) -> Result<CorridorReport> {
     let st = &job.settings;
-    st.check_neighbours()?;
+    st.check_options()?;
     if !(job.slack >= 0.0 && job.slack.is_finite()) {
         return Err(Error::Flag {
             flag: "--slack".into(),

@@ -2,7 +2,7 @@
 //! or a COG), after checking they are the N tiles of one map: each index once, the same N,
 //! rows that follow each other from the first to the last row, the same bands and layout.
 
-use super::single::MapFormat;
+use super::map::MapFormat;
 use crate::error::{Error, Result};
 use crate::io::geotiff::{self, Compression};
 use std::path::{Path, PathBuf};
@@ -64,6 +64,65 @@ fn place_of(tile: &Path) -> Result<Place> {
     })
 }
 
+/// Why tile `t` (its first row `row`) is not of the map tile `first` (first row `first_row`) is
+/// of: another grid (CRS, cell size, columns, or an origin off the first tile's by its rows), or
+/// another build (any metadata item but the tile's own: platform, table, layout, headings).
+fn same_map(first: &Path, t: &Path, first_row: usize, row: usize) -> Result<Option<String>> {
+    let (_, a) = geotiff::open_projected(first)?;
+    let (_, b) = geotiff::open_projected(t)?;
+    let expected_top = a.max_y - (row as f64 - first_row as f64) * a.cell_m;
+    if a.epsg != b.epsg
+        || a.cell_m != b.cell_m
+        || a.cols != b.cols
+        || a.min_x != b.min_x
+        || (b.max_y - expected_top).abs() > 1e-6 * a.cell_m
+    {
+        return Ok(Some(format!(
+            "is not on the grid of {}: EPSG:{} cells of {} m, {} columns from x {}, top y {} \
+             where that grid puts its row {row} at EPSG:{} {} m, {} columns from x {}, top y {}",
+            first.display(),
+            b.epsg,
+            b.cell_m,
+            b.cols,
+            b.min_x,
+            b.max_y,
+            a.epsg,
+            a.cell_m,
+            a.cols,
+            a.min_x,
+            expected_top
+        )));
+    }
+    let own = |items: Vec<(String, String)>| -> Vec<(String, String)> {
+        items
+            .into_iter()
+            .filter(|(k, _)| !TILE_KEYS.contains(&k.as_str()))
+            .collect()
+    };
+    let (ma, mb) = (
+        own(geotiff::metadata_items(first)?),
+        own(geotiff::metadata_items(t)?),
+    );
+    if ma == mb {
+        return Ok(None);
+    }
+    let value = |m: &[(String, String)], k: &str| {
+        m.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone())
+    };
+    let differs = ma
+        .iter()
+        .chain(&mb)
+        .map(|(k, _)| k)
+        .find(|k| value(&ma, k) != value(&mb, k))
+        .cloned()
+        .unwrap_or_else(|| "(the order of items)".into());
+    Ok(Some(format!(
+        "is a tile of another map than {}: metadata `{differs}` differs (every tile must come \
+         from one `locomap map` of one table on one site, with the same --tile N)",
+        first.display()
+    )))
+}
+
 /// Checks the tiles, joins them (through a temporary tiled GeoTIFF for a COG) and writes the
 /// map's QGIS style beside it.
 pub fn mosaic(job: MosaicJob) -> Result<()> {
@@ -102,7 +161,7 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
         } else if geotiff::band_descriptions(t)? != names {
             Some("has other bands than the first tile".into())
         } else {
-            None
+            same_map(places[0].1, t, places[0].0.rows.0, p.rows.0)?
         };
         if let Some(problem) = problem {
             return Err(Error::input(t, "tile", problem));

@@ -1,0 +1,171 @@
+//! `locomap map`: the layered, direction-dependent cost map of a table on a site, with its
+//! QGIS styles and previews. The batch run writes its maps through [`write_map`] too.
+
+use crate::config::{SiteConfig, paper};
+use crate::costmap::MapSummary;
+use crate::error::Result;
+use crate::table::{self, CostTable, LandCover};
+use indicatif::ProgressBar;
+use std::path::Path;
+
+/// The inputs of `locomap map`.
+pub struct MapJob<'a> {
+    /// Site config (DEM and land cover on one grid).
+    pub site: &'a Path,
+    /// Cost table (`cost_table.json` or a long CSV).
+    pub table: &'a Path,
+    /// Output GeoTIFF.
+    pub out: &'a Path,
+    /// Heading layers: 4, 8 or 16.
+    pub headings: usize,
+    /// Also write a UInt8 copy here.
+    pub uint8: Option<&'a Path>,
+    /// What never-driven classes are on the map.
+    pub unknown: crate::config::UnknownCost,
+    /// Preview PNG.
+    pub preview: &'a Path,
+    /// Advanced once per raster block.
+    pub progress: Option<&'a ProgressBar>,
+    /// A tiled GeoTIFF, or a Cloud-Optimised GeoTIFF (overviews, statistics).
+    pub format: MapFormat,
+    /// Block compression.
+    pub compress: crate::io::geotiff::Compression,
+    /// Threads computing blocks (rayon) and compressing them (GDAL); `None`: all cores.
+    pub threads: Option<usize>,
+    /// Write only tile I of N ([`crate::costmap::tile_rows`]), for `locomap mosaic`.
+    pub tile: Option<(usize, usize)>,
+}
+
+/// The file format of `locomap map`'s output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MapFormat {
+    /// A tiled GeoTIFF (256 × 256 blocks).
+    #[default]
+    GTiff,
+    /// A Cloud-Optimised GeoTIFF through GDAL's COG driver, written from a temporary tiled
+    /// GeoTIFF beside it.
+    Cog,
+}
+
+impl MapFormat {
+    /// `gtiff` or `cog`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "gtiff" | "tif" | "geotiff" => Some(Self::GTiff),
+            "cog" => Some(Self::Cog),
+            _ => None,
+        }
+    }
+}
+
+/// How [`write_map`] writes a map: everything of `locomap map` but the inputs' paths.
+pub struct MapWrite<'a> {
+    /// Heading layers: 4, 8 or 16.
+    pub headings: usize,
+    /// Also write a UInt8 copy here.
+    pub uint8: Option<&'a Path>,
+    /// What never-driven classes are on the map.
+    pub unknown: crate::config::UnknownCost,
+    /// Preview PNG (and, when the map has a confidence band, `<stem>_sd.png` beside it).
+    pub preview: &'a Path,
+    /// Advanced once per raster block.
+    pub progress: Option<&'a ProgressBar>,
+    /// A tiled GeoTIFF, or a Cloud-Optimised GeoTIFF.
+    pub format: MapFormat,
+    /// Block compression.
+    pub compress: crate::io::geotiff::Compression,
+    /// Threads compressing blocks (GDAL); `None`: GDAL's default. Blocks are computed on the
+    /// caller's rayon pool.
+    pub threads: Option<usize>,
+    /// Write only tile I of N ([`crate::costmap::tile_rows`]), for `locomap mosaic`.
+    pub tile: Option<(usize, usize)>,
+}
+
+/// Writes the layered map of a table on a site, its preview, and a QGIS style beside each map
+/// file (`locomap map`, and every map of `locomap run`). As a COG the map is written to a
+/// temporary tiled GeoTIFF beside `out` first (removed afterwards, also on failure).
+pub fn write_map(
+    site: &SiteConfig,
+    table: &CostTable,
+    out: &Path,
+    w: &MapWrite,
+) -> Result<MapSummary> {
+    let source = match w.format {
+        MapFormat::GTiff => None,
+        MapFormat::Cog => Some(crate::io::geotiff::cog_source_beside(out)?),
+    };
+    let s = crate::costmap::write_layers(
+        &site.dem_path(),
+        &site.land_cover_path(),
+        &site.blocked_codes(),
+        table,
+        source.as_deref().unwrap_or(out),
+        &crate::costmap::MapOptions {
+            headings: w.headings,
+            uint8: w.uint8,
+            unknown: w.unknown,
+            preview: true,
+            progress: w.progress,
+            compress: w.compress,
+            threads: w.threads,
+            tile: w.tile,
+        },
+    )?;
+    if let Some(src) = &source {
+        crate::io::geotiff::copy_to_cog(src, out, w.compress, w.threads)?;
+    }
+    use crate::costmap::qml;
+    qml::write_style(out, &qml::float_map_style(w.headings + 1))?;
+    if let Some(u8_path) = w.uint8 {
+        qml::write_style(u8_path, &qml::uint8_map_style(w.headings + 1))?;
+    }
+    if let Some(p) = &s.preview {
+        crate::report::costmap_png::write_costmap_png(w.preview, p, &table.platform)?;
+        if !p.sd.is_empty() {
+            crate::report::costmap_png::write_confidence_png(
+                &crate::report::costmap_png::confidence_path(w.preview),
+                p,
+                &table.platform,
+            )?;
+        }
+    }
+    Ok(s)
+}
+
+/// `locomap map`: loads the site and the table, then [`write_map`] with blocks computed by
+/// `threads` rayon workers and compressed by as many GDAL threads (all cores by default; the
+/// bytes written are the same whatever the number). A long-CSV table is named after its folder
+/// (`cost_tables/<platform>/…`).
+pub fn map(job: MapJob) -> Result<MapSummary> {
+    let site = SiteConfig::load(job.site)?;
+    let legend: Vec<LandCover> = site.legend.iter().map(LandCover::from).collect();
+    let platform = job
+        .table
+        .parent()
+        .and_then(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let table = table::io::load_table(job.table, &legend, &paper::SLOPE_EDGES_DEG, &platform)?;
+    let threads = job
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .max(1);
+    super::thread_pool(threads)?.install(|| {
+        write_map(
+            &site,
+            &table,
+            job.out,
+            &MapWrite {
+                headings: job.headings,
+                uint8: job.uint8,
+                unknown: job.unknown,
+                preview: job.preview,
+                progress: job.progress,
+                format: job.format,
+                compress: job.compress,
+                threads: Some(threads),
+                tile: job.tile,
+            },
+        )
+    })
+}

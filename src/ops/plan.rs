@@ -1,0 +1,347 @@
+//! `locomap plan`: a route between two points of a map, its GeoJSON (and GPKG, GPX, WGS84
+//! copy, figure). The batch run plans its routes through [`route_properties`] too.
+
+use crate::error::{Error, Result};
+use crate::plan::{self, LayeredMap, PlanOptions, Route};
+use std::path::Path;
+
+/// The inputs of `locomap plan`.
+pub struct PlanJob<'a> {
+    /// Layered map (or any single-band cost raster).
+    pub map: &'a Path,
+    /// Start and goal, in the map's CRS or in `crs`.
+    pub from: (f64, f64),
+    /// Goal.
+    pub to: (f64, f64),
+    /// CRS of `from`/`to`, e.g. "EPSG:4326".
+    pub crs: Option<&'a str>,
+    /// Planner settings.
+    pub options: PlanOptions,
+    /// What the map's never-driven cells cost (impassable, or a cost).
+    pub unknown: crate::config::UnknownCost,
+    /// Refuse maps whose planning would need more bytes than this (default: what is available).
+    pub max_memory: Option<u64>,
+    /// Move an endpoint on impassable ground to the nearest passable cell.
+    pub snap: bool,
+    /// Hold the costs as UInt8 codes (a quarter of the memory; the route is optimal for the
+    /// quantised costs, and says so).
+    pub quantise: bool,
+    /// Plan over (cell, heading) with this cost per 45° of heading change [cost·m], or the
+    /// map's turn costs (`table`).
+    pub turn_cost: plan::turns::TurnCostArg,
+    /// Plan on cost + K · the map's `cost_sd` band (the confidence of a learned model's table).
+    pub risk: Option<f64>,
+    /// Draw the route on the map here (with a turn cost, beside the route without one).
+    pub png: Option<&'a Path>,
+    /// Also write the route in WGS84 here.
+    pub wgs84: Option<&'a Path>,
+    /// Output GeoJSON.
+    pub out: &'a Path,
+}
+
+impl PlanJob<'_> {
+    /// Checks every option before anything is read; errors name the field.
+    pub fn validate(&self) -> Result<()> {
+        self.options.validate()?;
+        if let plan::turns::TurnCostArg::Cost(t) = self.turn_cost
+            && !(t.is_finite() && t >= 0.0)
+        {
+            return Err(Error::option(
+                "turn_cost",
+                format!("{t}: expected a cost ≥ 0 per 45° of heading change, `table` or `none`"),
+            ));
+        }
+        if let Some(k) = self.risk {
+            if !(k.is_finite() && k >= 0.0) {
+                return Err(Error::option(
+                    "risk",
+                    format!("{k}: expected a factor K ≥ 0 of the cost's sd"),
+                ));
+            }
+            if self.quantise {
+                return Err(Error::option(
+                    "risk",
+                    "cannot be combined with --quantise (the risk raises costs above the \
+                     quantised range)",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A planned route and what was written with it.
+pub struct PlanReport {
+    /// The route.
+    pub route: Route,
+    /// The GeoJSON properties written.
+    pub properties: Vec<(&'static str, serde_json::Value)>,
+    /// "--from (…) is on an impassable cell; moved to …" for each endpoint that moved.
+    pub snapped: Vec<String>,
+}
+
+/// Reads a map for planning (Float32, or quantised to UInt8) after checking that `searches`
+/// searches and `written` bytes per cell of results (`crate::memory::plan_bytes`) fit in memory
+/// and that every point (`(flag, (x, y))`, in the map's CRS or in
+/// `crs`) lies on it, so a mistyped point fails before a large map is read. Returns the map and
+/// the points in its CRS.
+pub(crate) fn load_map(
+    path: &Path,
+    unknown: crate::config::UnknownCost,
+    quantise: bool,
+    max_memory: Option<u64>,
+    (searches, written): (u64, u64),
+    points: &[(&str, (f64, f64))],
+    crs: Option<&str>,
+) -> Result<(LayeredMap, Vec<(f64, f64)>)> {
+    let precision = if quantise {
+        plan::Precision::Quantised
+    } else {
+        plan::Precision::Float32
+    };
+    let (_, grid) = crate::io::geotiff::open_projected(path)?;
+    let raw: Vec<(f64, f64)> = points.iter().map(|p| p.1).collect();
+    let pts = points_in(grid.epsg, &raw, crs)?;
+    for (&(flag, _), &p) in points.iter().zip(&pts) {
+        plan::cell_on_grid(&grid, p).map_err(|message| Error::Flag {
+            flag: flag.into(),
+            message,
+        })?;
+    }
+    LayeredMap::check_memory(path, max_memory, precision, searches, written)?;
+    Ok((LayeredMap::read_as(path, unknown, precision)?, pts))
+}
+
+/// `points` given in `crs` (`--crs`, e.g. "EPSG:4326"; `None`: already in `epsg`) in EPSG
+/// `epsg`.
+pub(crate) fn points_in(
+    epsg: u32,
+    points: &[(f64, f64)],
+    crs: Option<&str>,
+) -> Result<Vec<(f64, f64)>> {
+    let Some(c) = crs else {
+        return Ok(points.to_vec());
+    };
+    let from = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
+        flag: "--crs".into(),
+        message: format!("`{c}`: expected EPSG:<code>"),
+    })?;
+    crate::geo_crs::transform(from, epsg, points).map_err(|e| Error::Flag {
+        flag: "--crs".into(),
+        message: e.to_string(),
+    })
+}
+
+/// The cells of points (`(flag, (x, y))` in the map's CRS), each on a passable cell or, with
+/// `snap`, moved to the nearest one; with a note per moved point.
+pub(crate) fn resolve_points(
+    map: &LayeredMap,
+    points: &[(&str, (f64, f64))],
+    impassable: f64,
+    snap: bool,
+) -> Result<(Vec<usize>, Vec<String>)> {
+    let mut cells = Vec::new();
+    let mut snapped = Vec::new();
+    for &(flag, p) in points {
+        let e =
+            plan::resolve_endpoint(map, p, impassable, snap).map_err(|message| Error::Flag {
+                flag: flag.into(),
+                message,
+            })?;
+        if let Some(note) = e.snap_note() {
+            snapped.push(format!("{flag} {note}"));
+        }
+        cells.push(e.cell);
+    }
+    Ok((cells, snapped))
+}
+
+/// The properties of a planned route's file (`locomap plan`, and every route of `locomap run`):
+/// length, cost, nodes expanded, neighbours, the map (as [`map_name`] names it) and, on a
+/// quantised map, what that means for the route.
+pub fn route_properties(
+    route: &Route,
+    opts: &PlanOptions,
+    map: &LayeredMap,
+    map_name: &str,
+) -> Vec<(&'static str, serde_json::Value)> {
+    let mut properties = route.properties();
+    properties.extend([
+        ("expanded_nodes", serde_json::json!(route.expanded)),
+        ("neighbours", serde_json::json!(opts.neighbours)),
+        ("map", serde_json::json!(map_name)),
+    ]);
+    if let Some(step) = map.costs.quantised_step() {
+        properties.push((
+            "costs",
+            serde_json::json!(format!(
+                "quantised to 254 levels of {step:.6}: the route is optimal for the quantised costs"
+            )),
+        ));
+    }
+    properties
+}
+
+/// How a route file names its map: by file name when the map lies in the route file's folder
+/// (so a run's routes say `layers.tif` wherever the run was written), else by the path as given.
+pub fn map_name(map: &Path, route_file: &Path) -> String {
+    let folder = |p: &Path| {
+        let parent = p.parent().filter(|d| !d.as_os_str().is_empty());
+        std::fs::canonicalize(parent.unwrap_or(Path::new("."))).ok()
+    };
+    match (folder(map), folder(route_file), map.file_name()) {
+        (Some(a), Some(b), Some(name)) if a == b => name.to_string_lossy().into_owned(),
+        _ => map.display().to_string(),
+    }
+}
+
+/// Plans an A* route between two points of a map and writes it as GeoJSON.
+pub fn plan(job: PlanJob) -> Result<PlanReport> {
+    job.validate()?;
+    let opts = &job.options;
+    use plan::turns::{TurnCostArg, TurnCosts};
+    let (mut map, pts) = load_map(
+        job.map,
+        job.unknown,
+        job.quantise,
+        job.max_memory,
+        (1, 0),
+        &[("--from", job.from), ("--to", job.to)],
+        job.crs,
+    )?;
+    if let Some(k) = job.risk {
+        let sd = plan::turns::read_extra_band(
+            job.map,
+            crate::costmap::SD_BAND,
+            "cost sd",
+            "a finite sd ≥ 0",
+        )?
+        .ok_or_else(|| Error::Flag {
+            flag: "--risk".into(),
+            message: format!(
+                "{} has no `{}` band (`locomap map` writes it when a learned cost model filled \
+                 the table: `[table] fill_model`)",
+                job.map.display(),
+                crate::costmap::SD_BAND
+            ),
+        })?;
+        map.add_risk(&sd, k as f32);
+    }
+    let g = map.grid;
+    let (cells, snapped) = resolve_points(
+        &map,
+        &[("--from", pts[0]), ("--to", pts[1])],
+        opts.impassable,
+        job.snap,
+    )?;
+    let turn_costs = match job.turn_cost {
+        TurnCostArg::None => None,
+        TurnCostArg::Cost(t) => Some(TurnCosts::Uniform(t)),
+        TurnCostArg::Table => Some(TurnCosts::PerCell(
+            plan::turns::read_turn_band(job.map)?.ok_or_else(|| Error::Flag {
+                flag: "--turn-cost".into(),
+                message: format!(
+                    "`table`: {} has no `{}` band (`locomap map` writes it when the cost table \
+                     has turn costs, as tables estimated from drives do); give a cost per 45° \
+                     instead",
+                    job.map.display(),
+                    crate::costmap::TURN_BAND
+                ),
+            })?,
+        )),
+    };
+    let planned = match &turn_costs {
+        None => plan::astar(&map, cells[0], cells[1], opts).map(|r| (r, None)),
+        Some(t) => plan::turns::astar_turns(&map, cells[0], cells[1], opts, t)
+            .map(|r| (r.route, Some((r.turn_units, r.turn_penalty)))),
+    };
+    let Some((route, turning)) = planned else {
+        let why = super::no_route::explain(job.map, &map, (cells[0], cells[1]), opts, job.out)?;
+        return Err(Error::NoResult(match why {
+            Some((sentence, png)) => format!(
+                "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: {sentence}. The blocking \
+                 cells: {}",
+                job.from.0,
+                job.from.1,
+                job.to.0,
+                job.to.1,
+                job.map.display(),
+                png.display()
+            ),
+            // The surfaces reach the goal where A* did not: cannot happen; say what is known.
+            None => format!(
+                "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}",
+                job.from.0,
+                job.from.1,
+                job.to.0,
+                job.to.1,
+                job.map.display()
+            ),
+        }));
+    };
+    let line = route.line(&g);
+    let mut properties = route_properties(&route, opts, &map, &map_name(job.map, job.out));
+    if let Some(k) = job.risk {
+        properties.push(("risk_sd_factor", serde_json::json!(k)));
+    }
+    if let (Some(t), Some((units, penalty))) = (&turn_costs, turning) {
+        properties.extend([
+            (
+                "turn_cost_per_45deg",
+                match t {
+                    TurnCosts::Uniform(c) => serde_json::json!(c),
+                    TurnCosts::PerCell(_) => serde_json::json!("table"),
+                },
+            ),
+            (
+                "turns_45deg",
+                serde_json::json!((units * 1000.0).round() / 1000.0),
+            ),
+            (
+                "turn_penalty",
+                serde_json::json!((penalty * 1000.0).round() / 1000.0),
+            ),
+        ]);
+    }
+    if let Some(png) = job.png {
+        let mut lines = vec![(
+            match (&turn_costs, turning) {
+                (Some(t), Some((units, _))) => format!("{}: {units:.0} × 45°", t.describe()),
+                _ => "planned route".to_string(),
+            },
+            line.clone(),
+        )];
+        if turning.is_some() {
+            let plain =
+                plan::turns::astar_turns(&map, cells[0], cells[1], opts, &TurnCosts::Uniform(0.0))
+                    .expect("a route with turn costs is a route without");
+            lines.push((
+                format!("no turn cost: {:.0} × 45°", plain.turn_units),
+                plain.route.line(&g),
+            ));
+        }
+        crate::report::routes_png::write_routes_png(
+            png,
+            &map,
+            &format!(
+                "{}: cost {:.1}",
+                job.map
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                route.cost
+            ),
+            &lines,
+        )?;
+    }
+    plan::paths::write_route(job.out, g.epsg, &line, &properties)?;
+    if let Some(w) = job.wgs84 {
+        let ll = crate::geo_crs::to_wgs84(g.epsg, &line).map_err(|e| Error::gdal(w, e))?;
+        plan::paths::write_route(w, 4326, &ll, &properties)?;
+    }
+    Ok(PlanReport {
+        route,
+        properties,
+        snapped,
+    })
+}

@@ -1,0 +1,30 @@
+//! `locomap terrain`: Horn slope, aspect and gradient bands of a DEM.
+
+use crate::error::Result;
+use crate::io::geotiff::GridSpec;
+use indicatif::ProgressBar;
+use std::path::Path;
+
+/// Horn slope, aspect and gradient bands of a DEM (`locomap terrain`), warped to its UTM zone
+/// first when `reproject` is set, computed and compressed by `threads` threads (all cores by
+/// default; the bytes are the same whatever the number). Returns the grid written.
+pub fn terrain(
+    dem: &Path,
+    reproject: bool,
+    out: &Path,
+    progress: Option<&ProgressBar>,
+    compress: crate::io::geotiff::Compression,
+    threads: Option<usize>,
+) -> Result<GridSpec> {
+    let warped;
+    let src = if reproject {
+        warped = crate::terrain::raster::warp_to_utm(dem)?;
+        warped.path()
+    } else {
+        dem
+    };
+    let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+    super::thread_pool(threads)?.install(|| {
+        crate::terrain::raster::write_terrain(src, out, progress, compress, Some(threads))
+    })
+}
