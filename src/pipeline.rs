@@ -151,9 +151,8 @@ pub fn platform_samples_with(
 ) -> Result<PlatformSamples> {
     let entry = find_platform(run, name)?;
     let config_path = run.resolve(&entry.config);
-    let loaded = PlatformConfig::load(&config_path)?;
-    let method = run.method.unwrap_or(loaded.method);
-    let platform = loaded.with_method(method);
+    let platform = PlatformConfig::effective(&config_path, run.method)?;
+    let method = platform.method;
     let epsg = rasters.dem.grid.epsg;
     let files = ConfigFiles::read(&config_path, &run.resolve(&run.site))?;
     let mut samples = Vec::new();

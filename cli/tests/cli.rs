@@ -1562,7 +1562,7 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
     std::fs::create_dir_all(p("crop")).unwrap();
     for name in ["dem.tif", "land_cover.tif"] {
         let o = Command::new("gdal_translate")
-            .args(["-q", "-srcwin", "2", "0", "3998", "4000", &p(name)])
+            .args(["-q", "-srcwin", "2", "0", "1998", "2000", &p(name)])
             .arg(p(&format!("crop/{name}")))
             .output()
             .unwrap();

@@ -484,3 +484,110 @@ fn an_imu_in_another_frame_is_read_as_declared() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--imu-axes") && err.contains("x,x,z"), "{err}");
 }
+
+/// A Husky's bag (written by rosbags: scripts/odometry_bag.py) with wheel odometry
+/// (`nav_msgs/Odometry`) and no GNSS velocity: named on `--velocity-topic`, the odometry's speed
+/// becomes the wheel speed, bit for bit what rosbags wrote, never the receiver's speed; the
+/// `wheel` estimator averages it over each window (by hand below), and refuses a recording
+/// without it.
+#[test]
+fn wheel_odometry_is_the_wheel_speed_never_the_receiver_speed() {
+    use locomap::io::columns::read_numeric_columns;
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    let bag = "tests/fixtures/bags/husky_odom.bag";
+    let odom = "/husky_velocity_controller/odom";
+    let o = run(&[
+        "-q",
+        "ingest",
+        "--bag",
+        bag,
+        "--velocity-topic",
+        odom,
+        "--out",
+        p("named").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let expected = read_numeric_columns(
+        &Path::new(ROOT).join("tests/fixtures/bags/husky_odom_speed.csv"),
+        &["t", "wheel_speed_mps"],
+        &[],
+    )
+    .unwrap()
+    .required;
+    let gnss = p("named/gnss.parquet");
+    let read = read_numeric_columns(&gnss, &["t", "wheel_speed_mps"], &["speed_mps"]).unwrap();
+    assert_eq!(
+        read.required, expected,
+        "the odometry's sqrt(vx² + vy²), bit for bit"
+    );
+    assert!(read.optional[0].is_none(), "no receiver speed from wheels");
+    // Not named: odometry is no receiver velocity, so it is not chosen by itself.
+    let o = run(&[
+        "-q",
+        "ingest",
+        "--bag",
+        bag,
+        "--out",
+        p("plain").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = read_numeric_columns(
+        &p("plain/gnss.parquet"),
+        &["t"],
+        &["speed_mps", "wheel_speed_mps"],
+    )
+    .unwrap();
+    assert!(read.optional.iter().all(Option::is_none));
+    // The wheel estimator: the mean wheel speed of the fixes in [t − 0.5, t + 0.5] s.
+    let cfg = std::fs::read_to_string(Path::new(ROOT).join("platforms/wheeled.toml"))
+        .unwrap()
+        .replace(
+            "smoothness_method = \"sal\"",
+            "smoothness_method = \"sal\"\nvelocity_estimator = \"wheel\"",
+        )
+        .replace("seed = 12", "seed = 12\nenabled = false")
+        .replace("min_speed_mps = 0.1 ", "min_speed_mps = 0.0 ");
+    std::fs::write(p("wheel.toml"), cfg).unwrap();
+    let features = |gnss: &Path, out: &Path| {
+        run(&[
+            "-q",
+            "features",
+            "--gnss",
+            gnss.to_str().unwrap(),
+            "--imu",
+            p("named/imu.parquet").to_str().unwrap(),
+            "--platform",
+            p("wheel.toml").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = features(&gnss, &p("samples.csv"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let samples = read_numeric_columns(&p("samples.csv"), &["t", "speed_mps"], &[])
+        .unwrap()
+        .required;
+    assert!(!samples[0].is_empty());
+    for (t, v) in samples[0].iter().zip(&samples[1]) {
+        let inside: Vec<f64> = expected[0]
+            .iter()
+            .zip(&expected[1])
+            .filter(|(ft, _)| **ft >= t - 0.5 && **ft <= t + 0.5)
+            .map(|(_, s)| *s)
+            .collect();
+        let mean = inside.iter().sum::<f64>() / inside.len() as f64;
+        assert!(
+            (v - mean).abs() < 6e-5,
+            "t {t}: {v} vs the fixes' mean {mean}"
+        );
+    }
+    // A recording without wheel speeds is refused under the wheel estimator.
+    let o = features(&p("plain/gnss.parquet"), &p("none.csv"));
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("gnss.parquet") && err.contains("wheel_speed_mps") && err.contains("Odometry"),
+        "{err}"
+    );
+}

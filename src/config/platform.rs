@@ -143,6 +143,12 @@ pub enum VelocityEstimator {
     /// averaged over the window, where the recording carries it; else the line fit
     /// (locomap's default).
     Receiver,
+    /// The wheels' speed (wheel odometry: GNSS column `wheel_speed_mps`, or a bag's
+    /// `nav_msgs/Odometry` on `velocity_topic`), averaged over the window. Wheel speed is not
+    /// ground speed: where wheels slip it is higher than the robot moves, so slip shows as
+    /// speed, not as the loss of it the velocity feature measures. Never under `--paper`; a
+    /// recording without wheel speeds is refused.
+    Wheel,
 }
 
 /// Which smoothness measure to compute.
@@ -281,6 +287,17 @@ impl PlatformConfig {
         let cfg: Self = read_toml(path)?;
         cfg.validate(path)?;
         Ok(cfg)
+    }
+
+    /// The configuration a platform's table is built by: the file at `path`, then the method
+    /// that applies to it (`run_method`, a run config's `method` or `--paper`, else the file's
+    /// own `method`) through [`PlatformConfig::with_method`]. Every command that reads a
+    /// platform config (`features`, `ingest`, `table`, `run`, `survey`, `table update`) takes it
+    /// from here.
+    pub fn effective(path: &Path, run_method: Option<super::Method>) -> Result<Self> {
+        let loaded = Self::load(path)?;
+        let method = run_method.unwrap_or(loaded.method);
+        Ok(loaded.with_method(method))
     }
 
     /// Checks every value against its allowed range, section by section.

@@ -30,12 +30,13 @@ pub enum AngleUnit {
 
 /// The canonical columns a recording's files may name otherwise (`--column CANONICAL=NAME`,
 /// a run config's `columns`): GNSS, then IMU.
-pub const RENAMABLE_COLUMNS: [&str; 12] = [
+pub const RENAMABLE_COLUMNS: [&str; 13] = [
     "t",
     "lat",
     "lon",
     "alt",
     "speed_mps",
+    "wheel_speed_mps",
     "gx",
     "gy",
     "gz",

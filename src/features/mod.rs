@@ -39,6 +39,8 @@ pub struct Window<'a> {
     pub y: &'a [f64],
     /// The receiver's speed at the fixes [m/s], when recorded.
     pub receiver_speed: Option<&'a [f64]>,
+    /// The wheels' speed at the fixes [m/s], when recorded.
+    pub wheel_speed: Option<&'a [f64]>,
     /// IMU times of the window [s].
     pub imu_t: &'a [f64],
     /// Roll, pitch and yaw rates [rad/s].
@@ -92,6 +94,8 @@ pub struct Track {
     pub y: Vec<f64>,
     /// The receiver's speed over ground [m/s], when the recording carries it.
     pub speed_mps: Option<Vec<f64>>,
+    /// The wheels' speed [m/s] (wheel odometry), when the recording carries it.
+    pub wheel_speed_mps: Option<Vec<f64>>,
     /// Rows, duplicates and gaps of the GNSS stream.
     pub stats: StreamStats,
 }
@@ -188,6 +192,7 @@ pub fn extract(
                     x: &track.x[g0..g1],
                     y: &track.y[g0..g1],
                     receiver_speed: track.speed_mps.as_ref().map(|s| &s[g0..g1]),
+                    wheel_speed: track.wheel_speed_mps.as_ref().map(|s| &s[g0..g1]),
                     imu_t: &imu.t[i0..i1],
                     gyro: [&imu.gx[i0..i1], &imu.gy[i0..i1], &imu.gz[i0..i1]],
                     roll: imu.roll.as_ref().map(|r| &r[i0..i1]),
@@ -259,6 +264,7 @@ impl Track {
             x: xy.iter().map(|p| p.0).collect(),
             y: xy.iter().map(|p| p.1).collect(),
             speed_mps: gnss.speed_mps.clone(),
+            wheel_speed_mps: gnss.wheel_speed_mps.clone(),
             stats: gnss.stats.clone(),
         })
     }

@@ -11,6 +11,7 @@ fn track(t: Vec<f64>, x: Vec<f64>, y: Vec<f64>) -> Track {
         x,
         y,
         speed_mps: None,
+        wheel_speed_mps: None,
         stats,
     }
 }

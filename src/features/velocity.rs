@@ -1,8 +1,9 @@
 //! Velocity [m/s] of a window from its GNSS fixes (METHOD.md §2), by the configured estimator:
 //! the path length over the duration (the paper's), the speed of a least-squares line through
-//! the fixes, which white GNSS noise does not inflate, or the receiver's own speed where the
-//! recording has it (the default; the line fit where it has not). Lower is worse; the table
-//! inverts it at normalisation.
+//! the fixes, which white GNSS noise does not inflate, the receiver's own speed where the
+//! recording has it (the default; the line fit where it has not), or the wheels' speed (wheel
+//! odometry; on request only, as slip makes it overstate the speed over ground). Lower is worse;
+//! the table inverts it at normalisation.
 
 use super::{Feature, Sensor, Window};
 use crate::config::{FeatureName, VelocityEstimator};
@@ -25,6 +26,11 @@ impl Feature for Velocity {
                 Some(s) => s.iter().sum::<f64>() / s.len() as f64,
                 None => line_fit_speed(w.gnss_t, w.x, w.y),
             },
+            // A recording without wheel speeds is refused before features are computed
+            // (`pipeline::reading`); NaN here would only be a window without fixes.
+            VelocityEstimator::Wheel => w
+                .wheel_speed
+                .map_or(f64::NAN, |s| s.iter().sum::<f64>() / s.len() as f64),
         }
     }
 }
@@ -201,6 +207,57 @@ mod tests {
         }
     }
 
+    /// An accelerating receiver (1 → 3 m/s over the window) with uneven noise: the window's
+    /// value is the mean of its 21 speeds, by hand Σ(1 + 0.1 k) = 42 and Σ noise = 0.01 · 40 −
+    /// 21 · 0.02 = −0.02, so (42 − 0.02) / 21 = 1.999047619…; a median (2.0 + noise of the
+    /// middle fix), the first or last speed, or the line fit of the positions would differ. The
+    /// wheel estimator takes the wheels' speeds the same way.
+    #[test]
+    fn receiver_and_wheel_speeds_average_a_changing_speed() {
+        let t: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
+        let x: Vec<f64> = t.iter().map(|t| 0.5 * t).collect();
+        let y = vec![0.0; t.len()];
+        let speed: Vec<f64> = (0..=20)
+            .map(|k| 1.0 + 0.1 * k as f64 + 0.01 * ((k * 7) % 5) as f64 - 0.02)
+            .collect();
+        let expected = (42.0 - 0.02) / 21.0;
+        fn win<'a>(
+            t: &'a [f64],
+            x: &'a [f64],
+            y: &'a [f64],
+            receiver: Option<&'a [f64]>,
+            wheel: Option<&'a [f64]>,
+        ) -> Window<'a> {
+            Window {
+                gnss_t: t,
+                x,
+                y,
+                receiver_speed: receiver,
+                wheel_speed: wheel,
+                imu_t: t,
+                gyro: [t, t, t],
+                roll: None,
+                imu_rate_hz: 20.0,
+            }
+        }
+        let receiver =
+            Velocity(VelocityEstimator::Receiver).compute(&win(&t, &x, &y, Some(&speed), None));
+        assert!(
+            (receiver - expected).abs() < 1e-12,
+            "{receiver} vs {expected}"
+        );
+        let wheel =
+            Velocity(VelocityEstimator::Wheel).compute(&win(&t, &x, &y, None, Some(&speed)));
+        assert!((wheel - expected).abs() < 1e-12, "{wheel} vs {expected}");
+        // The receiver estimator never reads the wheels.
+        let only_wheels =
+            Velocity(VelocityEstimator::Receiver).compute(&win(&t, &x, &y, None, Some(&speed)));
+        assert!(
+            (only_wheels - 0.5).abs() < 1e-9,
+            "the line fit's 0.5 m/s: {only_wheels}"
+        );
+    }
+
     #[test]
     fn receiver_speed_wins_where_recorded() {
         let t: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
@@ -214,6 +271,7 @@ mod tests {
                 x: &x,
                 y: &y,
                 receiver_speed: receiver,
+                wheel_speed: None,
                 imu_t: &t,
                 gyro: g,
                 roll: None,

@@ -36,7 +36,7 @@ pub fn features(job: FeaturesJob, step: &dyn Fn(&str)) -> Result<RecordingSample
         "split the recording into shorter files (by time), or run where more memory is free",
     )?;
     let platform = match job.platform {
-        Some(p) => PlatformConfig::load(p)?,
+        Some(p) => PlatformConfig::effective(p, None)?,
         None => PlatformConfig::generic(),
     };
     let epsg = match job.site {

@@ -15,7 +15,7 @@ pub struct Ingested {
 }
 
 /// Reads a bag's GNSS and IMU topics and writes them as the canonical Parquet recordings
-/// `gnss.parquet` (t, lat, lon, alt [, speed_mps]) and `imu.parquet` (t, gx, gy, gz, ax, ay, az
+/// `gnss.parquet` (t, lat, lon, alt [, speed_mps] [, wheel_speed_mps]) and `imu.parquet` (t, gx, gy, gz, ax, ay, az
 /// [, roll]) in `out`, both or neither (written beside, then moved in); the IMU turned into the
 /// body frame by `imu_axes` first.
 pub fn ingest(
@@ -40,6 +40,9 @@ pub fn ingest(
     ];
     if let Some(s) = &g.speed_mps {
         gnss_cols.push(f("speed_mps", s));
+    }
+    if let Some(s) = &g.wheel_speed_mps {
+        gnss_cols.push(f("wheel_speed_mps", s));
     }
     let i = &streams.imu;
     let mut imu_cols = vec![

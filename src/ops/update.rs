@@ -83,9 +83,8 @@ pub fn update(job: UpdateJob) -> Result<UpdateReport> {
     let run = RunConfig::load(job.config)?;
     let entry = pipeline::find_platform(&run, job.platform)?;
     let config_path = run.resolve(&entry.config);
-    let loaded = PlatformConfig::load(&config_path)?;
-    let method = run.method.unwrap_or(loaded.method);
-    let platform = loaded.with_method(method);
+    let platform = PlatformConfig::effective(&config_path, run.method)?;
+    let method = platform.method;
     pipeline::updatable(&platform).map_err(|m| Error::config(&config_path, m))?;
     let site_path = run.resolve(&run.site);
     let site = SiteConfig::load(&site_path)?;

@@ -123,8 +123,11 @@ pub struct RecordingSamples {
 
 /// Refuses an IMU whose nominal rate cannot resolve the SAL band: below twice the band's upper
 /// edge (Nyquist), the band's upper part is not in the spectrum at all and SAL measures whatever
-/// is left. Only when smoothness is computed by SAL (SPARC picks its own cut-off).
-pub fn check_imu_rate(imu: &recording::Imu, cfg: &crate::config::FeatureConfig) -> Result<()> {
+/// is left. Only when smoothness is computed by SAL (SPARC picks its own cut-off). Under the
+/// paper's method the band is the paper's (20–35 Hz, so ≥ 70 Hz): the way out of a lower band
+/// is not offered there, as it would no longer be the paper's feature.
+pub fn check_imu_rate(imu: &recording::Imu, platform: &PlatformConfig) -> Result<()> {
+    let cfg = &platform.features;
     let rate = 1.0 / imu.stats.period_s;
     let [lo, hi] = cfg.sal_band_hz;
     let sal = cfg.enabled.contains(&FeatureName::Smoothness)
@@ -135,11 +138,22 @@ pub fn check_imu_rate(imu: &recording::Imu, cfg: &crate::config::FeatureConfig) 
             "column `t`",
             format!(
                 "the IMU runs at {rate:.1} Hz (median step {:.4} s), too slow for the SAL band \
-                 {lo}–{hi} Hz: it needs at least {:.0} Hz (twice the band's upper edge). Record \
-                 faster, or set features.sal_band_hz below {:.1} Hz in the platform config",
+                 {lo}–{hi} Hz: it needs at least {:.0} Hz (twice the band's upper edge). {}",
                 imu.stats.period_s,
                 2.0 * hi,
-                rate / 2.0
+                if platform.method == crate::config::Method::Paper {
+                    "The paper's band needs this rate: record faster; a lower band \
+                     (features.sal_band_hz) is only possible without the paper's method \
+                     (--paper, method = \"paper\"), and is then a deviation from the paper"
+                        .to_string()
+                } else {
+                    format!(
+                        "Record faster, or set features.sal_band_hz below {:.1} Hz in the \
+                         platform config (a deviation from the paper's band, shown in the \
+                         report and summary.json)",
+                        rate / 2.0
+                    )
+                }
             ),
         ));
     }
@@ -156,7 +170,18 @@ pub fn recording_samples(
 ) -> Result<RecordingSamples> {
     let gap = platform.window.gap_periods;
     let (gnss, imu, bag) = read_streams(files, gap)?;
-    check_imu_rate(&imu, &platform.features)?;
+    check_imu_rate(&imu, platform)?;
+    if platform.features.velocity_estimator == crate::config::VelocityEstimator::Wheel
+        && gnss.wheel_speed_mps.is_none()
+    {
+        return Err(crate::Error::input(
+            &gnss.path,
+            "wheel speed",
+            "features.velocity_estimator = \"wheel\" needs the wheels' speed: a \
+             `wheel_speed_mps` column, or a bag's nav_msgs/Odometry topic named as \
+             velocity_topic (--velocity-topic); this recording has none",
+        ));
+    }
     recording::check_overlap(&gnss, &imu)?;
     let epsg = epsg.unwrap_or_else(|| crate::geo_crs::utm_epsg(gnss.lon[0], gnss.lat[0]));
     let track = Track::from_gnss(&gnss, epsg)?;

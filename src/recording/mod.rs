@@ -110,6 +110,10 @@ pub struct Gnss {
     pub alt: Vec<f64>,
     /// The receiver's own speed over ground [m/s] (optional column `speed_mps`), when recorded.
     pub speed_mps: Option<Vec<f64>>,
+    /// The wheels' speed [m/s] (optional column `wheel_speed_mps`, or a bag's
+    /// `nav_msgs/Odometry`): not ground speed, as slipping wheels overstate it; only the `wheel`
+    /// velocity estimator reads it.
+    pub wheel_speed_mps: Option<Vec<f64>>,
     /// Rows, duplicates and gaps.
     pub stats: StreamStats,
 }
@@ -200,40 +204,47 @@ pub struct Intervention {
     pub reason: String,
 }
 
-/// Reads a GNSS file (columns `t, lat, lon, alt`, optional `speed_mps`, renamable). A receiver
-/// speed must be finite and ≥ 0 on every row.
+/// Reads a GNSS file (columns `t, lat, lon, alt`, optional `speed_mps` and `wheel_speed_mps`,
+/// renamable). A speed must be finite and ≥ 0 on every row.
 pub fn read_gnss(path: &Path, opts: &ReadOptions, gap_periods: f64) -> Result<Gnss> {
     let names = ["t", "lat", "lon", "alt"];
     let file_names: Vec<&str> = names.iter().map(|n| opts.file_name(n)).collect();
-    let speed_name = opts.file_name("speed_mps");
-    let read = read_numeric_columns(path, &file_names, &[speed_name])?;
+    let speed_names = [
+        opts.file_name("speed_mps"),
+        opts.file_name("wheel_speed_mps"),
+    ];
+    let read = read_numeric_columns(path, &file_names, &speed_names)?;
     let mut cols = read.required;
-    let speed = read.optional.into_iter().next().flatten();
-    if let Some(r) = speed.as_ref().and_then(|s| s.iter().position(|v| *v < 0.0)) {
-        return Err(Error::input(
-            path,
-            format!("{}, column `{speed_name}`", table::row_place(path, r)),
-            format!(
-                "{} is a negative speed (the receiver's speed over ground is ≥ 0)",
-                speed.as_ref().map_or(0.0, |s| s[r])
-            ),
-        ));
+    let mut optional = read.optional.into_iter();
+    let speeds = [optional.next().flatten(), optional.next().flatten()];
+    for (name, speed) in speed_names.iter().zip(&speeds) {
+        if let Some(r) = speed.as_ref().and_then(|s| s.iter().position(|v| *v < 0.0)) {
+            return Err(Error::input(
+                path,
+                format!("{}, column `{name}`", table::row_place(path, r)),
+                format!(
+                    "{} is a negative speed (a speed over ground is ≥ 0)",
+                    speed.as_ref().map_or(0.0, |s| s[r])
+                ),
+            ));
+        }
     }
     scale(&mut cols[0], opts.seconds());
     let cols: [Vec<f64>; 4] = cols.try_into().expect("four required columns");
     let names = [file_names[0], file_names[1], file_names[2], file_names[3]];
     let place = Place::Table { path };
-    gnss_streams(path, &place, names, cols, speed, gap_periods)
+    gnss_streams(path, &place, names, cols, speeds, gap_periods)
 }
 
-/// A GNSS stream from columns already in canonical units (`t` [s], `lat`, `lon`, `alt`), with the
+/// A GNSS stream from columns already in canonical units (`t` [s], `lat`, `lon`, `alt`; the
+/// receiver's and the wheels' speeds [m/s] when there are), with the
 /// checks every source gets: latitudes and longitudes in range, time sorted, repeated times
 /// dropped and counted.
 pub fn gnss_from_columns(
     path: &Path,
     place: &Place,
     cols: [Vec<f64>; 4],
-    speed: Option<Vec<f64>>,
+    speeds: [Option<Vec<f64>>; 2],
     gap_periods: f64,
 ) -> Result<Gnss> {
     gnss_streams(
@@ -241,7 +252,7 @@ pub fn gnss_from_columns(
         place,
         ["t", "lat", "lon", "alt"],
         cols,
-        speed,
+        speeds,
         gap_periods,
     )
 }
@@ -251,7 +262,7 @@ fn gnss_streams(
     place: &Place,
     names: [&str; 4],
     cols: [Vec<f64>; 4],
-    speed: Option<Vec<f64>>,
+    [speed, wheel]: [Option<Vec<f64>>; 2],
     gap_periods: f64,
 ) -> Result<Gnss> {
     let rows = cols[0].len();
@@ -279,6 +290,7 @@ fn gnss_streams(
         lon,
         alt,
         speed_mps: speed.map(|s| select(s, &keep)),
+        wheel_speed_mps: wheel.map(|s| select(s, &keep)),
         stats,
     })
 }

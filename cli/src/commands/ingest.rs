@@ -45,7 +45,7 @@ pub struct Args {
 /// Lists the topics, reads the chosen ones, writes the two recordings and says what it did.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let platform = match &a.platform {
-        Some(p) => PlatformConfig::load(p)?,
+        Some(p) => PlatformConfig::effective(p, None)?,
         None => PlatformConfig::generic(),
     };
     let bag = Bag::open(&a.bag)?;
@@ -89,7 +89,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     for w in &r.warnings {
         eprintln!("locomap: warning: {w}");
     }
-    if let Err(e) = locomap::pipeline::check_imu_rate(&s.imu, &platform.features) {
+    if let Err(e) = locomap::pipeline::check_imu_rate(&s.imu, &platform) {
         eprintln!("locomap: warning: {e} (the recording is written; runs will refuse it)");
     }
     if !g.quiet {

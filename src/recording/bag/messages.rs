@@ -6,8 +6,8 @@
 //! Hand-written because the layouts are fixed and small, and the one CDR crate (`cdr`, serde) is
 //! unmaintained since 2021 and allocates every `frame_id`; this reader allocates nothing, which
 //! the ≥ 1 M IMU messages/s target needs. Layouts: `sensor_msgs/NavSatFix`, `sensor_msgs/Imu`,
-//! `geometry_msgs/TwistWithCovarianceStamped` and `geometry_msgs/TwistStamped` (ROS 2
-//! `common_interfaces`, identical in ROS 1 but for the header's `seq`).
+//! `geometry_msgs/TwistWithCovarianceStamped`, `geometry_msgs/TwistStamped` and
+//! `nav_msgs/Odometry` (ROS 2 `common_interfaces`, identical in ROS 1 but for the header's `seq`).
 
 /// How a message's bytes are laid out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -190,6 +190,22 @@ pub fn twist_with_covariance_stamped(bytes: &[u8], encoding: Encoding) -> Decode
     Ok(Velocity { stamp, linear })
 }
 
+/// Decodes a `nav_msgs/Odometry` (a ground robot's wheel odometry, e.g. the Husky's
+/// `/husky_velocity_controller/odom`): the twist's linear velocity, in the child frame (x
+/// forward). The pose is skipped.
+pub fn odometry(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
+    let mut r = Reader::new(bytes, encoding)?;
+    let stamp = r.header()?;
+    r.skip_string("child_frame_id")?;
+    r.skip_f64s(3, "pose.pose.position")?;
+    r.skip_f64s(4, "pose.pose.orientation")?;
+    r.skip_f64s(36, "pose.covariance")?;
+    let linear = r.vector3("twist.twist.linear")?;
+    r.vector3("twist.twist.angular")?;
+    r.skip_f64s(36, "twist.covariance")?;
+    Ok(Velocity { stamp, linear })
+}
+
 /// Decodes a `geometry_msgs/TwistStamped` (what `nmea_navsat_driver` publishes on `/vel`).
 pub fn twist_stamped(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
     let mut r = Reader::new(bytes, encoding)?;
@@ -308,16 +324,22 @@ impl<'a> Reader<'a> {
             Encoding::Cdr => sec_bits as i32 as i64,
         };
         let nsec = self.u32("header.stamp.nanosec")?;
-        let len = self.u32("header.frame_id")? as usize;
+        self.skip_string("header.frame_id")?;
+        Ok(Stamp { sec, nsec })
+    }
+
+    /// A string (u32 length, then its bytes; CDR's include the NUL), skipped.
+    fn skip_string(&mut self, field: &'static str) -> Decoded<()> {
+        let len = self.u32(field)? as usize;
         let end = self.pos.checked_add(len).filter(|e| *e <= self.bytes.len());
         let Some(end) = end else {
             return Err(DecodeError::Short {
-                field: "header.frame_id",
+                field,
                 len: self.bytes.len(),
             });
         };
         self.pos = end;
-        Ok(Stamp { sec, nsec })
+        Ok(())
     }
 }
 

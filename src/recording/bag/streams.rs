@@ -14,6 +14,9 @@ const NAV_SAT_FIX: &str = "sensor_msgs/NavSatFix";
 const IMU: &str = "sensor_msgs/Imu";
 const TWIST_COV: &str = "geometry_msgs/TwistWithCovarianceStamped";
 const TWIST: &str = "geometry_msgs/TwistStamped";
+/// Wheel odometry: read only when named (`--velocity-topic`), into the wheel speed, never the
+/// receiver's speed.
+const ODOMETRY: &str = "nav_msgs/Odometry";
 
 /// Reads the GNSS and IMU streams (and the receiver's speed) of a bag.
 pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStreams> {
@@ -31,7 +34,7 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
             bag,
             &list,
             Some(v),
-            &[TWIST_COV, TWIST],
+            &[TWIST_COV, TWIST, ODOMETRY],
             "--velocity-topic",
         )?),
         // The only velocity topic with covariance, else the only one without.
@@ -59,9 +62,9 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         .map(|t| t.encoding)
         .collect();
 
-    let velocity_stamped_only = velocity_topic
-        .as_ref()
-        .is_some_and(|v| v.short_type() == TWIST);
+    let velocity_type = velocity_topic.as_ref().map(|v| v.short_type());
+    let velocity_stamped_only = velocity_type.as_deref() == Some(TWIST);
+    let odometry = velocity_type.as_deref() == Some(ODOMETRY);
     let mut fixes = Vec::with_capacity(gnss_topic.count as usize);
     let mut imus = Vec::with_capacity(imu_topic.count as usize);
     let mut velocities = Vec::new();
@@ -89,7 +92,9 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
                 m.stamp
             }
             _ => {
-                let m = if velocity_stamped_only {
+                let m = if odometry {
+                    messages::odometry(bytes, encodings[2])
+                } else if velocity_stamped_only {
                     messages::twist_stamped(bytes, encodings[2])
                 } else {
                     messages::twist_with_covariance_stamped(bytes, encodings[2])
@@ -149,12 +154,18 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         if s.is_none() {
             report.warnings.push(format!(
                 "topic `{}`: not every fix has a velocity message within half a GNSS period, so \
-                 the receiver's speed is left out (speeds come from the positions)",
+                 its speed is left out",
                 v.name
             ));
         }
         s
     });
+    // Wheel speed is not ground speed (it overstates it where wheels slip): its own column.
+    let (speed, wheel_speed) = if odometry {
+        (None, speed)
+    } else {
+        (speed, None)
+    };
     let gnss_place = Place::Topic {
         topic: &gnss_topic.name,
         index: &index,
@@ -163,7 +174,7 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         &bag.path,
         &gnss_place,
         [t, lat, lon, alt],
-        speed,
+        [speed, wheel_speed],
         gap_periods,
     )?;
 
