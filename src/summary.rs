@@ -98,9 +98,19 @@ pub struct PlatformSummary {
     /// Final folder of the map and routes.
     pub output_dir: PathBuf,
     /// What the readers warned about (a bag's stamps far from its receive times, a velocity
-    /// topic left out), per recording; absent when there is nothing.
+    /// topic left out), per recording, and each key `method = "paper"` overrode; absent when
+    /// there is nothing.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// Under `method = "locomap"`: the settings the paper fixes where this platform's table
+    /// differs from the paper's configuration (a lower SAL band for a slow IMU, the receiver's
+    /// speed, the stationary rule, …), so its numbers are not set beside the paper's unawares.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub deviations_from_paper: Vec<crate::config::PaperDifference>,
+    /// Under `method = "paper"`: the keys the platform's config sets otherwise, overridden by
+    /// the paper's value.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub overridden_by_paper: Vec<crate::config::PaperDifference>,
 }
 
 /// A count with its name.

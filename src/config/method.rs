@@ -30,6 +30,32 @@ impl Method {
     }
 }
 
+/// The weights of the features that weigh (a weight of 0 is a feature left out).
+fn nonzero(w: BTreeMap<FeatureName, f64>) -> BTreeMap<FeatureName, f64> {
+    w.into_iter().filter(|(_, v)| *v != 0.0).collect()
+}
+
+/// A setting the paper fixes, where a platform's config holds another value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PaperDifference {
+    /// The config key, e.g. `features.sal_band_hz`.
+    pub key: String,
+    /// The config's value (JSON).
+    pub value: String,
+    /// The paper's value (JSON).
+    pub paper: String,
+}
+
+impl std::fmt::Display for PaperDifference {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} = {} (the paper: {})",
+            self.key, self.value, self.paper
+        )
+    }
+}
+
 /// Name of the weight profile `method = "paper"` selects.
 pub const PAPER_PROFILE: &str = "paper";
 
@@ -58,6 +84,12 @@ impl PlatformConfig {
         self.table.min_samples = paper::MIN_SAMPLES;
         self.table.aggregate = super::Aggregate::Mean;
         self.table.slope_edges_deg = paper::slope_edges_deg();
+        // §4.3: "Depending on the motion of the robot (up or down), the positive or negative
+        // slope is used": the terrain's slope with the sign of the motion.
+        self.table.slope_mode = super::SlopeMode::TerrainSigned;
+        // §4.3: "up to nine path segments … with a length of up to 40 meters".
+        self.validation.max_segments = paper::MAX_SEGMENTS;
+        self.validation.max_length_m = paper::MAX_SEGMENT_LENGTH_M;
         self.table.extrapolate = true;
         self.table.fill_model = crate::models::ModelKind::Linear;
         self.cost.profiles.insert(
@@ -73,6 +105,124 @@ impl PlatformConfig {
             (FeatureName::Smoothness, paper::SAFETY_LIMIT),
         ]);
         self
+    }
+
+    /// The settings the paper fixes (those [`PlatformConfig::with_method`] sets) where this
+    /// config holds another value, in the paper's order of the method: features, window,
+    /// cleaning, table, cost. Under `method = "locomap"` they are the table's deviations from
+    /// the paper; for a config run under `method = "paper"`, the keys the paper's values
+    /// override. Values are written as JSON.
+    pub fn paper_differences(&self) -> Vec<PaperDifference> {
+        use serde_json::json;
+        let p = self.clone().with_method(Method::Paper);
+        let pairs = [
+            (
+                "features.enabled",
+                json!(self.features.enabled),
+                json!(p.features.enabled),
+            ),
+            (
+                "features.velocity_estimator",
+                json!(self.features.velocity_estimator),
+                json!(p.features.velocity_estimator),
+            ),
+            (
+                "features.smoothness_method",
+                json!(self.features.smoothness_method),
+                json!(p.features.smoothness_method),
+            ),
+            (
+                "features.sal_band_hz",
+                json!(self.features.sal_band_hz),
+                json!(p.features.sal_band_hz),
+            ),
+            (
+                "window.period_s",
+                json!(self.window.period_s),
+                json!(p.window.period_s),
+            ),
+            (
+                "window.before_s",
+                json!(self.window.before_s()),
+                json!(p.window.before_s()),
+            ),
+            (
+                "window.after_s",
+                json!(self.window.after_s()),
+                json!(p.window.after_s()),
+            ),
+            (
+                "window.min_speed_mps",
+                json!(self.window.min_speed_mps),
+                json!(p.window.min_speed_mps),
+            ),
+            ("gmm.enabled", json!(self.gmm.enabled), json!(p.gmm.enabled)),
+            (
+                "gmm.components",
+                json!(self.gmm.components),
+                json!(p.gmm.components),
+            ),
+            (
+                "gmm.density_threshold",
+                json!(self.gmm.density_threshold),
+                json!(p.gmm.density_threshold),
+            ),
+            (
+                "table.min_samples",
+                json!(self.table.min_samples),
+                json!(p.table.min_samples),
+            ),
+            (
+                "table.aggregate",
+                json!(self.table.aggregate),
+                json!(p.table.aggregate),
+            ),
+            (
+                "table.slope_edges_deg",
+                json!(self.table.slope_edges_deg),
+                json!(p.table.slope_edges_deg),
+            ),
+            (
+                "table.slope_mode",
+                json!(self.table.slope_mode),
+                json!(p.table.slope_mode),
+            ),
+            (
+                "table.extrapolate",
+                json!(self.table.extrapolate),
+                json!(p.table.extrapolate),
+            ),
+            (
+                "table.fill_model",
+                json!(self.table.fill_model),
+                json!(p.table.fill_model),
+            ),
+            (
+                "cost.weights",
+                json!(nonzero(self.cost.weights())),
+                json!(nonzero(p.cost.weights())),
+            ),
+            ("cost.limits", json!(self.cost.limits), json!(p.cost.limits)),
+            (
+                "validation.max_segments",
+                json!(self.validation.max_segments),
+                json!(p.validation.max_segments),
+            ),
+            (
+                "validation.max_length_m",
+                json!(self.validation.max_length_m),
+                json!(p.validation.max_length_m),
+            ),
+        ];
+        pairs
+            .into_iter()
+            .filter(|(_, a, b)| a != b)
+            .map(|(key, value, paper)| PaperDifference {
+                key: key.to_string(),
+                value: value.to_string(),
+                paper: paper.to_string(),
+            })
+            .collect()
     }
 
     /// Whether the cleaning rules beyond the paper run (implausible speed, standing still,
@@ -108,11 +258,128 @@ mod tests {
         );
         assert!(!q.cost.limits.contains_key(&FeatureName::Stability));
         assert!(!q.extra_cleaning());
-        // What the paper leaves open stays.
-        assert_eq!(q.validation.max_segments, 3);
+        assert_eq!(q.table.slope_mode, super::super::SlopeMode::TerrainSigned);
+        // §4.3: up to nine segments of up to 40 m.
+        assert_eq!(
+            (q.validation.max_segments, q.validation.max_length_m),
+            (9, 40.0)
+        );
         // `locomap` leaves the config as written.
         let r = p.clone().with_method(Method::Locomap);
         assert_eq!(r.table.min_samples, 20);
         assert!(r.extra_cleaning());
+    }
+
+    /// Every key of a platform config, dotted (maps such as `cost.profiles` as one key).
+    fn keys(v: &serde_json::Value, prefix: &str, out: &mut Vec<String>) {
+        const LEAF_MAPS: [&str; 3] = ["cost.profiles", "cost.limits", "cost.turn_costs"];
+        match v {
+            serde_json::Value::Object(m) if !LEAF_MAPS.contains(&prefix) => {
+                for (k, v) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    keys(v, &key, out);
+                }
+            }
+            _ => out.push(prefix.to_string()),
+        }
+    }
+
+    /// Every setting of a platform config is either fixed by the paper's method (and then
+    /// reported by `paper_differences` when a config holds another value) or named here as
+    /// one the paper leaves open, with why: a new option fails this test until it is one or
+    /// the other, so it cannot slip past `--paper` unnoticed.
+    #[test]
+    fn every_setting_is_fixed_by_the_paper_or_named_as_left_open() {
+        let mut all = Vec::new();
+        keys(
+            &serde_json::to_value(PlatformConfig::generic()).unwrap(),
+            "",
+            &mut all,
+        );
+        // Fixed by the paper: `with_method` sets them (§3.1, §4.2–4.3, Eq. 5–8).
+        let fixed = [
+            "features.enabled",
+            "features.velocity_estimator",
+            "features.smoothness_method",
+            "features.sal_band_hz",
+            "window.period_s",
+            "window.before_s",
+            "window.after_s",
+            "window.min_speed_mps",
+            "gmm.enabled",
+            "gmm.components",
+            "gmm.density_threshold",
+            "table.min_samples",
+            "table.aggregate",
+            "table.slope_edges_deg",
+            "table.slope_mode",
+            "table.extrapolate",
+            "table.fill_model",
+            "cost.profile",
+            "cost.profiles",
+            "cost.limits",
+            "validation.max_segments",
+            "validation.max_length_m",
+        ];
+        // Left open by the paper (or locomap's own, switched off or without effect under it).
+        let open = [
+            "method",                             // what selects the paper
+            "platform.name",                      // the platform's own
+            "platform.description",               // the platform's own
+            "platform.locomotion",                // the platform's own
+            "platform.mass_kg",                   // the platform's own
+            "platform.length_m",                  // the platform's own
+            "platform.width_m",                   // the platform's own
+            "platform.height_m",                  // the platform's own
+            "platform.max_speed_mps",             // only the extra cleaning, off under paper
+            "platform.max_slope_deg",             // survey planning, beyond the paper
+            "window.gap_periods",                 // gaps: the paper is silent
+            "features.sparc_cutoff_hz",           // SPARC, not computed under paper (SAL)
+            "features.sparc_amplitude_threshold", // SPARC, as above
+            "features.padlevel",                  // zero padding: SPARC's reference value 4
+            "gmm.zscore",                         // the paper is silent on scaling for the GMM
+            "gmm.seed",                           // the fit's seed
+            "table.normalisation",                // min-max, the only one (§3.2)
+            "table.drop_implausible_speed",       // extra cleaning, off under paper
+            "table.drop_mixed_land_cover",        // extra cleaning, off under paper
+            "table.fallback_cost",                // never-driven classes: the paper is silent
+            "map.headings",                       // the paper's maps have 8; left to the user
+            "map.unknown",                        // what never-driven classes are on the map
+            // The segments' descriptions: the site's own here; the paper's are Table 7's nine
+            // rows for its site, which another site's legend may not match (not pinned yet).
+            "validation.segment",
+            "validation.repeats",
+            "validation.seed",
+        ];
+        let missing: Vec<&&str> = fixed
+            .iter()
+            .chain(&open)
+            .filter(|k| !all.iter().any(|a| a == *k))
+            .collect();
+        assert!(missing.is_empty(), "named but no such setting: {missing:?}");
+        let unknown: Vec<&String> = all
+            .iter()
+            .filter(|k| !fixed.contains(&k.as_str()) && !open.contains(&k.as_str()))
+            .collect();
+        assert!(
+            unknown.is_empty(),
+            "settings neither fixed by the paper's method nor named as left open: {unknown:?}"
+        );
+        // Each fixed setting that differs from the paper in a config is reported.
+        let mut p = PlatformConfig::generic();
+        p.features.sal_band_hz = [10.0, 20.0];
+        p.table.slope_mode = super::super::SlopeMode::AlongHeading;
+        let d = p.paper_differences();
+        assert!(
+            d.iter()
+                .any(|d| d.key == "features.sal_band_hz" && d.value == "[10.0,20.0]"),
+            "{d:?}"
+        );
+        assert!(d.iter().any(|d| d.key == "table.slope_mode"), "{d:?}");
+        assert!(p.with_method(Method::Paper).paper_differences().is_empty());
     }
 }

@@ -17,7 +17,7 @@ mod site;
 mod table;
 mod validation;
 
-pub use method::{Method, PAPER_PROFILE};
+pub use method::{Method, PAPER_PROFILE, PaperDifference};
 pub use platform::*;
 pub use run::*;
 pub use site::*;

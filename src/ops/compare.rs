@@ -27,11 +27,11 @@ pub fn compare(
     out: &Path,
 ) -> Result<CompareReport> {
     use crate::config::UnknownCost;
-    if spacing.is_nan() || spacing <= 0.0 {
-        return Err(Error::Flag {
-            flag: "--spacing".into(),
-            message: format!("{spacing}: must be > 0"),
-        });
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return Err(Error::option(
+            "spacing",
+            format!("{spacing}: must be a finite length > 0 [m]"),
+        ));
     }
     // Never-driven cells count like impassable ones (cost 1, and counted) on the paths.
     let map = LayeredMap::read(map_path, UnknownCost::Impassable)?;

@@ -420,6 +420,42 @@ fn side_by_side_section(
 /// `ts` and `os` are its staged table and output folders.
 ///
 /// Long: the paper's per-platform tables and figures in the paper's order.
+/// The settings the paper fixes where this platform's table differs (under `locomap`), or that
+/// the paper's method overrode (under `paper`), and the readers' warnings.
+fn platform_section_paper_rows(d: &[crate::config::PaperDifference]) -> Vec<Vec<String>> {
+    d.iter()
+        .map(|d| vec![d.key.clone(), d.value.clone(), d.paper.clone()])
+        .collect()
+}
+
+fn paper_settings(doc: &mut Doc, p: &PlatformSummary) {
+    let header = ["setting", "this table", "the paper"]
+        .map(String::from)
+        .to_vec();
+    if !p.deviations_from_paper.is_empty() {
+        doc.folded_table(
+            "Settings where this table deviates from the paper's configuration (method \
+             locomap; `--paper` builds the paper's): numbers set beside the paper's differ by \
+             these",
+            &header,
+            &platform_section_paper_rows(&p.deviations_from_paper),
+        );
+    }
+    if !p.overridden_by_paper.is_empty() {
+        let header = ["setting", "configured", "the paper (used)"]
+            .map(String::from)
+            .to_vec();
+        doc.folded_table(
+            "Settings of the platform config that the paper's method overrode",
+            &header,
+            &platform_section_paper_rows(&p.overridden_by_paper),
+        );
+    }
+    if !p.warnings.is_empty() {
+        doc.para(&format!("Warnings: {}.", p.warnings.join("; ")));
+    }
+}
+
 fn platform_section(
     doc: &mut Doc,
     p: &PlatformSummary,
@@ -445,6 +481,7 @@ fn platform_section(
         p.table_dir.display(),
         p.output_dir.display()
     ));
+    paper_settings(doc, p);
     let (h, r) = read_csv(&ts.join("features.csv"))?;
     doc.folded_table(
         "Table 5: locomotion features per class (L: scaled, 1 = best; sd; raw mean in the feature's unit)",

@@ -90,6 +90,24 @@ pub fn run_platform(
         log(format!("warning: {w}"));
     }
     let dropped = crate::summary::counts(dropped.iter().map(|(r, n)| (r.as_str(), *n)));
+    // The config as written against the paper: deviations, or what `--paper` overrode.
+    let differences =
+        crate::config::PlatformConfig::load(&run.resolve(&p.config))?.paper_differences();
+    let paper = data.platform.method == crate::config::Method::Paper;
+    let (deviations_from_paper, overridden_by_paper) = if paper {
+        (Vec::new(), differences)
+    } else {
+        (differences, Vec::new())
+    };
+    let mut warnings = warnings;
+    for d in &overridden_by_paper {
+        let w = format!(
+            "method = \"paper\" overrides {} = {} with the paper's {}",
+            d.key, d.value, d.paper
+        );
+        log(format!("warning: {w}"));
+        warnings.push(w);
+    }
 
     bar.set_message("cost table");
     let t = pipeline::platform_table(data, site)?;
@@ -194,6 +212,8 @@ pub fn run_platform(
             table_dir: dirs.table_dir.clone(),
             output_dir: dirs.out_dir.clone(),
             warnings,
+            deviations_from_paper,
+            overridden_by_paper,
         },
         table: t.table,
     })

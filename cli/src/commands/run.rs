@@ -82,6 +82,13 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
 
 /// The summary as JSON, or as the end-of-run table unless quiet.
 pub fn print_summary(s: &RunSummary, json: bool, quiet: bool) {
+    if !quiet {
+        for p in &s.platforms {
+            for w in &p.warnings {
+                eprintln!("locomap: warning: {}: {w}", p.name);
+            }
+        }
+    }
     if json {
         println!(
             "{}",
