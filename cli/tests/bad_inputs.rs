@@ -174,6 +174,10 @@ fn every_bad_input_is_refused_clearly_without_writing_anything() {
         std::fs::read_to_string(Path::new(ROOT).join("cli/tests/bad_inputs/cases.toml")).unwrap();
     let corpus: Corpus = toml::from_str(&text).unwrap();
     assert!(corpus.case.len() >= 30, "{} cases", corpus.case.len());
+    // The README's count is this corpus's.
+    let readme = std::fs::read_to_string(Path::new(ROOT).join("README.md")).unwrap();
+    let said = format!("a corpus of {} cases", corpus.case.len());
+    assert!(readme.contains(&said), "README.md should say `{said}`");
     let mut failures = Vec::new();
     let mut names = std::collections::BTreeSet::new();
     for case in &corpus.case {

@@ -1485,6 +1485,29 @@ fn map_as_cloud_optimised_geotiff_with_threads_and_styles() {
 }
 
 /// The per-band checksums `gdalinfo -checksum` reports for a raster.
+/// What `gdalinfo -json` says of a raster's bands (description, type, nodata) and its
+/// dataset metadata (default domain), GDAL's reading, not locomap's.
+fn gdal_header(raster: &str) -> serde_json::Value {
+    let o = Command::new("gdalinfo")
+        .args(["-json", raster])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let bands: Vec<serde_json::Value> = v["bands"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| serde_json::json!([b["description"], b["type"], b["noDataValue"]]))
+        .collect();
+    serde_json::json!({
+        "bands": bands,
+        "metadata": v["metadata"][""],
+        "size": v["size"],
+        "geoTransform": v["geoTransform"],
+    })
+}
+
 fn gdal_checksums(raster: &str) -> Vec<String> {
     let o = Command::new("gdalinfo")
         .args(["-checksum", raster])
@@ -1544,6 +1567,30 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
             .unwrap();
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
         assert_eq!(gdal_checksums(&out), whole, "{n} tiles");
+        if n == 4 {
+            // Band names, nodata and every metadata item as GDAL reads them, and a route
+            // planned on the mosaic, equal the single map's.
+            assert_eq!(gdal_header(&out), gdal_header(&p("whole.tif")), "4 tiles");
+            let route = |map: &str| -> serde_json::Value {
+                let r = locomap()
+                    .current_dir(ROOT)
+                    .args(["-q", "plan", "--map", map, "--from", "469163,5215971"])
+                    .args(["--to", "470105,5216601", "--snap", "--json", "--out"])
+                    .arg(p("r.geojson"))
+                    .output()
+                    .unwrap();
+                assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+                let mut v: serde_json::Value =
+                    serde_json::from_str(&std::fs::read_to_string(p("r.geojson")).unwrap())
+                        .unwrap();
+                v["features"][0]["properties"]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("map");
+                v
+            };
+            assert_eq!(route(&out), route(&p("whole.tif")), "route on the mosaic");
+        }
         if n == 7 {
             // One tile missing: refused, naming how many are there.
             let r = locomap()

@@ -481,3 +481,71 @@ pub fn write_files(dir: &std::path::Path, b: &Benchmark, table: &CostTable) -> R
     )?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::gp::Hyper;
+    use super::super::{Descriptor, Prediction};
+    use super::*;
+
+    /// A model that predicts one value everywhere.
+    struct Constant(f64);
+
+    impl CostModel for Constant {
+        fn kind(&self) -> ModelKind {
+            ModelKind::Linear
+        }
+        fn fit(&mut self, _: &[Observation]) -> Result<()> {
+            Ok(())
+        }
+        fn update(&mut self, _: &[Observation]) -> Result<()> {
+            Ok(())
+        }
+        fn predict(&self, _: &Descriptor) -> Prediction {
+            Prediction {
+                mean: self.0,
+                sd: 0.0,
+            }
+        }
+        fn memory_bytes(&self) -> usize {
+            0
+        }
+    }
+
+    /// Eq. 3 by hand on a reference GP of one sample (cost 0.6 at slope 0, prior mean 0.4,
+    /// amplitude 0.04, noise 0.01): at the sample the mean is 0.4 + 0.04/0.05 · 0.2 = 0.56, the
+    /// latent variance 0.04 − 0.04²/0.05 = 0.008 and the full one 0.008 + 0.01 = 0.018, so
+    /// 2σ = 0.268328 (latent alone: 0.178885). A prediction of 0.80 (0.24 off) is correct only
+    /// with the noise in σ, as the paper's GPy `predict` has it; 0.84 (0.28 off) is not; 0.30
+    /// (0.26 below) is. R counts the correct descriptors over all of them: 2 of 3.
+    #[test]
+    fn the_correctness_ratio_by_hand() {
+        let x = Descriptor {
+            land_cover: 0,
+            slope_deg: 0.0,
+        };
+        let obs = [Observation {
+            x,
+            cost: 0.6,
+            elapsed_s: 0.0,
+        }];
+        let hyper = Hyper {
+            kernel: Kernel::Rbf,
+            amplitude: 0.04,
+            length_scale: 1.0,
+            noise: 0.01,
+            slope_unit_deg: 10.0,
+        };
+        let reference = Gp::fit(&obs, hyper, 0.4).unwrap();
+        let r = reference.predict(&x);
+        assert!((r.mean - 0.56).abs() < 1e-12, "{r:?}");
+        assert!((r.sd * r.sd - 0.008).abs() < 1e-12, "{r:?}");
+        let verdicts: Vec<bool> = [0.80, 0.84, 0.30]
+            .iter()
+            .map(|&p| correct(&Constant(p), &reference, &obs[0]))
+            .collect();
+        assert_eq!(verdicts, [true, false, true]);
+        let ratio = verdicts.iter().filter(|v| **v).count() as f64 / verdicts.len() as f64;
+        assert!((ratio - 2.0 / 3.0).abs() < 1e-12);
+    }
+}

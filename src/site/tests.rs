@@ -419,3 +419,107 @@ fn an_identity_mapping_on_the_dem_grid_returns_the_land_cover_unchanged() {
         checksum(&root.join("land_cover.tif"))
     );
 }
+
+/// Letters only, lower case: the products' labels and ours differ in commas ("Beaches, dunes,
+/// sands") and nothing else.
+fn label_key(s: &str) -> String {
+    s.chars()
+        .filter(|c| c.is_alphanumeric())
+        .flat_map(char::to_lowercase)
+        .collect()
+}
+
+/// (code, label) rows of a legend CSV transcribed from a product's documentation, the label in
+/// column `label` (a quoted label may hold commas).
+fn legend_rows(text: &str, code: usize, label: usize) -> Vec<(u16, String)> {
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let mut cells = Vec::new();
+            let mut cell = String::new();
+            let mut quoted = false;
+            for ch in l.chars() {
+                match ch {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(std::mem::take(&mut cell)),
+                    c => cell.push(c),
+                }
+            }
+            cells.push(cell);
+            (cells[code].parse().unwrap(), cells[label].clone())
+        })
+        .collect()
+}
+
+/// Every code of each product names the class the product's own legend gives it
+/// (tests/fixtures/legends/, transcribed from the EEA's clc_legend.csv and the WorldCover
+/// manual): CORINE's 44 level-3 codes, its 1–44 grid codes (a grid code shifted by one names
+/// the neighbouring class and fails here), WorldCover's 11 codes; the product's nodata codes
+/// are the preset's.
+#[test]
+fn every_product_code_maps_as_its_published_legend_says() {
+    let clc = legend_rows(
+        include_str!("../../tests/fixtures/legends/clc_legend.csv"),
+        0,
+        2,
+    );
+    let level3 = legend_rows(
+        include_str!("../../tests/fixtures/legends/clc_legend.csv"),
+        1,
+        2,
+    );
+    let (classes, nodata): (Vec<_>, Vec<_>) = clc.iter().partition(|(g, _)| *g <= 44);
+    assert_eq!(classes.len(), 44);
+    let name_of = |rows: &[MappingRow], code: u16| {
+        rows.iter()
+            .find(|r| r.code == code)
+            .map(|r| label_key(&r.name))
+    };
+    let grid: Vec<u16> = classes.iter().map(|(g, _)| *g).collect();
+    let by_grid = Preset::Corine.mapping(&grid);
+    assert_eq!(by_grid.len(), 44);
+    for (g, label) in &classes {
+        assert_eq!(
+            name_of(&by_grid, *g),
+            Some(label_key(label)),
+            "grid code {g}"
+        );
+    }
+    let l3: Vec<u16> = level3
+        .iter()
+        .filter(|(c, _)| *c < 900)
+        .map(|(c, _)| *c)
+        .collect();
+    let by_level3 = Preset::Corine.mapping(&l3);
+    for (c, label) in level3.iter().filter(|(c, _)| *c < 900) {
+        assert_eq!(
+            name_of(&by_level3, *c),
+            Some(label_key(label)),
+            "CLC code {c}"
+        );
+    }
+    for (g, label) in &nodata {
+        assert_eq!(label, "NODATA");
+        assert!(
+            Preset::Corine.nodata_codes(true).contains(g),
+            "grid code {g}"
+        );
+    }
+    assert!(Preset::Corine.nodata_codes(false).contains(&999));
+    let wc = legend_rows(
+        include_str!("../../tests/fixtures/legends/worldcover_legend.csv"),
+        0,
+        1,
+    );
+    assert_eq!(wc.len(), 11);
+    let codes: Vec<u16> = wc.iter().map(|(c, _)| *c).collect();
+    let mapping = Preset::WorldCover.mapping(&codes);
+    assert_eq!(mapping.len(), 11, "no code the product lacks");
+    for (c, label) in &wc {
+        assert_eq!(
+            name_of(&mapping, *c),
+            Some(label_key(label)),
+            "WorldCover {c}"
+        );
+    }
+}

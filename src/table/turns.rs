@@ -322,6 +322,35 @@ mod tests {
         assert_eq!(t[0].turn_cost, 0.0);
     }
 
+    /// Turns of different sizes (1, 2, 3, 4 units of 45°) with noisy excesses e = 0.6, 0.8,
+    /// 1.55, 2.1 (0.5·t plus 0.1, −0.2, 0.05, 0.1): least squares through the origin, by hand
+    /// Σ e·t / Σ t² = 15.25 / 30 = 61/120. A ratio of sums (5.05 / 10 = 0.505) or the mean of
+    /// e/t (0.5104) would differ. Residuals 0.091667, −0.216667, 0.025, 0.066667: RSS
+    /// 0.0604167, se = sqrt(RSS / 3 / 30) = 0.0259094.
+    #[test]
+    fn turns_of_different_sizes_with_noise_give_the_least_squares_slope() {
+        let (v_bar, c_k, dur) = (1.2, 0.4, 2.0);
+        let mut w = vec![
+            window(7, c_k, 1.0, 0.2, Some(c_k)),
+            window(7, c_k, 1.4, -0.3, Some(c_k)),
+        ];
+        for (k, (turn, e)) in [(45.0, 0.6), (-90.0, 0.8), (135.0, 1.55), (-180.0, 2.1)]
+            .into_iter()
+            .enumerate()
+        {
+            let speed = 0.5 + 0.1 * k as f64;
+            // c·v̄·T − c_k·s·T = e.
+            let cost = (e + c_k * speed * dur) / (v_bar * dur);
+            w.push(window(7, cost, speed, turn, Some(c_k)));
+        }
+        let t = &estimate(&w, &[7], 3)[0];
+        assert_eq!(t.straight_speed_mps, Some(1.2));
+        assert!((t.estimate.unwrap() - 61.0 / 120.0).abs() < 1e-12, "{t:?}");
+        assert!((t.se.unwrap() - 0.025_909_4).abs() < 1e-7, "{t:?}");
+        assert_eq!(t.turning_windows, 4);
+        assert_eq!(t.turned_deg, 450.0);
+    }
+
     #[test]
     fn without_enough_turning_windows_nothing_is_measured() {
         let w = [

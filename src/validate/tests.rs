@@ -117,16 +117,17 @@ fn segments_at_cost_1_on_both_sides_are_counted() {
 /// 0.5 and 1.5 m/s scaled over [0, 2] (inverted: L = 0.5, 0.75, 0.25), cost = L (w = 1), the
 /// table's class at 0.6. C_a = 0·0.5 + 3·0.75 + 4·0.25 = 3.25, C_p = 0.6·7 = 4.2, errors
 /// 0.95 / 4.2 = 22.619 % vs C_p and 0.95 / 3.25 = 29.231 % vs C_a.
-#[test]
-fn scoring_matches_a_hand_computed_segment() {
+/// One segment of samples at `points` with velocities `v` (scaled over [0, 2], inverted, cost = L)
+/// on a meadow class of cost 0.6, scored.
+fn hand_scored(points: &[(f64, f64)], v: &[f64]) -> SegmentScore {
     use crate::config::{FeatureName, ValidationConfig};
     use crate::sample::{Sample, TerrainClass};
     use crate::table::{CostFunction, FeatureScale, FillRules, LandCover, Provenance, Scaling};
-    let sample = |x: f64, v: f64| Sample {
+    let sample = |(x, y): (f64, f64), t: f64, v: f64| Sample {
         recording: 0,
-        t: x,
+        t,
         x,
-        y: 0.0,
+        y,
         heading_deg: 90.0,
         turn_deg: 0.0,
         values: [v, f64::NAN, f64::NAN],
@@ -136,9 +137,14 @@ fn scoring_matches_a_hand_computed_segment() {
             slope_deg: 0.0,
             slope_class: 0,
         }),
-        ends: [(x, 0.0); 2],
+        ends: [(x, y); 2],
     };
-    let samples = vec![sample(0.0, 1.0), sample(3.0, 0.5), sample(7.0, 1.5)];
+    let samples: Vec<Sample> = points
+        .iter()
+        .zip(v)
+        .enumerate()
+        .map(|(k, (&p, &v))| sample(p, k as f64, v))
+        .collect();
     let lcs = [LandCover {
         code: 1,
         abbr: "M".into(),
@@ -175,8 +181,8 @@ fn scoring_matches_a_hand_computed_segment() {
     let h = HoldOut {
         segments: vec![Segment {
             description: 0,
-            samples: vec![0, 1, 2],
-            length_m: 7.0,
+            samples: (0..points.len()).collect(),
+            length_m: 0.0,
         }],
         unmatched: Vec::new(),
     };
@@ -189,7 +195,16 @@ fn scoring_matches_a_hand_computed_segment() {
         }],
         ..Default::default()
     };
-    let s = &score(&samples, &h, &table, &cfg)[0];
+    score(&samples, &h, &table, &cfg).swap_remove(0)
+}
+
+/// Eq. 9 on a hand-computed segment: three samples 0, 3 and 7 m along a line, velocity 1.0,
+/// 0.5 and 1.5 m/s scaled over [0, 2] (inverted: L = 0.5, 0.75, 0.25), cost = L (w = 1), the
+/// table's class at 0.6. C_a = 0·0.5 + 3·0.75 + 4·0.25 = 3.25, C_p = 0.6·7 = 4.2, errors
+/// 0.95 / 4.2 = 22.619 % vs C_p and 0.95 / 3.25 = 29.231 % vs C_a.
+#[test]
+fn scoring_matches_a_hand_computed_segment() {
+    let s = hand_scored(&[(0.0, 0.0), (3.0, 0.0), (7.0, 0.0)], &[1.0, 0.5, 1.5]);
     assert_eq!(s.description, "M, no slope");
     assert!((s.actual - 3.25).abs() < 1e-12, "C_a {}", s.actual);
     assert!((s.predicted - 4.2).abs() < 1e-12, "C_p {}", s.predicted);
@@ -197,6 +212,24 @@ fn scoring_matches_a_hand_computed_segment() {
     assert!((100.0 * s.error_vs_actual() - 29.231).abs() < 1e-3);
     let along: Vec<f64> = s.profile.iter().map(|p| p.along_m).collect();
     assert_eq!(along, [0.0, 3.0, 7.0]);
+}
+
+/// Eq. 9's d_i = |p_{i−1} − p_i| on diagonal and turning steps: (0, 0) → (3, 4) → (9, 12) →
+/// (14, 12), steps of 5, 10 and 5 m, velocities 1.0, 0.5, 1.5, 1.0 (L = 0.5, 0.75, 0.25, 0.5).
+/// By hand C_a = 5·0.75 + 10·0.25 + 5·0.5 = 8.75 and C_p = 0.6·20 = 12. The near misses give
+/// other numbers: |dx| + |dy| (7, 14, 5) 11.25; max(|dx|, |dy|) (4, 8, 5) 7.5; the step to the
+/// next sample instead of the previous one 11.25; the distance from the first sample
+/// (5, 15, 18.44) 13.86.
+#[test]
+fn scoring_takes_the_euclidean_step_from_the_previous_sample() {
+    let s = hand_scored(
+        &[(0.0, 0.0), (3.0, 4.0), (9.0, 12.0), (14.0, 12.0)],
+        &[1.0, 0.5, 1.5, 1.0],
+    );
+    assert!((s.actual - 8.75).abs() < 1e-12, "C_a {}", s.actual);
+    assert!((s.predicted - 12.0).abs() < 1e-12, "C_p {}", s.predicted);
+    let along: Vec<f64> = s.profile.iter().map(|p| p.along_m).collect();
+    assert_eq!(along, [0.0, 5.0, 15.0, 20.0]);
 }
 
 /// Segment selection on a hand-made drive: 30 samples 1 m apart, the first 15 on meadow (M) on
