@@ -202,6 +202,8 @@ fn run_writes_report_summary_and_every_platform_and_reruns_byte_identical() {
         );
     }
 
+    coverage_is_what_gdaldem_and_the_table_say(dir.path(), &out_dir.join("tracked"), &table);
+
     // The same run again, verbose: a line per stage, then the summary table (not JSON), and the
     // same bytes, file for file.
     let second = locomap()
@@ -438,6 +440,88 @@ fn directional_deg(slope: f32, aspect: f32, bearing: f64) -> f64 {
     }
     let t = (slope as f64).to_radians().tan() * (bearing - aspect as f64).to_radians().cos();
     (-t).atan().to_degrees()
+}
+
+/// `coverage.tif` cell by cell against an independent reading: per cell and heading the class
+/// from gdaldem's slope and aspect (the directional slope, the paper's slope edges) and the
+/// land cover under it, its basis from the table's provenance as docs/method.md defines it
+/// (blocked 1, measured/saturated/over-limit 2, not traversable 3, filled 4, never driven 5),
+/// the band `basis` the weakest over the 8 headings and `measured_headings` the count of
+/// measured ones. Cells within 0.001° of a slope edge in some heading are left out (gdaldem's
+/// and locomap's rounding may put them either side); they must be rare.
+fn coverage_is_what_gdaldem_and_the_table_say(work: &Path, platform_dir: &Path, table: &Path) {
+    use locomap::io::geotiff::read_band;
+    let (slope, aspect) = gdaldem_slope_aspect(work);
+    let lc = read_band::<u8>(&world().join("rasters/seetal/land_cover.tif"), 1).unwrap();
+    let cov = platform_dir.join("coverage.tif");
+    let (basis, measured) = (
+        read_band::<u8>(&cov, 1).unwrap().values,
+        read_band::<u8>(&cov, 2).unwrap().values,
+    );
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(table).unwrap()).unwrap();
+    let edges = [-45.0, -15.0, -10.0, -3.0, 3.0, 10.0, 15.0, 45.0];
+    let code_of = |provenance: &str| -> u8 {
+        match provenance {
+            "blocked" => 1,
+            "measured" | "saturated" | "over_limit" => 2,
+            "not_traversable" => 3,
+            "interpolated" | "extrapolated" => 4,
+            p if p.starts_with("predicted:") => 4,
+            "fallback" => 5,
+            p => panic!("provenance {p}"),
+        }
+    };
+    let mut basis_of = std::collections::HashMap::new();
+    for c in t["cells"].as_array().unwrap() {
+        basis_of.insert(
+            (
+                c["land_cover"].as_u64().unwrap() as u8,
+                c["slope_class"].as_i64().unwrap(),
+            ),
+            code_of(c["provenance"].as_str().unwrap()),
+        );
+    }
+    let (mut compared, mut skipped, mut wrong) = (0usize, 0usize, Vec::new());
+    for i in 0..slope.len() {
+        if slope[i] < 0.0 {
+            assert_eq!(basis[i], 255, "cell {i}: DEM nodata is coverage nodata");
+            continue;
+        }
+        let dirs: Vec<f64> = (0..8)
+            .map(|k| directional_deg(slope[i], aspect[i], 45.0 * k as f64))
+            .collect();
+        if dirs
+            .iter()
+            .any(|d| edges.iter().any(|e| (d - e).abs() < 1e-3))
+        {
+            skipped += 1;
+            continue;
+        }
+        let codes: Vec<u8> = dirs
+            .iter()
+            .map(|&d| {
+                let k = edges[1..7].iter().filter(|&&e| d >= e).count() as i64 - 3;
+                *basis_of.get(&(lc.values[i], k)).unwrap_or(&1)
+            })
+            .collect();
+        let weakest = *codes.iter().max().unwrap();
+        let m = codes.iter().filter(|&&c| c == 2).count() as u8;
+        compared += 1;
+        if (basis[i], measured[i]) != (weakest, m) {
+            wrong.push((i, basis[i], measured[i], weakest, m));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{} of {compared} cells differ (cell, basis, measured_headings, expected both): {:?}",
+        wrong.len(),
+        &wrong[..wrong.len().min(10)]
+    );
+    assert!(
+        compared > 900_000 && skipped < 1000,
+        "{compared} compared, {skipped} skipped"
+    );
 }
 
 /// A survey with an ample budget on the demo's Ackermann platform: every target the map can
