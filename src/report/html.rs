@@ -433,9 +433,9 @@ fn paper_settings(doc: &mut Doc, p: &PlatformSummary) {
         .map(String::from)
         .to_vec();
     if !p.deviations_from_paper.is_empty() {
-        doc.folded_table(
+        doc.table(
             "Settings where this table deviates from the paper's configuration (method \
-             locomap; `--paper` builds the paper's): numbers set beside the paper's differ by \
+             locomap; --paper builds the paper's): numbers set beside the paper's differ by \
              these",
             &header,
             &platform_section_paper_rows(&p.deviations_from_paper),
@@ -445,14 +445,21 @@ fn paper_settings(doc: &mut Doc, p: &PlatformSummary) {
         let header = ["setting", "configured", "the paper (used)"]
             .map(String::from)
             .to_vec();
-        doc.folded_table(
+        doc.table(
             "Settings of the platform config that the paper's method overrode",
             &header,
             &platform_section_paper_rows(&p.overridden_by_paper),
         );
     }
-    if !p.warnings.is_empty() {
-        doc.para(&format!("Warnings: {}.", p.warnings.join("; ")));
+    // The overridden keys are in the table above; the readers' warnings follow.
+    let others: Vec<&str> = p
+        .warnings
+        .iter()
+        .map(String::as_str)
+        .filter(|w| !w.starts_with("method = \"paper\" overrides "))
+        .collect();
+    if !others.is_empty() {
+        doc.para(&format!("Warnings: {}.", others.join("; ")));
     }
 }
 
