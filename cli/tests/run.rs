@@ -203,6 +203,8 @@ fn run_writes_report_summary_and_every_platform_and_reruns_byte_identical() {
     }
 
     coverage_is_what_gdaldem_and_the_table_say(dir.path(), &out_dir.join("tracked"), &table);
+    let checked = marked_numbers_are_what_the_summary_says(&summary, "run");
+    assert!(checked >= 16, "{checked} numbers marked for the run");
 
     // The same run again, verbose: a line per stage, then the summary table (not JSON), and the
     // same bytes, file for file.
@@ -676,6 +678,8 @@ fn the_demo_closes_the_survey_loop_and_every_platform_reaches_the_pasture_or_can
         String::from_utf8_lossy(&out.stderr)
     );
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let checked = marked_numbers_are_what_the_summary_says(&s, "demo");
+    assert!(checked >= 10, "{checked} numbers marked for the demo");
     let surveys = s["survey_loop"]["surveys"].as_array().unwrap();
     assert!(
         surveys.iter().any(|v| v["platform"] == "ackermann"),
@@ -1372,4 +1376,88 @@ fn a_table_updated_with_a_new_drive_equals_the_batch_build_with_the_same_frozen_
         !out.status.success() && err.contains("`route2` is already in the table"),
         "{err}"
     );
+}
+
+/// The value at `path` in `v`: `.`-separated keys, each optionally `key[i]` (an index) or
+/// `key[name]` (the element whose `name` or `platform` is `name`).
+fn at_path<'a>(v: &'a serde_json::Value, path: &str) -> &'a serde_json::Value {
+    let mut cur = v;
+    for seg in path.split('.') {
+        let (key, pick) = match seg.split_once('[') {
+            Some((k, rest)) => (k, Some(rest.trim_end_matches(']'))),
+            None => (seg, None),
+        };
+        cur = &cur[key];
+        if let Some(p) = pick {
+            cur = match p.parse::<usize>() {
+                Ok(i) => &cur[i],
+                Err(_) => cur
+                    .as_array()
+                    .unwrap_or_else(|| panic!("{path}: `{key}` is no list"))
+                    .iter()
+                    .find(|e| e["name"] == p || e["platform"] == p)
+                    .unwrap_or_else(|| panic!("{path}: no `{p}` in `{key}`")),
+            };
+        }
+        assert!(!cur.is_null(), "{path}: `{seg}` not in the summary");
+    }
+    cur
+}
+
+/// Every number README.md and docs/*.md mark with `<!-- check NS: PATH = VALUE -->` for the
+/// namespace `ns` (`run`: the demo config's run; `demo`: `locomap demo`, survey loop included)
+/// equals the summary's value at PATH written with VALUE's decimals (a string at PATH must
+/// contain VALUE), and VALUE stands in the text just before the marker (so the number a reader
+/// sees is the one checked). A change that moves a number fails here until the docs say it.
+fn marked_numbers_are_what_the_summary_says(summary: &serde_json::Value, ns: &str) -> usize {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut files = vec![root.join("README.md")];
+    for e in std::fs::read_dir(root.join("docs")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "md") {
+            files.push(p);
+        }
+    }
+    let (mut checked, mut wrong) = (0, Vec::new());
+    let tag = format!("<!-- check {ns}: ");
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let mut from = 0;
+        while let Some(at) = text[from..].find(&tag) {
+            let start = from + at;
+            let end = start + text[start..].find("-->").unwrap();
+            let body = text[start + tag.len()..end].trim();
+            let (path, value) = body.split_once(" = ").expect("PATH = VALUE");
+            let before = &text[start.saturating_sub(1500)..start];
+            let shown = before.contains(value);
+            let v = at_path(summary, path.trim());
+            let ok = match v {
+                serde_json::Value::String(s) => s.contains(value),
+                _ => {
+                    let x = v.as_f64().unwrap_or_else(|| panic!("{path}: {v}"));
+                    let decimals = value.split_once('.').map_or(0, |(_, d)| d.len());
+                    format!("{x:.decimals$}") == value
+                }
+            };
+            if !(ok && shown) {
+                wrong.push(format!(
+                    "{}: {path} = {value} (summary: {v}{})",
+                    f.display(),
+                    if shown {
+                        ""
+                    } else {
+                        "; not in the text before it"
+                    }
+                ));
+            }
+            checked += 1;
+            from = end;
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "marked numbers differ:\n{}",
+        wrong.join("\n")
+    );
+    checked
 }
