@@ -169,6 +169,10 @@ pub struct ValidationSummary {
     pub sums_error_vs_predicted_pct: f64,
     /// Segments whose actual and predicted costs are 1 throughout (0 % trivially).
     pub segments_both_cost_1: usize,
+    /// Segments left out of the error vs C_p because their predicted cost is 0 (the relative
+    /// error is undefined); absent when none.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub segments_predicted_zero: usize,
     /// Repeated hold-outs: how many, mean and sd of the error vs C_p [%].
     pub repeats: usize,
     /// Mean over the hold-outs of the combined error vs C_p (paper's definition) [%].
@@ -338,9 +342,11 @@ pub fn summary_table(s: &RunSummary) -> String {
                 v.error_vs_predicted_pct,
                 v.segments,
                 if v.segments == 1 { "" } else { "s" },
-                match v.segments_both_cost_1 {
-                    0 => String::new(),
-                    k => format!(" ({k} at cost 1 throughout)"),
+                match (v.segments_both_cost_1, v.segments_predicted_zero) {
+                    (0, 0) => String::new(),
+                    (k, 0) => format!(" ({k} at cost 1 throughout)"),
+                    (0, z) => format!(" ({z} with C_p = 0 left out)"),
+                    (k, z) => format!(" ({k} at cost 1 throughout, {z} with C_p = 0 left out)"),
                 },
                 v.repeats,
                 v.repeat_mean_pct,
@@ -396,4 +402,9 @@ pub fn summary_table(s: &RunSummary) -> String {
         );
     }
     o
+}
+
+/// Whether a count is 0 (for `skip_serializing_if`).
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }

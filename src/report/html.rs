@@ -522,7 +522,8 @@ fn platform_section(
         "Combined error (the paper's Table 7 definition: the length-weighted mean of the segment errors) \
          {:.1} % of C_p ({:.1} % of C_a); over {} repeated hold-outs {:.1} ± {:.1} % of C_p. \
          The ratio of the summed costs, where over- and under-predictions cancel, is {:.1} % of C_p. \
-         {} of {} segments have actual and predicted cost 1 throughout and score 0 % trivially.",
+         {} of {} segments have actual and predicted cost 1 throughout and score 0 % trivially; \
+         {} have a predicted cost of 0, so no error relative to C_p, and are left out of it.",
         v.error_vs_predicted_pct,
         v.error_vs_actual_pct,
         v.repeats,
@@ -530,7 +531,8 @@ fn platform_section(
         v.repeat_sd_pct,
         v.sums_error_vs_predicted_pct,
         v.segments_both_cost_1,
-        v.segments
+        v.segments,
+        v.segments_predicted_zero
     ));
     let segs: Vec<Figure> = (1..=v.segments)
         .map(|k| {

@@ -238,6 +238,7 @@ fn validation_step(
         error_vs_actual_pct: 100.0 * combined.vs_actual,
         sums_error_vs_predicted_pct: 100.0 * combined.sums_vs_predicted,
         segments_both_cost_1: combined.both_cost_1,
+        segments_predicted_zero: combined.predicted_zero,
         repeats: v.repeats.len(),
         repeat_mean_pct: 100.0 * m,
         repeat_sd_pct: 100.0 * sd,

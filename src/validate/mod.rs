@@ -300,6 +300,10 @@ pub fn combined(scores: &[SegmentScore]) -> CombinedError {
         sums_vs_actual: relative(a, p, a),
         sums_vs_predicted: relative(a, p, p),
         both_cost_1: scores.iter().filter(|s| s.both_cost_1()).count(),
+        predicted_zero: scores
+            .iter()
+            .filter(|s| !s.error_vs_predicted().is_finite())
+            .count(),
     }
 }
 
@@ -330,6 +334,9 @@ pub struct CombinedError {
     pub sums_vs_predicted: f64,
     /// Segments whose every sample has actual and predicted cost 1 (they score 0 % trivially).
     pub both_cost_1: usize,
+    /// Segments whose predicted cost C_p is 0: their error relative to C_p is undefined, so they
+    /// drop out of `vs_predicted` (as out of the paper's row); counted so they are not lost.
+    pub predicted_zero: usize,
 }
 
 #[cfg(test)]

@@ -81,6 +81,19 @@ fn combined_row_is_the_length_weighted_mean_of_the_paper() {
     // paper's own inconsistencies (docs/method.md).
     assert!((pct(&mercator) - 21.90).abs() < 0.4, "{}", pct(&mercator));
     assert!((pct(&spot) - 26.34).abs() < 0.01, "{}", pct(&spot));
+    // The overall 21.75 % is the printed combined rows weighted by each robot's held-out length
+    // (21.756 %, printed truncated), not their plain mean (21.52 %).
+    let length = |rows: &[(f64, f64, f64)]| rows.iter().map(|r| r.0).sum::<f64>();
+    let weighted = [
+        (length(&rovo3), 20.24),
+        (length(&husky), 24.47),
+        (length(&mercator), 21.90),
+        (length(&spot), 19.46),
+    ];
+    let overall = weighted.iter().map(|(l, e)| l * e).sum::<f64>()
+        / weighted.iter().map(|(l, _)| l).sum::<f64>();
+    assert!((overall - 21.756).abs() < 5e-4, "{overall}");
+    assert_eq!((overall * 100.0).trunc() / 100.0, 21.75);
     // The ratio of sums is a different number: for Husky |90.43 − 73.74| / 73.74 = 22.63 %
     // from the rows (the paper's Σ row prints these sums).
     let s: Vec<SegmentScore> = husky.iter().map(|&(l, a, p)| row(l, a, p)).collect();
@@ -95,6 +108,12 @@ fn combined_row_is_the_length_weighted_mean_of_the_paper() {
         "under-prediction: e vs C_a is smaller"
     );
     assert_eq!(c.both_cost_1, 0);
+    assert_eq!(c.predicted_zero, 0);
+    // A segment predicted at cost 0 has no error relative to C_p: it is left out of the row,
+    // and counted.
+    let c = combined(&[row(10.0, 2.0, 0.0), row(5.0, 2.0, 4.0)]);
+    assert_eq!(c.predicted_zero, 1);
+    assert!((c.vs_predicted - 0.5).abs() < 1e-12);
 }
 
 #[test]
