@@ -244,8 +244,38 @@ mod tests {
         fill_column(&CLASSES, &known, &[false; 7], false, RULES)
     }
 
+    /// Table 5's measured LV classes (−1, +1, +2: L = (0.05, 0.47), (0.18, 0.47), (0.25, 0.41),
+    /// so by Eq. 7 with w = (1, 0.5) costs 0.285, 0.415, 0.455) filled by Eq. 8: class 0 lies
+    /// between −1 and +1 and is interpolated, (0.285 + 0.415) / 2 = 0.35 (extrapolating from +1
+    /// and +2 instead would give 0.375); +3 extrapolates from +1 and +2, 0.455 + 0.04 = 0.495;
+    /// −2 and −3 extrapolate from −1 and the interpolated 0 (step 0.065): 0.22 and 0.155.
+    /// Table 6 prints 0.13 / 0.00 / 0.28 / 0.42 / 0.47 / 0.51 / 0.56 for LV −3 … +3: not these
+    /// (docs/method.md, "Table 6 against Table 5").
     #[test]
-    fn paper_table_6_lv_column() {
+    fn the_lv_column_of_table_5_filled_by_eq_8() {
+        let (m1, p1, p2) = (0.05 + 0.5 * 0.47, 0.18 + 0.5 * 0.47, 0.25 + 0.5 * 0.41);
+        let f = col([None, None, Some(m1), None, Some(p1), Some(p2), None]);
+        let expected = [0.155, 0.22, 0.285, 0.35, 0.415, 0.455, 0.495];
+        for (k, (got, want)) in f.iter().zip(expected).enumerate() {
+            assert!(
+                (got.0 - want).abs() < 1e-12,
+                "class {}: {got:?} vs {want}",
+                k as i32 - 3
+            );
+        }
+        assert_eq!(f[3].1, Provenance::Interpolated);
+        assert!(
+            [0, 1, 6]
+                .iter()
+                .all(|&k| f[k].1 == Provenance::Extrapolated)
+        );
+    }
+
+    /// Extrapolation from two known classes on one side: 0.28 at −1 and 0.42 at 0 give 0.14 at
+    /// −2, 0 at −3 (clamped) and 0.56 at +1. (Table 6 prints 0.13 at −2 and 0.47 at +1 for
+    /// LV, whose class 0 is blank in Table 5: an example of the rule, not of the paper's table.)
+    #[test]
+    fn extrapolation_from_two_known_classes() {
         let f = col([None, None, Some(0.28), Some(0.42), None, None, None]);
         assert!((f[1].0 - 0.14).abs() < 1e-12 && f[1].1 == Provenance::Extrapolated);
         assert!(f[0].0.abs() < 1e-12 && f[0].1 == Provenance::Extrapolated);

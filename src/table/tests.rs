@@ -336,3 +336,66 @@ fn state_bins_equal_the_bins_of_the_samples() {
         st
     );
 }
+
+/// The paper against itself: Table 6 (Husky's costs) from Table 5 (Husky's L) by Eq. 6–7 as the
+/// paper states them, w = (1, 0.5), ρ = 0.95, on the transcriptions in tests/fixtures/paper/
+/// (closed form here, not locomap's cost function; `scripts/paper_tables.py` prints the same).
+/// 5 of the 55 measured cells come closer than 0.02 (HV +1 misses by exactly 0.02); NF −3, +1,
+/// +3 and AM −2 are printed 1.00 though no L reaches ρ; a least-squares fit over the 51 cells
+/// printed below 1.00 gives 1.24 L_v + 0.53 L_s.
+#[test]
+fn paper_table_6_does_not_follow_from_table_5() {
+    let rows = |text: &'static str| -> Vec<Vec<&'static str>> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').collect())
+            .collect()
+    };
+    let t5 = rows(include_str!("../../tests/fixtures/paper/husky_table5.csv"));
+    let t6 = rows(include_str!("../../tests/fixtures/paper/husky_table6.csv"));
+    let printed = |k: &str, lc: &str| -> f64 {
+        t6.iter()
+            .find(|r| r[0] == k && r[1] == lc)
+            .map(|r| r[2].parse().unwrap())
+            .unwrap()
+    };
+    assert_eq!(t5.len(), 55);
+    let (mut close, mut edge, mut ones) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut svv, mut sss, mut svs, mut svy, mut ssy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for r in &t5 {
+        let (lv, ls): (f64, f64) = (r[2].parse().unwrap(), r[3].parse().unwrap());
+        let c = if lv.max(ls) >= 0.95 {
+            1.0
+        } else {
+            (lv + 0.5 * ls).min(1.0)
+        };
+        let p = printed(r[0], r[1]);
+        let d = (c - p).abs();
+        if d < 0.02 - 1e-9 {
+            close.push(format!("{} {}", r[1], r[0]));
+        } else if d <= 0.02 + 1e-9 {
+            edge.push(format!("{} {}", r[1], r[0]));
+        }
+        if p == 1.0 && lv.max(ls) < 0.95 {
+            ones.push(format!("{} {}", r[1], r[0]));
+        }
+        if p < 1.0 {
+            (svv, sss, svs, svy, ssy) = (
+                svv + lv * lv,
+                sss + ls * ls,
+                svs + lv * ls,
+                svy + lv * p,
+                ssy + ls * p,
+            );
+        }
+    }
+    assert_eq!(close.len(), 5, "{close:?}");
+    assert_eq!(edge, ["HV 1"]);
+    assert_eq!(ones, ["NF -3", "AM -2", "NF 1", "NF 3"]);
+    let det = svv * sss - svs * svs;
+    let (a, b) = ((svy * sss - ssy * svs) / det, (ssy * svv - svy * svs) / det);
+    assert!(
+        (a - 1.24).abs() < 0.005 && (b - 0.53).abs() < 0.005,
+        "{a} L_v + {b} L_s"
+    );
+}
