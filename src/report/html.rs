@@ -451,6 +451,16 @@ fn paper_settings(doc: &mut Doc, p: &PlatformSummary) {
             &platform_section_paper_rows(&p.overridden_by_paper),
         );
     }
+    if p.method == "paper" {
+        doc.para(&format!(
+            "Under the paper's method cost 1 is not traversable (§3.4): every class at cost 1, \
+             saturated and never-driven ones included, is impassable on the map and in planning, \
+             {:.1} % of this map's cell-headings. locomap's reading (the default) keeps a \
+             saturated class drivable at cost 1, so its routes may cross terrain the paper's \
+             would go around.",
+            p.map.impassable_pct
+        ));
+    }
     // The overridden keys are in the table above; the readers' warnings follow.
     let others: Vec<&str> = p
         .warnings

@@ -117,9 +117,19 @@ impl CostTable {
     }
 
     /// Whether a class can be driven; impassable for a land cover the table does not know.
+    /// Under the paper's method cost 1 "represents … not traversable" (§3.4): every class at
+    /// cost 1 (saturated, filled to 1, the fallback) is impassable; locomap's reading keeps a
+    /// saturated class drivable at cost 1 and a never-driven one unknown (docs/method.md, "What
+    /// cost 1 means").
     pub fn passability(&self, land_cover: u8, slope_class: i32) -> Passability {
         self.cell(land_cover, slope_class)
-            .map_or(Passability::Impassable, |c| c.provenance.passability())
+            .map_or(Passability::Impassable, |c| {
+                if self.method == crate::config::Method::Paper && c.cost >= 1.0 {
+                    Passability::Impassable
+                } else {
+                    c.provenance.passability()
+                }
+            })
     }
 
     /// Cost of a class; 1 for a land cover the table does not know.

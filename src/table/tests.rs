@@ -399,3 +399,40 @@ fn paper_table_6_does_not_follow_from_table_5() {
         "{a} L_v + {b} L_s"
     );
 }
+
+/// What 1 means: under the paper's method every class at cost 1 is not traversable (§3.4), a
+/// saturated one and the never-driven fallback too; under locomap's the saturated class is
+/// drivable at 1 and the fallback unknown. Classes below 1 are drivable either way.
+#[test]
+fn under_the_paper_cost_1_is_not_traversable() {
+    use crate::table::{FillRules, LandCover, Passability, Provenance};
+    let lcs = [LandCover {
+        code: 1,
+        abbr: "M".into(),
+        name: "meadow".into(),
+        blocked: false,
+    }];
+    let known = [
+        ((1u8, 0i32), (1.0, Provenance::Saturated)),
+        ((1u8, 1i32), (0.4, Provenance::Measured)),
+    ]
+    .into_iter()
+    .collect();
+    let mut table = crate::table::fill_partial(
+        &lcs,
+        &crate::config::paper::slope_edges_deg(),
+        &known,
+        &Default::default(),
+        FillRules {
+            extrapolate: false,
+            fallback_cost: 1.0,
+        },
+    );
+    assert_eq!(table.passability(1, 0), Passability::Passable);
+    assert_eq!(table.passability(1, 1), Passability::Passable);
+    assert_eq!(table.passability(1, 3), Passability::Unknown);
+    table.method = crate::config::Method::Paper;
+    assert_eq!(table.passability(1, 0), Passability::Impassable);
+    assert_eq!(table.passability(1, 1), Passability::Passable);
+    assert_eq!(table.passability(1, 3), Passability::Impassable);
+}
