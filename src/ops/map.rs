@@ -8,7 +8,9 @@ use crate::table::{self, CostTable, LandCover};
 use indicatif::ProgressBar;
 use std::path::Path;
 
-/// The inputs of `locomap map`.
+/// The inputs of `locomap map`: the site and table files, the output, and how the map is
+/// written (`write.threads`: blocks computed by that many rayon workers and compressed by as
+/// many GDAL threads; `None`: all cores).
 pub struct MapJob<'a> {
     /// Site config (DEM and land cover on one grid).
     pub site: &'a Path,
@@ -16,24 +18,8 @@ pub struct MapJob<'a> {
     pub table: &'a Path,
     /// Output GeoTIFF.
     pub out: &'a Path,
-    /// Heading layers: 4, 8 or 16.
-    pub headings: usize,
-    /// Also write a UInt8 copy here.
-    pub uint8: Option<&'a Path>,
-    /// What never-driven classes are on the map.
-    pub unknown: crate::config::UnknownCost,
-    /// Preview PNG.
-    pub preview: &'a Path,
-    /// Advanced once per raster block.
-    pub progress: Option<&'a ProgressBar>,
-    /// A tiled GeoTIFF, or a Cloud-Optimised GeoTIFF (overviews, statistics).
-    pub format: MapFormat,
-    /// Block compression.
-    pub compress: crate::io::geotiff::Compression,
-    /// Threads computing blocks (rayon) and compressing them (GDAL); `None`: all cores.
-    pub threads: Option<usize>,
-    /// Write only tile I of N ([`crate::costmap::tile_rows`]), for `locomap mosaic`.
-    pub tile: Option<(usize, usize)>,
+    /// Headings, copies, previews, format, compression, threads, tile.
+    pub write: MapWrite<'a>,
 }
 
 /// The file format of `locomap map`'s output.
@@ -147,6 +133,7 @@ pub fn map(job: MapJob) -> Result<MapSummary> {
         .unwrap_or_default();
     let table = table::io::load_table(job.table, &legend, &paper::SLOPE_EDGES_DEG, &platform)?;
     let threads = job
+        .write
         .threads
         .unwrap_or_else(rayon::current_num_threads)
         .max(1);
@@ -156,15 +143,8 @@ pub fn map(job: MapJob) -> Result<MapSummary> {
             &table,
             job.out,
             &MapWrite {
-                headings: job.headings,
-                uint8: job.uint8,
-                unknown: job.unknown,
-                preview: job.preview,
-                progress: job.progress,
-                format: job.format,
-                compress: job.compress,
                 threads: Some(threads),
-                tile: job.tile,
+                ..job.write
             },
         )
     })

@@ -364,9 +364,8 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
     })
 }
 
-/// The land cover's EPSG and its cell size in the DEM's CRS: the area of its centre cell
-/// transformed there, as a square's side.
-fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
+/// A raster's geotransform, EPSG code (declared or matched) and size, in any CRS.
+fn georeferencing(path: &Path) -> Result<([f64; 6], u32, (usize, usize))> {
     let ds = open_raster(path)?;
     let gt = ds
         .geo_transform()
@@ -378,10 +377,17 @@ fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
         Error::input(
             path,
             "CRS",
-            "the CRS matches no EPSG code (`gdalsrsinfo -e` lists PROJ's matches); assign the right one (gdal_edit.py -a_srs EPSG:<code>)",
+            "the CRS matches no EPSG code (`gdalsrsinfo -e` lists PROJ's matches); assign the \
+             right one (gdal_edit.py -a_srs EPSG:<code>)",
         )
     })?;
-    let (cols, rows) = ds.raster_size();
+    Ok((gt, epsg, ds.raster_size()))
+}
+
+/// The land cover's EPSG and its cell size in the DEM's CRS: the area of its centre cell
+/// transformed there, as a square's side.
+fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
+    let (gt, epsg, (cols, rows)) = georeferencing(path)?;
     let (c, r) = ((cols / 2) as f64, (rows / 2) as f64);
     let at = |c: f64, r: f64| (gt[0] + c * gt[1] + r * gt[2], gt[3] + c * gt[4] + r * gt[5]);
     let pts = [at(c, r), at(c + 1.0, r), at(c, r + 1.0)];
@@ -394,16 +400,7 @@ fn land_cover_cell(path: &Path, dem_epsg: u32) -> Result<(u32, f64)> {
 /// The extent (min x, min y, max x, max y) of a raster in EPSG `epsg`: its corners and edge
 /// midpoints transformed there.
 fn extent_in(path: &Path, epsg: u32) -> Result<(f64, f64, f64, f64)> {
-    let ds = open_raster(path)?;
-    let gt = ds
-        .geo_transform()
-        .map_err(|_| Error::input(path, "georeferencing", "the raster has no geotransform"))?;
-    let srs = ds
-        .spatial_ref()
-        .map_err(|_| Error::input(path, "CRS", "the raster declares no CRS"))?;
-    let from = crate::geo_crs::epsg_of(&srs)
-        .ok_or_else(|| Error::input(path, "CRS", "the CRS matches no EPSG code"))?;
-    let (cols, rows) = ds.raster_size();
+    let (gt, from, (cols, rows)) = georeferencing(path)?;
     let mut pts = Vec::new();
     for c in [0.0, cols as f64 / 2.0, cols as f64] {
         for r in [0.0, rows as f64 / 2.0, rows as f64] {

@@ -3,7 +3,7 @@
 use super::Global;
 use locomap::Error;
 use locomap::io::geotiff::Compression;
-use locomap::ops::map::{MapFormat, MapJob, map};
+use locomap::ops::map::{MapFormat, MapJob, MapWrite, map};
 use std::path::{Path, PathBuf};
 
 /// Flags of `locomap map`.
@@ -82,15 +82,17 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         site: &a.site,
         table: &a.table,
         out: &a.out,
-        headings: a.headings,
-        uint8: a.uint8.as_deref(),
-        unknown: a.unknown,
-        preview: &preview,
-        progress: Some(&bar),
-        format: a.format,
-        compress: a.compress,
-        threads: a.threads,
-        tile: a.tile,
+        write: MapWrite {
+            headings: a.headings,
+            uint8: a.uint8.as_deref(),
+            unknown: a.unknown,
+            preview: &preview,
+            progress: Some(&bar),
+            format: a.format,
+            compress: a.compress,
+            threads: a.threads,
+            tile: a.tile,
+        },
     })?;
     bar.finish_and_clear();
     if !g.quiet {
