@@ -227,10 +227,9 @@ fn a_crs_in_feet_is_refused_and_site_init_reprojects_it_on_request() {
             .chain(extra.iter().cloned())
             .collect()
     };
-    let strs = |v: &[String]| -> Vec<String> { v.to_vec() };
     let out = p("new/site.toml");
     let o_s = out.display().to_string();
-    let args = strs(&init(&["--out".into(), o_s.clone()]));
+    let args = init(&["--out".into(), o_s.clone()]);
     let err = refused(&args.iter().map(String::as_str).collect::<Vec<_>>(), &out);
     assert!(err.contains("foot") && err.contains("--reproject"), "{err}");
     // With --reproject: warped to EPSG:32633 in metres, into a folder that did not exist.

@@ -332,11 +332,15 @@ const RUN_KEYS: [&str; 7] = [
 /// map, sources, direction, neighbours, distance weight, quantisation or cost limit): draining
 /// one by the other's links gives a route whose cost belongs to neither.
 fn same_costdist_run(cum: &Path, backlink: &Path) -> Result<()> {
+    let (ma, mb) = (
+        geotiff::metadata_items(cum)?,
+        geotiff::metadata_items(backlink)?,
+    );
+    let value = |m: &[(String, String)], key: &str| {
+        m.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone())
+    };
     for key in RUN_KEYS {
-        let (a, b) = (
-            geotiff::metadata_item(cum, key)?,
-            geotiff::metadata_item(backlink, key)?,
-        );
+        let (a, b) = (value(&ma, key), value(&mb, key));
         if a != b {
             let show = |v: &Option<String>| match v {
                 Some(v) => format!("`{v}`"),

@@ -64,12 +64,16 @@ fn place_of(tile: &Path) -> Result<Place> {
     })
 }
 
-/// Why tile `t` (its first row `row`) is not of the map tile `first` (first row `first_row`) is
-/// of: another grid (CRS, cell size, columns, or an origin off the first tile's by its rows), or
+/// Why tile `t` (its first row `row`) is not of the map the first tile is of (its path, grid
+/// and own metadata, read once; its first row `first_row`): another grid (CRS, cell size, columns, or an origin off the first tile's by its rows), or
 /// another build (any metadata item but the tile's own: platform, table, layout, headings).
-fn same_map(first: &Path, t: &Path, first_row: usize, row: usize) -> Result<Option<String>> {
-    let (_, a) = geotiff::open_projected(first)?;
-    let (_, b) = geotiff::open_projected(t)?;
+fn same_map(
+    (first, a, ma): (&Path, &geotiff::GridSpec, &[(String, String)]),
+    t: &Path,
+    first_row: usize,
+    row: usize,
+) -> Result<Option<String>> {
+    let (b, mb) = own_facts(t)?;
     let expected_top = a.max_y - (row as f64 - first_row as f64) * a.cell_m;
     if a.epsg != b.epsg
         || a.cell_m != b.cell_m
@@ -93,17 +97,7 @@ fn same_map(first: &Path, t: &Path, first_row: usize, row: usize) -> Result<Opti
             expected_top
         )));
     }
-    let own = |items: Vec<(String, String)>| -> Vec<(String, String)> {
-        items
-            .into_iter()
-            .filter(|(k, _)| !TILE_KEYS.contains(&k.as_str()))
-            .collect()
-    };
-    let (ma, mb) = (
-        own(geotiff::metadata_items(first)?),
-        own(geotiff::metadata_items(t)?),
-    );
-    if ma == mb {
+    if ma == mb.as_slice() {
         return Ok(None);
     }
     let value = |m: &[(String, String)], k: &str| {
@@ -113,7 +107,7 @@ fn same_map(first: &Path, t: &Path, first_row: usize, row: usize) -> Result<Opti
         .iter()
         .chain(&mb)
         .map(|(k, _)| k)
-        .find(|k| value(&ma, k) != value(&mb, k))
+        .find(|k| value(ma, k) != value(&mb, k))
         .cloned()
         .unwrap_or_else(|| "(the order of items)".into());
     Ok(Some(format!(
@@ -121,6 +115,16 @@ fn same_map(first: &Path, t: &Path, first_row: usize, row: usize) -> Result<Opti
          from one `locomap map` of one table on one site, with the same --tile N)",
         first.display()
     )))
+}
+
+/// A tile's grid and its metadata items but the tile's own ([`TILE_KEYS`]).
+fn own_facts(tile: &Path) -> Result<(geotiff::GridSpec, Vec<(String, String)>)> {
+    let (_, grid) = geotiff::open_projected(tile)?;
+    let metadata = geotiff::metadata_items(tile)?
+        .into_iter()
+        .filter(|(k, _)| !TILE_KEYS.contains(&k.as_str()))
+        .collect();
+    Ok((grid, metadata))
 }
 
 /// Checks the tiles, joins them (through a temporary tiled GeoTIFF for a COG) and writes the
@@ -140,6 +144,7 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
     places.sort_by_key(|(p, _)| p.index);
     let (n, full) = (places[0].0.of, places[0].0.full_rows);
     let names = geotiff::band_descriptions(places[0].1)?;
+    let (first_grid, first_metadata) = own_facts(places[0].1)?;
     let mut next_row = 0;
     for (k, (p, t)) in places.iter().enumerate() {
         let problem = if p.of != n || p.full_rows != full {
@@ -161,7 +166,12 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
         } else if geotiff::band_descriptions(t)? != names {
             Some("has other bands than the first tile".into())
         } else {
-            same_map(places[0].1, t, places[0].0.rows.0, p.rows.0)?
+            same_map(
+                (places[0].1, &first_grid, &first_metadata),
+                t,
+                places[0].0.rows.0,
+                p.rows.0,
+            )?
         };
         if let Some(problem) = problem {
             return Err(Error::input(t, "tile", problem));
