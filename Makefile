@@ -13,7 +13,8 @@ demo: setup
 	"$(CARGO_TARGET_DIR)/debug/locomap" demo
 
 ## make test: the whole test suite (unit, CLI, golden and determinism tests) of all packages.
-test: setup
+test:
+	./scripts/setup.sh --test
 	cargo test --locked --workspace --all-targets
 
 setup:

@@ -1,8 +1,11 @@
 # The tiles of a map as a Kubernetes Indexed Job: completion index k runs tile k + 1 of N
-# through deploy/tile.sh; then the mosaic Job joins them (apply it after the first completed:
-#   kubectl apply -f deploy/k8s-job.yaml   # both Jobs; the mosaic waits for the tiles itself
-# or run deploy/mosaic.sh by hand). The image holds locomap and this repository's deploy/;
-# rasters come from the volume or from object storage (/vsis3/... in the site config).
+# through deploy/tile.sh; then the mosaic Job joins them:
+#   kubectl apply -f deploy/k8s-job.yaml   # both Jobs
+# Kubernetes has no dependency between Jobs: the mosaic Job runs deploy/mosaic.sh, which exits 4
+# while a tile file is missing (a tile appears under its name only when complete), and retries
+# every 30 s until it succeeds, fails otherwise (a mixed or broken tile set: exit 1), or its
+# activeDeadlineSeconds pass. The image (deploy/Containerfile, docs/scale.md) holds locomap and
+# this repository's deploy/; rasters come from the volume or from object storage (/vsis3/...).
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -35,6 +38,7 @@ metadata:
   name: locomap-mosaic
 spec:
   backoffLimit: 2
+  activeDeadlineSeconds: 21600
   template:
     spec:
       restartPolicy: Never
@@ -43,7 +47,7 @@ spec:
           image: locomap:latest
           command: ["bash", "-c"]
           args:
-            - until [ "$(ls /data/tiles/tile_*.tif 2>/dev/null | wc -l)" -ge 8 ]; do sleep 10; done; deploy/mosaic.sh 8 /data/tiles /data/map.cog
+            - while true; do deploy/mosaic.sh 8 /data/tiles /data/map.cog && exit 0; rc=$?; [ "$rc" -eq 4 ] || exit "$rc"; sleep 30; done
           volumeMounts:
             - {name: data, mountPath: /data}
       volumes:

@@ -1523,8 +1523,9 @@ fn gdal_checksums(raster: &str) -> Vec<String> {
 
 /// `map --tile I/N` and `mosaic` equal the single map pixel for pixel (GDAL's checksums of
 /// every band) for N = 1, 4 and 7 on a 2000² site (8 block rows: 7 tiles of 1, 1, …, 2), and
-/// so does deploy/local.sh (3 tiles, 2 at a time); the tile and mosaic recipes for Slurm and
-/// Kubernetes call the same scripts (checked statically: bash -n, the YAML parsed).
+/// so does deploy/local.sh (3 tiles, 2 at a time); the Slurm and Kubernetes recipes call the
+/// same scripts (here bash -n and the YAML parsed; run on a real Slurm in slurm.rs, the image
+/// and the schema in image.rs).
 #[test]
 fn tiles_and_their_mosaic_equal_the_single_map() {
     let dir = tempfile::tempdir().unwrap();
@@ -1667,7 +1668,13 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
     );
     assert_eq!(gdal_checksums(&p("local.tif")), whole, "deploy/local.sh");
     // The recipes, statically.
-    for script in ["tile.sh", "mosaic.sh", "local.sh", "slurm.sbatch"] {
+    for script in [
+        "tile.sh",
+        "mosaic.sh",
+        "local.sh",
+        "slurm.sbatch",
+        "slurm-platforms.sbatch",
+    ] {
         let o = Command::new("bash")
             .arg("-n")
             .arg(root.join("deploy").join(script))

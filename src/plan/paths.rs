@@ -237,7 +237,7 @@ pub fn read_lines(path: &Path, field: &str) -> Result<RawPaths> {
 /// first layer that has lines (every such layer must share it) and each feature's `field`.
 fn read_ogr(path: &Path, field: &str) -> Result<RawPaths> {
     use gdal::vector::{LayerAccess, OGRwkbGeometryType, geometry_type_flatten};
-    std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    crate::io::geotiff::check_exists(path)?;
     let ds = gdal::Dataset::open_ex(
         path,
         gdal::DatasetOptions {

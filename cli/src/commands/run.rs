@@ -13,8 +13,12 @@ pub struct Args {
     config: PathBuf,
     /// Run only this platform: its cost-table and output folders (with platform_summary.json),
     /// no report; platforms run as separate jobs this way, then `--report-only` joins them.
-    #[arg(long, conflicts_with = "report_only")]
+    #[arg(long, conflicts_with_all = ["report_only", "list_platforms"])]
     platform: Option<String>,
+    /// Run nothing: print the names of the run config's platforms, one per line, in the
+    /// config's order (array task K of deploy/slurm-platforms.sbatch runs line K).
+    #[arg(long, conflicts_with = "report_only")]
+    list_platforms: bool,
     /// Run no platform: write the report and summary.json from the finished platform folders.
     #[arg(long)]
     report_only: bool,
@@ -69,6 +73,13 @@ impl RunArgs {
 
 /// Runs the config and prints the summary.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
+    if a.list_platforms {
+        let cfg = locomap::config::RunConfig::load(&a.config)?;
+        for p in &cfg.platforms {
+            println!("{}", p.name);
+        }
+        return Ok(());
+    }
     let json = a.run.json;
     let opts = locomap::run::RunOptions {
         platform: a.platform,

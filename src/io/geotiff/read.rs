@@ -45,7 +45,7 @@ pub struct RasterData<T> {
 /// Opens a raster with GDAL; a missing file is an I/O error naming it (GDAL's own message for
 /// that is empty), a file GDAL cannot read says so.
 pub fn open_raster(path: &Path) -> Result<Dataset> {
-    std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    check_exists(path)?;
     Dataset::open(path).map_err(|e| match e {
         gdal::errors::GdalError::NullPointer { .. } => Error::input(
             path,
@@ -54,6 +54,50 @@ pub fn open_raster(path: &Path) -> Result<Dataset> {
         ),
         e => Error::gdal(path, e),
     })
+}
+
+/// Whether `path` names a file on one of GDAL's virtual file systems (`/vsizip/`, `/vsis3/`,
+/// `/vsicurl/`, `/vsimem/`, …), which only GDAL can see.
+pub fn is_gdal_virtual(path: &Path) -> bool {
+    path.to_str().is_some_and(|s| s.starts_with("/vsi"))
+}
+
+/// Fails with an error naming `path` when there is no such file: the operating system's stat
+/// for ordinary paths, GDAL's (`VSIStatExL`) for its virtual file systems, where a missing
+/// object, an unreachable server or refused credentials all look alike to the caller.
+pub fn check_exists(path: &Path) -> Result<()> {
+    if !is_gdal_virtual(path) {
+        return std::fs::metadata(path)
+            .map(|_| ())
+            .map_err(|e| Error::io(path, e));
+    }
+    let c_path = std::ffi::CString::new(path.to_string_lossy().as_bytes())
+        .map_err(|_| Error::input(path, "path", "contains a NUL byte"))?;
+    // The bindings declare VSIStatBufL (C's struct stat64) opaque and zero-sized, so GDAL
+    // writes into a buffer of our own: 512 bytes, 8-aligned, over three times the 144 bytes
+    // of struct stat64 on x86_64 and aarch64 Linux.
+    let mut stat = [0u64; 64];
+    // SAFETY: the buffer is larger and as aligned as struct stat64; GDAL reads only the
+    // NUL-terminated path and writes only the struct.
+    // 1 = VSI_STAT_EXISTS_FLAG (a #define the bindings do not carry): existence only.
+    let found = unsafe {
+        gdal_sys::VSIStatExL(
+            c_path.as_ptr(),
+            stat.as_mut_ptr().cast::<gdal_sys::VSIStatBufL>(),
+            1,
+        ) == 0
+    };
+    if found {
+        Ok(())
+    } else {
+        Err(Error::input(
+            path,
+            "file",
+            "GDAL finds no such file on its virtual file system (a wrong path inside the \
+             archive or bucket, a server that does not answer, or refused credentials: for \
+             /vsis3/ the AWS_* variables, for /vsicurl/ the URL; `gdalinfo PATH` tells which)",
+        ))
+    }
 }
 
 /// Opens `path` and checks it is a north-up raster in a projected CRS with square cells.
