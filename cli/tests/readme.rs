@@ -188,3 +188,106 @@ fn the_readme_your_own_data_steps_run_as_written() {
     }
     assert!(out.contains("run.toml: ok"), "{out}");
 }
+
+/// Every fenced block in README.md whose first line is `locomap plan` or `locomap corridor`
+/// on `out/demo/…`, joined across its `\` line ends (a block that also shows output keeps its
+/// first command only).
+fn tour_commands(readme: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = readme;
+    while let Some(start) = rest.find("```\n") {
+        let body = &rest[start + 4..];
+        let end = body.find("```").unwrap();
+        let block = &body[..end];
+        rest = &body[end + 3..];
+        let first = block.lines().next().unwrap_or("");
+        if (first.starts_with("locomap plan ") || first.starts_with("locomap corridor "))
+            && first.contains("out/demo/")
+        {
+            let mut command = String::new();
+            for line in block.lines() {
+                command += line.trim_end_matches('\\');
+                if !line.ends_with('\\') {
+                    break;
+                }
+            }
+            out.push(command);
+        }
+    }
+    out
+}
+
+/// The README's tour commands on the demo's run (`plan` with a turn cost, off the grid, the
+/// Ackermann platform's refusal, `corridor`) run by bash in the simulated world after
+/// `locomap run`, as a user who ran `make demo` would; the any-angle paragraph's numbers are
+/// the route's own.
+#[test]
+fn the_readme_tour_commands_run_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = dir.path();
+    locomap_sim::simulate(world, 42, true).unwrap();
+    let bin = Path::new(env!("CARGO_BIN_EXE_locomap"));
+    ok(Command::new(bin).current_dir(world).args([
+        "-q",
+        "run",
+        "--config",
+        "demo.toml",
+        "--out",
+        "out/demo",
+    ]));
+    let readme = std::fs::read_to_string(Path::new(ROOT).join("README.md")).unwrap();
+    let commands = tour_commands(&readme);
+    assert!(commands.len() >= 4, "{commands:?}");
+    let path = format!(
+        "{}:{}",
+        bin.parent().unwrap().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    for command in &commands {
+        let o = Command::new("bash")
+            .args(["-c", command])
+            .current_dir(world)
+            .env("PATH", &path)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        if command.contains("ackermann") {
+            // The README shows this one refused: exit 2, the sentence it prints.
+            assert_eq!(o.status.code(), Some(2), "{command}: {err}");
+            assert!(err.contains("no route from (469163.0, 5215971.0)"), "{err}");
+        } else {
+            assert!(o.status.success(), "{command}: {err}");
+        }
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // The any-angle block wrote route.geojson last among the plans that write it.
+    let any = commands
+        .iter()
+        .rposition(|c| c.contains("--any-angle"))
+        .unwrap();
+    assert!(
+        commands[any + 1..]
+            .iter()
+            .all(|c| !c.contains("route.geojson"))
+    );
+    let route: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(world.join("route.geojson")).unwrap())
+            .unwrap();
+    let p = &route["features"][0]["properties"];
+    let num = |k: &str| p[k].as_f64().unwrap_or_else(|| panic!("{k}: {p}"));
+    for claim in [
+        format!(
+            "it turns {} times instead of {}",
+            num("bearing_changes"),
+            num("grid_bearing_changes")
+        ),
+        format!("is {:.0} m shorter", num("grid_length_m") - num("length_m")),
+        format!(
+            "at a cost of {:.1} instead of {:.1}",
+            num("cost"),
+            num("grid_cost")
+        ),
+    ] {
+        assert!(readme.contains(&claim), "README lacks `{claim}`");
+    }
+}

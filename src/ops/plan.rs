@@ -31,6 +31,9 @@ pub struct PlanJob<'a> {
     pub turn_cost: plan::turns::TurnCostArg,
     /// Plan on cost + K · the map's `cost_sd` band (the confidence of a learned model's table).
     pub risk: Option<f64>,
+    /// Pull the grid route taut into straight segments at any bearing (`plan::any_angle`),
+    /// never costlier than the grid route.
+    pub any_angle: bool,
     /// Draw the route on the map here (with a turn cost, beside the route without one).
     pub png: Option<&'a Path>,
     /// Also write the route in WGS84 here.
@@ -279,8 +282,39 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             ),
         }));
     };
+    let grid_route = route.clone();
+    let (route, turning) = if job.any_angle {
+        let taut = plan::any_angle::pull_taut(
+            &map,
+            &route,
+            opts,
+            turn_costs.as_ref().zip(turning.map(|t| t.1)),
+        );
+        let units = plan::any_angle::bearing_changes(&map, &taut.route.cells).1;
+        let turning = taut.turn_penalty.map(|p| (units, p));
+        (taut.route, turning)
+    } else {
+        (route, turning)
+    };
     let line = route.line(&g);
     let mut properties = route_properties(&route, opts, &map, &map_name(job.map, job.out));
+    if job.any_angle {
+        let (changes, _) = plan::any_angle::bearing_changes(&map, &route.cells);
+        let (grid_changes, _) = plan::any_angle::bearing_changes(&map, &grid_route.cells);
+        properties.extend([
+            ("any_angle", serde_json::json!(true)),
+            ("bearing_changes", serde_json::json!(changes)),
+            (
+                "grid_length_m",
+                serde_json::json!((grid_route.length_m * 100.0).round() / 100.0),
+            ),
+            (
+                "grid_cost",
+                serde_json::json!((grid_route.cost * 1000.0).round() / 1000.0),
+            ),
+            ("grid_bearing_changes", serde_json::json!(grid_changes)),
+        ]);
+    }
     if let Some(k) = job.risk {
         properties.push(("risk_sd_factor", serde_json::json!(k)));
     }
@@ -307,11 +341,14 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         let mut lines = vec![(
             match (&turn_costs, turning) {
                 (Some(t), Some((units, _))) => format!("{}: {units:.0} × 45°", t.describe()),
+                _ if job.any_angle => "any-angle route".to_string(),
                 _ => "planned route".to_string(),
             },
             line.clone(),
         )];
-        if turning.is_some() {
+        if job.any_angle {
+            lines.push(("grid route".to_string(), grid_route.line(&g)));
+        } else if turning.is_some() {
             let plain =
                 plan::turns::astar_turns(&map, cells[0], cells[1], opts, &TurnCosts::Uniform(0.0))
                     .expect("a route with turn costs is a route without");

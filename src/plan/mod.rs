@@ -11,6 +11,7 @@
 //! decreases along the search. When the cheapest cost is 0 and there is no distance weight the
 //! heuristic is 0 and the search is Dijkstra's: still optimal, only slower.
 
+pub mod any_angle;
 pub mod blocking;
 pub mod compare;
 pub mod costdist;

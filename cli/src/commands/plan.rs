@@ -55,6 +55,11 @@ pub struct Args {
     /// `[table] fill_model`), so less certain terrain weighs more.
     #[arg(long, allow_negative_numbers = true)]
     risk: Option<f64>,
+    /// Pull the grid route taut: straight segments at any bearing between cell centres, each
+    /// charged by the cells it crosses in its own heading, never costlier than the grid route
+    /// (greedy, not the optimum among any-angle routes: docs/method.md).
+    #[arg(long)]
+    any_angle: bool,
     /// Draw the route on the map (with --turn-cost, beside the route without turn costs).
     #[arg(long)]
     png: Option<PathBuf>,
@@ -94,6 +99,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         quantise: a.quantise,
         turn_cost: a.turn_cost,
         risk: a.risk,
+        any_angle: a.any_angle,
         png: a.png.as_deref(),
         wgs84: a.wgs84.as_deref(),
         out: &a.out,
