@@ -71,3 +71,159 @@ fn an_any_angle_route_is_no_costlier_than_the_grid_route_and_turns_less() {
     }
     assert_eq!(file["features"][0]["properties"]["any_angle"], true);
 }
+
+/// `plan --routes` on the map read once: every route equals `locomap plan`'s for the same
+/// endpoints (cost, length, nodes expanded, vertices), a CSV and a GeoJSON of lines give the same
+/// batch, a route that cannot be planned is a summary row with its reason and exit 2, and the
+/// routes file is never overwritten.
+#[test]
+fn a_batch_of_routes_equals_the_routes_planned_one_by_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let map = d.join("layers.tif");
+    let o = Command::new(LOCOMAP)
+        .current_dir(ROOT)
+        .args(["-q", "map", "--site", "rasters/seetal/site.toml"])
+        .args(["--table", "cost_tables/tracked/cost_table.json", "--out"])
+        .arg(&map)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let legs = [
+        ("up", (469163.0, 5215971.0), (470105.0, 5216601.0)),
+        ("down", (470105.0, 5216601.0), (469163.0, 5215971.0)),
+        ("short", (469500.0, 5216000.0), (469600.0, 5216100.0)),
+    ];
+    let mut csv = String::from("name,from_x,from_y,to_x,to_y\n");
+    let mut lines = Vec::new();
+    for (name, a, b) in legs {
+        csv += &format!("{name},{},{},{},{}\n", a.0, a.1, b.0, b.1);
+        lines.push(format!(
+            r#"{{"type":"Feature","properties":{{"name":"{name}"}},"geometry":{{"type":"LineString","coordinates":[[{},{}],[{},{}]]}}}}"#,
+            a.0, a.1, b.0, b.1
+        ));
+    }
+    std::fs::write(d.join("legs.csv"), csv).unwrap();
+    std::fs::write(
+        d.join("legs.geojson"),
+        format!(
+            r#"{{"type":"FeatureCollection","crs":{{"type":"name","properties":{{"name":"urn:ogc:def:crs:EPSG::32633"}}}},"features":[{}]}}"#,
+            lines.join(",")
+        ),
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        Command::new(LOCOMAP)
+            .arg("plan")
+            .arg("--map")
+            .arg(&map)
+            .args(["--snap", "--any-angle"])
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let path = |n: &str| d.join(n).display().to_string();
+    let o = run(&[
+        "--routes",
+        &path("legs.csv"),
+        "--out",
+        &path("batch.geojson"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let batch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("batch.geojson")).unwrap()).unwrap();
+    let features = batch["features"].as_array().unwrap();
+    assert_eq!(features.len(), 3);
+    for ((name, a, b), f) in legs.iter().zip(features) {
+        let one = path(&format!("{name}.geojson"));
+        let o = run(&[
+            "--from",
+            &format!("{},{}", a.0, a.1),
+            "--to",
+            &format!("{},{}", b.0, b.1),
+            "--out",
+            &one,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let single: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&one).unwrap()).unwrap();
+        let s = &single["features"][0];
+        assert_eq!(f["properties"]["name"], *name);
+        for k in [
+            "cost",
+            "length_m",
+            "expanded_nodes",
+            "bearing_changes",
+            "grid_cost",
+        ] {
+            assert_eq!(f["properties"][k], s["properties"][k], "{name}: {k}");
+        }
+        assert_eq!(f["geometry"], s["geometry"], "{name}");
+    }
+    let summary = std::fs::read_to_string(d.join("batch_summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 4, "{summary}");
+    assert!(
+        summary.lines().skip(1).all(|l| l.contains(",ok,")),
+        "{summary}"
+    );
+
+    // The same legs as GeoJSON lines: the same routes file.
+    let o = run(&[
+        "--routes",
+        &path("legs.geojson"),
+        "--out",
+        &path("batch2.geojson"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(d.join("batch2.geojson")).unwrap(),
+        std::fs::read(d.join("batch.geojson")).unwrap()
+    );
+
+    // The Ackermann platform's map (its pasture is closed off: no route up): that row says
+    // why, the route it can drive is written, exit 2.
+    let ackermann = d.join("ackermann.tif");
+    let o = Command::new(LOCOMAP)
+        .current_dir(ROOT)
+        .args(["-q", "map", "--site", "rasters/seetal/site.toml"])
+        .args(["--table", "cost_tables/ackermann/cost_table.json", "--out"])
+        .arg(&ackermann)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(
+        d.join("wet.csv"),
+        "name,from_x,from_y,to_x,to_y\nup,469163,5215971,470105,5216601\nvillage,469163,5215971,469250,5215900\n",
+    )
+    .unwrap();
+    let o = Command::new(LOCOMAP)
+        .args(["plan", "--snap", "--map"])
+        .arg(&ackermann)
+        .args(["--routes", &path("wet.csv"), "--out", &path("wet.geojson")])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let summary = std::fs::read_to_string(d.join("wet_summary.csv")).unwrap();
+    assert!(summary.contains("\"up\",failed,\"no route\""), "{summary}");
+    assert!(summary.contains("\"village\",ok,"), "{summary}");
+    let wet: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("wet.geojson")).unwrap()).unwrap();
+    assert_eq!(wet["features"].as_array().unwrap().len(), 1);
+
+    // Writing over the routes file is refused, the file unchanged.
+    let before = std::fs::read(d.join("legs.geojson")).unwrap();
+    let o = run(&[
+        "--routes",
+        &path("legs.geojson"),
+        "--out",
+        &path("legs.geojson"),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("would overwrite the routes file"));
+    assert_eq!(std::fs::read(d.join("legs.geojson")).unwrap(), before);
+}

@@ -13,6 +13,7 @@ pub mod models;
 pub mod mosaic;
 pub mod no_route;
 pub mod plan;
+pub mod plan_batch;
 pub mod survey;
 pub mod table;
 pub mod terrain;

@@ -202,7 +202,6 @@ pub fn map_name(map: &Path, route_file: &Path) -> String {
 pub fn plan(job: PlanJob) -> Result<PlanReport> {
     job.validate()?;
     let opts = &job.options;
-    use plan::turns::{TurnCostArg, TurnCosts};
     let (mut map, pts) = load_map(
         job.map,
         job.unknown,
@@ -213,22 +212,7 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         job.crs,
     )?;
     if let Some(k) = job.risk {
-        let sd = plan::turns::read_extra_band(
-            job.map,
-            crate::costmap::SD_BAND,
-            "cost sd",
-            "a finite sd ≥ 0",
-        )?
-        .ok_or_else(|| Error::Flag {
-            flag: "--risk".into(),
-            message: format!(
-                "{} has no `{}` band (`locomap map` writes it when a learned cost model filled \
-                 the table: `[table] fill_model`)",
-                job.map.display(),
-                crate::costmap::SD_BAND
-            ),
-        })?;
-        map.add_risk(&sd, k as f32);
+        add_risk(job.map, &mut map, k)?;
     }
     let g = map.grid;
     let (cells, snapped) = resolve_points(
@@ -237,28 +221,15 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         opts.impassable,
         job.snap,
     )?;
-    let turn_costs = match job.turn_cost {
-        TurnCostArg::None => None,
-        TurnCostArg::Cost(t) => Some(TurnCosts::Uniform(t)),
-        TurnCostArg::Table => Some(TurnCosts::PerCell(
-            plan::turns::read_turn_band(job.map)?.ok_or_else(|| Error::Flag {
-                flag: "--turn-cost".into(),
-                message: format!(
-                    "`table`: {} has no `{}` band (`locomap map` writes it when the cost table \
-                     has turn costs, as tables estimated from drives do); give a cost per 45° \
-                     instead",
-                    job.map.display(),
-                    crate::costmap::TURN_BAND
-                ),
-            })?,
-        )),
-    };
-    let planned = match &turn_costs {
-        None => plan::astar(&map, cells[0], cells[1], opts).map(|r| (r, None)),
-        Some(t) => plan::turns::astar_turns(&map, cells[0], cells[1], opts, t)
-            .map(|r| (r.route, Some((r.turn_units, r.turn_penalty)))),
-    };
-    let Some((route, turning)) = planned else {
+    let turn_costs = turn_costs_of(job.map, job.turn_cost)?;
+    let planned = plan_cells(
+        &map,
+        (cells[0], cells[1]),
+        opts,
+        turn_costs.as_ref(),
+        job.any_angle,
+    );
+    let Some(planned) = planned else {
         let why = super::no_route::explain(job.map, &map, (cells[0], cells[1]), opts, job.out)?;
         return Err(Error::NoResult(match why {
             Some((sentence, png)) => format!(
@@ -282,61 +253,15 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             ),
         }));
     };
-    let grid_route = route.clone();
-    let (route, turning) = if job.any_angle {
-        let taut = plan::any_angle::pull_taut(
-            &map,
-            &route,
-            opts,
-            turn_costs.as_ref().zip(turning.map(|t| t.1)),
-        );
-        let units = plan::any_angle::bearing_changes(&map, &taut.route.cells).1;
-        let turning = taut.turn_penalty.map(|p| (units, p));
-        (taut.route, turning)
-    } else {
-        (route, turning)
-    };
+    let (route, turning) = (&planned.route, planned.turning);
     let line = route.line(&g);
-    let mut properties = route_properties(&route, opts, &map, &map_name(job.map, job.out));
-    if job.any_angle {
-        let (changes, _) = plan::any_angle::bearing_changes(&map, &route.cells);
-        let (grid_changes, _) = plan::any_angle::bearing_changes(&map, &grid_route.cells);
-        properties.extend([
-            ("any_angle", serde_json::json!(true)),
-            ("bearing_changes", serde_json::json!(changes)),
-            (
-                "grid_length_m",
-                serde_json::json!((grid_route.length_m * 100.0).round() / 100.0),
-            ),
-            (
-                "grid_cost",
-                serde_json::json!((grid_route.cost * 1000.0).round() / 1000.0),
-            ),
-            ("grid_bearing_changes", serde_json::json!(grid_changes)),
-        ]);
-    }
-    if let Some(k) = job.risk {
-        properties.push(("risk_sd_factor", serde_json::json!(k)));
-    }
-    if let (Some(t), Some((units, penalty))) = (&turn_costs, turning) {
-        properties.extend([
-            (
-                "turn_cost_per_45deg",
-                match t {
-                    TurnCosts::Uniform(c) => serde_json::json!(c),
-                    TurnCosts::PerCell(_) => serde_json::json!("table"),
-                },
-            ),
-            (
-                "turns_45deg",
-                serde_json::json!((units * 1000.0).round() / 1000.0),
-            ),
-            (
-                "turn_penalty",
-                serde_json::json!((penalty * 1000.0).round() / 1000.0),
-            ),
-        ]);
-    }
+    let properties = planned_properties(
+        &planned,
+        &map,
+        opts,
+        &map_name(job.map, job.out),
+        (turn_costs.as_ref(), job.risk, job.any_angle),
+    );
     if let Some(png) = job.png {
         let mut lines = vec![(
             match (&turn_costs, turning) {
@@ -347,11 +272,16 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             line.clone(),
         )];
         if job.any_angle {
-            lines.push(("grid route".to_string(), grid_route.line(&g)));
+            lines.push(("grid route".to_string(), planned.grid_route.line(&g)));
         } else if turning.is_some() {
-            let plain =
-                plan::turns::astar_turns(&map, cells[0], cells[1], opts, &TurnCosts::Uniform(0.0))
-                    .expect("a route with turn costs is a route without");
+            let plain = plan::turns::astar_turns(
+                &map,
+                cells[0],
+                cells[1],
+                opts,
+                &plan::turns::TurnCosts::Uniform(0.0),
+            )
+            .expect("a route with turn costs is a route without");
             lines.push((
                 format!("no turn cost: {:.0} × 45°", plain.turn_units),
                 plain.route.line(&g),
@@ -377,8 +307,131 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         plan::paths::write_route(w, 4326, &ll, &properties)?;
     }
     Ok(PlanReport {
-        route,
+        route: planned.route,
         properties,
         snapped,
     })
+}
+
+/// What one query planned: the route (taut with `--any-angle`), its turning (turn units, turn
+/// penalty) when planned with turn costs, and the grid route it came from.
+pub(crate) struct Planned {
+    pub route: Route,
+    pub turning: Option<(f64, f64)>,
+    pub grid_route: Route,
+}
+
+/// Adds K · the map's `cost_sd` band to its costs (`--risk K`), or says the map has none.
+pub(crate) fn add_risk(path: &Path, map: &mut LayeredMap, k: f64) -> Result<()> {
+    let sd =
+        plan::turns::read_extra_band(path, crate::costmap::SD_BAND, "cost sd", "a finite sd ≥ 0")?
+            .ok_or_else(|| Error::Flag {
+                flag: "--risk".into(),
+                message: format!(
+                    "{} has no `{}` band (`locomap map` writes it when a learned cost model \
+                     filled the table: `[table] fill_model`)",
+                    path.display(),
+                    crate::costmap::SD_BAND
+                ),
+            })?;
+    map.add_risk(&sd, k as f32);
+    Ok(())
+}
+
+/// The turn costs `--turn-cost` asks for: none, a number, or the map's `turn_cost` band.
+pub(crate) fn turn_costs_of(
+    path: &Path,
+    arg: plan::turns::TurnCostArg,
+) -> Result<Option<plan::turns::TurnCosts>> {
+    use plan::turns::{TurnCostArg, TurnCosts};
+    Ok(match arg {
+        TurnCostArg::None => None,
+        TurnCostArg::Cost(t) => Some(TurnCosts::Uniform(t)),
+        TurnCostArg::Table => Some(TurnCosts::PerCell(
+            plan::turns::read_turn_band(path)?.ok_or_else(|| Error::Flag {
+                flag: "--turn-cost".into(),
+                message: format!(
+                    "`table`: {} has no `{}` band (`locomap map` writes it when the cost table \
+                     has turn costs, as tables estimated from drives do); give a cost per 45° \
+                     instead",
+                    path.display(),
+                    crate::costmap::TURN_BAND
+                ),
+            })?,
+        )),
+    })
+}
+
+/// One query on a loaded map: A* (over cells, or over (cell, heading) with turn costs), then,
+/// with `any_angle`, the route pulled taut. `None` when no route exists.
+pub(crate) fn plan_cells(
+    map: &LayeredMap,
+    (start, goal): (usize, usize),
+    opts: &PlanOptions,
+    turn_costs: Option<&plan::turns::TurnCosts>,
+    any_angle: bool,
+) -> Option<Planned> {
+    let (route, turning) = match turn_costs {
+        None => (plan::astar(map, start, goal, opts)?, None),
+        Some(t) => {
+            let r = plan::turns::astar_turns(map, start, goal, opts, t)?;
+            (r.route, Some((r.turn_units, r.turn_penalty)))
+        }
+    };
+    if !any_angle {
+        return Some(Planned {
+            grid_route: route.clone(),
+            route,
+            turning,
+        });
+    }
+    let taut = plan::any_angle::pull_taut(map, &route, opts, turn_costs.zip(turning.map(|t| t.1)));
+    let units = plan::any_angle::bearing_changes(map, &taut.route.cells).1;
+    Some(Planned {
+        turning: taut.turn_penalty.map(|p| (units, p)),
+        route: taut.route,
+        grid_route: route,
+    })
+}
+
+/// The properties of a planned route's file: [`route_properties`], then the risk factor, the
+/// turning (with turn costs) and the grid route's figures (with `--any-angle`).
+pub(crate) fn planned_properties(
+    p: &Planned,
+    map: &LayeredMap,
+    opts: &PlanOptions,
+    map_name: &str,
+    (turn_costs, risk, any_angle): (Option<&plan::turns::TurnCosts>, Option<f64>, bool),
+) -> Vec<(&'static str, serde_json::Value)> {
+    use plan::turns::TurnCosts;
+    let round = |v: f64, scale: f64| serde_json::json!((v * scale).round() / scale);
+    let mut properties = route_properties(&p.route, opts, map, map_name);
+    if any_angle {
+        let (changes, _) = plan::any_angle::bearing_changes(map, &p.route.cells);
+        let (grid_changes, _) = plan::any_angle::bearing_changes(map, &p.grid_route.cells);
+        properties.extend([
+            ("any_angle", serde_json::json!(true)),
+            ("bearing_changes", serde_json::json!(changes)),
+            ("grid_length_m", round(p.grid_route.length_m, 100.0)),
+            ("grid_cost", round(p.grid_route.cost, 1000.0)),
+            ("grid_bearing_changes", serde_json::json!(grid_changes)),
+        ]);
+    }
+    if let Some(k) = risk {
+        properties.push(("risk_sd_factor", serde_json::json!(k)));
+    }
+    if let (Some(t), Some((units, penalty))) = (turn_costs, p.turning) {
+        properties.extend([
+            (
+                "turn_cost_per_45deg",
+                match t {
+                    TurnCosts::Uniform(c) => serde_json::json!(c),
+                    TurnCosts::PerCell(_) => serde_json::json!("table"),
+                },
+            ),
+            ("turns_45deg", round(units, 1000.0)),
+            ("turn_penalty", round(penalty, 1000.0)),
+        ]);
+    }
+    properties
 }

@@ -13,11 +13,18 @@ pub struct Args {
     #[arg(long)]
     map: PathBuf,
     /// Start X,Y (in the map's CRS, or in --crs).
-    #[arg(long, allow_hyphen_values = true)]
-    from: String,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "routes")]
+    from: Option<String>,
     /// Goal X,Y.
-    #[arg(long, allow_hyphen_values = true)]
-    to: String,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "routes")]
+    to: Option<String>,
+    /// Many routes on the map read once, instead of --from/--to: a CSV (or Parquet) with
+    /// columns name,from_x,from_y,to_x,to_y (in the map's CRS, or in --crs), or a vector file
+    /// GDAL reads whose line features run from start to goal, each with a `name`. Writes one
+    /// GeoJSON (a feature per route found) and a summary CSV beside it
+    /// (<out stem>_summary.csv).
+    #[arg(long, conflicts_with_all = ["from", "to", "png", "wgs84"])]
+    routes: Option<PathBuf>,
     /// CRS of --from/--to, e.g. EPSG:4326 (then X = lon, Y = lat).
     #[arg(long)]
     crs: Option<String>,
@@ -83,16 +90,20 @@ fn parse_turn_cost(s: &str) -> Result<locomap::plan::turns::TurnCostArg, String>
 
 /// Plans, writes the route and prints its length, cost and search effort.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
+    let options = PlanOptions {
+        neighbours: a.neighbours,
+        impassable: a.impassable.unwrap_or(f64::INFINITY),
+        distance_weight: a.distance_weight,
+    };
+    if let Some(routes) = &a.routes {
+        return batch(&a, routes, options, g);
+    }
     let r = plan(PlanJob {
         map: &a.map,
-        from: super::parse_xy("--from", &a.from)?,
-        to: super::parse_xy("--to", &a.to)?,
+        from: super::parse_xy("--from", a.from.as_deref().unwrap_or_default())?,
+        to: super::parse_xy("--to", a.to.as_deref().unwrap_or_default())?,
         crs: a.crs.as_deref(),
-        options: PlanOptions {
-            neighbours: a.neighbours,
-            impassable: a.impassable.unwrap_or(f64::INFINITY),
-            distance_weight: a.distance_weight,
-        },
+        options,
         unknown: a.unknown,
         max_memory: a.max_memory,
         snap: a.snap,
@@ -128,6 +139,92 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             r.route.expanded,
             a.neighbours
         );
+    }
+    Ok(())
+}
+
+/// `plan --routes`: every route of the file, then a line per route (or the summary as JSON).
+fn batch(
+    a: &Args,
+    routes: &std::path::Path,
+    options: PlanOptions,
+    g: &Global,
+) -> Result<(), Error> {
+    let r = locomap::ops::plan_batch::plan_batch(locomap::ops::plan_batch::BatchJob {
+        map: &a.map,
+        routes,
+        crs: a.crs.as_deref(),
+        options,
+        unknown: a.unknown,
+        max_memory: a.max_memory,
+        snap: a.snap,
+        quantise: a.quantise,
+        turn_cost: a.turn_cost,
+        risk: a.risk,
+        any_angle: a.any_angle,
+        out: &a.out,
+    })?;
+    let found = r.rows.iter().filter(|row| row.outcome.is_ok()).count();
+    if a.json {
+        let rows: Vec<serde_json::Value> = r
+            .rows
+            .iter()
+            .map(|row| match &row.outcome {
+                Ok(p) => serde_json::Value::Object(
+                    p.iter()
+                        .filter(|(k, _)| *k != "coordinates")
+                        .map(|(k, v)| (k.to_string(), v.clone()))
+                        .collect(),
+                ),
+                Err(why) => serde_json::json!({"name": row.query.name, "error": why}),
+            })
+            .collect();
+        println!("{}", serde_json::Value::Array(rows));
+    } else if !g.quiet {
+        for row in &r.rows {
+            match &row.outcome {
+                Ok(p) => {
+                    let get = |k: &str| {
+                        p.iter()
+                            .find(|(n, _)| *n == k)
+                            .and_then(|(_, v)| v.as_f64())
+                            .unwrap_or(f64::NAN)
+                    };
+                    println!(
+                        "  {}: {:.0} m, cost {:.2}, {} nodes expanded",
+                        row.query.name,
+                        get("length_m"),
+                        get("cost"),
+                        get("expanded_nodes")
+                    );
+                }
+                Err(why) => println!("  {}: {why}", row.query.name),
+            }
+        }
+        println!(
+            "{}: {found} of {} routes; {} (summary)",
+            a.out.display(),
+            r.rows.len(),
+            r.summary.display()
+        );
+    }
+    if !g.quiet {
+        eprintln!(
+            "locomap plan: map read in {:.2} s, {} routes planned in {:.2} s ({} at a time)",
+            r.read_s,
+            r.rows.len(),
+            r.plan_s,
+            r.parallel
+        );
+    }
+    if found < r.rows.len() {
+        return Err(Error::NoResult(format!(
+            "{} of {} routes not found (the others are in {}; why, in {})",
+            r.rows.len() - found,
+            r.rows.len(),
+            a.out.display(),
+            r.summary.display()
+        )));
     }
     Ok(())
 }

@@ -1,0 +1,381 @@
+//! `locomap plan --routes FILE`: many routes on one map (issue 34 §3). The map is read once,
+//! the queries are planned in parallel (as many at a time as memory allows for their search
+//! state), and one GeoJSON (a feature per route found) and one summary CSV (a row per query,
+//! in the file's order) are written. Each query is planned exactly as `locomap plan` plans one
+//! (`plan_cells`): the same route, cost and properties.
+
+use super::plan::{
+    Planned, add_risk, load_map, map_name, plan_cells, planned_properties, turn_costs_of,
+};
+use crate::error::{Error, Result};
+use crate::plan::{self, LayeredMap, PlanOptions};
+use rayon::prelude::*;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+/// One start/goal pair of a routes file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RouteQuery {
+    /// The route's name (unique in the file).
+    pub name: String,
+    /// Start, in the file's CRS (or `--crs`).
+    pub from: (f64, f64),
+    /// Goal.
+    pub to: (f64, f64),
+}
+
+/// The inputs of `locomap plan --routes`.
+pub struct BatchJob<'a> {
+    /// Layered map.
+    pub map: &'a Path,
+    /// The routes file: CSV/Parquet `name,from_x,from_y,to_x,to_y`, or a vector file GDAL reads
+    /// whose line features (with a `name`) run from start to goal.
+    pub routes: &'a Path,
+    /// CRS of a CSV's coordinates (default: the map's); a vector file declares its own.
+    pub crs: Option<&'a str>,
+    /// Planner settings.
+    pub options: PlanOptions,
+    /// What never-driven cells cost.
+    pub unknown: crate::config::UnknownCost,
+    /// Memory limit for the map and the searches.
+    pub max_memory: Option<u64>,
+    /// Move endpoints on impassable ground to the nearest passable cell.
+    pub snap: bool,
+    /// UInt8 costs.
+    pub quantise: bool,
+    /// Turn costs, as in `locomap plan`.
+    pub turn_cost: plan::turns::TurnCostArg,
+    /// cost + K · sd.
+    pub risk: Option<f64>,
+    /// Pull every route taut.
+    pub any_angle: bool,
+    /// The routes' GeoJSON; the summary CSV goes beside it ([`summary_path`]).
+    pub out: &'a Path,
+}
+
+/// What one query came to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchRow {
+    /// The query.
+    pub query: RouteQuery,
+    /// The route's properties when one was found; else why not.
+    pub outcome: std::result::Result<Vec<(&'static str, serde_json::Value)>, String>,
+}
+
+/// The batch's rows, the summary's path, and how the work split (seconds; not written to any
+/// file, so outputs stay byte-identical).
+pub struct BatchReport {
+    /// A row per query, in the file's order.
+    pub rows: Vec<BatchRow>,
+    /// The summary CSV written.
+    pub summary: PathBuf,
+    /// Reading the map (and its extra bands).
+    pub read_s: f64,
+    /// Planning every query.
+    pub plan_s: f64,
+    /// Queries planned at a time.
+    pub parallel: usize,
+}
+
+/// Reads the queries of a routes file (see [`BatchJob::routes`]).
+pub fn read_queries(path: &Path) -> Result<(Vec<RouteQuery>, Option<u32>)> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let (queries, epsg) = if ext == "csv" || ext == "parquet" {
+        let cols = crate::io::columns::read_columns_with_text(
+            path,
+            &["from_x", "from_y", "to_x", "to_y"],
+            "name",
+        )?;
+        let n = cols.text.len();
+        let q = (0..n)
+            .map(|i| RouteQuery {
+                name: cols.text[i].trim().to_string(),
+                from: (cols.numbers[0][i], cols.numbers[1][i]),
+                to: (cols.numbers[2][i], cols.numbers[3][i]),
+            })
+            .collect::<Vec<_>>();
+        (q, None)
+    } else {
+        let raw = plan::paths::read_lines(path, "name")?;
+        let q = raw
+            .features
+            .iter()
+            .filter_map(|f| {
+                let line: Vec<_> = f.parts.iter().flatten().copied().collect();
+                Some(RouteQuery {
+                    name: f.attribute.clone().unwrap_or_else(|| f.name.clone()),
+                    from: *line.first()?,
+                    to: *line.last()?,
+                })
+            })
+            .collect::<Vec<_>>();
+        (q, raw.epsg)
+    };
+    check_queries(path, &queries)?;
+    Ok((queries, epsg))
+}
+
+/// At least one query; every name non-empty and unique; every coordinate finite.
+fn check_queries(path: &Path, queries: &[RouteQuery]) -> Result<()> {
+    if queries.is_empty() {
+        return Err(Error::input(
+            path,
+            "routes",
+            "no routes (CSV: columns name,from_x,from_y,to_x,to_y; vector: line features from \
+             start to goal, with a `name`)",
+        ));
+    }
+    let mut seen = BTreeSet::new();
+    for (i, q) in queries.iter().enumerate() {
+        let place = format!("route {} (`{}`)", i + 1, q.name);
+        if q.name.is_empty() {
+            return Err(Error::input(path, place, "has no name"));
+        }
+        if !seen.insert(q.name.as_str()) {
+            return Err(Error::input(path, place, "the name is given twice"));
+        }
+        let c = [q.from.0, q.from.1, q.to.0, q.to.1];
+        if c.iter().any(|v| !v.is_finite()) {
+            return Err(Error::input(
+                path,
+                place,
+                format!("coordinates {c:?} are not all numbers"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Plans every query of the routes file on the map read once, and writes the routes and the
+/// summary.
+pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
+    job.options.validate()?;
+    if !matches!(
+        job.out.extension().and_then(|e| e.to_str()),
+        Some("geojson" | "json")
+    ) {
+        return Err(Error::option(
+            "out",
+            format!(
+                "{}: the routes of a batch are written as one .geojson",
+                job.out.display()
+            ),
+        ));
+    }
+    let summary = summary_path(job.out);
+    for written in [job.out, summary.as_path()] {
+        if same_file(written, job.routes) {
+            return Err(Error::option(
+                "out",
+                format!(
+                    "{} would overwrite the routes file {}",
+                    written.display(),
+                    job.routes.display()
+                ),
+            ));
+        }
+    }
+    let (queries, file_epsg) = read_queries(job.routes)?;
+    let crs = match (file_epsg, job.crs) {
+        (Some(e), _) => Some(format!("EPSG:{e}")),
+        (None, c) => c.map(str::to_string),
+    };
+    let points: Vec<(String, (f64, f64))> = queries
+        .iter()
+        .flat_map(|q| {
+            [
+                (format!("--routes {} from", q.name), q.from),
+                (format!("--routes {} to", q.name), q.to),
+            ]
+        })
+        .collect();
+    let labelled: Vec<(&str, (f64, f64))> = points.iter().map(|(l, p)| (l.as_str(), *p)).collect();
+    let threads = rayon::current_num_threads().min(queries.len()).max(1);
+    let precision_bytes = (job.quantise, job.unknown);
+    let started = std::time::Instant::now();
+    // As many searches at a time as memory allows, down to one.
+    let mut parallel = threads;
+    let (mut map, pts) = loop {
+        let fits = LayeredMap::check_memory(
+            job.map,
+            job.max_memory,
+            if job.quantise {
+                plan::Precision::Quantised
+            } else {
+                plan::Precision::Float32
+            },
+            parallel as u64,
+            0,
+        );
+        match fits {
+            Ok(()) => {
+                break load_map(
+                    job.map,
+                    precision_bytes.1,
+                    job.quantise,
+                    job.max_memory,
+                    (1, 0),
+                    &labelled,
+                    crs.as_deref(),
+                )?;
+            }
+            Err(e) if parallel == 1 => return Err(e),
+            Err(_) => parallel = (parallel / 2).max(1),
+        }
+    };
+    if let Some(k) = job.risk {
+        add_risk(job.map, &mut map, k)?;
+    }
+    let turn_costs = turn_costs_of(job.map, job.turn_cost)?;
+    let read_s = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let name = map_name(job.map, job.out);
+    let plan_one = |i: usize| -> BatchRow {
+        let query = queries[i].clone();
+        let ends = [
+            (points[2 * i].0.as_str(), pts[2 * i]),
+            (points[2 * i + 1].0.as_str(), pts[2 * i + 1]),
+        ];
+        let outcome = super::plan::resolve_points(&map, &ends, job.options.impassable, job.snap)
+            .map_err(|e| e.to_string())
+            .and_then(|(cells, _)| {
+                plan_cells(
+                    &map,
+                    (cells[0], cells[1]),
+                    &job.options,
+                    turn_costs.as_ref(),
+                    job.any_angle,
+                )
+                .ok_or_else(|| "no route".to_string())
+            })
+            .map(|p: Planned| {
+                let mut props = vec![("name", serde_json::json!(query.name))];
+                props.extend(planned_properties(
+                    &p,
+                    &map,
+                    &job.options,
+                    &name,
+                    (turn_costs.as_ref(), job.risk, job.any_angle),
+                ));
+                props.push(("coordinates", serde_json::json!(p.route.line(&map.grid))));
+                props
+            });
+        BatchRow { query, outcome }
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(parallel)
+        .build()
+        .map_err(|e| Error::Invalid(e.to_string()))?;
+    let rows: Vec<BatchRow> =
+        pool.install(|| (0..queries.len()).into_par_iter().map(plan_one).collect());
+    let plan_s = started.elapsed().as_secs_f64();
+    write_routes(job.out, map.grid.epsg, &rows)?;
+    write_summary(&summary, &rows)?;
+    Ok(BatchReport {
+        rows,
+        summary,
+        read_s,
+        plan_s,
+        parallel,
+    })
+}
+
+/// The summary CSV of a batch written to `out`: `<out stem>_summary.csv` beside it.
+pub fn summary_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    out.with_file_name(format!("{stem}_summary.csv"))
+}
+
+/// Whether two paths name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+/// One GeoJSON FeatureCollection, a LineString per route found (its `coordinates` property
+/// becomes the geometry), written atomically.
+fn write_routes(path: &Path, epsg: u32, rows: &[BatchRow]) -> Result<()> {
+    let features: Vec<serde_json::Value> = rows
+        .iter()
+        .filter_map(|r| r.outcome.as_ref().ok())
+        .map(|props| {
+            let mut properties = serde_json::Map::new();
+            let mut coords = serde_json::Value::Null;
+            for (k, v) in props {
+                if *k == "coordinates" {
+                    coords = serde_json::json!(
+                        v.as_array()
+                            .into_iter()
+                            .flatten()
+                            .map(|p| {
+                                let xy = p.as_array().unwrap();
+                                let r = |v: &serde_json::Value| {
+                                    (v.as_f64().unwrap() * 100.0).round() / 100.0
+                                };
+                                serde_json::json!([r(&xy[0]), r(&xy[1])])
+                            })
+                            .collect::<Vec<_>>()
+                    );
+                } else {
+                    properties.insert((*k).to_string(), v.clone());
+                }
+            }
+            serde_json::json!({"type": "Feature", "properties": properties,
+                               "geometry": {"type": "LineString", "coordinates": coords}})
+        })
+        .collect();
+    let doc = serde_json::json!({
+        "type": "FeatureCollection",
+        "crs": {"type": "name", "properties": {"name": format!("urn:ogc:def:crs:EPSG::{epsg}")}},
+        "features": features,
+    });
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| Error::Invalid(e.to_string()))?;
+    crate::io::write_atomic(path, format!("{text}\n").as_bytes())
+}
+
+/// The summary CSV: a row per query with its outcome.
+fn write_summary(path: &Path, rows: &[BatchRow]) -> Result<()> {
+    let mut csv = String::from(
+        "name,status,reason,from_x,from_y,to_x,to_y,length_m,cost,expanded_nodes,bearing_changes\n",
+    );
+    let field = |props: &[(&str, serde_json::Value)], k: &str| {
+        props
+            .iter()
+            .find(|(n, _)| *n == k)
+            .map(|(_, v)| v.to_string())
+            .unwrap_or_default()
+    };
+    for r in rows {
+        let q = &r.query;
+        let quoted = format!("\"{}\"", q.name.replace('"', "\"\""));
+        let (status, rest) = match &r.outcome {
+            Ok(p) => (
+                "ok,".to_string(),
+                [
+                    field(p, "length_m"),
+                    field(p, "cost"),
+                    field(p, "expanded_nodes"),
+                    field(p, "bearing_changes"),
+                ]
+                .join(","),
+            ),
+            Err(why) => (
+                format!("failed,\"{}\"", why.replace('"', "\"\"")),
+                ",,,".to_string(),
+            ),
+        };
+        csv += &format!(
+            "{quoted},{status},{},{},{},{},{rest}\n",
+            q.from.0, q.from.1, q.to.0, q.to.1
+        );
+    }
+    crate::io::write_atomic(path, csv.as_bytes())
+}
