@@ -90,6 +90,8 @@ impl PlatformConfig {
         // §4.3: "up to nine path segments … with a length of up to 40 meters".
         self.validation.max_segments = paper::MAX_SEGMENTS;
         self.validation.max_length_m = paper::MAX_SEGMENT_LENGTH_M;
+        // §4.4: the segments are described by Table 7's nine rows.
+        self.validation.segments = super::table7_segments();
         self.table.extrapolate = true;
         self.table.fill_model = crate::models::ModelKind::Linear;
         self.cost.profiles.insert(
@@ -213,6 +215,11 @@ impl PlatformConfig {
                 json!(self.validation.max_length_m),
                 json!(p.validation.max_length_m),
             ),
+            (
+                "validation.segment",
+                json!(descriptions(&self.validation.segments)),
+                json!(descriptions(&p.validation.segments)),
+            ),
         ];
         pairs
             .into_iter()
@@ -230,6 +237,19 @@ impl PlatformConfig {
     pub fn extra_cleaning(&self) -> bool {
         self.method == Method::Locomap
     }
+}
+
+/// Segment descriptions as compared with the paper's: every field, one line each.
+fn descriptions(segments: &[super::SegmentDescription]) -> Vec<String> {
+    segments
+        .iter()
+        .map(|s| {
+            format!(
+                "{} = {:?} {:?} ≥{}",
+                s.description, s.land_covers, s.slope, s.min_classes
+            )
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -263,6 +283,33 @@ mod tests {
         assert_eq!(
             (q.validation.max_segments, q.validation.max_length_m),
             (9, 40.0)
+        );
+        // §4.4: Table 7's nine rows, in its order (its labels, "Ways" and "Vegetations" named
+        // with their land covers).
+        let labels: Vec<&str> = q
+            .validation
+            .segments
+            .iter()
+            .map(|s| s.description.as_str())
+            .collect();
+        assert_eq!(labels.len(), 9);
+        for (ours, table7) in labels.iter().zip([
+            "NF, no slope",
+            "DR, negative slope",
+            "RO, positive slope",
+            "LV, various slopes",
+            "AM, RO, positive slope",
+            "AM, RO, negative slope",
+            "RO, SL, LV, various slopes",
+            "Ways",
+            "Vegetation",
+        ]) {
+            assert!(ours.starts_with(table7), "{ours} vs {table7}");
+        }
+        assert!(
+            p.paper_differences()
+                .iter()
+                .any(|d| d.key == "validation.segment")
         );
         // `locomap` leaves the config as written.
         let r = p.clone().with_method(Method::Locomap);
@@ -324,6 +371,7 @@ mod tests {
             "cost.limits",
             "validation.max_segments",
             "validation.max_length_m",
+            "validation.segment",
         ];
         // Left open by the paper (or locomap's own, switched off or without effect under it).
         let open = [
@@ -349,9 +397,6 @@ mod tests {
             "table.fallback_cost",                // never-driven classes: the paper is silent
             "map.headings",                       // the paper's maps have 8; left to the user
             "map.unknown",                        // what never-driven classes are on the map
-            // The segments' descriptions: the site's own here; the paper's are Table 7's nine
-            // rows for its site, which another site's legend may not match (not pinned yet).
-            "validation.segment",
             "validation.repeats",
             "validation.seed",
         ];

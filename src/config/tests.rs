@@ -193,3 +193,38 @@ fn config_kind_follows_the_contents_then_the_name() {
         super::ConfigKind::Run
     );
 }
+
+/// Table 7's rows against a legend without DR and AM (a WorldCover-like site): the rows name
+/// what they lack, and whether any of their land covers is left.
+#[test]
+fn table7_rows_name_the_land_covers_a_legend_lacks() {
+    let d = tempfile::tempdir().unwrap();
+    let mut text = String::from(
+        "[site]\nname = \"x\"\ndem = \"dem.tif\"\nland_cover = \"lc.tif\"\ncrs = \"EPSG:32633\"\n",
+    );
+    for (code, abbr) in ["NF", "RO", "LV", "MV", "HV", "SL", "P"].iter().enumerate() {
+        text += &format!(
+            "[[legend]]\ncode = {}\nabbr = \"{abbr}\"\nname = \"{abbr}\"\ncolor = \"#00ff00\"\n",
+            code + 1
+        );
+    }
+    let site = SiteConfig::load(&write(d.path(), "site.toml", &text)).unwrap();
+    let rows = table7_segments();
+    let missing: Vec<(&str, Vec<&str>)> = rows
+        .iter()
+        .map(|s| (s.description.as_str(), s.missing_from(&site)))
+        .filter(|(_, m)| !m.is_empty())
+        .collect();
+    let names: Vec<&str> = missing.iter().map(|(d, _)| *d).collect();
+    assert_eq!(
+        names,
+        [
+            "DR, negative slope",
+            "AM, RO, positive slope",
+            "AM, RO, negative slope",
+            "Ways (RO, DR, P), various slopes"
+        ]
+    );
+    assert_eq!(missing[0].1, ["DR"]);
+    assert_eq!(missing[1].1, ["AM"]);
+}

@@ -90,3 +90,52 @@ impl ValidationConfig {
 fn one_class() -> usize {
     1
 }
+
+/// The paper's nine held-out segment descriptions: the rows of Table 7 (§4.4), "Ways" being
+/// RO, DR, P and "Vegetation" LV, MV, HV, a representative set traversing at least two of its
+/// land covers ("consecutive recordings that traverse at least two land cover classes of paved
+/// ways (RO, DR, P) or vegetation (LV, MV, HV)"); the two-cover rows AM, RO ask for both.
+pub fn table7_segments() -> Vec<SegmentDescription> {
+    let row = |description: &str, land_covers: &[&str], slope: SlopeSign, min_classes: usize| {
+        SegmentDescription {
+            description: description.into(),
+            land_covers: land_covers.iter().map(|a| a.to_string()).collect(),
+            slope,
+            min_classes,
+        }
+    };
+    use SlopeSign::{Any, Negative, None, Positive};
+    vec![
+        row("NF, no slope", &["NF"], None, 1),
+        row("DR, negative slope", &["DR"], Negative, 1),
+        row("RO, positive slope", &["RO"], Positive, 1),
+        row("LV, various slopes", &["LV"], Any, 1),
+        row("AM, RO, positive slope", &["AM", "RO"], Positive, 2),
+        row("AM, RO, negative slope", &["AM", "RO"], Negative, 2),
+        row("RO, SL, LV, various slopes", &["RO", "SL", "LV"], Any, 2),
+        row(
+            "Ways (RO, DR, P), various slopes",
+            &["RO", "DR", "P"],
+            Any,
+            2,
+        ),
+        row(
+            "Vegetation (LV, MV, HV), various slopes",
+            &["LV", "MV", "HV"],
+            Any,
+            2,
+        ),
+    ]
+}
+
+impl SegmentDescription {
+    /// The land covers of this description the site's legend lacks (their segments can then
+    /// only be drawn on the others; none left: no stretch can match).
+    pub fn missing_from(&self, site: &super::SiteConfig) -> Vec<&str> {
+        self.land_covers
+            .iter()
+            .filter(|a| site.by_abbr(a).is_none())
+            .map(String::as_str)
+            .collect()
+    }
+}

@@ -159,7 +159,7 @@ pub fn write_report(
     ));
     let _ = write!(
         doc.html,
-        "<nav><a href=\"#summary\">Summary</a>{}<a href=\"#side-by-side\">Side by side</a>",
+        "<nav><a href=\"#summary\">Summary</a>{}<a href=\"#side-by-side\">Side by side</a><a href=\"#paper\">Against the paper</a>",
         if summary.survey_loop.is_some() {
             "<a href=\"#survey-loop\">Survey loop</a>"
         } else {
@@ -176,6 +176,7 @@ pub fn write_report(
         super::survey_section::survey_loop_section(&mut doc, lp, summary, staged)?;
     }
     side_by_side_section(&mut doc, summary, staged)?;
+    super::paper_compare::paper_section(&mut doc, summary);
     for ((p, run), (ts, os)) in summary.platforms.iter().zip(platforms).zip(staged) {
         platform_section(&mut doc, p, &run.table, ts, os)?;
     }

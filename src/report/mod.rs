@@ -9,6 +9,7 @@ mod doc;
 pub mod figures;
 pub mod html;
 pub mod models_png;
+mod paper_compare;
 mod paper_section;
 pub mod preview;
 pub mod routes_png;

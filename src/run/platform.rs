@@ -108,6 +108,24 @@ pub fn run_platform(
         log(format!("warning: {w}"));
         warnings.push(w);
     }
+    for seg in &data.platform.validation.segments {
+        let missing = seg.missing_from(site);
+        if missing.is_empty() {
+            continue;
+        }
+        let w = format!(
+            "validation segment `{}`: the site's legend has no {} ({})",
+            seg.description,
+            missing.join(", "),
+            if missing.len() == seg.land_covers.len() {
+                "no stretch can match it"
+            } else {
+                "it is drawn on the others"
+            }
+        );
+        log(format!("warning: {w}"));
+        warnings.push(w);
+    }
 
     bar.set_message("cost table");
     let t = pipeline::platform_table(data, site)?;
