@@ -45,32 +45,43 @@ pub struct PlanJob<'a> {
 impl PlanJob<'_> {
     /// Checks every option before anything is read; errors name the field.
     pub fn validate(&self) -> Result<()> {
-        self.options.validate()?;
-        if let plan::turns::TurnCostArg::Cost(t) = self.turn_cost
-            && !(t.is_finite() && t >= 0.0)
-        {
+        validate_settings(&self.options, self.turn_cost, self.risk, self.quantise)
+    }
+}
+
+/// The checks `plan` and `plan --routes` share: the planner's options, a turn cost ≥ 0, a risk
+/// factor ≥ 0 and not with quantised costs. Errors name the field.
+pub(crate) fn validate_settings(
+    options: &PlanOptions,
+    turn_cost: plan::turns::TurnCostArg,
+    risk: Option<f64>,
+    quantise: bool,
+) -> Result<()> {
+    options.validate()?;
+    if let plan::turns::TurnCostArg::Cost(t) = turn_cost
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(Error::option(
+            "turn_cost",
+            format!("{t}: expected a cost ≥ 0 per 45° of heading change, `table` or `none`"),
+        ));
+    }
+    if let Some(k) = risk {
+        if !(k.is_finite() && k >= 0.0) {
             return Err(Error::option(
-                "turn_cost",
-                format!("{t}: expected a cost ≥ 0 per 45° of heading change, `table` or `none`"),
+                "risk",
+                format!("{k}: expected a factor K ≥ 0 of the cost's sd"),
             ));
         }
-        if let Some(k) = self.risk {
-            if !(k.is_finite() && k >= 0.0) {
-                return Err(Error::option(
-                    "risk",
-                    format!("{k}: expected a factor K ≥ 0 of the cost's sd"),
-                ));
-            }
-            if self.quantise {
-                return Err(Error::option(
-                    "risk",
-                    "cannot be combined with --quantise (the risk raises costs above the \
-                     quantised range)",
-                ));
-            }
+        if quantise {
+            return Err(Error::option(
+                "risk",
+                "cannot be combined with --quantise (the risk raises costs above the \
+                 quantised range)",
+            ));
         }
-        Ok(())
     }
+    Ok(())
 }
 
 /// A planned route and what was written with it.

@@ -152,7 +152,7 @@ fn check_queries(path: &Path, queries: &[RouteQuery]) -> Result<()> {
 /// Plans every query of the routes file on the map read once, and writes the routes and the
 /// summary.
 pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
-    job.options.validate()?;
+    super::plan::validate_settings(&job.options, job.turn_cost, job.risk, job.quantise)?;
     if !matches!(
         job.out.extension().and_then(|e| e.to_str()),
         Some("geojson" | "json")
