@@ -194,7 +194,6 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
         .collect();
     let labelled: Vec<(&str, (f64, f64))> = points.iter().map(|(l, p)| (l.as_str(), *p)).collect();
     let threads = rayon::current_num_threads().min(queries.len()).max(1);
-    let precision_bytes = (job.quantise, job.unknown);
     let started = std::time::Instant::now();
     // As many searches at a time as memory allows, down to one.
     let mut parallel = threads;
@@ -214,7 +213,7 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
             Ok(()) => {
                 break load_map(
                     job.map,
-                    precision_bytes.1,
+                    job.unknown,
                     job.quantise,
                     job.max_memory,
                     (1, 0),

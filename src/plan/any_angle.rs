@@ -105,45 +105,38 @@ pub fn segment_cost(
 /// The bearing changes of a polyline of cell centres: the vertices where the direction of
 /// travel changes, and the summed change in units of 45° (the smaller angle at each).
 pub fn bearing_changes(map: &LayeredMap, cells: &[usize]) -> (usize, f64) {
-    let cols = map.grid.cols as i64;
-    let dir = |a: usize, b: usize| {
-        let (dc, dr) = (
-            b as i64 % cols - a as i64 % cols,
-            b as i64 / cols - a as i64 / cols,
-        );
-        (dc as f64, dr as f64)
-    };
-    let (mut n, mut units) = (0, 0.0);
-    for w in cells.windows(3) {
-        let (u, v) = (dir(w[0], w[1]), dir(w[1], w[2]));
-        let (cross, dot) = (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
-        let angle = cross.atan2(dot).abs();
-        if angle > 1e-9 {
-            n += 1;
-            units += angle.to_degrees() / 45.0;
-        }
-    }
-    (n, units)
+    vertex_turns(map, cells)
+        // Straight on: below 1e-9 rad of change.
+        .filter(|&(_, units)| units > 1e-9f64.to_degrees() / 45.0)
+        .fold((0, 0.0), |(n, sum), (_, units)| (n + 1, sum + units))
 }
 
 /// The turn penalty of a polyline: at every vertex, the turn cost there times the change of
 /// bearing in units of 45° (as the grid search charges its 45° turns).
 pub fn turn_penalty(map: &LayeredMap, cells: &[usize], turns: &TurnCosts) -> f64 {
-    let cols = map.grid.cols as i64;
-    cells
-        .windows(3)
-        .map(|w| {
-            let d = |a: usize, b: usize| {
-                (
-                    (b as i64 % cols - a as i64 % cols) as f64,
-                    (b as i64 / cols - a as i64 / cols) as f64,
-                )
-            };
-            let (u, v) = (d(w[0], w[1]), d(w[1], w[2]));
-            let angle = (u.0 * v.1 - u.1 * v.0).atan2(u.0 * v.0 + u.1 * v.1).abs();
-            turns.at(w[1]) * angle.to_degrees() / 45.0
-        })
+    vertex_turns(map, cells)
+        .map(|(cell, units)| turns.at(cell) * units)
         .sum()
+}
+
+/// Each inner vertex of a polyline of cells with its change of bearing in units of 45° (the
+/// smaller angle between the segments in and out).
+fn vertex_turns<'a>(
+    map: &LayeredMap,
+    cells: &'a [usize],
+) -> impl Iterator<Item = (usize, f64)> + 'a {
+    let cols = map.grid.cols as i64;
+    let dir = move |a: usize, b: usize| {
+        (
+            (b as i64 % cols - a as i64 % cols) as f64,
+            (b as i64 / cols - a as i64 / cols) as f64,
+        )
+    };
+    cells.windows(3).map(move |w| {
+        let (u, v) = (dir(w[0], w[1]), dir(w[1], w[2]));
+        let angle = (u.0 * v.1 - u.1 * v.0).atan2(u.0 * v.0 + u.1 * v.1).abs();
+        (w[1], angle.to_degrees() / 45.0)
+    })
 }
 
 /// A taut route and what it saved.
