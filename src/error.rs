@@ -61,8 +61,8 @@ pub enum Error {
     /// The work would allocate more memory than is available: refused before it starts.
     #[error(
         "{what} needs about {} of memory, more than the {} {limit_source}; {way_out}",
-        crate::memory::human(*estimate),
-        crate::memory::human(*limit)
+        crate::bytes::human(*estimate),
+        crate::bytes::human(*limit)
     )]
     TooBig {
         /// What would be allocated, e.g. "planning on map.tif (20000 × 20000 cells, 8 headings)".

@@ -8,6 +8,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bytes;
 pub mod clean;
 pub mod config;
 pub mod costmap;

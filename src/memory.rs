@@ -3,6 +3,8 @@
 //! command that would not fit is refused with the estimate, the limit and the way out (exit 3)
 //! instead of aborting on an allocation failure halfway.
 
+#[cfg(test)]
+use crate::bytes::human;
 use crate::error::{Error, Result};
 
 /// Bytes the system can give a process without swapping (Linux `MemAvailable`), if known.
@@ -11,37 +13,6 @@ pub fn available() -> Option<u64> {
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024)
-}
-
-/// A size such as `8G`, `500M`, `64K` or `123456` (bytes; powers of 1024).
-pub fn parse_size(s: &str) -> Option<u64> {
-    let s = s.trim();
-    let (num, unit) = match s.find(|c: char| c.is_ascii_alphabetic()) {
-        Some(i) => (&s[..i], s[i..].to_ascii_uppercase()),
-        None => (s, String::new()),
-    };
-    let factor: u64 = match unit.trim_end_matches("IB").trim_end_matches('B') {
-        "" => 1,
-        "K" => 1 << 10,
-        "M" => 1 << 20,
-        "G" => 1 << 30,
-        "T" => 1 << 40,
-        _ => return None,
-    };
-    let v: f64 = num.trim().parse().ok()?;
-    (v.is_finite() && v > 0.0).then_some((v * factor as f64) as u64)
-}
-
-/// `n` bytes for people: "12.8 GiB", "640 MiB", "12 KiB".
-pub fn human(n: u64) -> String {
-    let gb = n as f64 / (1u64 << 30) as f64;
-    if gb >= 1.0 {
-        format!("{gb:.1} GiB")
-    } else if n >= 1 << 20 {
-        format!("{:.0} MiB", n as f64 / (1u64 << 20) as f64)
-    } else {
-        format!("{:.0} KiB", n as f64 / 1024.0)
-    }
 }
 
 /// Refuses `estimate` bytes when they exceed `max` (from `--max-memory`) or, without it, the
@@ -88,13 +59,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sizes_parse_and_print() {
-        assert_eq!(parse_size("8G"), Some(8 << 30));
-        assert_eq!(parse_size("500M"), Some(500 << 20));
-        assert_eq!(parse_size("1.5GiB"), Some(3 << 29));
-        assert_eq!(parse_size("4096"), Some(4096));
-        assert_eq!(parse_size("lots"), None);
-        assert_eq!(parse_size("-1G"), None);
+    fn estimates_are_refused_above_the_limit() {
         assert_eq!(human(12 << 30), "12.0 GiB");
         // The 20 000² 8-heading map: 16.4 GB in Float32, 6.8 GB quantised (measured:
         // 6.04 GiB peak, docs/performance.md).

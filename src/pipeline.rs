@@ -416,7 +416,7 @@ pub fn platform_table(
     let holdout = match &data.frozen {
         Some(f) => {
             let names: Vec<String> = data.recordings.iter().map(|(n, _)| n.clone()).collect();
-            f.holdout_in(&data.samples, &names).map_err(|m| {
+            crate::validate::HoldOut::from_frozen(f, &data.samples, &names).map_err(|m| {
                 crate::Error::Invalid(format!("{}: {m}", crate::table::state::STATE_FILE))
             })?
         }

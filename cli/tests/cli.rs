@@ -455,7 +455,7 @@ fn plan_and_compare_on_a_demo_map() {
         "length {length}"
     );
     assert!(cost > 0.45 * length && cost < length, "cost {cost}");
-    use locomap::plan::paths::read_line_on;
+    use locomap::io::vector::read_line_on;
     let grid = locomap::plan::LayeredMap::read(&layers, locomap::config::UnknownCost::Impassable)
         .unwrap()
         .grid;
@@ -752,7 +752,7 @@ fn paths_in_any_vector_format_compare_alike() {
     )
     .unwrap()
     .grid;
-    let read = |f: &str| locomap::plan::paths::read_line_on(&dir.path().join(f), &grid).unwrap();
+    let read = |f: &str| locomap::io::vector::read_line_on(&dir.path().join(f), &grid).unwrap();
     let (a, b, c) = (read("route.geojson"), read("route.gpkg"), read("route.gpx"));
     assert_eq!(a.points.len(), b.points.len());
     for ((p, q), r) in a.points.iter().zip(&b.points).zip(&c.points) {

@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
         epsg: 32633,
     };
     let path = common::input_file("path.geojson", data);
-    if let Ok(line) = locomap::plan::geojson_io::read_line_on(&path, &grid) {
+    if let Ok(line) = locomap::io::vector::read_line_on(&path, &grid) {
         assert!(line.points.len() >= 2);
         assert!(line.points.iter().any(|&(x, y)| grid.cell_of(x, y).is_some()));
     }

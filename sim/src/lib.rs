@@ -8,6 +8,7 @@
 mod drive;
 mod experts;
 mod grid_search;
+mod layout;
 mod noise;
 mod platforms;
 mod sensors;
@@ -194,7 +195,7 @@ pub fn drive_routes(opts: &SimOptions, jobs: &[DriveJob]) -> Result<Vec<Recordin
                 ),
             });
         };
-        let lines = locomap::plan::paths::read_paths_on(&j.route, &grid)?;
+        let lines = locomap::io::vector::read_paths_on(&j.route, &grid)?;
         let min_y = grid.max_y - grid.rows as f64 * grid.cell_m;
         let legs: Vec<Vec<(f64, f64)>> = lines
             .iter()

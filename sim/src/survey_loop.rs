@@ -36,7 +36,7 @@ fn reason(
     let mut unmeasured = 0.0;
     for r in &p.routes {
         let file = p.output_dir.join(format!("route_{}.geojson", r.name));
-        let line = locomap::plan::paths::read_line_on(&file, &files_grid(&files)?)?;
+        let line = locomap::io::vector::read_line_on(&file, &files_grid(&files)?)?;
         unmeasured += unmeasured_m(&files, &line.points)?;
     }
     Ok((unmeasured >= 1.0)

@@ -2,7 +2,7 @@
 //! DEM and burnt into the land cover; and the polyline helpers the drives use too.
 
 use super::grid_search::astar;
-use super::site::{CELL_M, Layout, Places, Way, code, smoothstep};
+use super::layout::{CELL_M, Layout, Places, Way, code, smoothstep};
 
 /// The roads, tracks and paths: each planned by A* on the relief, graded and burnt in.
 ///

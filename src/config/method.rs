@@ -28,6 +28,13 @@ impl Method {
             Method::Paper => "paper",
         }
     }
+
+    /// The method of a name ([`Method::as_str`]).
+    pub fn parse(s: &str) -> Option<Self> {
+        [Method::Locomap, Method::Paper]
+            .into_iter()
+            .find(|m| m.as_str() == s)
+    }
 }
 
 /// The weights of the features that weigh (a weight of 0 is a feature left out).
@@ -93,7 +100,7 @@ impl PlatformConfig {
         // §4.4: the segments are described by Table 7's nine rows.
         self.validation.segments = super::table7_segments();
         self.table.extrapolate = true;
-        self.table.fill_model = crate::models::ModelKind::Linear;
+        self.table.fill_model = crate::config::ModelKind::Linear;
         self.cost.profiles.insert(
             PAPER_PROFILE.into(),
             BTreeMap::from([

@@ -252,6 +252,15 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
+    /// Where a run writes: the output folder and the cost-table folder (`out` and
+    /// `out/cost_tables` when given, else the config's `output` and `cost_tables`).
+    pub fn output_dirs(&self, out: Option<&Path>) -> (PathBuf, PathBuf) {
+        match out {
+            Some(o) => (o.to_path_buf(), o.join("cost_tables")),
+            None => (self.resolve(&self.output), self.resolve(&self.cost_tables)),
+        }
+    }
+
     /// Reads and validates a run config (file existence included).
     pub fn load(path: &Path) -> Result<Self> {
         let mut cfg: Self = read_toml(path)?;

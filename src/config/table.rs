@@ -59,6 +59,13 @@ impl SlopeMode {
             SlopeMode::TerrainSigned => "terrain_signed",
         }
     }
+
+    /// The mode of a name ([`SlopeMode::as_str`]).
+    pub fn parse(s: &str) -> Option<Self> {
+        [SlopeMode::AlongHeading, SlopeMode::TerrainSigned]
+            .into_iter()
+            .find(|m| m.as_str() == s)
+    }
 }
 
 /// How features are scaled into [0, 1].
@@ -88,7 +95,7 @@ pub struct TableConfig {
     /// What fills the classes without ε samples: `"linear"` (the paper's ordinal filling, the
     /// default) or a learned cost model (`"gp"`, `"bcm"`; docs/method.md, "Learned cost
     /// models"), whose predictions carry provenance `predicted:<model>` and an sd.
-    pub fill_model: crate::models::ModelKind,
+    pub fill_model: ModelKind,
     /// Which slope classes a sample: along its heading (default) or the terrain's, signed.
     pub slope_mode: SlopeMode,
     /// Drop samples whose window starts or ends on another land cover than its centre
@@ -108,7 +115,7 @@ impl Default for TableConfig {
             slope_edges_deg: paper::slope_edges_deg(),
             extrapolate: true,
             fallback_cost: 1.0,
-            fill_model: crate::models::ModelKind::Linear,
+            fill_model: ModelKind::Linear,
             slope_mode: SlopeMode::AlongHeading,
             drop_mixed_land_cover: true,
             drop_implausible_speed: false,
@@ -319,4 +326,69 @@ fn default_profiles() -> BTreeMap<String, BTreeMap<FeatureName, f64>> {
     ]
     .into_iter()
     .collect()
+}
+
+/// The models, by the name used in configs and files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// Today's ordinal filling (the baseline).
+    Linear,
+    /// Exact Gaussian process (the robust BCM of GP experts above [`crate::models::gp::MAX_EXACT`] samples).
+    Gp,
+    /// Robust Bayesian committee machine of GP experts.
+    Bcm,
+    /// Incremental Gaussian mixture network.
+    Igmn,
+    /// Growing neural gas.
+    Gng,
+    /// Locally weighted projection regression.
+    Lwpr,
+}
+
+impl ModelKind {
+    /// Every model, in benchmark order.
+    pub const ALL: [ModelKind; 6] = [
+        ModelKind::Linear,
+        ModelKind::Gp,
+        ModelKind::Bcm,
+        ModelKind::Igmn,
+        ModelKind::Gng,
+        ModelKind::Lwpr,
+    ];
+
+    /// The name used in configs and files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModelKind::Linear => "linear",
+            ModelKind::Gp => "gp",
+            ModelKind::Bcm => "bcm",
+            ModelKind::Igmn => "igmn",
+            ModelKind::Gng => "gng",
+            ModelKind::Lwpr => "lwpr",
+        }
+    }
+
+    /// The provenance name of a class this model filled.
+    pub fn provenance_str(self) -> &'static str {
+        match self {
+            ModelKind::Linear => "predicted:linear",
+            ModelKind::Gp => "predicted:gp",
+            ModelKind::Bcm => "predicted:bcm",
+            ModelKind::Igmn => "predicted:igmn",
+            ModelKind::Gng => "predicted:gng",
+            ModelKind::Lwpr => "predicted:lwpr",
+        }
+    }
+
+    /// The model of a name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.as_str() == s)
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }

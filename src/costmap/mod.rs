@@ -11,7 +11,10 @@
 //! the raster size. Classes are found by comparing the directional *tangent* with the tangents
 //! of the class edges (precomputed), so no cell-heading needs an `atan`.
 
+pub mod header;
 pub mod qml;
+
+pub use header::{LAYOUT, LAYOUT_2, MapHeader};
 
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
@@ -45,12 +48,6 @@ pub const IMPASSABLE: f32 = 2.0;
 /// ([`unknown_value`]); the planner treats them as impassable unless `plan --unknown C` prices
 /// them.
 pub const UNKNOWN: f32 = 1.5;
-/// Version of the layer layout, written as `LAYOUT` into the map's metadata. Layout 3 carries
-/// the class in the reserved values; layout 2 (exactly 2 and 1.5) is still read.
-pub const LAYOUT: &str = "locomap-layers-3";
-/// The layout before the reserved values carried their class.
-pub const LAYOUT_2: &str = "locomap-layers-2";
-
 /// The class number a reserved value carries: land-cover code × 100 + slope class index (the
 /// index into the table's slope classes, lowest first; tables have fewer than 100).
 fn class_number(code: u8, k: usize) -> f32 {
@@ -302,15 +299,13 @@ pub fn write_layers(
     let sd_band = sd_of.is_some();
     let headings = crate::heading::Headings::new(n);
     let dirs: Vec<(f64, f64)> = (0..n).map(|k| headings.unit_vector(k)).collect();
-    let tile_meta = match opts.tile {
-        Some((i, t)) => vec![
-            ("TILE", format!("{i}/{t}")),
-            ("TILE_ROWS", format!("{},{}", rows.start, rows.end)),
-            ("FULL_GRID_ROWS", full.rows.to_string()),
-        ],
-        None => Vec::new(),
-    };
-    let (mut w, mut w8) = create_writers(out, opts, &grid, headings, table, &tile_meta)?;
+    let tile = opts.tile.map(|(index, of)| header::Tile {
+        index,
+        of,
+        rows: (rows.start, rows.end),
+        full_rows: full.rows,
+    });
+    let (mut w, mut w8) = create_writers(out, opts, &grid, headings, table, tile)?;
     // Preview: every `stride`-th cell, at most ~1000 px on the long side.
     let stride = grid.cols.max(grid.rows).div_ceil(1000).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
@@ -478,9 +473,9 @@ fn create_writers(
     grid: &GridSpec,
     headings: crate::heading::Headings,
     table: &CostTable,
-    tile_meta: &[(&'static str, String)],
+    tile: Option<header::Tile>,
 ) -> Result<(TiledWriter<f32>, Option<TiledWriter<u8>>)> {
-    let (uint8, unknown) = (opts.uint8, opts.unknown);
+    let uint8 = opts.uint8;
     let n = headings.count();
     let mut names: Vec<String> = (0..n).map(|k| headings.name(k)).collect();
     names.push(DISPLAY_BAND.into());
@@ -493,64 +488,9 @@ fn create_writers(
     if class_sds(table).is_some() {
         name_refs.push(SD_BAND);
     }
-    let common = [
-        ("LAYOUT", LAYOUT.to_string()),
-        ("PLATFORM", table.platform.clone()),
-        ("METHOD", table.method.as_str().to_string()),
-        ("CONFIG_HASH", table.config_hash.clone()),
-        ("SLOPE_MODE", table.slope_mode.as_str().to_string()),
-        ("UNKNOWN_CLASSES", unknown.to_string()),
-        (
-            "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
-            (0..n)
-                .map(|k| format!("{}", headings.bearing_deg(k)))
-                .collect::<Vec<_>>()
-                .join(","),
-        ),
-    ];
-    let mut meta = common.to_vec();
-    meta.extend(tile_meta.iter().cloned());
-    meta.push(("COST_RANGE", "0,1".into()));
-    meta.push((
-        "IMPASSABLE_VALUES",
-        "2 + (land-cover code * 100 + slope class index) / 32768, in [2, 3)".into(),
-    ));
-    meta.push((
-        "UNKNOWN_VALUES",
-        "1.5 + (land-cover code * 100 + slope class index) / 65536, in [1.5, 2)".into(),
-    ));
-    meta.extend(class_metadata(table));
-    if !table.turn_costs.is_empty() {
-        meta.push((
-            "TURN_COSTS",
-            table
-                .turn_costs
-                .iter()
-                .map(|t| {
-                    format!(
-                        "{}={:.4}/{}",
-                        t.land_cover,
-                        t.turn_cost,
-                        t.provenance.as_str()
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join(";"),
-        ));
-        meta.push((
-            "TURN_COST_UNITS",
-            "cost * m per 45 degrees of heading change (band turn_cost)".into(),
-        ));
-    }
-    if class_sds(table).is_some() {
-        meta.push((
-            "COST_SD",
-            "band cost_sd: the largest over the headings of the sd of the heading's class (the \
-             standard error of a measured class's mean cost, a learned model's predictive sd of \
-             a predicted one); plan --risk K plans on cost + K * cost_sd"
-                .into(),
-        ));
-    }
+    let header = MapHeader::of_table(table, opts.unknown, headings, tile);
+    let items = header.items();
+    let meta: Vec<(&str, String)> = items.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
     let w = TiledWriter::<f32>::create(
         out,
         grid,
@@ -565,17 +505,11 @@ fn create_writers(
     )?;
     let w8 = match uint8 {
         Some(p) => {
-            let mut meta8 = common.to_vec();
-            // Not the Float32 layout: 0–253 are codes, and the reserved values carry no class.
-            meta8[0] = ("LAYOUT", format!("{LAYOUT}-uint8"));
-            meta8.push((
-                "COST_RANGE",
-                format!("0,{MAX_COST_U8} (cost × {MAX_COST_U8})"),
-            ));
-            meta8.push((
-                "IMPASSABLE_VALUE",
-                format!("{IMPASSABLE_U8} (also unknown)"),
-            ));
+            let items8 = header.uint8().items();
+            let meta8: Vec<(&str, String)> = items8
+                .iter()
+                .map(|(k, v)| (k.as_str(), v.clone()))
+                .collect();
             Some(TiledWriter::<u8>::create(
                 p,
                 grid,
@@ -675,58 +609,6 @@ fn class_sds(table: &CostTable) -> Option<Vec<Vec<f32>>> {
         }
     }
     Some(sds)
-}
-
-/// What names the classes a reserved value carries: `SLOPE_EDGES_DEG` (the slope class index k
-/// spans edges k to k + 1), `SLOPE_CLASSES` (their labels), `LAND_COVERS` (`code=name;…`) and
-/// `CLASS_PROVENANCE` (`code/class=provenance;…` for every class the table does not price).
-fn class_metadata(table: &CostTable) -> Vec<(&'static str, String)> {
-    let join = |v: Vec<String>, sep: &str| v.join(sep);
-    let not_priced: Vec<String> = table
-        .cells
-        .iter()
-        .filter(|c| table.passability(c.land_cover, c.slope_class) != Passability::Passable)
-        .map(|c| {
-            format!(
-                "{}/{}={}",
-                c.land_cover,
-                c.slope_class,
-                c.provenance.as_str()
-            )
-        })
-        .collect();
-    vec![
-        (
-            "SLOPE_EDGES_DEG",
-            join(
-                table
-                    .slope_edges_deg
-                    .iter()
-                    .map(|e| e.to_string())
-                    .collect(),
-                ",",
-            ),
-        ),
-        (
-            "SLOPE_CLASSES",
-            join(
-                table.slope_classes.iter().map(|c| c.to_string()).collect(),
-                ",",
-            ),
-        ),
-        (
-            "LAND_COVERS",
-            join(
-                table
-                    .land_covers
-                    .iter()
-                    .map(|l| format!("{}={}", l.code, l.name))
-                    .collect(),
-                ";",
-            ),
-        ),
-        ("CLASS_PROVENANCE", join(not_priced, ";")),
-    ]
 }
 
 /// A Float32 layer as UInt8: cost × 253, impassable and unknown 254, nodata 255.

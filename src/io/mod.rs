@@ -4,6 +4,7 @@
 pub mod columns;
 pub mod geotiff;
 pub mod table;
+pub mod vector;
 
 use crate::error::{Error, Result};
 use std::fs;

@@ -27,10 +27,10 @@ pub mod igmn;
 pub mod linear;
 pub mod lwpr;
 
+pub use crate::config::ModelKind;
 use crate::error::{Error, Result};
 use crate::sample::Sample;
 use crate::table::{CostFunction, Scaling};
-use serde::{Deserialize, Serialize};
 
 /// Where a cost is asked for: a land cover (its index in the table's land covers) and a
 /// directional slope [deg], positive uphill.
@@ -83,64 +83,9 @@ pub trait CostModel: Send + Sync {
     fn memory_bytes(&self) -> usize;
 }
 
-/// The models, by the name used in configs and files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ModelKind {
-    /// Today's ordinal filling (the baseline).
-    Linear,
-    /// Exact Gaussian process (the robust BCM of GP experts above [`gp::MAX_EXACT`] samples).
-    Gp,
-    /// Robust Bayesian committee machine of GP experts.
-    Bcm,
-    /// Incremental Gaussian mixture network.
-    Igmn,
-    /// Growing neural gas.
-    Gng,
-    /// Locally weighted projection regression.
-    Lwpr,
-}
-
+/// Builds a model of a kind (the kind is configuration, [`crate::config::ModelKind`]; the models
+/// layer builds from it, so `config` does not depend on the models).
 impl ModelKind {
-    /// Every model, in benchmark order.
-    pub const ALL: [ModelKind; 6] = [
-        ModelKind::Linear,
-        ModelKind::Gp,
-        ModelKind::Bcm,
-        ModelKind::Igmn,
-        ModelKind::Gng,
-        ModelKind::Lwpr,
-    ];
-
-    /// The name used in configs and files.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ModelKind::Linear => "linear",
-            ModelKind::Gp => "gp",
-            ModelKind::Bcm => "bcm",
-            ModelKind::Igmn => "igmn",
-            ModelKind::Gng => "gng",
-            ModelKind::Lwpr => "lwpr",
-        }
-    }
-
-    /// The provenance name of a class this model filled.
-    pub fn provenance_str(self) -> &'static str {
-        match self {
-            ModelKind::Linear => "predicted:linear",
-            ModelKind::Gp => "predicted:gp",
-            ModelKind::Bcm => "predicted:bcm",
-            ModelKind::Igmn => "predicted:igmn",
-            ModelKind::Gng => "predicted:gng",
-            ModelKind::Lwpr => "predicted:lwpr",
-        }
-    }
-
-    /// The model of a name.
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.as_str() == s)
-    }
-
     /// A new, unfitted model for a table of `land_covers` land covers and these slope-class
     /// edges and ε (the baseline's binning).
     pub fn build(
@@ -161,12 +106,6 @@ impl ModelKind {
             ModelKind::Gng => Box::new(gng::Gng::new(land_covers)),
             ModelKind::Lwpr => Box::new(lwpr::Lwpr::new(land_covers)),
         }
-    }
-}
-
-impl std::fmt::Display for ModelKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
     }
 }
 

@@ -203,7 +203,7 @@ fn robust_bcm_of_two_experts_is_the_papers_formula() {
         Gp::fit(&[a], hyper, m).unwrap(),
         Gp::fit(&[b], hyper, m).unwrap(),
     ];
-    let committee = super::bcm::Rbcm::of_experts(experts, hyper, m);
+    let committee = super::gp::Rbcm::of_experts(experts, hyper, m);
     for slope in [-20.0, -5.0, 0.0, 4.0, 12.0, 30.0] {
         let x = Descriptor {
             land_cover: 0,

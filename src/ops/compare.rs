@@ -1,7 +1,7 @@
 //! `locomap compare`: a planned route against expert paths on a map (the paper's Tables 8–9).
 
 use crate::error::{Error, Result};
-use crate::plan::{self, LayeredMap, compare};
+use crate::plan::{LayeredMap, compare};
 use std::path::{Path, PathBuf};
 
 /// What [`compare`] found.
@@ -36,8 +36,8 @@ pub fn compare(
     // Never-driven cells count like impassable ones (cost 1, and counted) on the paths.
     let map = LayeredMap::read(map_path, UnknownCost::Impassable)?;
     let (mut reprojected, mut notes) = (Vec::new(), Vec::new());
-    let mut read = |path: &Path| -> Result<Vec<plan::paths::MapPath>> {
-        let paths = plan::paths::read_paths_on(path, &map.grid)?;
+    let mut read = |path: &Path| -> Result<Vec<crate::io::vector::MapPath>> {
+        let paths = crate::io::vector::read_paths_on(path, &map.grid)?;
         if let Some(from) = paths[0].reprojected_from {
             reprojected.push((path.to_path_buf(), from));
         }

@@ -309,7 +309,7 @@ pub fn drain(job: DrainJob) -> Result<DrainReport> {
             serde_json::json!(job.cum.display().to_string()),
         ),
     ];
-    crate::plan::paths::write_route(job.out, g.epsg, &line, &properties)?;
+    crate::io::vector::write_route(job.out, g.epsg, &line, &properties)?;
     Ok(DrainReport {
         length_m,
         cost,

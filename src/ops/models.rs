@@ -28,10 +28,7 @@ pub fn models(
     let (run, _, t) = super::table::platform_table_of(config, platform)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
-        None => crate::run::output_dirs(&run, None)
-            .0
-            .join(platform)
-            .join("models"),
+        None => run.output_dirs(None).0.join(platform).join("models"),
     };
     let (benchmark, observations) = benchmark_table(&t, &dir, kinds)?;
     Ok(ModelsReport {

@@ -3,6 +3,8 @@
 //! rows that follow each other from the first to the last row, the same bands and layout.
 
 use super::map::MapFormat;
+use crate::costmap::MapHeader;
+use crate::costmap::header::Tile;
 use crate::error::{Error, Result};
 use crate::io::geotiff::{self, Compression};
 use std::path::{Path, PathBuf};
@@ -21,59 +23,31 @@ pub struct MosaicJob<'a> {
     pub threads: Option<usize>,
 }
 
-/// The metadata items of a tile that the joined map does not carry.
-const TILE_KEYS: [&str; 3] = ["TILE", "TILE_ROWS", "FULL_GRID_ROWS"];
-
-/// One tile's place: its index, the number of tiles, its rows of the whole grid.
-struct Place {
-    index: usize,
-    of: usize,
-    rows: (usize, usize),
-    full_rows: usize,
-}
-
-/// Reads a tile's `TILE`, `TILE_ROWS` and `FULL_GRID_ROWS`.
-fn place_of(tile: &Path) -> Result<Place> {
-    let item = |key: &str| -> Result<String> {
-        geotiff::metadata_item(tile, key)?.ok_or_else(|| {
-            Error::input(
-                tile,
-                format!("metadata `{key}`"),
-                "missing: not a tile of `locomap map --tile I/N`",
-            )
-        })
+/// A tile's header and its place ([`MapHeader::tile`]), refused when it has none.
+fn place_of(tile: &Path) -> Result<(MapHeader, Tile)> {
+    let missing = || {
+        Error::input(
+            tile,
+            "metadata `TILE`",
+            "missing: not a tile of `locomap map --tile I/N`",
+        )
     };
-    let bad =
-        |key: &str, v: &str| Error::input(tile, format!("metadata `{key}`"), format!("`{v}`"));
-    let pair = |key: &str, sep: char| -> Result<(usize, usize)> {
-        let v = item(key)?;
-        let (a, b) = v.split_once(sep).ok_or_else(|| bad(key, &v))?;
-        Ok((
-            a.parse().map_err(|_| bad(key, &v))?,
-            b.parse().map_err(|_| bad(key, &v))?,
-        ))
-    };
-    let (index, of) = pair("TILE", '/')?;
-    let rows = pair("TILE_ROWS", ',')?;
-    let full = item("FULL_GRID_ROWS")?;
-    Ok(Place {
-        index,
-        of,
-        rows,
-        full_rows: full.parse().map_err(|_| bad("FULL_GRID_ROWS", &full))?,
-    })
+    let header = MapHeader::read(tile)?.ok_or_else(missing)?;
+    let place = header.tile.ok_or_else(missing)?;
+    Ok((header, place))
 }
 
 /// Why tile `t` (its first row `row`) is not of the map the first tile is of (its path, grid
 /// and own metadata, read once; its first row `first_row`): another grid (CRS, cell size, columns, or an origin off the first tile's by its rows), or
 /// another build (any metadata item but the tile's own: platform, table, layout, headings).
 fn same_map(
-    (first, a, ma): (&Path, &geotiff::GridSpec, &[(String, String)]),
+    (first, a, ma): (&Path, &geotiff::GridSpec, &MapHeader),
     t: &Path,
+    mb: &MapHeader,
     first_row: usize,
     row: usize,
 ) -> Result<Option<String>> {
-    let (b, mb) = own_facts(t)?;
+    let (_, b) = geotiff::open_projected(t)?;
     let expected_top = a.max_y - (row as f64 - first_row as f64) * a.cell_m;
     if a.epsg != b.epsg
         || a.cell_m != b.cell_m
@@ -97,17 +71,19 @@ fn same_map(
             expected_top
         )));
     }
-    if ma == mb.as_slice() {
+    let (ma, mb) = (ma.without_tile(), mb.without_tile());
+    if ma == mb {
         return Ok(None);
     }
+    let (ia, ib) = (ma.items(), mb.items());
     let value = |m: &[(String, String)], k: &str| {
         m.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone())
     };
-    let differs = ma
+    let differs = ia
         .iter()
-        .chain(&mb)
+        .chain(&ib)
         .map(|(k, _)| k)
-        .find(|k| value(ma, k) != value(&mb, k))
+        .find(|k| value(&ia, k) != value(&ib, k))
         .cloned()
         .unwrap_or_else(|| "(the order of items)".into());
     Ok(Some(format!(
@@ -115,16 +91,6 @@ fn same_map(
          from one `locomap map` of one table on one site, with the same --tile N)",
         first.display()
     )))
-}
-
-/// A tile's grid and its metadata items but the tile's own ([`TILE_KEYS`]).
-fn own_facts(tile: &Path) -> Result<(geotiff::GridSpec, Vec<(String, String)>)> {
-    let (_, grid) = geotiff::open_projected(tile)?;
-    let metadata = geotiff::metadata_items(tile)?
-        .into_iter()
-        .filter(|(k, _)| !TILE_KEYS.contains(&k.as_str()))
-        .collect();
-    Ok((grid, metadata))
 }
 
 /// Checks the tiles, joins them (through a temporary tiled GeoTIFF for a COG) and writes the
@@ -136,17 +102,17 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
             message: "no tiles given".into(),
         });
     }
-    let mut places: Vec<(Place, &PathBuf)> = job
+    let mut places: Vec<(Tile, MapHeader, &PathBuf)> = job
         .tiles
         .iter()
-        .map(|t| place_of(t).map(|p| (p, t)))
+        .map(|t| place_of(t).map(|(h, p)| (p, h, t)))
         .collect::<Result<_>>()?;
-    places.sort_by_key(|(p, _)| p.index);
+    places.sort_by_key(|(p, _, _)| p.index);
     let (n, full) = (places[0].0.of, places[0].0.full_rows);
-    let names = geotiff::band_descriptions(places[0].1)?;
-    let (first_grid, first_metadata) = own_facts(places[0].1)?;
+    let names = geotiff::band_descriptions(places[0].2)?;
+    let (_, first_grid) = geotiff::open_projected(places[0].2)?;
     let mut next_row = 0;
-    for (k, (p, t)) in places.iter().enumerate() {
+    for (k, (p, header, t)) in places.iter().enumerate() {
         let problem = if p.of != n || p.full_rows != full {
             Some(format!(
                 "tile {}/{} of a map of {} rows, the others are of {n} tiles and {full} rows",
@@ -167,8 +133,9 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
             Some("has other bands than the first tile".into())
         } else {
             same_map(
-                (places[0].1, &first_grid, &first_metadata),
+                (places[0].2, &first_grid, &places[0].1),
                 t,
+                header,
                 places[0].0.rows.0,
                 p.rows.0,
             )?
@@ -192,14 +159,15 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
         .threads
         .unwrap_or_else(rayon::current_num_threads)
         .max(1);
-    let tiles: Vec<PathBuf> = places.iter().map(|(_, t)| (*t).clone()).collect();
+    let tiles: Vec<PathBuf> = places.iter().map(|(_, _, t)| (*t).clone()).collect();
+    let metadata = places[0].1.without_tile().items();
     match job.format {
         MapFormat::GTiff => {
-            geotiff::mosaic(&tiles, job.out, &TILE_KEYS, job.compress, Some(threads))?;
+            geotiff::mosaic(&tiles, job.out, &metadata, job.compress, Some(threads))?;
         }
         MapFormat::Cog => {
             let source = geotiff::cog_source_beside(job.out)?;
-            geotiff::mosaic(&tiles, &source, &TILE_KEYS, job.compress, Some(threads))?;
+            geotiff::mosaic(&tiles, &source, &metadata, job.compress, Some(threads))?;
             geotiff::copy_to_cog(&source, job.out, job.compress, Some(threads))?;
         }
     }

@@ -2,9 +2,11 @@
 //! where (the blocking front of [`crate::plan::blocking`]), by class with names, provenance and
 //! share from the map's own metadata, and a figure of the blocking cells beside the route file.
 
+use crate::costmap::MapHeader;
 use crate::costmap::Reserved;
+use crate::costmap::header::Layout;
 use crate::error::Result;
-use crate::io::geotiff::{band_descriptions, metadata_item, nodata_of, open_raster, read_window};
+use crate::io::geotiff::{band_descriptions, nodata_of, open_raster, read_window};
 use crate::plan::blocking::{Enclosure, Side, enclosure};
 use crate::plan::{LayeredMap, PlanOptions};
 use crate::report::blocking_png::{BlockKind, BlockingFigure, write_blocking_png};
@@ -174,15 +176,16 @@ fn front_classes(
     kinds: &[BlockKind],
     opts: &PlanOptions,
 ) -> Result<BTreeMap<String, FrontClass>> {
-    let ours = metadata_item(path, "LAYOUT")?.is_some_and(|l| l == crate::costmap::LAYOUT);
-    let meta = Legend::read(path)?;
+    let header = MapHeader::read(path)?.filter(|h| h.layout == Layout::Float32);
     let mut out: BTreeMap<String, FrontClass> = BTreeMap::new();
     for ((_, &v), &kind) in e.front.iter().zip(raw).zip(kinds) {
         let label = match kind {
             BlockKind::Nodata => "nodata".to_string(),
             BlockKind::Threshold => format!("cost ≥ --impassable {}", opts.impassable),
             BlockKind::Impassable | BlockKind::Unknown => match crate::costmap::reserved(v) {
-                Some((r, (code, index))) if ours => meta.label(r, code, index),
+                Some((r, (code, index))) if header.is_some() => {
+                    label(header.as_ref().unwrap(), r, code, index)
+                }
                 _ => "impassable (no class: not a layout-3 locomap map)".to_string(),
             },
         };
@@ -197,72 +200,33 @@ fn front_classes(
     Ok(out)
 }
 
-/// The class names a locomap map carries (`LAND_COVERS`, `SLOPE_EDGES_DEG`, `SLOPE_CLASSES`,
-/// `CLASS_PROVENANCE`).
-struct Legend {
-    names: BTreeMap<u8, String>,
-    edges: Vec<String>,
-    classes: Vec<String>,
-    provenance: BTreeMap<String, String>,
-}
-
-impl Legend {
-    fn read(path: &Path) -> Result<Self> {
-        let item = |k: &str| -> Result<String> { Ok(metadata_item(path, k)?.unwrap_or_default()) };
-        let names = item("LAND_COVERS")?
-            .split(';')
-            .filter_map(|p| {
-                let (c, n) = p.split_once('=')?;
-                Some((c.trim().parse().ok()?, n.to_string()))
-            })
-            .collect();
-        let list = |s: String| -> Vec<String> {
-            s.split(',')
-                .map(|x| x.trim().to_string())
-                .filter(|x| !x.is_empty())
-                .collect()
-        };
-        let provenance = item("CLASS_PROVENANCE")?
-            .split(';')
-            .filter_map(|p| {
-                p.split_once('=')
-                    .map(|(k, v)| (k.to_string(), v.to_string()))
-            })
-            .collect();
-        Ok(Self {
-            names,
-            edges: list(item("SLOPE_EDGES_DEG")?),
-            classes: list(item("SLOPE_CLASSES")?),
-            provenance,
-        })
-    }
-
-    /// "forest (code 1), class +2 [10°, 25°), impassable: over_limit".
-    fn label(&self, kind: Reserved, code: u8, index: usize) -> String {
-        let name = self.names.get(&code).map_or_else(
-            || format!("land cover {code} (not in the cost table)"),
-            |n| format!("{n} (code {code})"),
-        );
-        let class = self
-            .classes
-            .get(index)
-            .cloned()
-            .unwrap_or_else(|| index.to_string());
-        let class_shown = match class.parse::<i32>() {
-            Ok(c) if c > 0 => format!("+{c}"),
-            _ => class.clone(),
-        };
-        let range = match (self.edges.get(index), self.edges.get(index + 1)) {
-            (Some(a), Some(b)) => format!(" [{a}°, {b}°)"),
-            _ => String::new(),
-        };
-        let why = match kind {
-            Reserved::Unknown => "never driven".to_string(),
-            Reserved::Impassable => match self.provenance.get(&format!("{code}/{class}")) {
-                Some(p) => format!("impassable: {p}"),
-                None => "impassable".to_string(),
-            },
-        };
-        format!("{name}, class {class_shown}{range}, {why}")
-    }
+/// "forest (code 1), class +2 [10°, 25°), impassable: over_limit", from the map's header.
+fn label(header: &MapHeader, kind: Reserved, code: u8, index: usize) -> String {
+    let name = header.land_cover_name(code).map_or_else(
+        || format!("land cover {code} (not in the cost table)"),
+        |n| format!("{n} (code {code})"),
+    );
+    let label = header.slope_classes.get(index).copied();
+    let class = label.map_or_else(|| index.to_string(), |c| c.to_string());
+    let class_shown = match class.parse::<i32>() {
+        Ok(c) if c > 0 => format!("+{c}"),
+        _ => class.clone(),
+    };
+    let edges = &header.slope_edges_deg;
+    let range = match (edges.get(index), edges.get(index + 1)) {
+        (Some(a), Some(b)) => format!(" [{a}°, {b}°)"),
+        _ => String::new(),
+    };
+    let why = match kind {
+        Reserved::Unknown => "never driven".to_string(),
+        Reserved::Impassable => match header
+            .not_priced
+            .iter()
+            .find(|c| c.land_cover == code && Some(c.slope_class) == label)
+        {
+            Some(c) => format!("impassable: {}", c.provenance.as_str()),
+            None => "impassable".to_string(),
+        },
+    };
+    format!("{name}, class {class_shown}{range}, {why}")
 }

@@ -312,10 +312,10 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
             &lines,
         )?;
     }
-    plan::paths::write_route(job.out, g.epsg, &line, &properties)?;
+    crate::io::vector::write_route(job.out, g.epsg, &line, &properties)?;
     if let Some(w) = job.wgs84 {
         let ll = crate::geo_crs::to_wgs84(g.epsg, &line).map_err(|e| Error::gdal(w, e))?;
-        plan::paths::write_route(w, 4326, &ll, &properties)?;
+        crate::io::vector::write_route(w, 4326, &ll, &properties)?;
     }
     Ok(PlanReport {
         route: planned.route,

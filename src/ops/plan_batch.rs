@@ -99,7 +99,7 @@ pub fn read_queries(path: &Path) -> Result<(Vec<RouteQuery>, Option<u32>)> {
             .collect::<Vec<_>>();
         (q, None)
     } else {
-        let raw = plan::paths::read_lines(path, "name")?;
+        let raw = crate::io::vector::read_lines(path, "name")?;
         let q = raw
             .features
             .iter()

@@ -52,7 +52,7 @@ pub fn run_platform_files(
     let p = crate::pipeline::find_platform(&run, platform)?;
     let site = SiteConfig::load(&run.resolve(&run.site))?;
     let pc = PlatformConfig::effective(&run.resolve(&p.config), run.method)?;
-    let (out, tables) = crate::run::output_dirs(&run, run_out);
+    let (out, tables) = run.output_dirs(run_out);
     let table_path = tables.join(platform).join("cost_table.json");
     let map = out.join(platform).join("layers.tif");
     for f in [&table_path, &map] {

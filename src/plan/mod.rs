@@ -17,8 +17,6 @@ pub mod compare;
 pub mod costdist;
 mod costs;
 mod endpoint;
-pub mod geojson_io;
-pub mod paths;
 mod search;
 pub mod turns;
 
@@ -28,7 +26,7 @@ pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, cell_on_grid, resolve_endpoint};
 
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{GridSpec, band_descriptions, metadata_item};
+use crate::io::geotiff::{GridSpec, band_descriptions};
 use std::path::Path;
 
 /// A map loaded for planning: one layer per heading (or one for every heading).
@@ -117,10 +115,14 @@ impl LayeredMap {
     /// and the unknown cost; for another raster the largest value found by a first pass.
     pub fn read_as(path: &Path, unknown: UnknownCost, precision: Precision) -> Result<Self> {
         let names = band_descriptions(path)?;
-        let layout = metadata_item(path, "LAYOUT")?;
-        let ours = layout
-            .as_ref()
-            .is_some_and(|l| l == crate::costmap::LAYOUT || l == crate::costmap::LAYOUT_2);
+        let header = crate::costmap::MapHeader::read(path)?;
+        let ours = header.as_ref().is_some_and(|h| {
+            matches!(
+                h.layout,
+                crate::costmap::header::Layout::Float32
+                    | crate::costmap::header::Layout::Float32Layout2
+            )
+        });
         let unknown_cost = match unknown {
             UnknownCost::Impassable => f32::INFINITY,
             UnknownCost::Cost(c) => c as f32,
@@ -171,7 +173,10 @@ impl LayeredMap {
                                     format!(
                                         "cost {v} is outside the map layout {} (costs in [0, 1], \
                                          [2, 3) impassable, [1.5, 2) never driven, {} nodata)",
-                                        layout.as_deref().unwrap_or_default(),
+                                        header
+                                            .as_ref()
+                                            .map(|h| h.layout.as_str())
+                                            .unwrap_or_default(),
                                         crate::costmap::NODATA
                                     )
                                 } else {

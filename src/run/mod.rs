@@ -57,14 +57,6 @@ pub const PLATFORM_SUMMARY: &str = "platform_summary.json";
 /// used), the report being assembled (measured about 120 MiB; docs/performance.md).
 const RUN_BASE_BYTES: u64 = 120 << 20;
 
-/// Where a run writes: the output folder and the cost-table folder.
-pub fn output_dirs(run: &RunConfig, out: Option<&Path>) -> (PathBuf, PathBuf) {
-    match out {
-        Some(o) => (o.to_path_buf(), o.join("cost_tables")),
-        None => (run.resolve(&run.output), run.resolve(&run.cost_tables)),
-    }
-}
-
 /// Runs every platform of the run config at `run_path`, writes the report and `summary.json`
 /// into the output folder, and moves everything into place.
 ///
@@ -79,7 +71,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         let p = crate::pipeline::find_platform(&run, name)?.clone();
         run.platforms = vec![p];
     }
-    let (output_dir, cost_tables_dir) = output_dirs(&run, opts.out.as_deref());
+    let (output_dir, cost_tables_dir) = run.output_dirs(opts.out.as_deref());
     if opts.report_only {
         return report_only(run_path, &run, &site, &output_dir, &cost_tables_dir);
     }

@@ -5,7 +5,7 @@
 use crate::config::{RunConfig, RunPlatform, SiteConfig};
 use crate::error::Result;
 use crate::pipeline::{self, PlatformTable};
-use crate::plan::{self, LayeredMap, PlanOptions, compare, geojson_io};
+use crate::plan::{self, LayeredMap, PlanOptions, compare};
 use crate::summary::{
     ExpertRow, MapSummary, PlannedRoute, PlatformRun, PlatformSummary, RouteSummary, TruthSummary,
     ValidationSummary, join_counts,
@@ -407,7 +407,7 @@ fn read_experts(
     let mut experts = Vec::new();
     for e in paths {
         let path = run.resolve(e);
-        let lines = plan::paths::read_paths_on(&path, &map.grid)?;
+        let lines = crate::io::vector::read_paths_on(&path, &map.grid)?;
         if let Some(from) = lines[0].reprojected_from {
             log(format!(
                 "{}: reprojected from EPSG:{from} to EPSG:{}",
@@ -443,7 +443,7 @@ fn route_outputs(
         map,
         &crate::ops::plan::map_name(&dir.join("layers.tif"), &file),
     );
-    geojson_io::write_line(&file, map.grid.epsg, &line, &properties)?;
+    crate::io::vector::write_line(&file, map.grid.epsg, &line, &properties)?;
     let rows = compare::compare_paths(map, &line, &experts, 1.0);
     compare::write_rows(&dir.join(format!("routes_{}.csv", r.name)), &rows)?;
     let mut drawn = vec![("planned".to_string(), line)];

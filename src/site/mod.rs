@@ -470,7 +470,7 @@ fn burn_ways(
             ),
         });
     }
-    let raw = crate::plan::paths::read_lines(path, field)?;
+    let raw = crate::io::vector::read_lines(path, field)?;
     if raw.features.is_empty() {
         return Err(Error::input(
             path,

@@ -16,7 +16,7 @@
 //! not-traversable marks is not filled from them but falls back (6), so it stays unknown to the
 //! map rather than becoming drivable at the marks' cost 1 (docs/method.md, "What cost 1 means").
 
-use crate::models::ModelKind;
+use crate::config::ModelKind;
 use serde::{Deserialize, Serialize};
 
 /// Where a cell's cost came from (in files by [`Provenance::as_str`]).

@@ -242,53 +242,6 @@ pub struct FrozenCleaning {
     pub unmatched: Vec<usize>,
 }
 
-impl FrozenCleaning {
-    /// The hold-out in `samples` (pooled, recordings numbered by `names`' order): each segment
-    /// found by its recording and first sample time, checked against its last.
-    pub fn holdout_in(
-        &self,
-        samples: &[Sample],
-        names: &[String],
-    ) -> std::result::Result<crate::validate::HoldOut, String> {
-        let mut segments = Vec::with_capacity(self.holdout.len());
-        for h in &self.holdout {
-            let r = names
-                .iter()
-                .position(|n| *n == h.recording)
-                .ok_or_else(|| {
-                    format!(
-                        "the frozen hold-out has a segment in recording `{}`, which the run config \
-                     does not list for this platform",
-                        h.recording
-                    )
-                })?;
-            let same = |s: &Sample, t: f64| s.recording == r && (s.t - t).abs() < 1e-6;
-            let first = samples.iter().position(|s| same(s, h.t_first));
-            let ok = first.filter(|&i| {
-                h.samples > 0
-                    && i + h.samples <= samples.len()
-                    && same(&samples[i + h.samples - 1], h.t_last)
-            });
-            let Some(i) = ok else {
-                return Err(format!(
-                    "the frozen hold-out segment of recording `{}` at t = {}–{} s does not match \
-                     its samples: the recording changed since the table was built",
-                    h.recording, h.t_first, h.t_last
-                ));
-            };
-            segments.push(crate::validate::Segment {
-                description: h.description,
-                samples: (i..i + h.samples).collect(),
-                length_m: h.length_m,
-            });
-        }
-        Ok(crate::validate::HoldOut {
-            segments,
-            unmatched: self.unmatched.clone(),
-        })
-    }
-}
-
 /// Everything a table keeps for `locomap table update`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TableState {

@@ -85,6 +85,17 @@ impl TurnProvenance {
             TurnProvenance::NoData => "no_data",
         }
     }
+
+    /// The provenance of a name ([`TurnProvenance::as_str`]).
+    pub fn parse(s: &str) -> Option<Self> {
+        [
+            TurnProvenance::Measured,
+            TurnProvenance::Filled,
+            TurnProvenance::NoData,
+        ]
+        .into_iter()
+        .find(|p| p.as_str() == s)
+    }
 }
 
 /// One land cover's turn cost.

@@ -11,6 +11,7 @@
 use crate::config::{SegmentDescription, SiteConfig, SlopeSign, ValidationConfig};
 use crate::sample::{DropReason, Sample};
 use crate::table::CostTable;
+use crate::table::state::FrozenCleaning;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -32,6 +33,53 @@ pub struct HoldOut {
     pub segments: Vec<Segment>,
     /// Indices of descriptions no stretch satisfied.
     pub unmatched: Vec<usize>,
+}
+
+impl HoldOut {
+    /// The hold-out a table froze ([`FrozenCleaning`]), found again in `samples` (pooled, recordings numbered by `names`' order): each segment
+    /// found by its recording and first sample time, checked against its last.
+    pub fn from_frozen(
+        frozen: &FrozenCleaning,
+        samples: &[Sample],
+        names: &[String],
+    ) -> std::result::Result<HoldOut, String> {
+        let mut segments = Vec::with_capacity(frozen.holdout.len());
+        for h in &frozen.holdout {
+            let r = names
+                .iter()
+                .position(|n| *n == h.recording)
+                .ok_or_else(|| {
+                    format!(
+                        "the frozen hold-out has a segment in recording `{}`, which the run config \
+                     does not list for this platform",
+                        h.recording
+                    )
+                })?;
+            let same = |s: &Sample, t: f64| s.recording == r && (s.t - t).abs() < 1e-6;
+            let first = samples.iter().position(|s| same(s, h.t_first));
+            let ok = first.filter(|&i| {
+                h.samples > 0
+                    && i + h.samples <= samples.len()
+                    && same(&samples[i + h.samples - 1], h.t_last)
+            });
+            let Some(i) = ok else {
+                return Err(format!(
+                    "the frozen hold-out segment of recording `{}` at t = {}–{} s does not match \
+                     its samples: the recording changed since the table was built",
+                    h.recording, h.t_first, h.t_last
+                ));
+            };
+            segments.push(Segment {
+                description: h.description,
+                samples: (i..i + h.samples).collect(),
+                length_m: h.length_m,
+            });
+        }
+        Ok(HoldOut {
+            segments,
+            unmatched: frozen.unmatched.clone(),
+        })
+    }
 }
 
 /// Fewest samples a segment may have.

@@ -197,7 +197,7 @@ pub fn parse_unknown(s: &str) -> Result<locomap::config::UnknownCost, String> {
 
 /// `--max-memory`: a size such as 8G, 500M or a number of bytes.
 pub fn parse_memory(s: &str) -> Result<u64, String> {
-    locomap::memory::parse_size(s)
+    locomap::bytes::parse_size(s)
         .ok_or_else(|| format!("`{s}`: expected a size such as 8G, 500M or 123456"))
 }
 

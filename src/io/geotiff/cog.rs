@@ -82,13 +82,13 @@ pub fn copy_to_cog(
 }
 
 /// Joins rasters that tile one grid (same bands, CRS and cell size) into a tiled GeoTIFF at
-/// `out`, atomically, through an in-memory GDAL VRT (`gdalbuildvrt`'s engine): the first tile's
-/// dataset metadata (but `drop_keys`), band descriptions and nodata on the result, blocks of
-/// 256 × 256 with `compress` and `threads`.
+/// `out`, atomically, through an in-memory GDAL VRT (`gdalbuildvrt`'s engine): the dataset
+/// metadata items `metadata`, the first tile's band descriptions and nodata on the result,
+/// blocks of 256 × 256 with `compress` and `threads`.
 pub fn mosaic(
     tiles: &[std::path::PathBuf],
     out: &Path,
-    drop_keys: &[&str],
+    metadata: &[(String, String)],
     compress: Compression,
     threads: Option<usize>,
 ) -> Result<()> {
@@ -100,12 +100,8 @@ pub fn mosaic(
     let first = &datasets[0];
     let g = |e| Error::gdal(out, e);
     let mut vrt = gdal::programs::raster::build_vrt(None, &datasets, None).map_err(g)?;
-    for item in first.metadata_domain("").unwrap_or_default() {
-        if let Some((k, v)) = item.split_once('=')
-            && !drop_keys.contains(&k)
-        {
-            vrt.set_metadata_item(k, v, "").map_err(g)?;
-        }
+    for (k, v) in metadata {
+        vrt.set_metadata_item(k, v, "").map_err(g)?;
     }
     let is_float = matches!(
         first.rasterband(1).map_err(g)?.band_type(),

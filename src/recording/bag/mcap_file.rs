@@ -85,7 +85,7 @@ fn record_limit(path: &Path, bytes: &[u8]) -> Result<usize> {
                         "a chunk claims {} bytes uncompressed, more than could be held ({}): \
                          the file is damaged",
                         header.uncompressed_size,
-                        crate::memory::human(memory)
+                        crate::bytes::human(memory)
                     ),
                 ));
             }

@@ -1,9 +1,14 @@
-//! Paths from vector files, onto a map: GeoJSON (read by `geojson_io`, with its legacy `crs`
+//! Paths from vector files, onto a map: GeoJSON (read by [`geojson`], with its legacy `crs`
 //! member and RFC 7946's lon/lat) or any format GDAL's vector drivers read (GPX tracks and
 //! routes, KML, GeoPackage, Shapefile, FlatGeobuf, …; the CRS from the layer). A file may hold
 //! several paths. A MultiLineString whose parts join end to end is one path; otherwise each part
 //! is a path of its own, and the path says so. Routes are written by the output's extension
 //! (`.geojson`/`.json`, `.gpkg`, `.gpx`).
+
+mod geojson;
+mod ogr;
+
+pub use geojson::write_line;
 
 use crate::error::{Error, Result};
 use crate::io::geotiff::GridSpec;
@@ -60,9 +65,9 @@ pub fn read_line_on(path: &Path, map: &GridSpec) -> Result<MapPath> {
 pub fn read_paths_on(path: &Path, map: &GridSpec) -> Result<Vec<MapPath>> {
     let ext = extension(path);
     let raw = if ext == "geojson" || ext == "json" {
-        super::geojson_io::read_raw(path)?
+        geojson::read_raw(path)?
     } else {
-        read_ogr(path, "name")?
+        ogr::read_ogr(path, "name")?
     };
     if raw.features.is_empty() {
         return Err(Error::input(
@@ -230,104 +235,7 @@ fn extension(path: &Path) -> String {
 /// Line features of every layer of a vector file GDAL reads (GeoJSON without a `crs` member is
 /// WGS84 there, as RFC 7946 says), each with the text of its attribute `field`.
 pub fn read_lines(path: &Path, field: &str) -> Result<RawPaths> {
-    read_ogr(path, field)
-}
-
-/// Line features of every layer of a file GDAL's vector drivers read, with the CRS of the
-/// first layer that has lines (every such layer must share it) and each feature's `field`.
-fn read_ogr(path: &Path, field: &str) -> Result<RawPaths> {
-    use gdal::vector::{LayerAccess, OGRwkbGeometryType, geometry_type_flatten};
-    crate::io::geotiff::check_exists(path)?;
-    let ds = gdal::Dataset::open_ex(
-        path,
-        gdal::DatasetOptions {
-            open_flags: gdal::GdalOpenFlags::GDAL_OF_VECTOR,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| Error::input(path, "file", format!("not a vector file GDAL reads: {e}")))?;
-    let mut features = Vec::new();
-    let (mut epsg, mut other): (Option<(u32, String)>, Option<String>) = (None, None);
-    for mut layer in ds.layers() {
-        let lname = layer.name();
-        let layer_srs = layer.spatial_ref();
-        let mut found = false;
-        for f in layer.features() {
-            let Some(g) = f.geometry() else { continue };
-            let parts: Vec<Vec<(f64, f64)>> = match geometry_type_flatten(g.geometry_type()) {
-                OGRwkbGeometryType::wkbLineString => vec![points_of(g)],
-                OGRwkbGeometryType::wkbMultiLineString => (0..g.geometry_count())
-                    .map(|k| points_of(&g.get_geometry(k)))
-                    .collect(),
-                _ => {
-                    other.get_or_insert(g.geometry_name());
-                    continue;
-                }
-            };
-            found = true;
-            let name = f
-                .field_index("name")
-                .ok()
-                .and_then(|i| f.field_as_string(i).ok().flatten())
-                .filter(|n| !n.is_empty())
-                .unwrap_or_else(|| format!("{lname} #{}", f.fid().unwrap_or(0)));
-            let attribute = f
-                .field_index(field)
-                .ok()
-                .and_then(|i| f.field_as_string(i).ok().flatten())
-                .filter(|v| !v.is_empty());
-            features.push(RawFeature {
-                name,
-                parts,
-                attribute,
-            });
-        }
-        if found {
-            let code = match &layer_srs {
-                Some(srs) => crate::geo_crs::epsg_of(srs).ok_or_else(|| {
-                    Error::input(
-                        path,
-                        format!("layer {lname}"),
-                        format!(
-                            "its CRS has no EPSG code locomap can use ({}); reproject the file, \
-                             e.g. ogr2ogr -t_srs EPSG:<code>",
-                            srs.name().unwrap_or_default()
-                        ),
-                    )
-                })?,
-                None => {
-                    return Err(Error::input(
-                        path,
-                        format!("layer {lname}"),
-                        "declares no CRS; assign the one its coordinates are in, e.g. ogr2ogr -a_srs EPSG:<code>",
-                    ));
-                }
-            };
-            match &epsg {
-                Some((e, first)) if *e != code => {
-                    return Err(Error::input(
-                        path,
-                        format!("layer {lname}"),
-                        format!("is in EPSG:{code}, layer {first} in EPSG:{e}: one CRS per file"),
-                    ));
-                }
-                Some(_) => {}
-                None => epsg = Some((code, lname)),
-            }
-        }
-    }
-    Ok(RawPaths {
-        features,
-        epsg: epsg.map(|e| e.0),
-        other_geometry: other,
-    })
-}
-
-/// x, y of a line geometry's points.
-fn points_of(g: &gdal::vector::Geometry) -> Vec<(f64, f64)> {
-    let mut pts = Vec::new();
-    g.get_points(&mut pts);
-    pts.into_iter().map(|(x, y, _)| (x, y)).collect()
+    ogr::read_ogr(path, field)
 }
 
 /// Writes a route by the extension of `path`: GeoJSON (`.geojson`, `.json`) and GeoPackage
@@ -340,11 +248,11 @@ pub fn write_route(
     props: &[(&str, serde_json::Value)],
 ) -> Result<()> {
     match extension(path).as_str() {
-        "geojson" | "json" => super::geojson_io::write_line(path, epsg, points, props),
-        "gpkg" => write_ogr(path, "GPKG", epsg, points, props, &[]),
+        "geojson" | "json" => geojson::write_line(path, epsg, points, props),
+        "gpkg" => ogr::write_ogr(path, "GPKG", epsg, points, props, &[]),
         "gpx" => {
             let ll = crate::geo_crs::to_wgs84(epsg, points).map_err(|e| Error::gdal(path, e))?;
-            write_ogr(path, "GPX", 4326, &ll, props, &["GPX_USE_EXTENSIONS=YES"])
+            ogr::write_ogr(path, "GPX", 4326, &ll, props, &["GPX_USE_EXTENSIONS=YES"])
         }
         other => Err(Error::input(
             path,
@@ -352,68 +260,6 @@ pub fn write_route(
             format!("`.{other}`: routes are written as .geojson, .gpkg or .gpx"),
         )),
     }
-}
-
-/// One LineString feature with `props` as fields, through GDAL driver `driver`, atomically.
-fn write_ogr(
-    path: &Path,
-    driver: &str,
-    epsg: u32,
-    points: &[(f64, f64)],
-    props: &[(&str, serde_json::Value)],
-    dataset_options: &[&str],
-) -> Result<()> {
-    use gdal::vector::{Geometry, LayerAccess, LayerOptions, OGRFieldType, OGRwkbGeometryType};
-    let g = |e| Error::gdal(path, e);
-    let pending = crate::io::PendingFile::new(path)?;
-    {
-        let drv = gdal::DriverManager::get_driver_by_name(driver).map_err(g)?;
-        let mut opts = gdal::cpl::CslStringList::new();
-        for o in dataset_options {
-            opts.add_string(o).map_err(g)?;
-        }
-        let mut ds = drv
-            .create_with_band_type_with_options::<u8, _>(pending.path(), 0, 0, 0, &opts)
-            .map_err(g)?;
-        let srs = gdal::spatial_ref::SpatialRef::from_epsg(epsg).map_err(g)?;
-        let layer = ds
-            .create_layer(LayerOptions {
-                name: if driver == "GPX" { "routes" } else { "route" },
-                srs: Some(&srs),
-                ty: OGRwkbGeometryType::wkbLineString,
-                options: None,
-            })
-            .map_err(g)?;
-        let fields: Vec<(&str, u32)> = props
-            .iter()
-            .map(|(k, v)| {
-                let ty = if v.is_number() {
-                    OGRFieldType::OFTReal
-                } else {
-                    OGRFieldType::OFTString
-                };
-                (*k, ty)
-            })
-            .collect();
-        layer.create_defn_fields(&fields).map_err(g)?;
-        let mut line = Geometry::empty(OGRwkbGeometryType::wkbLineString).map_err(g)?;
-        for &p in points {
-            line.add_point_2d(p);
-        }
-        let mut feature = gdal::vector::Feature::new(layer.defn()).map_err(g)?;
-        feature.set_geometry(line).map_err(g)?;
-        for (k, (_, v)) in props.iter().enumerate() {
-            match v {
-                serde_json::Value::Number(n) => {
-                    feature.set_field_double(k, n.as_f64().unwrap_or(f64::NAN))
-                }
-                other => feature.set_field_string(k, other.as_str().unwrap_or(&other.to_string())),
-            }
-            .map_err(g)?;
-        }
-        feature.create(&layer).map_err(g)?;
-    }
-    pending.commit()
 }
 
 #[cfg(test)]

@@ -1,8 +1,8 @@
 //! GeoJSON lines: the raw LineStrings and MultiLineStrings of a file with its legacy `crs`
-//! member (for [`super::paths`], which turns them into paths on a map), and a route written as
+//! member (for [`super`], which turns them into paths on a map), and a route written as
 //! one LineString in the map's CRS with its properties.
 
-use super::paths::{RawFeature, RawPaths};
+use super::{RawFeature, RawPaths};
 use crate::error::{Error, Result};
 use geojson::{GeoJson, GeometryValue};
 use std::path::Path;
