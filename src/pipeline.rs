@@ -153,7 +153,7 @@ pub fn platform_samples_with(
     let config_path = run.resolve(&entry.config);
     let platform = PlatformConfig::effective(&config_path, run.method)?;
     let method = platform.method;
-    let epsg = rasters.dem.grid.epsg;
+    let epsg = rasters.dem.raster.grid.epsg;
     let files = ConfigFiles::read(&config_path, &run.resolve(&run.site))?;
     let mut samples = Vec::new();
     let mut recordings = Vec::new();
@@ -273,7 +273,7 @@ pub fn in_place_land_covers(
         {
             continue;
         }
-        let Some((c, r)) = rasters.land_cover.grid.cell_of(s.x, s.y) else {
+        let Some((c, r)) = rasters.land_cover.raster.grid.cell_of(s.x, s.y) else {
             continue;
         };
         if let Some(code) = rasters

@@ -7,6 +7,7 @@
 use crate::config::{Method, SlopeMode, UnknownCost};
 use crate::error::{Error, Result};
 use crate::heading::Headings;
+use crate::io::geotiff::Raster;
 use crate::table::turns::TurnProvenance;
 use crate::table::{CostTable, Passability, Provenance};
 use std::path::Path;
@@ -304,6 +305,13 @@ impl MapHeader {
             .map_err(|(key, message)| Error::input(path, format!("metadata `{key}`"), message))
     }
 
+    /// [`MapHeader::read`] of a raster already open.
+    pub fn of_raster(raster: &Raster) -> Result<Option<Self>> {
+        Self::from_items(&raster.metadata_items()).map_err(|(key, message)| {
+            Error::input(&raster.path, format!("metadata `{key}`"), message)
+        })
+    }
+
     /// The header of these items (see [`MapHeader::read`]); an error names the item.
     pub fn from_items(
         items: &[(String, String)],
@@ -331,20 +339,7 @@ impl MapHeader {
             }),
             None => Err((k.to_string(), "missing from a locomap map".to_string())),
         };
-        let list = |k: &str, sep: char| -> Vec<&str> {
-            get(k)
-                .unwrap_or("")
-                .split(sep)
-                .map(str::trim)
-                .filter(|x| !x.is_empty())
-                .collect()
-        };
-        let numbers = |k: &str| -> std::result::Result<Vec<f64>, (String, String)> {
-            list(k, ',')
-                .into_iter()
-                .map(|x| x.parse().map_err(|_| bad(k, x)))
-                .collect()
-        };
+        let numbers = |k: &str| parts(get(k), k, ',', |x| x.parse::<f64>().ok());
         let v = required("METHOD")?;
         let method = Method::parse(v).ok_or_else(|| bad("METHOD", v))?;
         let v = required("SLOPE_MODE")?;
@@ -355,26 +350,20 @@ impl MapHeader {
             None => None,
             Some(_) => Some(tile_of(&get)?),
         };
-        let slope_classes = list("SLOPE_CLASSES", ',')
-            .into_iter()
-            .map(|x| x.parse().map_err(|_| bad("SLOPE_CLASSES", x)))
-            .collect::<std::result::Result<_, _>>()?;
-        let land_covers = list("LAND_COVERS", ';')
-            .into_iter()
-            .map(|p| {
-                let (c, n) = p.split_once('=').ok_or_else(|| bad("LAND_COVERS", p))?;
-                let code: u8 = c.parse().map_err(|_| bad("LAND_COVERS", p))?;
-                Ok::<_, (String, String)>((code, n.to_string()))
-            })
-            .collect::<std::result::Result<_, _>>()?;
-        let not_priced = list("CLASS_PROVENANCE", ';')
-            .into_iter()
-            .map(|p| not_priced_of(p).ok_or_else(|| bad("CLASS_PROVENANCE", p)))
-            .collect::<std::result::Result<_, _>>()?;
-        let turn_costs = list("TURN_COSTS", ';')
-            .into_iter()
-            .map(|p| turn_cost_of(p).ok_or_else(|| bad("TURN_COSTS", p)))
-            .collect::<std::result::Result<_, _>>()?;
+        let slope_classes = parts(get("SLOPE_CLASSES"), "SLOPE_CLASSES", ',', |x| {
+            x.parse().ok()
+        })?;
+        let land_covers = parts(get("LAND_COVERS"), "LAND_COVERS", ';', |p| {
+            let (c, n) = p.split_once('=')?;
+            Some((c.parse::<u8>().ok()?, n.to_string()))
+        })?;
+        let not_priced = parts(
+            get("CLASS_PROVENANCE"),
+            "CLASS_PROVENANCE",
+            ';',
+            not_priced_of,
+        )?;
+        let turn_costs = parts(get("TURN_COSTS"), "TURN_COSTS", ';', turn_cost_of)?;
         Ok(Some(Self {
             layout,
             // GDAL drops an empty item: a table without a platform name or config hash (a CSV
@@ -415,6 +404,21 @@ impl MapHeader {
             .find(|(c, _)| *c == code)
             .map(|(_, n)| n.as_str())
     }
+}
+
+/// Every part of item `k` (split at `sep`) parsed by `f`; an absent item is empty.
+fn parts<T>(
+    v: Option<&str>,
+    k: &str,
+    sep: char,
+    f: impl Fn(&str) -> Option<T>,
+) -> std::result::Result<Vec<T>, (String, String)> {
+    v.unwrap_or("")
+        .split(sep)
+        .map(str::trim)
+        .filter(|x| !x.is_empty())
+        .map(|x| f(x).ok_or_else(|| (k.to_string(), format!("`{x}` does not parse"))))
+        .collect()
 }
 
 type Lookup<'a> = dyn Fn(&str) -> Option<&'a str> + 'a;
@@ -472,145 +476,5 @@ fn turn_cost_of(p: &str) -> Option<MapTurnCost> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn items(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
-        pairs
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect()
-    }
-
-    /// A tile of a map with every optional part: turn costs, the sd band, a user's own item.
-    fn tile_items() -> Vec<(String, String)> {
-        items(&[
-            ("LAYOUT", "locomap-layers-3"),
-            ("PLATFORM", "tracked"),
-            ("METHOD", "paper"),
-            ("CONFIG_HASH", "abc123"),
-            ("SLOPE_MODE", "terrain_signed"),
-            ("UNKNOWN_CLASSES", "0.8"),
-            (
-                "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
-                "0,45,90,135,180,225,270,315",
-            ),
-            ("TILE", "2/4"),
-            ("TILE_ROWS", "250,500"),
-            ("FULL_GRID_ROWS", "1000"),
-            ("COST_RANGE", "0,1"),
-            ("IMPASSABLE_VALUES", IMPASSABLE_VALUES),
-            ("UNKNOWN_VALUES", UNKNOWN_VALUES),
-            ("SLOPE_EDGES_DEG", "-90,-22.5,-7.5,7.5,22.5,90"),
-            ("SLOPE_CLASSES", "-2,-1,0,1,2"),
-            ("LAND_COVERS", "1=Needle forest;4=Paved road, asphalt"),
-            ("CLASS_PROVENANCE", "1/2=over_limit;4/-2=fallback"),
-            ("TURN_COSTS", "1=0.1250/measured;4=0.0000/no_data"),
-            ("TURN_COST_UNITS", TURN_COST_UNITS),
-            ("COST_SD", COST_SD),
-            ("SURVEYOR", "a user's own item"),
-        ])
-    }
-
-    #[test]
-    fn a_tile_header_reads_typed_and_writes_back_the_same_items() {
-        let written = tile_items();
-        let h = MapHeader::from_items(&written).unwrap().unwrap();
-        assert_eq!(h.layout, Layout::Float32);
-        assert_eq!(h.method, Method::Paper);
-        assert_eq!(h.slope_mode, SlopeMode::TerrainSigned);
-        assert_eq!(h.unknown, UnknownCost::Cost(0.8));
-        assert_eq!(h.headings_deg[3], 135.0);
-        assert_eq!(
-            h.tile,
-            Some(Tile {
-                index: 2,
-                of: 4,
-                rows: (250, 500),
-                full_rows: 1000
-            })
-        );
-        assert_eq!(h.slope_edges_deg[1], -22.5);
-        assert_eq!(h.land_cover_name(4), Some("Paved road, asphalt"));
-        assert_eq!(
-            h.not_priced[1],
-            NotPriced {
-                land_cover: 4,
-                slope_class: -2,
-                provenance: Provenance::Fallback
-            }
-        );
-        assert_eq!(h.turn_costs[0].turn_cost, 0.125);
-        assert_eq!(h.turn_costs[1].provenance, TurnProvenance::NoData);
-        assert!(h.cost_sd);
-        assert_eq!(h.extra, items(&[("SURVEYOR", "a user's own item")]));
-        assert_eq!(h.items(), written, "the items round-trip in their order");
-        // The joined map: the same items without the tile's place.
-        let joined: Vec<_> = written
-            .iter()
-            .filter(|(k, _)| !["TILE", "TILE_ROWS", "FULL_GRID_ROWS"].contains(&k.as_str()))
-            .cloned()
-            .collect();
-        assert_eq!(h.without_tile().items(), joined);
-    }
-
-    #[test]
-    fn the_uint8_copy_carries_its_own_range_and_no_classes() {
-        let h = MapHeader::from_items(&tile_items()).unwrap().unwrap();
-        let u = h.uint8();
-        let text = u.items();
-        let keys: Vec<&str> = text.iter().map(|(k, _)| k.as_str()).collect();
-        assert_eq!(
-            &keys[..8],
-            [
-                "LAYOUT",
-                "PLATFORM",
-                "METHOD",
-                "CONFIG_HASH",
-                "SLOPE_MODE",
-                "UNKNOWN_CLASSES",
-                "HEADINGS_DEG_CLOCKWISE_FROM_NORTH",
-                "COST_RANGE"
-            ]
-        );
-        assert_eq!(text[0].1, "locomap-layers-3-uint8");
-        assert_eq!(text[7].1, "0,253 (cost × 253)");
-        assert_eq!(
-            text[8],
-            ("IMPASSABLE_VALUE".into(), "254 (also unknown)".into())
-        );
-        assert_eq!(MapHeader::from_items(&text).unwrap().unwrap(), u);
-    }
-
-    #[test]
-    fn other_rasters_have_no_header_and_a_broken_item_is_named() {
-        assert_eq!(
-            MapHeader::from_items(&items(&[("AREA_OR_POINT", "Area")])).unwrap(),
-            None
-        );
-        let mut broken = tile_items();
-        broken[16].1 = "1/2=over the limit".into();
-        let (key, message) = MapHeader::from_items(&broken).unwrap_err();
-        assert_eq!(key, "CLASS_PROVENANCE");
-        assert!(message.contains("over the limit"), "{message}");
-        let mut missing = tile_items();
-        missing.retain(|(k, _)| k != "SLOPE_MODE");
-        assert_eq!(MapHeader::from_items(&missing).unwrap_err().0, "SLOPE_MODE");
-        // GDAL drops empty items: a CSV table's map has no CONFIG_HASH.
-        let mut unnamed = tile_items();
-        unnamed.retain(|(k, _)| k != "CONFIG_HASH");
-        assert_eq!(
-            MapHeader::from_items(&unnamed)
-                .unwrap()
-                .unwrap()
-                .config_hash,
-            ""
-        );
-        // Layout 2 (before SLOPE_MODE and the classed reserved values): read for its layout.
-        let old = MapHeader::from_items(&items(&[("LAYOUT", "locomap-layers-2")]))
-            .unwrap()
-            .unwrap();
-        assert_eq!(old.layout, Layout::Float32Layout2);
-        assert_eq!(old.slope_mode, SlopeMode::AlongHeading);
-    }
-}
+#[path = "header_tests.rs"]
+mod tests;

@@ -18,9 +18,7 @@ pub use header::{LAYOUT, LAYOUT_2, MapHeader};
 
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{
-    GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
-};
+use crate::io::geotiff::{GridSpec, Raster, TiledWriter, WriteOptions, nodata_of, read_window};
 use crate::table::{CostTable, Passability};
 use crate::terrain::raster::{HaloBlock, block_gradient};
 use rayon::prelude::*;
@@ -254,8 +252,6 @@ pub fn tile_rows(i: usize, n: usize, rows: usize) -> Result<std::ops::Range<usiz
 }
 
 /// Computes the layers of `table` on the site's DEM and land cover and writes them to `out`.
-///
-/// Long: the block loop keeps the per-block buffers, the running sums and the preview sampling in view together; the per-cell work is in `cell_costs`.
 pub fn write_layers(
     dem_path: &Path,
     land_cover_path: &Path,
@@ -264,15 +260,39 @@ pub fn write_layers(
     out: &Path,
     opts: &MapOptions,
 ) -> Result<MapSummary> {
-    let n = opts.headings;
+    check_headings(opts.headings)?;
+    let dem = crate::terrain::dem::open_dem_raster(dem_path)?;
+    let land_cover = crate::io::geotiff::Raster::open(land_cover_path)?;
+    write_layers_on(&dem, &land_cover, blocked, table, out, opts)
+}
+
+/// `--headings` is 4, 8 or 16.
+fn check_headings(n: usize) -> Result<()> {
     if ![4, 8, 16].contains(&n) {
         return Err(Error::Flag {
             flag: "--headings".into(),
             message: format!("{n}: expected 4, 8 or 16"),
         });
     }
-    let (dem, full) = crate::terrain::dem::open_dem(dem_path)?;
-    let (lc, lc_grid) = open_projected(land_cover_path)?;
+    Ok(())
+}
+
+/// [`write_layers`] on a DEM and land cover already open (a run's, opened once).
+///
+/// Long: the block loop keeps the per-block buffers, the running sums and the preview sampling in view together; the per-cell work is in `cell_costs`.
+pub fn write_layers_on(
+    dem_raster: &Raster,
+    land_cover_raster: &Raster,
+    blocked: &[u8],
+    table: &CostTable,
+    out: &Path,
+    opts: &MapOptions,
+) -> Result<MapSummary> {
+    let n = opts.headings;
+    check_headings(n)?;
+    let (dem_path, land_cover_path) = (dem_raster.path.as_path(), land_cover_raster.path.as_path());
+    let (dem, full) = (&dem_raster.ds, dem_raster.grid);
+    let (lc, lc_grid) = (&land_cover_raster.ds, land_cover_raster.grid);
     if lc_grid != full {
         return Err(grid_mismatch(land_cover_path, dem_path, &lc_grid, &full));
     }
@@ -286,8 +306,8 @@ pub fn write_layers(
         rows: rows.len(),
         ..full
     };
-    let dem_nd = nodata_of(&dem, dem_path, 1)?;
-    let lc_nd = nodata_of(&lc, land_cover_path, 1)?.map(|v| v as u8);
+    let dem_nd = nodata_of(dem, dem_path, 1)?;
+    let lc_nd = nodata_of(lc, land_cover_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table, opts.unknown);
     let mut turn_of = [NODATA; 256];
     for t in &table.turn_costs {
@@ -321,10 +341,10 @@ pub fn write_layers(
             h: bh,
             ..
         } = block;
-        let g = block_gradient(&dem, dem_path, dem_nd, &block, full.cell_m)?;
+        let g = block_gradient(dem, dem_path, dem_nd, &block, full.cell_m)?;
         // The block's first row in the written raster.
         let wr0 = r0 - rows.start;
-        let codes = read_window::<u8>(&lc, land_cover_path, 1, c0, r0, bw, bh)?;
+        let codes = read_window::<u8>(lc, land_cover_path, 1, c0, r0, bw, bh)?;
         // The cells' values, band-interleaved, computed row by row in parallel (rayon); the
         // counts are integers, so their sums do not depend on the threads, and the mean is
         // summed below in cell order as before.

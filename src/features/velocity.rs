@@ -167,6 +167,17 @@ mod tests {
     }
 
     #[test]
+    fn path_length_is_the_polyline_length_over_the_window_duration_by_hand() {
+        // A window late in a recording (t from 100 s): steps of 5 m (3-4-5) and 4 m (a turn
+        // back south), 9 m in 1 s. A quotient of the times, t_last / t_first, or the one-axis
+        // sum |dx| + |dy| would give 8.91 and 11 m/s (cargo-mutants found the first surviving).
+        let t = [100.0, 100.5, 101.0];
+        let (x, y) = ([0.0, 3.0, 3.0], [0.0, 4.0, 0.0]);
+        assert!((path_length_speed(&t, &x, &y) - 9.0).abs() < 1e-12);
+        assert!(path_length_speed(&[5.0, 5.0], &[0.0, 1.0], &[0.0, 0.0]).is_nan());
+    }
+
+    #[test]
     fn a_speed_step_is_followed_within_two_windows() {
         // 1 m/s, then 2 m/s from t = 10 s.
         let pos = |t: f64| (if t < 10.0 { t } else { 10.0 + 2.0 * (t - 10.0) }, 0.0);

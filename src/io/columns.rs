@@ -82,6 +82,19 @@ fn format_of(path: &Path) -> Result<Format> {
 
 /// Reads a whole table into a data frame; CSV cells stay text so they are parsed (and blamed) here.
 fn read_frame(src: &Source) -> Result<(DataFrame, Format)> {
+    let (df, fmt) = read_frame_or_header(src)?;
+    if df.height() == 0 {
+        return Err(Error::input(
+            src.name(),
+            "file",
+            "no data rows (only a header)",
+        ));
+    }
+    Ok((df, fmt))
+}
+
+/// [`read_frame`], a header without rows allowed.
+fn read_frame_or_header(src: &Source) -> Result<(DataFrame, Format)> {
     let path = src.name();
     let empty = match src {
         Source::File(p) => std::fs::metadata(p).map_err(|e| Error::io(p, e))?.len() == 0,
@@ -113,9 +126,6 @@ fn read_frame(src: &Source) -> Result<(DataFrame, Format)> {
         }
     }
     .map_err(polars_err)?;
-    if df.height() == 0 {
-        return Err(Error::input(path, "file", "no data rows (only a header)"));
-    }
     Ok((df, fmt))
 }
 
@@ -387,6 +397,31 @@ pub fn read_text_columns_in(
     Ok((req, opt))
 }
 
+/// Every column of a table as text, in the file's order: the header and the rows (cells as the
+/// file holds them, a missing cell empty). For showing our own files (the report's tables).
+pub fn read_table_text(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
+    let (df, _) = read_frame_or_header(&Source::File(path))?;
+    let mut rows = vec![Vec::with_capacity(df.width()); df.height()];
+    for c in df.columns() {
+        let name = c.name().to_string();
+        let c = c.cast(&DataType::String).map_err(|e| {
+            Error::input(path, format!("column `{name}`"), format!("not text: {e}"))
+        })?;
+        let s = c
+            .str()
+            .map_err(|e| Error::input(path, format!("column `{name}`"), e.to_string()))?;
+        for (row, v) in rows.iter_mut().zip(s.iter()) {
+            row.push(v.unwrap_or("").to_string());
+        }
+    }
+    let header = df
+        .get_column_names()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
+    Ok((header, rows))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -416,5 +451,25 @@ mod tests {
             read_text_columns_from("a,b\nx,y\n".as_bytes(), Path::new("t.csv"), &["b"], &[])
                 .unwrap();
         assert_eq!(text_cols[0], vec!["y"]);
+    }
+
+    #[test]
+    fn a_table_reads_as_text_with_quoted_fields_and_empty_cells() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.csv");
+        std::fs::write(
+            &p,
+            "name,n,note\n\"Ways (RO, DR, P)\",3,\"say \"\"hi\"\"\"\nx,,\n",
+        )
+        .unwrap();
+        let (header, rows) = read_table_text(&p).unwrap();
+        assert_eq!(header, ["name", "n", "note"]);
+        assert_eq!(rows[0], ["Ways (RO, DR, P)", "3", "say \"hi\""]);
+        assert_eq!(rows[1], ["x", "", ""]);
+        std::fs::write(&p, "a,b\n").unwrap();
+        assert_eq!(
+            read_table_text(&p).unwrap(),
+            (vec!["a".into(), "b".into()], vec![])
+        );
     }
 }

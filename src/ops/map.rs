@@ -4,6 +4,7 @@
 use crate::config::{SiteConfig, paper};
 use crate::costmap::MapSummary;
 use crate::error::Result;
+use crate::survey::classes::SiteHandles;
 use crate::table::{self, CostTable, LandCover};
 use indicatif::ProgressBar;
 use std::path::Path;
@@ -76,27 +77,48 @@ pub fn write_map(
     out: &Path,
     w: &MapWrite,
 ) -> Result<MapSummary> {
+    write_map_on(site, None, table, out, w)
+}
+
+/// [`write_map`] on the site's rasters already open (`open`; a run's, opened once), or
+/// opened here.
+pub fn write_map_on(
+    site: &SiteConfig,
+    open: Option<SiteHandles>,
+    table: &CostTable,
+    out: &Path,
+    w: &MapWrite,
+) -> Result<MapSummary> {
     let source = match w.format {
         MapFormat::GTiff => None,
         MapFormat::Cog => Some(crate::io::geotiff::cog_source_beside(out)?),
     };
-    let s = crate::costmap::write_layers(
-        &site.dem_path(),
-        &site.land_cover_path(),
-        &site.blocked_codes(),
-        table,
-        source.as_deref().unwrap_or(out),
-        &crate::costmap::MapOptions {
-            headings: w.headings,
-            uint8: w.uint8,
-            unknown: w.unknown,
-            preview: true,
-            progress: w.progress,
-            compress: w.compress,
-            threads: w.threads,
-            tile: w.tile,
-        },
-    )?;
+    let opts = crate::costmap::MapOptions {
+        headings: w.headings,
+        uint8: w.uint8,
+        unknown: w.unknown,
+        preview: true,
+        progress: w.progress,
+        compress: w.compress,
+        threads: w.threads,
+        tile: w.tile,
+    };
+    let target = source.as_deref().unwrap_or(out);
+    let blocked = site.blocked_codes();
+    let s = match open {
+        Some((dem, land_cover)) => {
+            crate::costmap::write_layers_on(dem, land_cover, &blocked, table, target, &opts)?
+        }
+        None => crate::costmap::write_layers(
+            &site.dem_path(),
+            &site.land_cover_path(),
+            &blocked,
+            table,
+            target,
+            &opts,
+        )?,
+    };
+
     if let Some(src) = &source {
         crate::io::geotiff::copy_to_cog(src, out, w.compress, w.threads)?;
     }

@@ -113,7 +113,8 @@ pub(crate) fn load_map(
     } else {
         plan::Precision::Float32
     };
-    let (_, grid) = crate::io::geotiff::open_projected(path)?;
+    let raster = crate::io::geotiff::Raster::open(path)?;
+    let grid = raster.grid;
     let raw: Vec<(f64, f64)> = points.iter().map(|p| p.1).collect();
     let pts = points_in(grid.epsg, &raw, crs)?;
     for (&(flag, _), &p) in points.iter().zip(&pts) {
@@ -122,8 +123,8 @@ pub(crate) fn load_map(
             message,
         })?;
     }
-    LayeredMap::check_memory(path, max_memory, precision, searches, written)?;
-    Ok((LayeredMap::read_as(path, unknown, precision)?, pts))
+    LayeredMap::check_memory_of(&raster, max_memory, precision, searches, written)?;
+    Ok((LayeredMap::read_raster(&raster, unknown, precision)?, pts))
 }
 
 /// `points` given in `crs` (`--crs`, e.g. "EPSG:4326"; `None`: already in `epsg`) in EPSG

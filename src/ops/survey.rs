@@ -16,11 +16,12 @@ const SPACING_M: f64 = 150.0;
 /// Writes `coverage.csv`, `coverage.tif` and `coverage.png` of `table` into `dir`.
 pub fn write_coverage(
     site: &SiteConfig,
+    open: Option<crate::survey::classes::SiteHandles>,
     table: &CostTable,
     headings: usize,
     dir: &Path,
 ) -> Result<Coverage> {
-    let cov = survey::coverage(site, table, headings, Some(&dir.join("coverage.tif")))?;
+    let cov = survey::coverage(site, open, table, headings, Some(&dir.join("coverage.tif")))?;
     survey::coverage::write_coverage_csv(&dir.join("coverage.csv"), &cov, table)?;
     crate::report::coverage_png::write_coverage_png(&dir.join("coverage.png"), &cov)?;
     Ok(cov)
@@ -115,8 +116,9 @@ pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
     let f = &files;
     let min_samples = job.min_samples.unwrap_or(f.table.min_samples);
     let prior = UnknownCost::Cost(f.table.fallback_cost.clamp(0.0, 1.0));
-    LayeredMap::check_memory(&f.map, None, crate::plan::Precision::Float32, 1, 0)?;
-    let map = LayeredMap::read(&f.map, prior)?;
+    let raster = crate::io::geotiff::Raster::open(&f.map)?;
+    LayeredMap::check_memory_of(&raster, None, crate::plan::Precision::Float32, 1, 0)?;
+    let map = LayeredMap::read_raster(&raster, prior, crate::plan::Precision::Float32)?;
     let (from, to) = match job.crs {
         None => (job.from, job.to),
         Some(c) => {

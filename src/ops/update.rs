@@ -123,13 +123,13 @@ pub fn update(job: UpdateJob) -> Result<UpdateReport> {
     }
     let new = new_recordings(entry, &state, job.recordings)?;
     let mut rasters = crate::terrain::raster::SiteRasters::open(&site)?;
-    if rasters.dem.grid.epsg != state.epsg {
+    if rasters.dem.raster.grid.epsg != state.epsg {
         return Err(Error::input(
             &state_path,
             "epsg",
             format!(
                 "the table's samples are in EPSG:{}, the site's rasters in EPSG:{}",
-                state.epsg, rasters.dem.grid.epsg
+                state.epsg, rasters.dem.raster.grid.epsg
             ),
         ));
     }

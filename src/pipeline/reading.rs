@@ -229,7 +229,7 @@ pub fn read_recording(
     rasters: &mut crate::terrain::raster::SiteRasters,
     site: &crate::config::SiteConfig,
 ) -> Result<(RecordingSamples, Vec<(u8, i32)>)> {
-    let epsg = rasters.dem.grid.epsg;
+    let epsg = rasters.dem.raster.grid.epsg;
     let resolved = |p: &Option<std::path::PathBuf>| p.as_ref().map(|p| run.resolve(p));
     let (gnss, imu, bag) = (resolved(&rec.gnss), resolved(&rec.imu), resolved(&rec.bag));
     let interventions = rec.interventions.as_ref().map(|p| run.resolve(p));

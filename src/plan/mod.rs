@@ -26,7 +26,7 @@ pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, cell_on_grid, resolve_endpoint};
 
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{GridSpec, band_descriptions};
+use crate::io::geotiff::{GridSpec, Raster};
 use std::path::Path;
 
 /// A map loaded for planning: one layer per heading (or one for every heading).
@@ -114,8 +114,19 @@ impl LayeredMap {
     /// Quantised, the code step is the largest cost / 253: for a locomap map the largest of 1
     /// and the unknown cost; for another raster the largest value found by a first pass.
     pub fn read_as(path: &Path, unknown: UnknownCost, precision: Precision) -> Result<Self> {
-        let names = band_descriptions(path)?;
-        let header = crate::costmap::MapHeader::read(path)?;
+        Self::read_raster(&Raster::open(path)?, unknown, precision)
+    }
+
+    /// [`LayeredMap::read_as`] of a map already open (names, metadata and bands read from the
+    /// one dataset).
+    pub fn read_raster(
+        raster: &Raster,
+        unknown: UnknownCost,
+        precision: Precision,
+    ) -> Result<Self> {
+        let (path, ds, grid) = (raster.path.as_path(), &raster.ds, raster.grid);
+        let names = raster.band_names()?;
+        let header = crate::costmap::MapHeader::of_raster(raster)?;
         let ours = header.as_ref().is_some_and(|h| {
             matches!(
                 h.layout,
@@ -128,7 +139,6 @@ impl LayeredMap {
             UnknownCost::Cost(c) => c as f32,
         };
         let bands = heading_bands(path, &names)?;
-        let (ds, grid) = crate::io::geotiff::open_projected(path)?;
         let (cols, n, h) = (grid.cols, grid.cols * grid.rows, bands.len());
         if h == 0 {
             return Err(Error::input(path, "bands", "no cost band"));
@@ -139,11 +149,11 @@ impl LayeredMap {
         // (nodata → NaN, a locomap map's impassable → +∞ and unknown → `unknown_cost`).
         let each = |put: &mut dyn FnMut(usize, f32)| -> Result<()> {
             for (k, (index, name)) in bands.iter().enumerate() {
-                let nd = crate::io::geotiff::nodata_of(&ds, path, index + 1)?.map(|v| v as f32);
+                let nd = crate::io::geotiff::nodata_of(ds, path, index + 1)?.map(|v| v as f32);
                 for row0 in (0..grid.rows).step_by(strip_rows) {
                     let rows = strip_rows.min(grid.rows - row0);
                     let values = crate::io::geotiff::read_window::<f32>(
-                        &ds,
+                        ds,
                         path,
                         index + 1,
                         0,
@@ -267,9 +277,20 @@ impl LayeredMap {
         searches: u64,
         written: u64,
     ) -> Result<()> {
-        let ds = crate::io::geotiff::open_raster(path)?;
-        let (cols, rows) = ds.raster_size();
-        let names = band_descriptions(path)?;
+        Self::check_memory_of(&Raster::open(path)?, max, precision, searches, written)
+    }
+
+    /// [`LayeredMap::check_memory`] of a map already open.
+    pub fn check_memory_of(
+        raster: &Raster,
+        max: Option<u64>,
+        precision: Precision,
+        searches: u64,
+        written: u64,
+    ) -> Result<()> {
+        let path = raster.path.as_path();
+        let (cols, rows) = (raster.grid.cols, raster.grid.rows);
+        let names = raster.band_names()?;
         let headings = heading_bands(path, &names)?.len().max(1);
         let cells = (cols * rows) as u64;
         let bytes_per_cost = match precision {

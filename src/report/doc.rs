@@ -140,17 +140,11 @@ impl Doc {
     }
 }
 
-/// Reads one of our own CSV files (quoted fields allowed) as labelled header + rows.
+/// Reads one of our own CSV files as labelled header + rows (through the one table reader,
+/// [`crate::io::columns::read_table_text`]).
 pub(super) fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut lines = text.lines().filter(|l| !l.is_empty()).map(split_csv_line);
-    let header = lines
-        .next()
-        .unwrap_or_default()
-        .iter()
-        .map(|h| label(h))
-        .collect();
-    Ok((header, lines.collect()))
+    let (header, rows) = crate::io::columns::read_table_text(path)?;
+    Ok((header.iter().map(|h| label(h)).collect(), rows))
 }
 
 /// A reader's label for a column of our CSV files (the file keeps its machine name; the label
@@ -188,37 +182,9 @@ fn label(column: &str) -> String {
     column.to_string()
 }
 
-fn split_csv_line(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn csv_lines_with_quotes_split_into_fields() {
-        assert_eq!(
-            split_csv_line("\"Ways (RO, DR, P)\",3,\"say \"\"hi\"\"\","),
-            vec!["Ways (RO, DR, P)", "3", "say \"hi\"", ""]
-        );
-    }
 
     #[test]
     fn html_escapes_markup() {

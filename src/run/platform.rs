@@ -186,7 +186,15 @@ pub fn run_platform(
 
     bar.set_message("layered map");
     let layers = dirs.out_stage.join("layers.tif");
-    let map = map_step(site, &t, &layers, &dirs.out_stage.join("layers.png"))?;
+    // The map and the coverage read the rasters the samples were classified on, opened once.
+    let handles = (&rasters.dem.raster, &rasters.land_cover.raster);
+    let map = map_step(
+        site,
+        handles,
+        &t,
+        &layers,
+        &dirs.out_stage.join("layers.png"),
+    )?;
     log(format!(
         "layered map: {} headings, mean max_uphill cost {:.3} [{:.2} s]",
         map.headings,
@@ -197,6 +205,7 @@ pub fn run_platform(
 
     let cov = crate::ops::survey::write_coverage(
         site,
+        Some(handles),
         &t.table,
         t.data.platform.map.headings,
         &dirs.out_stage,
@@ -267,12 +276,14 @@ fn validation_step(
 /// Writes the layered map, its QGIS style and its previews (as `locomap map` does).
 fn map_step(
     site: &SiteConfig,
+    handles: crate::survey::classes::SiteHandles,
     t: &PlatformTable,
     layers: &Path,
     preview: &Path,
 ) -> Result<MapSummary> {
-    let m = crate::ops::map::write_map(
+    let m = crate::ops::map::write_map_on(
         site,
+        Some(handles),
         &t.table,
         layers,
         &crate::ops::map::MapWrite {
@@ -328,8 +339,11 @@ fn plan_routes(
     } else {
         "no route: every way crosses impassable cells for this platform".to_string()
     };
-    LayeredMap::check_memory(layers, None, plan::Precision::Float32, 1, 0)?;
-    let map = LayeredMap::read(layers, unknown)?;
+    // The map is opened once for its size, header, names and bands.
+    let raster = crate::io::geotiff::Raster::open(layers)?;
+    LayeredMap::check_memory_of(&raster, None, plan::Precision::Float32, 1, 0)?;
+    let map = LayeredMap::read_raster(&raster, unknown, plan::Precision::Float32)?;
+    drop(raster);
     let mut out = Vec::new();
     for r in &p.routes {
         let experts = read_experts(run, &r.experts, &map, progress.log)?;

@@ -6,25 +6,41 @@ use crate::config::SiteConfig;
 use crate::costmap::CostLookup;
 use crate::error::{Error, Result};
 use crate::heading::Headings;
-use crate::io::geotiff::{GridSpec, nodata_of, open_projected, read_window};
+use crate::io::geotiff::{GridSpec, Raster, nodata_of, open_projected, read_window};
 use crate::table::CostTable;
 use crate::terrain::raster::{HaloBlock, block_gradient, halo_blocks};
 
 /// No class: a nodata cell, or a blocked land cover the table has no column for.
 pub const NO_CLASS: u16 = u16::MAX;
 
-/// Calls `visit(block, classes, gradients)` for every block of the site: `classes[o · h + k]`
+/// A site's DEM and land cover already open (a run's: [`crate::terrain::raster::SiteRasters`]).
+pub type SiteHandles<'a> = (&'a Raster, &'a Raster);
+
+/// Calls `visit(block, classes, gradients)` for every block of the site (its rasters `open`,
+/// or opened here): `classes[o · h + k]`
 /// is the index into `table.cells` of block cell `o` (row-major in the block) in heading `k`,
 /// or [`NO_CLASS`]; `gradients[o]` the cell's Horn gradient (dz/dx, dz/dy; NaN on nodata).
 pub fn visit_classes(
     site: &SiteConfig,
+    open: Option<SiteHandles>,
     table: &CostTable,
     headings: usize,
     mut visit: impl FnMut(&HaloBlock, &[u16], &[(f32, f32)]) -> Result<()>,
 ) -> Result<GridSpec> {
-    let (dem_path, lc_path) = (site.dem_path(), site.land_cover_path());
-    let (dem, grid) = crate::terrain::dem::open_dem(&dem_path)?;
-    let (lc, lc_grid) = open_projected(&lc_path)?;
+    let opened;
+    let (dem_raster, lc_raster) = match open {
+        Some(handles) => handles,
+        None => {
+            opened = (
+                crate::terrain::dem::open_dem_raster(&site.dem_path())?,
+                crate::io::geotiff::Raster::open(&site.land_cover_path())?,
+            );
+            (&opened.0, &opened.1)
+        }
+    };
+    let (dem_path, lc_path) = (&dem_raster.path, &lc_raster.path);
+    let (dem, grid) = (&dem_raster.ds, dem_raster.grid);
+    let (lc, lc_grid) = (&lc_raster.ds, lc_raster.grid);
     if lc_grid != grid {
         return Err(Error::Invalid(format!(
             "{} and {} are on different grids; resample the land cover onto the DEM grid first",
@@ -32,8 +48,8 @@ pub fn visit_classes(
             dem_path.display()
         )));
     }
-    let dem_nd = nodata_of(&dem, &dem_path, 1)?;
-    let lc_nd = nodata_of(&lc, &lc_path, 1)?.map(|v| v as u8);
+    let dem_nd = nodata_of(dem, dem_path, 1)?;
+    let lc_nd = nodata_of(lc, lc_path, 1)?.map(|v| v as u8);
     let lookup = CostLookup::new(table, crate::config::UnknownCost::Impassable);
     let n_classes = table.slope_classes.len();
     let mut column = [None::<usize>; 256];
@@ -52,8 +68,8 @@ pub fn visit_classes(
             h: bh,
             ..
         } = block;
-        let g = block_gradient(&dem, &dem_path, dem_nd, &block, grid.cell_m)?;
-        let codes = read_window::<u8>(&lc, &lc_path, 1, c0, r0, bw, bh)?;
+        let g = block_gradient(dem, dem_path, dem_nd, &block, grid.cell_m)?;
+        let codes = read_window::<u8>(lc, lc_path, 1, c0, r0, bw, bh)?;
         classes.clear();
         classes.resize(bw * bh * headings, NO_CLASS);
         gradients.clear();
@@ -70,7 +86,7 @@ pub fn visit_classes(
                 let col = column[code as usize];
                 if col.is_none() && !blocked.contains(&code) {
                     return Err(Error::input(
-                        &lc_path,
+                        lc_path,
                         format!("cell (col {}, row {})", c0 + c, r0 + r),
                         format!(
                             "land-cover code {code} is not in the legend of the site config \
@@ -132,7 +148,7 @@ impl ClassGrid {
         let n = grid.cols * grid.rows;
         let mut classes = vec![NO_CLASS; n * headings];
         let mut gradients = vec![(f32::NAN, f32::NAN); n];
-        visit_classes(site, table, headings, |b, cl, gr| {
+        visit_classes(site, None, table, headings, |b, cl, gr| {
             for r in 0..b.h {
                 let row = (b.r0 + r) * grid.cols + b.c0;
                 let (src, len) = (r * b.w, b.w);

@@ -137,6 +137,7 @@ impl Coverage {
 /// bands are written there block by block (memory stays flat in the raster size).
 pub fn coverage(
     site: &SiteConfig,
+    open: Option<super::classes::SiteHandles>,
     table: &CostTable,
     headings: usize,
     tif: Option<&Path>,
@@ -150,7 +151,18 @@ pub fn coverage(
     let mut counts = vec![vec![0u64; headings]; table.cells.len()];
     let mut by_basis = [0u64; 5];
     let mut data_cells = 0u64;
-    let (_, grid) = crate::io::geotiff::open_projected(&site.dem_path())?;
+    let opened;
+    let handles = match open {
+        Some(handles) => handles,
+        None => {
+            opened = (
+                crate::terrain::dem::open_dem_raster(&site.dem_path())?,
+                crate::io::geotiff::Raster::open(&site.land_cover_path())?,
+            );
+            (&opened.0, &opened.1)
+        }
+    };
+    let grid = handles.0.grid;
     let mut writer = match tif {
         Some(p) => Some(TiledWriter::<u8>::create(
             p,
@@ -180,40 +192,46 @@ pub fn coverage(
     let stride = grid.cols.max(grid.rows).div_ceil(600).max(1);
     let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
     let mut preview = vec![BASIS_NODATA; pw * ph];
-    visit_classes(site, table, headings, |b, classes, gradients| {
-        let n = b.w * b.h;
-        let (mut band, mut measured) = (vec![BASIS_NODATA; n], vec![BASIS_NODATA; n]);
-        for o in 0..n {
-            if gradients[o].0.is_nan() {
-                continue;
+    visit_classes(
+        site,
+        Some(handles),
+        table,
+        headings,
+        |b, classes, gradients| {
+            let n = b.w * b.h;
+            let (mut band, mut measured) = (vec![BASIS_NODATA; n], vec![BASIS_NODATA; n]);
+            for o in 0..n {
+                if gradients[o].0.is_nan() {
+                    continue;
+                }
+                data_cells += 1;
+                let (mut weakest, mut m) = (Basis::Blocked, 0u8);
+                for k in 0..headings {
+                    let cl = classes[o * headings + k];
+                    let bk = if cl == NO_CLASS {
+                        Basis::Blocked
+                    } else {
+                        counts[cl as usize][k] += 1;
+                        basis[cl as usize]
+                    };
+                    by_basis[bk as usize] += 1;
+                    weakest = weakest.max(bk);
+                    m += (bk == Basis::Measured) as u8;
+                }
+                band[o] = weakest.code();
+                measured[o] = m;
+                let (gr, gc) = (b.r0 + o / b.w, b.c0 + o % b.w);
+                if gr % stride == 0 && gc % stride == 0 {
+                    preview[(gr / stride) * pw + gc / stride] = weakest.code();
+                }
             }
-            data_cells += 1;
-            let (mut weakest, mut m) = (Basis::Blocked, 0u8);
-            for k in 0..headings {
-                let cl = classes[o * headings + k];
-                let bk = if cl == NO_CLASS {
-                    Basis::Blocked
-                } else {
-                    counts[cl as usize][k] += 1;
-                    basis[cl as usize]
-                };
-                by_basis[bk as usize] += 1;
-                weakest = weakest.max(bk);
-                m += (bk == Basis::Measured) as u8;
+            if let Some(w) = writer.as_mut() {
+                w.write_window(0, b.c0, b.r0, b.w, b.h, band)?;
+                w.write_window(1, b.c0, b.r0, b.w, b.h, measured)?;
             }
-            band[o] = weakest.code();
-            measured[o] = m;
-            let (gr, gc) = (b.r0 + o / b.w, b.c0 + o % b.w);
-            if gr % stride == 0 && gc % stride == 0 {
-                preview[(gr / stride) * pw + gc / stride] = weakest.code();
-            }
-        }
-        if let Some(w) = writer.as_mut() {
-            w.write_window(0, b.c0, b.r0, b.w, b.h, band)?;
-            w.write_window(1, b.c0, b.r0, b.w, b.h, measured)?;
-        }
-        Ok(())
-    })?;
+            Ok(())
+        },
+    )?;
     if let Some(w) = writer {
         w.finish()?;
     }

@@ -57,6 +57,16 @@ pub fn open_dem(path: &Path) -> Result<(gdal::Dataset, crate::io::geotiff::GridS
     Ok((ds, grid))
 }
 
+/// [`open_dem`] as a [`crate::io::geotiff::Raster`] handle.
+pub fn open_dem_raster(path: &Path) -> Result<crate::io::geotiff::Raster> {
+    let (ds, grid) = open_dem(path)?;
+    Ok(crate::io::geotiff::Raster {
+        path: path.to_path_buf(),
+        ds,
+        grid,
+    })
+}
+
 /// Lowest elevation accepted [m].
 pub const MIN_ELEVATION_M: f64 = -11_000.0;
 /// Highest elevation accepted [m].

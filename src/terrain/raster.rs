@@ -4,12 +4,9 @@
 
 use crate::config::SiteConfig;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{
-    GridSpec, TiledWriter, WriteOptions, nodata_of, open_projected, read_window,
-};
+use crate::io::geotiff::{GridSpec, Raster, TiledWriter, WriteOptions, nodata_of, read_window};
 use crate::sample::{DropReason, Sample, TerrainClass};
 use crate::terrain::{horn_gradient, slope_class};
-use gdal::Dataset;
 use gdal::raster::GdalType;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -17,13 +14,10 @@ use std::path::{Path, PathBuf};
 /// Side of the blocks read from a raster (cells).
 pub const BLOCK: usize = 256;
 
-/// Lazily read blocks of one raster band.
+/// Lazily read blocks of band 1 of a raster.
 pub struct BlockCache<T: GdalType + Copy> {
-    ds: Dataset,
-    /// The raster file.
-    pub path: PathBuf,
-    /// Its grid.
-    pub grid: GridSpec,
+    /// The raster, open (also for the map and the coverage of a run: [`SiteRasters`]).
+    pub raster: Raster,
     /// Its nodata value.
     pub nodata: Option<f64>,
     blocks: HashMap<(usize, usize), Vec<T>>,
@@ -32,12 +26,14 @@ pub struct BlockCache<T: GdalType + Copy> {
 impl<T: GdalType + Copy + Into<f64>> BlockCache<T> {
     /// Opens band 1 of a projected raster.
     pub fn open(path: &Path) -> Result<Self> {
-        let (ds, grid) = open_projected(path)?;
-        let nodata = nodata_of(&ds, path, 1)?;
+        Self::new(Raster::open(path)?)
+    }
+
+    /// Band 1 of a raster already open.
+    pub fn new(raster: Raster) -> Result<Self> {
+        let nodata = nodata_of(&raster.ds, &raster.path, 1)?;
         Ok(Self {
-            ds,
-            path: path.to_path_buf(),
-            grid,
+            raster,
             nodata,
             blocks: HashMap::new(),
         })
@@ -48,20 +44,22 @@ impl<T: GdalType + Copy + Into<f64>> BlockCache<T> {
         let key = (col / BLOCK, row / BLOCK);
         if !self.blocks.contains_key(&key) {
             let (c0, r0) = (key.0 * BLOCK, key.1 * BLOCK);
-            let w = BLOCK.min(self.grid.cols - c0);
-            let h = BLOCK.min(self.grid.rows - r0);
-            let v = read_window::<T>(&self.ds, &self.path, 1, c0, r0, w, h)?;
+            let g = self.raster.grid;
+            let w = BLOCK.min(g.cols - c0);
+            let h = BLOCK.min(g.rows - r0);
+            let v = read_window::<T>(&self.raster.ds, &self.raster.path, 1, c0, r0, w, h)?;
             self.blocks.insert(key, v);
         }
         let (c0, r0) = (key.0 * BLOCK, key.1 * BLOCK);
-        let w = BLOCK.min(self.grid.cols - c0);
+        let w = BLOCK.min(self.raster.grid.cols - c0);
         let v = self.blocks[&key][(row - r0) * w + (col - c0)];
         let f: f64 = v.into();
         Ok((!(f.is_nan() || self.nodata.is_some_and(|nd| f == nd))).then_some(v))
     }
 }
 
-/// DEM and land cover of a site, opened for sample lookups.
+/// DEM and land cover of a site, opened once for sample lookups (and, in a run, for the map
+/// and the coverage: `dem.raster`, `land_cover.raster`).
 pub struct SiteRasters {
     /// The DEM, block-cached.
     pub dem: BlockCache<f32>,
@@ -72,25 +70,30 @@ pub struct SiteRasters {
 impl SiteRasters {
     /// Opens both rasters and checks they share a CRS.
     pub fn open(site: &SiteConfig) -> Result<Self> {
-        super::dem::open_dem(&site.dem_path())?;
-        let dem = BlockCache::open(&site.dem_path())?;
+        let dem_path = site.dem_path();
+        let (ds, grid) = super::dem::open_dem(&dem_path)?;
+        let dem = BlockCache::new(Raster {
+            path: dem_path,
+            ds,
+            grid,
+        })?;
         let land_cover = BlockCache::open(&site.land_cover_path())?;
-        if dem.grid.epsg != land_cover.grid.epsg {
+        if dem.raster.grid.epsg != land_cover.raster.grid.epsg {
             return Err(Error::Invalid(format!(
                 "CRS mismatch: {} is in EPSG:{}, {} in EPSG:{}; warp one onto the other \
                  (gdalwarp -t_srs EPSG:{})",
-                dem.path.display(),
-                dem.grid.epsg,
-                land_cover.path.display(),
-                land_cover.grid.epsg,
-                dem.grid.epsg
+                dem.raster.path.display(),
+                dem.raster.grid.epsg,
+                land_cover.raster.path.display(),
+                land_cover.raster.grid.epsg,
+                dem.raster.grid.epsg
             )));
         }
-        if let Some(epsg) = site.epsg().filter(|&e| e != dem.grid.epsg) {
+        if let Some(epsg) = site.epsg().filter(|&e| e != dem.raster.grid.epsg) {
             return Err(Error::Invalid(format!(
                 "CRS mismatch: site.toml says EPSG:{epsg} but {} is in EPSG:{}",
-                dem.path.display(),
-                dem.grid.epsg
+                dem.raster.path.display(),
+                dem.raster.grid.epsg
             )));
         }
         Ok(Self { dem, land_cover })
@@ -101,7 +104,7 @@ impl SiteRasters {
     /// (within the raster) is nodata: a sample's gradient is never guessed from a replaced
     /// neighbour.
     pub fn gradient_at(&mut self, col: usize, row: usize) -> Result<Option<(f64, f64)>> {
-        let g = self.dem.grid;
+        let g = self.dem.raster.grid;
         // The 3×3 cells within the raster, row-major from (col − 1, row − 1); the kernel also
         // reads nothing else (its edge extrapolation uses these).
         let (c0, r0) = (col.saturating_sub(1), row.saturating_sub(1));
@@ -111,7 +114,7 @@ impl SiteRasters {
             for c in c0..=c1 {
                 match self.dem.get(c, r)? {
                     Some(v) => {
-                        super::dem::check_elevation(&self.dem.path, (c, r), v as f64, None)?;
+                        super::dem::check_elevation(&self.dem.raster.path, (c, r), v as f64, None)?;
                         z[r - r0][c - c0] = v as f64
                     }
                     None => return Ok(None),
@@ -137,8 +140,8 @@ impl SiteRasters {
         site: &SiteConfig,
     ) -> Result<std::result::Result<TerrainClass, DropReason>> {
         let (Some((dc, dr)), Some((lc_c, lc_r))) = (
-            self.dem.grid.cell_of(x, y),
-            self.land_cover.grid.cell_of(x, y),
+            self.dem.raster.grid.cell_of(x, y),
+            self.land_cover.raster.grid.cell_of(x, y),
         ) else {
             return Ok(Err(DropReason::OffRaster));
         };
@@ -150,7 +153,7 @@ impl SiteRasters {
         };
         if site.by_code(code).is_none() {
             return Err(Error::input(
-                &self.land_cover.path,
+                &self.land_cover.raster.path,
                 format!("cell (col {lc_c}, row {lc_r}) at x = {x:.1}, y = {y:.1}"),
                 format!("land-cover code {code} is not in the legend of the site config"),
             ));
@@ -208,7 +211,7 @@ pub fn classify_samples(
             Ok(t) => {
                 let mut mixed = false;
                 for &(x, y) in s.ends.iter().filter(|_| drop_mixed) {
-                    let end_lc = match rasters.land_cover.grid.cell_of(x, y) {
+                    let end_lc = match rasters.land_cover.raster.grid.cell_of(x, y) {
                         Some((c, r)) => rasters.land_cover.get(c, r)?,
                         None => None,
                     };
@@ -235,7 +238,7 @@ pub fn classify_samples(
         }
     }
     if candidates > 0 && rep.off_raster == candidates {
-        let g = rasters.dem.grid;
+        let g = rasters.dem.raster.grid;
         let first = samples
             .iter()
             .find(|s| s.dropped == Some(DropReason::OffRaster));
@@ -243,7 +246,7 @@ pub fn classify_samples(
             "none of the {candidates} samples lies on {} (x {:.0}…{:.0}, y {:.0}…{:.0}, EPSG:{}); \
              the first is at x = {:.0}, y = {:.0}. Is this the right site, and are the recording \
              and the site in the same area?",
-            rasters.dem.path.display(),
+            rasters.dem.raster.path.display(),
             g.min_x,
             g.min_x + g.cols as f64 * g.cell_m,
             g.max_y - g.rows as f64 * g.cell_m,
@@ -258,8 +261,8 @@ pub fn classify_samples(
             "none of the {candidates} samples lies on data: {} on nodata cells of {} or {}, {} off \
              the rasters, {} stationary",
             rep.nodata,
-            rasters.dem.path.display(),
-            rasters.land_cover.path.display(),
+            rasters.dem.raster.path.display(),
+            rasters.land_cover.raster.path.display(),
             rep.off_raster,
             rep.stationary
         )));

@@ -28,8 +28,13 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let f = locomap::ops::survey::run_platform_files(&a.config, &a.platform, a.run_out.as_deref())?;
     let dir = a.out.unwrap_or_else(|| f.out_dir.clone());
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
-    let cov =
-        locomap::ops::survey::write_coverage(&f.site, &f.table, f.platform.map.headings, &dir)?;
+    let cov = locomap::ops::survey::write_coverage(
+        &f.site,
+        None,
+        &f.table,
+        f.platform.map.headings,
+        &dir,
+    )?;
     if !g.quiet {
         let below = cov
             .classes

@@ -10,8 +10,8 @@ mod write;
 
 pub use cog::{cog_source_beside, copy_to_cog, mosaic};
 pub use read::{
-    RasterData, band_descriptions, check_exists, is_gdal_virtual, metadata_item, metadata_items,
-    nodata_of, open_projected, open_raster, read_band, read_window,
+    Raster, RasterData, band_descriptions, check_exists, is_gdal_virtual, metadata_item,
+    metadata_items, nodata_of, open_projected, open_raster, read_band, read_window,
 };
 pub use write::{Band, Compression, TiledWriter, WriteOptions, write_band_strips, write_bands};
 

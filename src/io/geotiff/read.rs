@@ -201,25 +201,66 @@ pub fn metadata_item(path: &Path, key: &str) -> Result<Option<String>> {
 /// Every dataset-level metadata item of `path` (default domain), as (key, value) in the file's
 /// order.
 pub fn metadata_items(path: &Path) -> Result<Vec<(String, String)>> {
+    Ok(metadata_of(&open_raster(path)?))
+}
+
+/// The dataset-level metadata items of an open dataset (default domain).
+fn metadata_of(ds: &Dataset) -> Vec<(String, String)> {
     use gdal::Metadata;
-    Ok(open_raster(path)?
-        .metadata_domain("")
+    ds.metadata_domain("")
         .unwrap_or_default()
         .into_iter()
         .map(|kv| match kv.split_once('=') {
             Some((k, v)) => (k.to_string(), v.to_string()),
             None => (kv, String::new()),
         })
-        .collect())
+        .collect()
 }
 
 /// Band descriptions of `path`, in order.
 pub fn band_descriptions(path: &Path) -> Result<Vec<String>> {
-    let ds = open_raster(path)?;
+    band_names_of(&open_raster(path)?, path)
+}
+
+/// The band descriptions of an open dataset (`path` names it in errors).
+fn band_names_of(ds: &Dataset, path: &Path) -> Result<Vec<String>> {
     ds.rasterbands()
         .map(|b| {
             b.map(|b| b.description().unwrap_or_default())
                 .map_err(|e| Error::gdal(path, e))
         })
         .collect()
+}
+
+/// A raster opened once, for a reader that needs several of its facts: the dataset, its grid
+/// (the checks of [`open_projected`] passed), band names and dataset metadata.
+pub struct Raster {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// The open dataset.
+    pub ds: Dataset,
+    /// Its grid.
+    pub grid: GridSpec,
+}
+
+impl Raster {
+    /// Opens a north-up raster in a metric projected CRS ([`open_projected`]).
+    pub fn open(path: &Path) -> Result<Self> {
+        let (ds, grid) = open_projected(path)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            ds,
+            grid,
+        })
+    }
+
+    /// The band descriptions, band 1 first.
+    pub fn band_names(&self) -> Result<Vec<String>> {
+        band_names_of(&self.ds, &self.path)
+    }
+
+    /// Every dataset-level metadata item (default domain).
+    pub fn metadata_items(&self) -> Vec<(String, String)> {
+        metadata_of(&self.ds)
+    }
 }
