@@ -1,0 +1,82 @@
+//! The `locomap` binary: exit codes and messages for bad configs and inputs, and each subcommand on
+//! the demo, one file per subcommand (`configs.rs` for `check` and config errors). The helpers
+//! below run the binary and ask GDAL's own tools about rasters.
+
+mod configs;
+mod costdist;
+mod features;
+mod map;
+mod plan;
+mod table;
+mod terrain;
+
+use std::process::Command;
+
+pub(crate) fn locomap() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_locomap"))
+}
+
+/// Runs `locomap check PATH`, asserts exit code 1 and returns stderr.
+pub(crate) fn check_exit_1(path: &std::path::Path) -> String {
+    let out = locomap()
+        .args(["check", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// The repository root (the demo inputs live there).
+pub(crate) const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+
+/// The value of a raster at a point, read by GDAL's own `gdallocationinfo`.
+pub(crate) fn gdal_value_at(raster: &std::path::Path, x: f64, y: f64) -> f64 {
+    let out = Command::new("gdallocationinfo")
+        .args(["-valonly", "-geoloc", raster.to_str().unwrap()])
+        .args([x.to_string(), y.to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).trim().parse().unwrap()
+}
+
+/// What `gdalinfo -json` says of a raster's bands (description, type, nodata) and its
+/// dataset metadata (default domain), GDAL's reading, not locomap's.
+pub(crate) fn gdal_header(raster: &str) -> serde_json::Value {
+    let o = Command::new("gdalinfo")
+        .args(["-json", raster])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let bands: Vec<serde_json::Value> = v["bands"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| serde_json::json!([b["description"], b["type"], b["noDataValue"]]))
+        .collect();
+    serde_json::json!({
+        "bands": bands,
+        "metadata": v["metadata"][""],
+        "size": v["size"],
+        "geoTransform": v["geoTransform"],
+    })
+}
+
+/// The per-band checksums `gdalinfo -checksum` reports for a raster.
+pub(crate) fn gdal_checksums(raster: &str) -> Vec<String> {
+    let o = Command::new("gdalinfo")
+        .args(["-checksum", raster])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .filter(|l| l.trim_start().starts_with("Checksum="))
+        .map(|l| l.trim().to_string())
+        .collect()
+}
