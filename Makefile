@@ -12,10 +12,12 @@ demo: setup
 	cargo build --locked --workspace --all-targets
 	"$(CARGO_TARGET_DIR)/debug/locomap" demo
 
-## make test: the whole test suite (unit, CLI, golden and determinism tests) of all packages.
+## make test: the whole test suite (unit, CLI, golden and determinism tests) of all packages,
+## then the examples in the library's documentation (`--all-targets` leaves doc tests out).
 test:
 	./scripts/setup.sh --test
 	cargo test --locked --workspace --all-targets
+	cargo test --locked --workspace --doc
 
 setup:
 	./scripts/setup.sh

@@ -4,6 +4,16 @@
 //! offset belongs to the layer of the nearest bearing.
 
 /// The heading layers of a map.
+///
+/// ```
+/// use locomap::heading::Headings;
+/// let h = Headings::new(8);
+/// assert_eq!((h.name(0), h.name(1), h.name(6)), ("N".into(), "NE".into(), "W".into()));
+/// assert_eq!(h.bearing_deg(2), 90.0);
+/// let (east, north) = h.unit_vector(2);
+/// assert!((east - 1.0).abs() < 1e-12 && north.abs() < 1e-12);
+/// assert_eq!(Headings::new(16).name(1), "NNE");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Headings {
     n: usize,

@@ -9,6 +9,18 @@ pub use slope::{Gradient, directional_slope_deg, hillshade, horn_gradient};
 /// The slope class of a directional slope, given increasing edges (degrees).
 /// Classes are numbered so the class containing 0° is 0, negative downhill; values beyond the
 /// outer edges fall in the outer classes. Intervals are closed-open, the last one closed.
+///
+/// ```
+/// use locomap::terrain::slope_class;
+/// // The paper's edges: classes −3 … +3.
+/// let edges = [-45.0, -15.0, -10.0, -3.0, 3.0, 10.0, 15.0, 45.0];
+/// assert_eq!(slope_class(0.0, &edges), 0);
+/// assert_eq!(slope_class(3.0, &edges), 1); // closed-open: 3° starts class +1
+/// assert_eq!(slope_class(-3.5, &edges), -1);
+/// assert_eq!(slope_class(45.0, &edges), 3); // the last interval is closed
+/// assert_eq!(slope_class(80.0, &edges), 3); // beyond the edges: the outer class
+/// assert_eq!(slope_class(-60.0, &edges), -3);
+/// ```
 pub fn slope_class(slope_deg: f64, edges: &[f64]) -> i32 {
     let zero = zero_class_index(edges) as i32;
     let n = edges.len() - 1;
