@@ -22,6 +22,7 @@ pub mod models;
 pub mod ops;
 pub mod pipeline;
 pub mod plan;
+pub mod progress;
 pub mod recording;
 pub mod report;
 pub mod run;

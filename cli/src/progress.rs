@@ -1,4 +1,5 @@
-//! Spinners and block bars on stderr: drawn only on a terminal, never with `-q`.
+//! Spinners and block bars on stderr: drawn only on a terminal, never with `-q`. The block bars
+//! are what the library's stages report to ([`locomap::progress::Progress`]).
 
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -13,10 +14,35 @@ pub fn spinner(quiet: bool, message: &str) -> ProgressBar {
     s
 }
 
+/// A terminal bar the library's stages advance ([`locomap::progress::Progress`]).
+pub struct Bar(ProgressBar);
+
+impl Bar {
+    /// Removes the bar from the terminal.
+    pub fn finish_and_clear(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+impl locomap::progress::Progress for Bar {
+    fn set_length(&self, steps: u64) {
+        self.0.set_length(steps);
+    }
+    fn inc(&self, steps: u64) {
+        self.0.inc(steps);
+    }
+    fn set_message(&self, message: &str) {
+        self.0.set_message(message.to_string());
+    }
+    fn finish(&self, message: &str) {
+        self.0.finish_with_message(message.to_string());
+    }
+}
+
 /// A bar over raster blocks (its length is set by the stage).
-pub fn block_bar(quiet: bool, what: &str) -> ProgressBar {
+pub fn block_bar(quiet: bool, what: &str) -> Bar {
     if quiet {
-        return ProgressBar::hidden();
+        return Bar(ProgressBar::hidden());
     }
     let bar = ProgressBar::new(0);
     if let Ok(style) =
@@ -25,5 +51,5 @@ pub fn block_bar(quiet: bool, what: &str) -> ProgressBar {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_prefix(what.to_string());
-    bar
+    Bar(bar)
 }

@@ -215,7 +215,7 @@ pub struct MapOptions<'a> {
     /// Also return a decimated display band with hillshade ([`MapSummary::preview`]).
     pub preview: bool,
     /// Advanced by one per block written (its length is set here).
-    pub progress: Option<&'a indicatif::ProgressBar>,
+    pub progress: Option<&'a dyn crate::progress::Progress>,
     /// Block compression and GDAL's compression threads of the written files.
     pub compress: crate::io::geotiff::Compression,
     /// `NUM_THREADS` for GDAL's compression (`None`: one thread).

@@ -6,7 +6,6 @@ use crate::costmap::MapSummary;
 use crate::error::Result;
 use crate::survey::classes::SiteHandles;
 use crate::table::{self, CostTable, LandCover};
-use indicatif::ProgressBar;
 use std::path::Path;
 
 /// The inputs of `locomap map`: the site and table files, the output, and how the map is
@@ -56,7 +55,7 @@ pub struct MapWrite<'a> {
     /// Preview PNG (and, when the map has a confidence band, `<stem>_sd.png` beside it).
     pub preview: &'a Path,
     /// Advanced once per raster block.
-    pub progress: Option<&'a ProgressBar>,
+    pub progress: Option<&'a dyn crate::progress::Progress>,
     /// A tiled GeoTIFF, or a Cloud-Optimised GeoTIFF.
     pub format: MapFormat,
     /// Block compression.

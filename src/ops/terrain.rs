@@ -2,7 +2,6 @@
 
 use crate::error::Result;
 use crate::io::geotiff::GridSpec;
-use indicatif::ProgressBar;
 use std::path::Path;
 
 /// Horn slope, aspect and gradient bands of a DEM (`locomap terrain`), warped to its UTM zone
@@ -12,7 +11,7 @@ pub fn terrain(
     dem: &Path,
     reproject: bool,
     out: &Path,
-    progress: Option<&ProgressBar>,
+    progress: Option<&dyn crate::progress::Progress>,
     compress: crate::io::geotiff::Compression,
     threads: Option<usize>,
 ) -> Result<GridSpec> {

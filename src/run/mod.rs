@@ -57,6 +57,25 @@ pub const PLATFORM_SUMMARY: &str = "platform_summary.json";
 /// used), the report being assembled (measured about 120 MiB; docs/performance.md).
 const RUN_BASE_BYTES: u64 = 120 << 20;
 
+/// A platform's bar of the run's terminal display (the run draws its own bars: one per
+/// platform, stacked).
+struct Bar(ProgressBar);
+
+impl crate::progress::Progress for Bar {
+    fn set_length(&self, steps: u64) {
+        self.0.set_length(steps);
+    }
+    fn inc(&self, steps: u64) {
+        self.0.inc(steps);
+    }
+    fn set_message(&self, message: &str) {
+        self.0.set_message(message.to_string());
+    }
+    fn finish(&self, message: &str) {
+        self.0.finish_with_message(message.to_string());
+    }
+}
+
 /// Runs every platform of the run config at `run_path`, writes the report and `summary.json`
 /// into the output folder, and moves everything into place.
 ///
@@ -119,7 +138,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     let style = ProgressStyle::with_template("{prefix:>10} [{bar:30}] {pos}/{len} {wide_msg}")
         .expect("a valid progress template")
         .progress_chars("=> ");
-    let bars: Vec<ProgressBar> = run
+    let bars: Vec<Bar> = run
         .platforms
         .iter()
         .map(|p| {
@@ -127,7 +146,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
             let b = multi.add(ProgressBar::new(0));
             b.set_style(style.clone());
             b.set_prefix(p.name.clone());
-            b
+            Bar(b)
         })
         .collect();
     let log = |platform: &str, line: String| {
@@ -153,7 +172,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         opts.max_memory,
         "run one platform at a time (--jobs 1), or split long recordings into shorter ones",
     )?;
-    let work: Vec<(&RunPlatform, (&PlatformDirs, &ProgressBar))> =
+    let work: Vec<(&RunPlatform, (&PlatformDirs, &Bar))> =
         run.platforms.iter().zip(stages.iter().zip(&bars)).collect();
     let mut results: Vec<Result<PlatformRun>> = Vec::new();
     for chunk in work.chunks(jobs) {
@@ -163,7 +182,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
                 log: &|l| log(&p.name, l),
             };
             let r = run_platform(&run, &site, p, dirs, &progress, opts.models);
-            bar.finish_with_message(if r.is_ok() { "done" } else { "failed" });
+            crate::progress::Progress::finish(bar, if r.is_ok() { "done" } else { "failed" });
             r
         }));
     }

@@ -10,7 +10,6 @@ use crate::summary::{
     ExpertRow, MapSummary, PlannedRoute, PlatformRun, PlatformSummary, RouteSummary, TruthSummary,
     ValidationSummary, join_counts,
 };
-use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
 /// Staging and final folders of one platform.
@@ -39,8 +38,8 @@ impl Lap {
 
 /// Where a platform's steps report: the progress bar and the `-v` log.
 pub struct Progress<'a> {
-    /// The platform's bar (advanced once per step).
-    pub bar: &'a ProgressBar,
+    /// The platform's progress (advanced once per step).
+    pub bar: &'a dyn crate::progress::Progress,
     /// A line per finished step (printed with `-v`).
     pub log: &'a (dyn Fn(String) + Sync),
 }
@@ -251,7 +250,7 @@ fn validation_step(
     t: &PlatformTable,
     site: &SiteConfig,
     dir: &Path,
-    bar: &ProgressBar,
+    bar: &dyn crate::progress::Progress,
 ) -> Result<ValidationSummary> {
     let v = pipeline::validate_platform(t, site, &|| bar.inc(1))?;
     pipeline::write_validation_files(dir, &v)?;

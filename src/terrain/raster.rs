@@ -319,7 +319,7 @@ pub fn block_gradient(
 /// any) gets the number of blocks as its length and advances by one per block.
 pub fn halo_blocks<'a>(
     grid: &GridSpec,
-    progress: Option<&'a indicatif::ProgressBar>,
+    progress: Option<&'a dyn crate::progress::Progress>,
 ) -> impl Iterator<Item = HaloBlock> + use<'a> {
     halo_blocks_in(grid, 0..grid.rows, progress)
 }
@@ -330,7 +330,7 @@ pub fn halo_blocks<'a>(
 pub fn halo_blocks_in<'a>(
     grid: &GridSpec,
     rows_in: std::ops::Range<usize>,
-    progress: Option<&'a indicatif::ProgressBar>,
+    progress: Option<&'a dyn crate::progress::Progress>,
 ) -> impl Iterator<Item = HaloBlock> + use<'a> {
     let (cols, rows) = (grid.cols, grid.rows);
     let end = rows_in.end.min(rows);
@@ -368,7 +368,7 @@ pub fn halo_blocks_in<'a>(
 pub fn write_terrain(
     dem_path: &Path,
     out: &Path,
-    progress: Option<&indicatif::ProgressBar>,
+    progress: Option<&dyn crate::progress::Progress>,
     compress: crate::io::geotiff::Compression,
     threads: Option<usize>,
 ) -> Result<GridSpec> {
