@@ -17,13 +17,13 @@ pub fn terrain(
 ) -> Result<GridSpec> {
     let warped;
     let src = if reproject {
-        warped = crate::terrain::raster::warp_to_utm(dem)?;
+        warped = crate::terrain::export::warp_to_utm(dem)?;
         warped.path()
     } else {
         dem
     };
     let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
     super::thread_pool(threads)?.install(|| {
-        crate::terrain::raster::write_terrain(src, out, progress, compress, Some(threads))
+        crate::terrain::export::write_terrain(src, out, progress, compress, Some(threads))
     })
 }

@@ -1,5 +1,6 @@
 use super::compare::*;
 use super::*;
+use crate::config::UnknownCost;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 

@@ -117,7 +117,7 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         ));
     }
     let dem_src: &Path = if job.reproject {
-        warped_dem = crate::terrain::raster::warp_to_utm(&job.dem)?;
+        warped_dem = crate::terrain::export::warp_to_utm(&job.dem)?;
         warped_dem.path()
     } else {
         &job.dem

@@ -1,6 +1,7 @@
 //! Terrain: DEM gradients and slope classes. Raster I/O lives in `crate::io::geotiff`.
 
 pub mod dem;
+pub mod export;
 pub mod raster;
 pub mod slope;
 

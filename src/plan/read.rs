@@ -1,0 +1,289 @@
+//! Reading a map for planning: a `locomap map` GeoTIFF (its heading bands by name, its header,
+//! its reserved values) or any cost raster, through one open [`Raster`], checked cell by cell,
+//! held as Float32 or quantised costs; and the memory check before it.
+
+use super::costs::{NODATA_CODE, code_table, quantise};
+use super::{Costs, LayeredMap, Precision};
+use crate::config::UnknownCost;
+use crate::error::{Error, Result};
+use crate::io::geotiff::Raster;
+use std::path::Path;
+
+impl LayeredMap {
+    /// Reads a `locomap map` GeoTIFF (its heading bands by name, `max_uphill` skipped) or any
+    /// single-band cost raster (used for every heading), as Float32.
+    pub fn read(path: &Path, unknown: UnknownCost) -> Result<Self> {
+        Self::read_as(path, unknown, Precision::Float32)
+    }
+
+    /// Reads a map (see [`LayeredMap::read`]) holding its costs at `precision`, band by band in
+    /// strips of rows, so only the interleaved costs are held whole. Every cell must be a finite
+    /// cost ≥ 0 or nodata (the band's nodata value, or NaN): A* with negative or infinite steps
+    /// is neither admissible nor optimal, so such a map is refused with the band, the cell and
+    /// the value, as is a map without any cost at all.
+    ///
+    /// In a locomap map (metadata `LAYOUT`), costs lie in [0, 1] (others are refused),
+    /// impassable values ([`crate::costmap::reserved`]) become +∞ here and never-driven ones
+    /// take `unknown`: impassable, or a cost. Any other raster's values are all costs.
+    ///
+    /// Quantised, the code step is the largest cost / 253: for a locomap map the largest of 1
+    /// and the unknown cost; for another raster the largest value found by a first pass.
+    pub fn read_as(path: &Path, unknown: UnknownCost, precision: Precision) -> Result<Self> {
+        Self::read_raster(&Raster::open(path)?, unknown, precision)
+    }
+
+    /// [`LayeredMap::read_as`] of a map already open (names, metadata and bands read from the
+    /// one dataset).
+    pub fn read_raster(
+        raster: &Raster,
+        unknown: UnknownCost,
+        precision: Precision,
+    ) -> Result<Self> {
+        let (path, ds, grid) = (raster.path.as_path(), &raster.ds, raster.grid);
+        let names = raster.band_names()?;
+        let header = crate::costmap::MapHeader::of_raster(raster)?;
+        let ours = header.as_ref().is_some_and(|h| {
+            matches!(
+                h.layout,
+                crate::costmap::header::Layout::Float32
+                    | crate::costmap::header::Layout::Float32Layout2
+            )
+        });
+        let unknown_cost = match unknown {
+            UnknownCost::Impassable => f32::INFINITY,
+            UnknownCost::Cost(c) => c as f32,
+        };
+        let bands = heading_bands(path, &names)?;
+        let (cols, n, h) = (grid.cols, grid.cols * grid.rows, bands.len());
+        if h == 0 {
+            return Err(Error::input(path, "bands", "no cost band"));
+        }
+        // Strips of whole 256-row block rows (~4 M cells), so each tile is decoded once.
+        let strip_rows = ((1usize << 22) / cols.max(1)).div_ceil(256).max(1) * 256;
+        // Calls `put(interleaved index, cost)` for every cell of every band, checked and mapped
+        // (nodata → NaN, a locomap map's impassable → +∞ and unknown → `unknown_cost`).
+        let each = |put: &mut dyn FnMut(usize, f32)| -> Result<()> {
+            for (k, (index, name)) in bands.iter().enumerate() {
+                let nd = crate::io::geotiff::nodata_of(ds, path, index + 1)?.map(|v| v as f32);
+                for row0 in (0..grid.rows).step_by(strip_rows) {
+                    let rows = strip_rows.min(grid.rows - row0);
+                    let values = crate::io::geotiff::read_window::<f32>(
+                        ds,
+                        path,
+                        index + 1,
+                        0,
+                        row0,
+                        cols,
+                        rows,
+                    )?;
+                    for (j, &v) in values.iter().enumerate() {
+                        let i = row0 * cols + j;
+                        let nodata = nd == Some(v) || v.is_nan();
+                        let special = if ours {
+                            crate::costmap::reserved(v)
+                        } else {
+                            None
+                        };
+                        let fits = v.is_finite() && v >= 0.0 && (!ours || v <= 1.0);
+                        if !nodata && special.is_none() && !fits {
+                            return Err(Error::input(
+                                path,
+                                format!(
+                                    "band {} ({name}), cell (col {}, row {})",
+                                    index + 1,
+                                    i % cols,
+                                    i / cols
+                                ),
+                                if ours {
+                                    format!(
+                                        "cost {v} is outside the map layout {} (costs in [0, 1], \
+                                         [2, 3) impassable, [1.5, 2) never driven, {} nodata)",
+                                        header
+                                            .as_ref()
+                                            .map(|h| h.layout.as_str())
+                                            .unwrap_or_default(),
+                                        crate::costmap::NODATA
+                                    )
+                                } else {
+                                    format!(
+                                        "cost {v} is not a finite value ≥ 0 (nor the band's \
+                                         nodata, {}); a cost map for planning needs costs ≥ 0",
+                                        nd.map_or("none declared".to_string(), |v| v.to_string())
+                                    )
+                                },
+                            ));
+                        }
+                        use crate::costmap::Reserved;
+                        let c = match (nodata, special) {
+                            (true, _) => f32::NAN,
+                            (_, Some((Reserved::Impassable, _))) => f32::INFINITY,
+                            (_, Some((Reserved::Unknown, _))) => unknown_cost,
+                            (_, None) => v,
+                        };
+                        put(i * h + k, c);
+                    }
+                }
+            }
+            Ok(())
+        };
+        let mut any_cost = false;
+        let costs = match precision {
+            Precision::Float32 => {
+                let mut costs = vec![f32::NAN; n * h];
+                each(&mut |j, c| {
+                    any_cost |= !c.is_nan();
+                    costs[j] = c;
+                })?;
+                Costs::Float32(costs)
+            }
+            Precision::Quantised => {
+                let max = if ours {
+                    1f32.max(if unknown_cost.is_finite() {
+                        unknown_cost
+                    } else {
+                        0.0
+                    })
+                } else {
+                    let mut max = 0f32;
+                    each(&mut |_, c| {
+                        if c.is_finite() {
+                            max = max.max(c);
+                        }
+                    })?;
+                    max
+                };
+                let step = max / 253.0;
+                let mut codes = vec![NODATA_CODE; n * h];
+                each(&mut |j, c| {
+                    any_cost |= !c.is_nan();
+                    codes[j] = quantise(c, step);
+                })?;
+                Costs::Quantised {
+                    codes,
+                    step,
+                    lut: Box::new(code_table(step)),
+                }
+            }
+        };
+        if !any_cost {
+            return Err(Error::input(
+                path,
+                "every band",
+                "no cell holds a cost: every cell is nodata or NaN (is this the right file, or \
+                 does it need a nodata value declared?)",
+            ));
+        }
+        Ok(Self {
+            grid,
+            headings: h,
+            costs,
+        })
+    }
+
+    /// Refuses planning on a map that would not fit in memory (`crate::memory::plan_bytes`
+    /// for `searches` searches held at once and `written` bytes per cell of results, costs at
+    /// `precision`) against `max` bytes or,
+    /// without it, the memory available: exit 3 with the estimate and the way out, instead of an
+    /// allocation failure halfway.
+    pub fn check_memory(
+        path: &Path,
+        max: Option<u64>,
+        precision: Precision,
+        searches: u64,
+        written: u64,
+    ) -> Result<()> {
+        Self::check_memory_of(&Raster::open(path)?, max, precision, searches, written)
+    }
+
+    /// [`LayeredMap::check_memory`] of a map already open.
+    pub fn check_memory_of(
+        raster: &Raster,
+        max: Option<u64>,
+        precision: Precision,
+        searches: u64,
+        written: u64,
+    ) -> Result<()> {
+        let path = raster.path.as_path();
+        let (cols, rows) = (raster.grid.cols, raster.grid.rows);
+        let names = raster.band_names()?;
+        let headings = heading_bands(path, &names)?.len().max(1);
+        let cells = (cols * rows) as u64;
+        let bytes_per_cost = match precision {
+            Precision::Float32 => 4,
+            Precision::Quantised => 1,
+        };
+        crate::memory::check(
+            format!(
+                "planning on {} ({cols} × {rows} cells, {headings} heading layers{})",
+                path.display(),
+                if precision == Precision::Quantised {
+                    ", quantised"
+                } else {
+                    ""
+                }
+            ),
+            crate::memory::plan_bytes(cells, headings as u64, bytes_per_cost, searches, written),
+            max,
+            if precision == Precision::Float32 {
+                "hold the costs as UInt8 (--quantise: a quarter of the memory, the route optimal \
+                 for costs rounded to 254 levels), plan on a window of the map (gdal_translate \
+                 -srcwin COL ROW WIDTH HEIGHT), or on a map with fewer headings (locomap map \
+                 --headings 4)"
+            } else {
+                "plan on a window of the map (gdal_translate -srcwin COL ROW WIDTH HEIGHT), or on \
+                 a map with fewer headings (locomap map --headings 4)"
+            },
+        )
+    }
+}
+
+/// The cost bands of a map as (0-based band index, name), in heading order: the display band
+/// is skipped, bands named by compass point (`N`, `NE`, …) are put in bearing order whatever
+/// their order in the file; a single band, or bands without heading names, are taken in file
+/// order (one band: the same cost in every direction).
+pub(crate) fn heading_bands<'a>(
+    path: &Path,
+    names: &'a [String],
+) -> Result<Vec<(usize, &'a String)>> {
+    let bands: Vec<(usize, &String)> = names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| {
+            ![
+                crate::costmap::DISPLAY_BAND,
+                crate::costmap::TURN_BAND,
+                crate::costmap::SD_BAND,
+            ]
+            .contains(&n.as_str())
+        })
+        .collect();
+    let headings = crate::heading::Headings::new(bands.len());
+    let order: Vec<Option<usize>> = bands
+        .iter()
+        .map(|(_, n)| (0..bands.len()).find(|&k| headings.name(k) == **n))
+        .collect();
+    if bands.len() > 1 && order.iter().any(Option::is_some) {
+        if let Some(j) = order.iter().position(Option::is_none) {
+            return Err(Error::input(
+                path,
+                format!("band {} ({})", bands[j].0 + 1, bands[j].1),
+                format!(
+                    "is not a heading of a {}-heading map (expected the names {})",
+                    bands.len(),
+                    (0..bands.len())
+                        .map(|k| headings.name(k))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+        let mut sorted: Vec<(usize, (usize, &String))> =
+            order.iter().map(|k| k.unwrap_or(0)).zip(bands).collect();
+        sorted.sort_by_key(|(k, _)| *k);
+        if sorted.windows(2).any(|w| w[0].0 == w[1].0) {
+            return Err(Error::input(path, "band names", "a heading appears twice"));
+        }
+        return Ok(sorted.into_iter().map(|(_, b)| b).collect());
+    }
+    Ok(bands)
+}
