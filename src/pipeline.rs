@@ -117,8 +117,8 @@ pub fn find_platform<'a>(
     run.platforms
         .iter()
         .find(|p| p.name == name)
-        .ok_or_else(|| crate::Error::Flag {
-            flag: "--platform".into(),
+        .ok_or_else(|| crate::Error::Option {
+            field: "platform",
             message: format!(
                 "`{name}` is not in the run config (have: {})",
                 run.platforms

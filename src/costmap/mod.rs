@@ -178,14 +178,14 @@ pub fn tile_rows(i: usize, n: usize, rows: usize) -> Result<std::ops::Range<usiz
     use crate::terrain::raster::BLOCK;
     let block_rows = rows.div_ceil(BLOCK);
     if n == 0 || i == 0 || i > n {
-        return Err(Error::Flag {
-            flag: "--tile".into(),
+        return Err(Error::Option {
+            field: "tile",
             message: format!("{i}/{n}: expected I/N with 1 ≤ I ≤ N"),
         });
     }
     if n > block_rows {
-        return Err(Error::Flag {
-            flag: "--tile".into(),
+        return Err(Error::Option {
+            field: "tile",
             message: format!(
                 "{i}/{n}: the raster has {rows} rows, {block_rows} block rows of {BLOCK}, so at \
                  most {block_rows} tiles"
@@ -216,8 +216,8 @@ pub fn write_layers(
 /// `--headings` is 4, 8 or 16.
 fn check_headings(n: usize) -> Result<()> {
     if ![4, 8, 16].contains(&n) {
-        return Err(Error::Flag {
-            flag: "--headings".into(),
+        return Err(Error::Option {
+            field: "headings",
             message: format!("{n}: expected 4, 8 or 16"),
         });
     }

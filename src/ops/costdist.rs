@@ -87,8 +87,8 @@ pub fn costdist(job: CostDistJob) -> Result<CostDistReport> {
     if let Some(c) = job.max_cost
         && (c.is_nan() || c < 0.0)
     {
-        return Err(Error::Flag {
-            flag: "--max-cost".into(),
+        return Err(Error::Option {
+            field: "max_cost",
             message: format!("{c}: must be ≥ 0"),
         });
     }
@@ -396,8 +396,8 @@ pub fn corridor(job: CorridorJob) -> Result<CorridorReport> {
     let st = &job.settings;
     st.check_options()?;
     if !(job.slack >= 0.0 && job.slack.is_finite()) {
-        return Err(Error::Flag {
-            flag: "--slack".into(),
+        return Err(Error::Option {
+            field: "slack",
             message: format!("{}: must be a finite number ≥ 0", job.slack),
         });
     }

@@ -137,12 +137,12 @@ pub(crate) fn points_in(
     let Some(c) = crs else {
         return Ok(points.to_vec());
     };
-    let from = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
-        flag: "--crs".into(),
+    let from = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Option {
+        field: "crs",
         message: format!("`{c}`: expected EPSG:<code>"),
     })?;
-    crate::geo_crs::transform(from, epsg, points).map_err(|e| Error::Flag {
-        flag: "--crs".into(),
+    crate::geo_crs::transform(from, epsg, points).map_err(|e| Error::Option {
+        field: "crs",
         message: e.to_string(),
     })
 }
@@ -337,8 +337,8 @@ pub(crate) struct Planned {
 pub(crate) fn add_risk(path: &Path, map: &mut LayeredMap, k: f64) -> Result<()> {
     let sd =
         plan::turns::read_extra_band(path, crate::costmap::SD_BAND, "cost sd", "a finite sd ≥ 0")?
-            .ok_or_else(|| Error::Flag {
-                flag: "--risk".into(),
+            .ok_or_else(|| Error::Option {
+                field: "risk",
                 message: format!(
                     "{} has no `{}` band (`locomap map` writes it when a learned cost model \
                      filled the table: `[table] fill_model`)",
@@ -360,8 +360,8 @@ pub(crate) fn turn_costs_of(
         TurnCostArg::None => None,
         TurnCostArg::Cost(t) => Some(TurnCosts::Uniform(t)),
         TurnCostArg::Table => Some(TurnCosts::PerCell(
-            plan::turns::read_turn_band(path)?.ok_or_else(|| Error::Flag {
-                flag: "--turn-cost".into(),
+            plan::turns::read_turn_band(path)?.ok_or_else(|| Error::Option {
+                field: "turn_cost",
                 message: format!(
                     "`table`: {} has no `{}` band (`locomap map` writes it when the cost table \
                      has turn costs, as tables estimated from drives do); give a cost per 45° \

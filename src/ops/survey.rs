@@ -101,14 +101,14 @@ pub struct SurveyJob<'a> {
 /// Plans a survey and writes the route, the expected samples per class and the figure.
 pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
     if !(job.budget_m.is_finite() && job.budget_m > 0.0) {
-        return Err(Error::Flag {
-            flag: "--budget-m".into(),
+        return Err(Error::Option {
+            field: "budget_m",
             message: format!("{}: expected a length in metres > 0", job.budget_m),
         });
     }
     if job.min_samples == Some(0) {
-        return Err(Error::Flag {
-            flag: "--min-samples".into(),
+        return Err(Error::Option {
+            field: "min_samples",
             message: "0: expected at least 1".into(),
         });
     }
@@ -122,16 +122,17 @@ pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
     let (from, to) = match job.crs {
         None => (job.from, job.to),
         Some(c) => {
-            let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Flag {
-                flag: "--crs".into(),
+            let epsg = crate::geo_crs::parse_epsg(c).ok_or_else(|| Error::Option {
+                field: "crs",
                 message: format!("`{c}`: expected EPSG:<code>"),
             })?;
             let pts: Vec<(f64, f64)> = std::iter::once(job.from).chain(job.to).collect();
-            let t =
-                crate::geo_crs::transform(epsg, map.grid.epsg, &pts).map_err(|e| Error::Flag {
-                    flag: "--crs".into(),
+            let t = crate::geo_crs::transform(epsg, map.grid.epsg, &pts).map_err(|e| {
+                Error::Option {
+                    field: "crs",
                     message: e.to_string(),
-                })?;
+                }
+            })?;
             (t[0], job.to.map(|_| t[1]))
         }
     };

@@ -103,8 +103,8 @@ pub fn fill_table(
     rules: FillRules,
 ) -> Result<CostTable> {
     if !(0.0..=1.0).contains(&rules.fallback_cost) {
-        return Err(Error::Flag {
-            flag: "--fallback".into(),
+        return Err(Error::Option {
+            field: "fallback",
             message: format!("{} is outside [0, 1]", rules.fallback_cost),
         });
     }

@@ -177,8 +177,8 @@ fn new_recordings<'a>(
     state: &TableState,
     names: &[String],
 ) -> Result<Vec<&'a crate::config::RecordingEntry>> {
-    let flag = |message: String| Error::Flag {
-        flag: "--recordings".into(),
+    let flag = |message: String| Error::Option {
+        field: "recordings",
         message,
     };
     if names.is_empty() {

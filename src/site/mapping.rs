@@ -31,8 +31,8 @@ pub(super) fn raster_legend(path: &Path, present: &[u16]) -> Result<Vec<LegendEn
         .cloned()
         .unwrap_or_default();
     if names.iter().all(|n| n.trim().is_empty()) {
-        return Err(Error::Flag {
-            flag: "--preset".into(),
+        return Err(Error::Option {
+            field: "preset",
             message: format!(
                 "{} has no category names to build a legend from; give --preset \
                  worldcover|corine, or --mapping FILE.csv (columns code,name,abbr) onto the \

@@ -84,8 +84,8 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
         _ => PathBuf::from("."),
     };
     if job.out.exists() && !job.force {
-        return Err(Error::Flag {
-            flag: "--out".into(),
+        return Err(Error::Option {
+            field: "out",
             message: format!(
                 "{} exists; choose another file or pass --force to replace it and its files",
                 job.out.display()
@@ -462,8 +462,8 @@ fn burn_ways(
         .iter()
         .find(|r| !["P", "DR", "RO"].contains(&r.abbr.as_str()))
     {
-        return Err(Error::Flag {
-            flag: "--ways-mapping".into(),
+        return Err(Error::Option {
+            field: "ways_mapping",
             message: format!(
                 "way value {:?} has class {:?}; a way is RO, DR or P",
                 r.value, r.abbr
