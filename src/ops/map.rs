@@ -34,6 +34,14 @@ pub enum MapFormat {
 }
 
 impl MapFormat {
+    /// The name [`MapFormat::parse`] reads.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::GTiff => "gtiff",
+            Self::Cog => "cog",
+        }
+    }
+
     /// `gtiff` or `cog`.
     pub fn parse(s: &str) -> Option<Self> {
         match s {

@@ -18,16 +18,16 @@ pub struct MapFlags {
     #[arg(long)]
     crs: Option<String>,
     /// 8 or 16 neighbours (16 adds knight moves).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = locomap::plan::PlanOptions::default().neighbours)]
     neighbours: usize,
     /// Also never enter cells at or above this cost.
     #[arg(long)]
     impassable: Option<f64>,
     /// Never-driven (unknown) cells of a locomap map: `impassable`, or the cost to plan them at.
-    #[arg(long, default_value = "impassable", value_parser = super::parse_unknown)]
+    #[arg(long, default_value_t = locomap::config::UnknownCost::default(), value_parser = super::parse_unknown)]
     unknown: locomap::config::UnknownCost,
     /// Extra cost per metre.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = locomap::plan::PlanOptions::default().distance_weight)]
     distance_weight: f64,
     /// Hold the costs as UInt8 codes in 254 levels (a quarter of the memory).
     #[arg(long)]

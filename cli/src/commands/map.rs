@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// Heading layers: 4, 8 or 16.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = locomap::config::MapConfig::default().headings)]
     headings: usize,
     /// Also write a UInt8 copy (cost × 253, 254 = impassable, 255 = nodata) for costmap-style
     /// consumers.
@@ -27,18 +27,18 @@ pub struct Args {
     uint8: Option<PathBuf>,
     /// Never-driven classes: `impassable` (marked unknown on the map, priced by `plan
     /// --unknown`) or a cost in [0, 1] written for them.
-    #[arg(long, default_value = "impassable", value_parser = super::parse_unknown)]
+    #[arg(long, default_value_t = locomap::config::UnknownCost::default(), value_parser = super::parse_unknown)]
     unknown: locomap::config::UnknownCost,
     /// Preview PNG (default: the output name with .png).
     #[arg(long)]
     preview: Option<PathBuf>,
     /// `gtiff` (a tiled GeoTIFF) or `cog` (a Cloud-Optimised GeoTIFF with overviews and
     /// statistics, for serving).
-    #[arg(long, default_value = "gtiff", value_parser = parse_format)]
+    #[arg(long, default_value = locomap::ops::map::MapFormat::default().as_str(), value_parser = parse_format)]
     format: MapFormat,
     /// Block compression: `deflate` (what every reader knows), `zstd` (faster; older readers
     /// lack it) or `none`.
-    #[arg(long, default_value = "deflate", value_parser = parse_compress)]
+    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str(), value_parser = parse_compress)]
     compress: Compression,
     /// Threads computing and compressing blocks (default: all cores); the file is the same
     /// whatever the number.
@@ -133,7 +133,7 @@ pub struct MosaicArgs {
     #[arg(long, value_parser = parse_format)]
     format: Option<MapFormat>,
     /// Block compression: `deflate`, `zstd` or `none`.
-    #[arg(long, default_value = "deflate", value_parser = parse_compress)]
+    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str(), value_parser = parse_compress)]
     compress: Compression,
     /// GDAL threads compressing blocks (default: all cores).
     #[arg(long, value_parser = parse_threads)]

@@ -29,21 +29,21 @@ pub struct Args {
     #[arg(long)]
     crs: Option<String>,
     /// 8 or 16 neighbours (16 adds knight moves).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = locomap::plan::PlanOptions::default().neighbours)]
     neighbours: usize,
     /// Also never enter cells at or above this cost (for foreign cost rasters that mark
     /// impassable ground by a value; a locomap map marks it itself).
     #[arg(long)]
     impassable: Option<f64>,
     /// Never-driven (unknown) cells of a locomap map: `impassable`, or the cost to plan them at.
-    #[arg(long, default_value = "impassable", value_parser = super::parse_unknown)]
+    #[arg(long, default_value_t = locomap::config::UnknownCost::default(), value_parser = super::parse_unknown)]
     unknown: locomap::config::UnknownCost,
     /// Refuse (exit 3) when planning would need more memory than this, e.g. 8G or 500M
     /// (default: the memory available).
     #[arg(long, value_parser = super::parse_memory)]
     max_memory: Option<u64>,
     /// Extra cost per metre, preferring shorter routes.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = locomap::plan::PlanOptions::default().distance_weight)]
     distance_weight: f64,
     /// Move a start or goal on an impassable cell to the nearest passable one within 50 cells
     /// (and say so).

@@ -49,6 +49,15 @@ pub enum Compression {
 }
 
 impl Compression {
+    /// The name [`Compression::parse`] reads.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Deflate => "deflate",
+            Self::Zstd => "zstd",
+            Self::None => "none",
+        }
+    }
+
     /// `deflate`, `zstd` or `none`.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
