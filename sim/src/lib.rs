@@ -17,6 +17,7 @@ pub mod survey_loop;
 mod truth;
 mod ways;
 mod write;
+mod write_site;
 
 use locomap::error::{Error, Result};
 use locomap::io::geotiff::GridSpec;

@@ -7,10 +7,10 @@ use super::experts::{self, Bias};
 use super::platforms::Behaviour;
 use super::site::{self, Site, code};
 use super::truth::{self, TruthRow};
+use super::write_site::write_site;
 use super::{RecordingSummary, WorldSummary};
 use locomap::config::LegendEntry;
 use locomap::error::{Error, Result};
-use locomap::io::geotiff::{Band, WriteOptions, write_bands};
 use locomap::io::write_atomic;
 use locomap::terrain::Gradient;
 use polars::prelude::*;
@@ -179,71 +179,6 @@ pub fn write_drive(
         white_gnss_noise: opts.gnss_noise == super::GnssNoise::White,
     };
     w.write_recording(dir, pi, ri, name, b, d)
-}
-
-/// `rasters/<site>/`: the DEM, the land cover with its colour table, and `site.toml`.
-fn write_site(out: &Path, seed: u64, site: &Site, legend: &[LegendEntry]) -> Result<()> {
-    let grid = site.grid;
-    let rdir = out.join("rasters").join(DEMO_SITE);
-    let made_by = [("LOCOMAP_SOURCE", format!("locomap simulate --seed {seed}"))];
-    write_bands(
-        &rdir.join("dem.tif"),
-        &grid,
-        &[Band {
-            description: "elevation_m",
-            values: &site.dem,
-        }],
-        &WriteOptions {
-            nodata: Some(-9999.0),
-            palette: None,
-            metadata: &made_by,
-            ..Default::default()
-        },
-    )?;
-    let palette: Vec<(u8, u8, u8, u8)> = legend
-        .iter()
-        .map(|l| {
-            let (r, g, b) = l.rgb().unwrap_or((0, 0, 0));
-            (l.code, r, g, b)
-        })
-        .collect();
-    write_bands(
-        &rdir.join("land_cover.tif"),
-        &grid,
-        &[Band {
-            description: "land_cover_code",
-            values: &site.land_cover,
-        }],
-        &WriteOptions {
-            nodata: Some(0.0),
-            palette: Some(&palette),
-            metadata: &made_by,
-            ..Default::default()
-        },
-    )?;
-    let mut toml = String::new();
-    let _ = writeln!(
-        toml,
-        "# Simulated alpine site of the locomap demo (written by `locomap simulate --seed {seed}`)."
-    );
-    let _ = writeln!(
-        toml,
-        "[site]\nname = \"{DEMO_SITE}\"\ndescription = \"Simulated 2 km x 2 km alpine slope near 47.1 N, 14.6 E (Seetal Alps), 2 m cells\""
-    );
-    let _ = writeln!(
-        toml,
-        "dem = \"dem.tif\"\nland_cover = \"land_cover.tif\"\ncrs = \"EPSG:{}\"\n",
-        grid.epsg
-    );
-    for l in legend {
-        let _ = writeln!(
-            toml,
-            "[[legend]]\ncode = {}\nabbr = \"{}\"\nname = \"{}\"\nblocked = {}\ncolor = \"{}\"\n",
-            l.code, l.abbr, l.name, l.blocked, l.color
-        );
-    }
-    write_atomic(&rdir.join("site.toml"), toml.as_bytes())?;
-    Ok(())
 }
 
 /// What writing a platform's files needs: where, the seed, the site and the expert task.

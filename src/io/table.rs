@@ -75,10 +75,11 @@ pub fn write_table(path: &Path, columns: &[TableColumn]) -> Result<()> {
     match path.extension().and_then(|e| e.to_str()) {
         Some("parquet") | Some("pq") => write_parquet(path, columns, rows),
         Some("csv") => write_atomic(path, csv_text(columns, rows).as_bytes()),
-        _ => Err(Error::Flag {
-            flag: path.display().to_string(),
-            message: "unknown output format: expected a .csv or .parquet file name".into(),
-        }),
+        _ => Err(Error::input(
+            path,
+            "file name",
+            "unknown output format: expected a .csv or .parquet file name",
+        )),
     }
 }
 

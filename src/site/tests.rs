@@ -451,6 +451,15 @@ fn legend_rows(text: &str, code: usize, label: usize) -> Vec<(u16, String)> {
         .collect()
 }
 
+/// A preset's name is the spelling the README and docs/formats.md give `--preset`
+/// (`worldcover|corine`); `site init` names its mapping's source by it. (cargo-mutants found
+/// `Preset::name` returning "" or "xyzzy" surviving.)
+#[test]
+fn preset_names_are_their_documented_command_line_spellings() {
+    assert_eq!(Preset::WorldCover.name(), "worldcover");
+    assert_eq!(Preset::Corine.name(), "corine");
+}
+
 /// Every code of each product names the class the product's own legend gives it
 /// (tests/fixtures/legends/, transcribed from the EEA's clc_legend.csv and the WorldCover
 /// manual): CORINE's 44 level-3 codes, its 1–44 grid codes (a grid code shifted by one names
