@@ -28,7 +28,8 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use std::path::Path;
 
-pub use write::{DEMO_SITE, expected_files, write_world};
+pub use write::{expected_files, write_world};
+pub use write_site::DEMO_SITE;
 
 /// Standard normal draw shared by the synthesisers.
 pub(crate) fn sensors_gauss(rng: &mut Xoshiro256PlusPlus) -> f64 {

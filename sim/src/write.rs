@@ -7,7 +7,7 @@ use super::experts::{self, Bias};
 use super::platforms::Behaviour;
 use super::site::{self, Site, code};
 use super::truth::{self, TruthRow};
-use super::write_site::write_site;
+use super::write_site::{DEMO_SITE, write_site};
 use super::{RecordingSummary, WorldSummary};
 use locomap::config::LegendEntry;
 use locomap::error::{Error, Result};
@@ -19,9 +19,6 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// Folder name of the demo site under `rasters/`.
-pub const DEMO_SITE: &str = "seetal";
 
 /// The platform configs shipped with the demo (the repository's `platforms/*.toml`).
 pub const PLATFORM_CONFIGS: [(&str, &str); 4] = [

@@ -2,13 +2,15 @@
 //! table, `site.toml`, and the previews.
 
 use super::site::Site;
-use super::write::DEMO_SITE;
 use locomap::config::LegendEntry;
 use locomap::error::Result;
 use locomap::io::geotiff::{Band, WriteOptions, write_bands};
 use locomap::io::write_atomic;
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// Folder name of the demo site under `rasters/`.
+pub const DEMO_SITE: &str = "seetal";
 
 /// `rasters/<site>/`: the DEM, the land cover with its colour table, and `site.toml`.
 pub(crate) fn write_site(out: &Path, seed: u64, site: &Site, legend: &[LegendEntry]) -> Result<()> {
