@@ -208,8 +208,7 @@ pub fn write_layers(
     opts: &MapOptions,
 ) -> Result<MapSummary> {
     check_headings(opts.headings)?;
-    let dem = crate::terrain::dem::open_dem_raster(dem_path)?;
-    let land_cover = crate::io::geotiff::Raster::open(land_cover_path)?;
+    let (dem, land_cover) = crate::terrain::dem::open_site_rasters(dem_path, land_cover_path)?;
     write_layers_on(&dem, &land_cover, blocked, table, out, opts)
 }
 

@@ -23,8 +23,18 @@ pub struct MosaicJob<'a> {
     pub threads: Option<usize>,
 }
 
-/// A tile's header and its place ([`MapHeader::tile`]), refused when it has none.
-fn place_of(tile: &Path) -> Result<(MapHeader, Tile)> {
+/// What the checks read of one tile, from one open of it.
+struct TileFacts<'a> {
+    place: Tile,
+    header: MapHeader,
+    grid: geotiff::GridSpec,
+    bands: Vec<String>,
+    path: &'a PathBuf,
+}
+
+/// A tile's place ([`MapHeader::tile`]), header, grid and band names, refused when it has no
+/// place.
+fn facts_of(tile: &PathBuf) -> Result<TileFacts<'_>> {
     let missing = || {
         Error::input(
             tile,
@@ -32,9 +42,16 @@ fn place_of(tile: &Path) -> Result<(MapHeader, Tile)> {
             "missing: not a tile of `locomap map --tile I/N`",
         )
     };
-    let header = MapHeader::read(tile)?.ok_or_else(missing)?;
+    let raster = geotiff::Raster::open(tile)?;
+    let header = MapHeader::of_raster(&raster)?.ok_or_else(missing)?;
     let place = header.tile.ok_or_else(missing)?;
-    Ok((header, place))
+    Ok(TileFacts {
+        place,
+        header,
+        grid: raster.grid,
+        bands: raster.band_names()?,
+        path: tile,
+    })
 }
 
 /// Why tile `t` (its first row `row`) is not of the map the first tile is of (its path, grid
@@ -42,12 +59,10 @@ fn place_of(tile: &Path) -> Result<(MapHeader, Tile)> {
 /// another build (any metadata item but the tile's own: platform, table, layout, headings).
 fn same_map(
     (first, a, ma): (&Path, &geotiff::GridSpec, &MapHeader),
-    t: &Path,
-    mb: &MapHeader,
+    (b, mb): (&geotiff::GridSpec, &MapHeader),
     first_row: usize,
     row: usize,
-) -> Result<Option<String>> {
-    let (_, b) = geotiff::open_projected(t)?;
+) -> Option<String> {
     let expected_top = a.max_y - (row as f64 - first_row as f64) * a.cell_m;
     if a.epsg != b.epsg
         || a.cell_m != b.cell_m
@@ -55,7 +70,7 @@ fn same_map(
         || a.min_x != b.min_x
         || (b.max_y - expected_top).abs() > 1e-6 * a.cell_m
     {
-        return Ok(Some(format!(
+        return Some(format!(
             "is not on the grid of {}: EPSG:{} cells of {} m, {} columns from x {}, top y {} \
              where that grid puts its row {row} at EPSG:{} {} m, {} columns from x {}, top y {}",
             first.display(),
@@ -69,11 +84,11 @@ fn same_map(
             a.cols,
             a.min_x,
             expected_top
-        )));
+        ));
     }
     let (ma, mb) = (ma.without_tile(), mb.without_tile());
     if ma == mb {
-        return Ok(None);
+        return None;
     }
     let (ia, ib) = (ma.items(), mb.items());
     let value = |m: &[(String, String)], k: &str| {
@@ -86,11 +101,11 @@ fn same_map(
         .find(|k| value(&ia, k) != value(&ib, k))
         .cloned()
         .unwrap_or_else(|| "(the order of items)".into());
-    Ok(Some(format!(
+    Some(format!(
         "is a tile of another map than {}: metadata `{differs}` differs (every tile must come \
          from one `locomap map` of one table on one site, with the same --tile N)",
         first.display()
-    )))
+    ))
 }
 
 /// Checks the tiles, joins them (through a temporary tiled GeoTIFF for a COG) and writes the
@@ -102,17 +117,13 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
             message: "no tiles given".into(),
         });
     }
-    let mut places: Vec<(Tile, MapHeader, &PathBuf)> = job
-        .tiles
-        .iter()
-        .map(|t| place_of(t).map(|(h, p)| (p, h, t)))
-        .collect::<Result<_>>()?;
-    places.sort_by_key(|(p, _, _)| p.index);
-    let (n, full) = (places[0].0.of, places[0].0.full_rows);
-    let names = geotiff::band_descriptions(places[0].2)?;
-    let (_, first_grid) = geotiff::open_projected(places[0].2)?;
+    let mut places: Vec<TileFacts> = job.tiles.iter().map(facts_of).collect::<Result<_>>()?;
+    places.sort_by_key(|f| f.place.index);
+    let first = &places[0];
+    let (n, full) = (first.place.of, first.place.full_rows);
     let mut next_row = 0;
-    for (k, (p, header, t)) in places.iter().enumerate() {
+    for (k, f) in places.iter().enumerate() {
+        let (p, t) = (&f.place, f.path);
         let problem = if p.of != n || p.full_rows != full {
             Some(format!(
                 "tile {}/{} of a map of {} rows, the others are of {n} tiles and {full} rows",
@@ -129,16 +140,15 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
                 "starts at row {} where the tile before ended at {next_row}",
                 p.rows.0
             ))
-        } else if geotiff::band_descriptions(t)? != names {
+        } else if f.bands != first.bands {
             Some("has other bands than the first tile".into())
         } else {
             same_map(
-                (places[0].2, &first_grid, &places[0].1),
-                t,
-                header,
-                places[0].0.rows.0,
+                (first.path, &first.grid, &first.header),
+                (&f.grid, &f.header),
+                first.place.rows.0,
                 p.rows.0,
-            )?
+            )
         };
         if let Some(problem) = problem {
             return Err(Error::input(t, "tile", problem));
@@ -159,8 +169,8 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
         .threads
         .unwrap_or_else(rayon::current_num_threads)
         .max(1);
-    let tiles: Vec<PathBuf> = places.iter().map(|(_, _, t)| (*t).clone()).collect();
-    let metadata = places[0].1.without_tile().items();
+    let tiles: Vec<PathBuf> = places.iter().map(|f| f.path.clone()).collect();
+    let metadata = places[0].header.without_tile().items();
     match job.format {
         MapFormat::GTiff => {
             geotiff::mosaic(&tiles, job.out, &metadata, job.compress, Some(threads))?;
@@ -171,7 +181,11 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
             geotiff::copy_to_cog(&source, job.out, job.compress, Some(threads))?;
         }
     }
-    if let Some(display) = names.iter().position(|b| b == crate::costmap::DISPLAY_BAND) {
+    if let Some(display) = places[0]
+        .bands
+        .iter()
+        .position(|b| b == crate::costmap::DISPLAY_BAND)
+    {
         use crate::costmap::qml;
         qml::write_style(job.out, &qml::float_map_style(display + 1))?;
     }

@@ -31,10 +31,8 @@ pub fn visit_classes(
     let (dem_raster, lc_raster) = match open {
         Some(handles) => handles,
         None => {
-            opened = (
-                crate::terrain::dem::open_dem_raster(&site.dem_path())?,
-                crate::io::geotiff::Raster::open(&site.land_cover_path())?,
-            );
+            opened =
+                crate::terrain::dem::open_site_rasters(&site.dem_path(), &site.land_cover_path())?;
             (&opened.0, &opened.1)
         }
     };

@@ -155,10 +155,8 @@ pub fn coverage(
     let handles = match open {
         Some(handles) => handles,
         None => {
-            opened = (
-                crate::terrain::dem::open_dem_raster(&site.dem_path())?,
-                crate::io::geotiff::Raster::open(&site.land_cover_path())?,
-            );
+            opened =
+                crate::terrain::dem::open_site_rasters(&site.dem_path(), &site.land_cover_path())?;
             (&opened.0, &opened.1)
         }
     };

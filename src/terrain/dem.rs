@@ -57,6 +57,18 @@ pub fn open_dem(path: &Path) -> Result<(gdal::Dataset, crate::io::geotiff::GridS
     Ok((ds, grid))
 }
 
+/// A site's DEM ([`open_dem_raster`]) and land cover ([`crate::io::geotiff::Raster::open`]),
+/// opened for a stage that is not given them open.
+pub fn open_site_rasters(
+    dem: &Path,
+    land_cover: &Path,
+) -> Result<(crate::io::geotiff::Raster, crate::io::geotiff::Raster)> {
+    Ok((
+        open_dem_raster(dem)?,
+        crate::io::geotiff::Raster::open(land_cover)?,
+    ))
+}
+
 /// [`open_dem`] as a [`crate::io::geotiff::Raster`] handle.
 pub fn open_dem_raster(path: &Path) -> Result<crate::io::geotiff::Raster> {
     let (ds, grid) = open_dem(path)?;
