@@ -100,6 +100,18 @@ pub enum Error {
     /// Invalid data that did not come from a file (an internal consistency check).
     #[error("{0}")]
     Invalid(String),
+    /// Several platforms of a batch run failed: each platform's name and error, in the run's
+    /// order (one failure is returned as itself).
+    #[error("{} platforms failed:{}", .0.len(), platform_lines(.0))]
+    Platforms(Vec<(String, Error)>),
+}
+
+/// One line per failed platform, its name first.
+fn platform_lines(failures: &[(String, Error)]) -> String {
+    failures
+        .iter()
+        .map(|(name, e)| format!("\n  {name}: {e}"))
+        .collect()
 }
 
 impl Error {
@@ -114,6 +126,10 @@ impl Error {
             Error::NoResult(_) => exit_code::NO_RESULT,
             Error::TooBig { .. } => exit_code::TOO_BIG,
             Error::Io { .. } | Error::Gdal { .. } => exit_code::IO,
+            // The first failure's code, so a script sees the same code as for one failure.
+            Error::Platforms(failures) => failures
+                .first()
+                .map_or(exit_code::BAD_INPUT, |(_, e)| e.exit_code()),
         }
     }
 

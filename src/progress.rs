@@ -12,9 +12,27 @@ pub trait Progress: Sync {
     fn set_message(&self, _message: &str) {}
     /// The stage ended, with this word ("done", "failed").
     fn finish(&self, _message: &str) {}
+    /// A step finished: what it did and how long it took (a verbose run prints it).
+    fn log(&self, _line: &str) {}
+}
+
+/// Where a batch run (`locomap run`) reports: one [`Progress`] per platform, advanced as the
+/// platforms run in parallel.
+pub trait RunProgress: Sync {
+    /// The progress of platform `name`, asked once per platform in the run's order before any
+    /// runs.
+    fn platform(&self, name: &str) -> Box<dyn Progress>;
+    /// Every platform has finished (the display may go).
+    fn done(&self) {}
 }
 
 /// Reports nothing.
 pub struct Silent;
 
 impl Progress for Silent {}
+
+impl RunProgress for Silent {
+    fn platform(&self, _name: &str) -> Box<dyn Progress> {
+        Box::new(Silent)
+    }
+}

@@ -1,6 +1,7 @@
 //! What a run produced, as data: the numbers of the end-of-run table, `summary.json` and the
 //! report. Filled by `run`, read by `report` and the CLI (so neither imports the other).
 
+use crate::io::table::TableColumn;
 use crate::table::CostTable;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -298,9 +299,33 @@ pub struct PlatformRun {
     pub summary: PlatformSummary,
     /// The table, for the report's Table 6.
     pub table: CostTable,
+    /// The report's other tables, the values the platform's CSV files were written from.
+    pub tables: ReportTables,
 }
 
+/// The tables of a platform the report shows, as typed columns: the same values its CSV files
+/// were written from (`io::table::write_table`), kept with the run's result and saved as
+/// [`REPORT_TABLES`] so `run --report-only` reads them back instead of parsing the CSVs.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+pub struct ReportTables {
+    /// `features.csv` (the paper's Table 5).
+    pub features: Vec<TableColumn>,
+    /// `turn_costs.csv`, when the table has turn costs.
+    pub turn_costs: Option<Vec<TableColumn>>,
+    /// `validation.csv` (Table 7).
+    pub validation: Vec<TableColumn>,
+    /// `models/models.csv` (with `run --models`).
+    pub models: Option<Vec<TableColumn>>,
+    /// `routes_<name>.csv` (Tables 8–9) of every route planned, by route name.
+    pub routes: Vec<(String, Vec<TableColumn>)>,
+}
+
+/// The file in each platform's output folder that holds its [`ReportTables`].
+pub const REPORT_TABLES: &str = "report_tables.json";
+
 /// The end-of-run table for the terminal: one block per platform.
+///
+/// Long: the terminal table, a block of rows per platform, columns in the order the summary documents.
 pub fn summary_table(s: &RunSummary) -> String {
     use std::fmt::Write;
     let mut o = String::new();

@@ -66,6 +66,7 @@ fn expand(s: &str, dir: &Path) -> String {
         .replace("{root}", ROOT)
 }
 
+/// Long: one match arm per kind of corpus file (text, derived, raster, bag, parquet), each a few lines.
 fn write_file(dir: &Path, name: &str, spec: &FileSpec) {
     let path = dir.join(name);
     if let Some(p) = path.parent() {

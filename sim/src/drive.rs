@@ -417,6 +417,8 @@ impl Driver<'_> {
     }
 
     /// Follows `path`; returns the end point, or the index where the platform could not go on.
+    ///
+    /// Long: the controller loop keeps its state (pose, speed, attempts) in locals and draws from the seeded generator in a fixed order that the committed demo data depends on.
     fn follow(
         &mut self,
         path: &[(f64, f64)],

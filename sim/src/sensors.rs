@@ -45,7 +45,6 @@ impl Biquad {
             y2: 0.0,
         }
     }
-    /// Long: one 100 Hz step of the IMU model, the terms in the order they are added; splitting it would hide that order, which the seeded output depends on.
     fn step(&mut self, x: f64) -> f64 {
         let y = self.b0 * x + self.b2 * self.x2 - self.a1 * self.y1 - self.a2 * self.y2;
         self.x2 = self.x1;
@@ -144,6 +143,8 @@ impl ImuSynth {
     }
 
     /// One tick: returns (gx, gy, gz) [rad/s] roll, pitch, yaw rates and (ax, ay, az) [m/s²].
+    ///
+    /// Long: one 100 Hz step of the IMU model, the terms in the order they are added; splitting it would hide that order, which the seeded output depends on.
     pub fn step(&mut self, p: &Behaviour, x: &ImuInput, rng: &mut Xoshiro256PlusPlus) -> [f64; 6] {
         let v = x.speed_mps.max(0.0);
         let tau = (p.length_m / v.max(0.2)).clamp(0.2, 3.0);

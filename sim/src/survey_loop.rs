@@ -52,11 +52,14 @@ fn files_grid(
 /// Surveys every platform of the demo run at `run_path` (already run: `first`) that needs it,
 /// drives the surveys on the world of `seed`, and runs the demo again with them. `None` when
 /// no platform needs a survey, or no survey drives a target class.
+///
+/// Long: survey, drive, rerun: the steps of the loop in order, each a call and its log line; the work is in `locomap::ops::survey` and the simulator.
 pub fn close_the_loop(
     run_path: &Path,
     seed: u64,
     first: &RunSummary,
     opts: &RunOptions,
+    progress: &dyn locomap::progress::RunProgress,
 ) -> Result<Option<RunSummary>> {
     let run = RunConfig::load(run_path)?;
     let mut chosen = Vec::new();
@@ -153,6 +156,7 @@ pub fn close_the_loop(
             }),
             ..opts.clone()
         },
+        progress,
     )?;
     Ok(Some(second))
 }

@@ -124,110 +124,42 @@ impl PlatformConfig {
     pub fn paper_differences(&self) -> Vec<PaperDifference> {
         use serde_json::json;
         let p = self.clone().with_method(Method::Paper);
-        let pairs = [
-            (
-                "features.enabled",
-                json!(self.features.enabled),
-                json!(p.features.enabled),
-            ),
-            (
-                "features.velocity_estimator",
-                json!(self.features.velocity_estimator),
-                json!(p.features.velocity_estimator),
-            ),
-            (
-                "features.smoothness_method",
-                json!(self.features.smoothness_method),
-                json!(p.features.smoothness_method),
-            ),
-            (
-                "features.sal_band_hz",
-                json!(self.features.sal_band_hz),
-                json!(p.features.sal_band_hz),
-            ),
-            (
-                "window.period_s",
-                json!(self.window.period_s),
-                json!(p.window.period_s),
-            ),
-            (
-                "window.before_s",
-                json!(self.window.before_s()),
-                json!(p.window.before_s()),
-            ),
-            (
-                "window.after_s",
-                json!(self.window.after_s()),
-                json!(p.window.after_s()),
-            ),
-            (
-                "window.min_speed_mps",
-                json!(self.window.min_speed_mps),
-                json!(p.window.min_speed_mps),
-            ),
-            ("gmm.enabled", json!(self.gmm.enabled), json!(p.gmm.enabled)),
-            (
-                "gmm.components",
-                json!(self.gmm.components),
-                json!(p.gmm.components),
-            ),
-            (
-                "gmm.density_threshold",
-                json!(self.gmm.density_threshold),
-                json!(p.gmm.density_threshold),
-            ),
-            (
-                "table.min_samples",
-                json!(self.table.min_samples),
-                json!(p.table.min_samples),
-            ),
-            (
-                "table.aggregate",
-                json!(self.table.aggregate),
-                json!(p.table.aggregate),
-            ),
-            (
-                "table.slope_edges_deg",
-                json!(self.table.slope_edges_deg),
-                json!(p.table.slope_edges_deg),
-            ),
-            (
-                "table.slope_mode",
-                json!(self.table.slope_mode),
-                json!(p.table.slope_mode),
-            ),
-            (
-                "table.extrapolate",
-                json!(self.table.extrapolate),
-                json!(p.table.extrapolate),
-            ),
-            (
-                "table.fill_model",
-                json!(self.table.fill_model),
-                json!(p.table.fill_model),
-            ),
-            (
-                "cost.weights",
-                json!(nonzero(self.cost.weights())),
-                json!(nonzero(p.cost.weights())),
-            ),
-            ("cost.limits", json!(self.cost.limits), json!(p.cost.limits)),
-            (
-                "validation.max_segments",
-                json!(self.validation.max_segments),
-                json!(p.validation.max_segments),
-            ),
-            (
-                "validation.max_length_m",
-                json!(self.validation.max_length_m),
-                json!(p.validation.max_length_m),
-            ),
-            (
-                "validation.segment",
-                json!(descriptions(&self.validation.segments)),
-                json!(descriptions(&p.validation.segments)),
-            ),
+        type Value = fn(&PlatformConfig) -> serde_json::Value;
+        let keys: [(&str, Value); 22] = [
+            ("features.enabled", |c| json!(c.features.enabled)),
+            ("features.velocity_estimator", |c| {
+                json!(c.features.velocity_estimator)
+            }),
+            ("features.smoothness_method", |c| {
+                json!(c.features.smoothness_method)
+            }),
+            ("features.sal_band_hz", |c| json!(c.features.sal_band_hz)),
+            ("window.period_s", |c| json!(c.window.period_s)),
+            ("window.before_s", |c| json!(c.window.before_s())),
+            ("window.after_s", |c| json!(c.window.after_s())),
+            ("window.min_speed_mps", |c| json!(c.window.min_speed_mps)),
+            ("gmm.enabled", |c| json!(c.gmm.enabled)),
+            ("gmm.components", |c| json!(c.gmm.components)),
+            ("gmm.density_threshold", |c| json!(c.gmm.density_threshold)),
+            ("table.min_samples", |c| json!(c.table.min_samples)),
+            ("table.aggregate", |c| json!(c.table.aggregate)),
+            ("table.slope_edges_deg", |c| json!(c.table.slope_edges_deg)),
+            ("table.slope_mode", |c| json!(c.table.slope_mode)),
+            ("table.extrapolate", |c| json!(c.table.extrapolate)),
+            ("table.fill_model", |c| json!(c.table.fill_model)),
+            ("cost.weights", |c| json!(nonzero(c.cost.weights()))),
+            ("cost.limits", |c| json!(c.cost.limits)),
+            ("validation.max_segments", |c| {
+                json!(c.validation.max_segments)
+            }),
+            ("validation.max_length_m", |c| {
+                json!(c.validation.max_length_m)
+            }),
+            ("validation.segment", |c| {
+                json!(descriptions(&c.validation.segments))
+            }),
         ];
+        let pairs = keys.map(|(key, value)| (key, value(self), value(&p)));
         pairs
             .into_iter()
             .filter(|(_, a, b)| a != b)

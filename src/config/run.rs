@@ -286,6 +286,8 @@ impl RunConfig {
     }
 
     /// Checks names are unique and the referenced config files exist.
+    ///
+    /// Long: one check per kind of entry (names, files, recordings, experts, segments), each with its message naming the key; splitting would scatter the list of what a run config must hold.
     pub fn validate(&self, path: &Path) -> Result<()> {
         let mut c = Checks::new(path);
         if self.platforms.is_empty() {

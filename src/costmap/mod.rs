@@ -23,9 +23,10 @@ pub use values::{
 
 use crate::config::UnknownCost;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{GridSpec, Raster, TiledWriter, WriteOptions, nodata_of, read_window};
+use crate::io::geotiff::{GridSpec, Raster, TiledWriter, WriteOptions};
 use crate::table::{CostTable, Passability};
-use crate::terrain::raster::{HaloBlock, block_gradient};
+use crate::terrain::blocks::{SiteBlock, SiteBlocks};
+use crate::terrain::raster::HaloBlock;
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -209,7 +210,7 @@ pub fn write_layers(
 ) -> Result<MapSummary> {
     check_headings(opts.headings)?;
     let (dem, land_cover) = crate::terrain::dem::open_site_rasters(dem_path, land_cover_path)?;
-    write_layers_on(&dem, &land_cover, blocked, table, out, opts)
+    write_layers_on(&dem, &land_cover, blocked, table, out, opts, None)
 }
 
 /// `--headings` is 4, 8 or 16.
@@ -223,7 +224,8 @@ fn check_headings(n: usize) -> Result<()> {
     Ok(())
 }
 
-/// [`write_layers`] on a DEM and land cover already open (a run's, opened once).
+/// [`write_layers`] on a DEM and land cover already open (a run's, opened once); `also`, when
+/// given, visits every block after the map has taken it (a run's coverage, from the same pass).
 ///
 /// Long: the block loop keeps the per-block buffers, the running sums and the preview sampling in view together; the per-cell work is in `cell_costs`.
 pub fn write_layers_on(
@@ -233,14 +235,17 @@ pub fn write_layers_on(
     table: &CostTable,
     out: &Path,
     opts: &MapOptions,
+    mut also: Option<crate::terrain::blocks::BlockVisit>,
 ) -> Result<MapSummary> {
     let n = opts.headings;
     check_headings(n)?;
-    let (dem_path, land_cover_path) = (dem_raster.path.as_path(), land_cover_raster.path.as_path());
-    let (dem, full) = (&dem_raster.ds, dem_raster.grid);
-    let (lc, lc_grid) = (&land_cover_raster.ds, land_cover_raster.grid);
-    if lc_grid != full {
-        return Err(grid_mismatch(land_cover_path, dem_path, &lc_grid, &full));
+    let site = SiteBlocks::new(dem_raster, Some(land_cover_raster))?;
+    let land_cover_path = land_cover_raster.path.as_path();
+    let full = site.grid();
+    if also.is_some() && opts.tile.is_some() {
+        return Err(Error::Invalid(
+            "a tile of the map cannot feed a stage that reads the whole site".into(),
+        ));
     }
     // A tile: its rows of the whole grid, written as a raster of its own.
     let rows = match opts.tile {
@@ -252,8 +257,7 @@ pub fn write_layers_on(
         rows: rows.len(),
         ..full
     };
-    let dem_nd = nodata_of(dem, dem_path, 1)?;
-    let lc_nd = nodata_of(lc, land_cover_path, 1)?.map(|v| v as u8);
+    let lc_nd = site.land_cover_nodata();
     let lookup = CostLookup::new(table, opts.unknown);
     let mut turn_of = [NODATA; 256];
     for t in &table.turn_costs {
@@ -279,18 +283,21 @@ pub fn write_layers_on(
     let mut preview_sd = vec![f32::NAN; if opts.preview && sd_band { pw * ph } else { 0 }];
     let (mut nodata_cells, mut sum, mut costed_cells) = (0usize, 0.0f64, 0usize);
     let (mut impassable, mut unknown) = (0usize, 0usize);
-    for block in crate::terrain::raster::halo_blocks_in(&full, rows.clone(), opts.progress) {
+    site.for_each_in(rows.clone(), opts.progress, |site_block| {
+        let SiteBlock {
+            block,
+            gradient: g,
+            codes,
+        } = site_block;
         let HaloBlock {
             c0,
             r0,
             w: bw,
             h: bh,
             ..
-        } = block;
-        let g = block_gradient(dem, dem_path, dem_nd, &block, full.cell_m)?;
+        } = *block;
         // The block's first row in the written raster.
         let wr0 = r0 - rows.start;
-        let codes = read_window::<u8>(lc, land_cover_path, 1, c0, r0, bw, bh)?;
         // The cells' values, band-interleaved, computed row by row in parallel (rayon); the
         // counts are integers, so their sums do not depend on the threads, and the mean is
         // summed below in cell order as before.
@@ -385,7 +392,7 @@ pub fn write_layers_on(
                 if !preview.is_empty() && gr % stride == 0 && gc % stride == 0 {
                     preview[(gr / stride) * pw + gc / stride] = (
                         display,
-                        crate::terrain::hillshade(&g, block.halo_index(c, r)) as f32,
+                        crate::terrain::hillshade(g, block.halo_index(c, r)) as f32,
                     );
                     if sd_band {
                         let v = bands[nb - 1][o];
@@ -403,7 +410,11 @@ pub fn write_layers_on(
         for (k, b) in bands.into_iter().enumerate() {
             w.write_window(k, c0, wr0, bw, bh, b)?;
         }
-    }
+        match also.as_mut() {
+            Some(visit) => visit(site_block),
+            None => Ok(()),
+        }
+    })?;
     w.finish()?;
     if let Some(w8) = w8 {
         w8.finish()?;
@@ -492,36 +503,6 @@ fn create_writers(
         None => None,
     };
     Ok((w, w8))
-}
-
-/// The error for a land cover that is not on the DEM's grid, with the gdalwarp way out.
-fn grid_mismatch(
-    land_cover_path: &Path,
-    dem_path: &Path,
-    lc_grid: &GridSpec,
-    grid: &GridSpec,
-) -> Error {
-    Error::Invalid(format!(
-        "{} and {} are on different grids ({}×{} cells of {} m at ({}, {}) EPSG:{} vs {}×{} of {} m \
-             at ({}, {}) EPSG:{}); resample the land cover onto the DEM grid first, e.g. gdalwarp \
-             -r near -te … -tr {} {}",
-        land_cover_path.display(),
-        dem_path.display(),
-        lc_grid.cols,
-        lc_grid.rows,
-        lc_grid.cell_m,
-        lc_grid.min_x,
-        lc_grid.max_y,
-        lc_grid.epsg,
-        grid.cols,
-        grid.rows,
-        grid.cell_m,
-        grid.min_x,
-        grid.max_y,
-        grid.epsg,
-        grid.cell_m,
-        grid.cell_m
-    ))
 }
 
 /// The cost of one cell in every heading (given to `set` as (layer, cost)), and its display

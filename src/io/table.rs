@@ -7,12 +7,14 @@ use polars::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One column's values.
-#[derive(Debug, Clone)]
+/// One column's values (serialised for `run --report-only`: a missing number as `null`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Values {
     /// Numbers written with `decimals` places; NaN is a missing value.
     F64 {
         /// The numbers (NaN written as an empty cell).
+        #[serde(with = "missing_as_null")]
         values: Vec<f64>,
         /// Decimals written in CSV.
         decimals: usize,
@@ -24,7 +26,7 @@ pub enum Values {
 }
 
 /// A named column.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TableColumn {
     /// Column name (header).
     pub name: String,
@@ -54,7 +56,30 @@ impl TableColumn {
             values: Values::Text(values),
         }
     }
-    fn len(&self) -> usize {
+    /// Row `r` as the CSV writes it, unquoted: a number with the column's decimals (empty when
+    /// missing or not finite), an integer, or the text.
+    pub fn cell(&self, r: usize) -> String {
+        match &self.values {
+            Values::F64 { values, decimals } => {
+                let v = values[r];
+                if v.is_finite() {
+                    format!("{:.*}", decimals, v)
+                } else {
+                    String::new()
+                }
+            }
+            Values::Int(v) => v[r].to_string(),
+            Values::Text(v) => v[r].clone(),
+        }
+    }
+
+    /// Whether the column has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Rows.
+    pub fn len(&self) -> usize {
         match &self.values {
             Values::F64 { values, .. } => values.len(),
             Values::Int(v) => v.len(),
@@ -94,29 +119,30 @@ pub fn csv_text(columns: &[TableColumn], rows: usize) -> String {
             if k > 0 {
                 s.push(',');
             }
-            match &c.values {
-                Values::F64 { values, decimals } => {
-                    let v = values[r];
-                    if v.is_finite() {
-                        let _ = write!(s, "{:.*}", decimals, v);
-                    }
-                }
-                Values::Int(v) => {
-                    let _ = write!(s, "{}", v[r]);
-                }
-                Values::Text(v) => {
-                    let t = &v[r];
-                    if t.contains([',', '"', '\n']) {
-                        let _ = write!(s, "\"{}\"", t.replace('"', "\"\""));
-                    } else {
-                        s.push_str(t);
-                    }
-                }
+            let t = c.cell(r);
+            if t.contains([',', '"', '\n']) {
+                let _ = write!(s, "\"{}\"", t.replace('"', "\"\""));
+            } else {
+                s.push_str(&t);
             }
         }
         s.push('\n');
     }
     s
+}
+
+/// Numbers with NaN (and ±∞, which the CSV leaves empty too) as `null`, read back as NaN.
+mod missing_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(values: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(values.iter().map(|v| v.is_finite().then_some(*v)))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let values: Vec<Option<f64>> = Vec::deserialize(d)?;
+        Ok(values.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    }
 }
 
 fn write_parquet(path: &Path, columns: &[TableColumn], rows: usize) -> Result<()> {

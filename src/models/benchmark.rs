@@ -171,6 +171,8 @@ fn correct(model: &dyn CostModel, reference: &Gp, o: &Observation) -> bool {
 }
 
 /// Runs the benchmark of `kinds` on a platform's training observations and its table.
+///
+/// Long: leave-one-class-out over the classes in parallel, then the per-model scores, in one fixed order the deterministic outputs depend on.
 pub fn run(table: &CostTable, obs: &[Observation], kinds: &[ModelKind]) -> Result<Benchmark> {
     let build = |k: ModelKind| {
         k.build(
@@ -262,6 +264,8 @@ pub fn run(table: &CostTable, obs: &[Observation], kinds: &[ModelKind]) -> Resul
 type Build<'a> = dyn Fn(ModelKind) -> Box<dyn CostModel> + Sync + 'a;
 
 /// R after each chunk of driving time, and the timings.
+///
+/// Long: the chunking of the observations by driving time and the scoring after each chunk share the sample order R depends on.
 fn over_time(
     classes: &[MeasuredClass],
     obs: &[Observation],
@@ -357,35 +361,41 @@ fn over_time(
     Ok((over, per_model.into_iter().map(|(_, t)| t).collect()))
 }
 
+/// The columns of `models.csv`, one row per model (the report takes the same).
+pub fn score_columns(b: &Benchmark) -> Vec<crate::io::table::TableColumn> {
+    use crate::io::table::TableColumn;
+    let s = &b.scores;
+    vec![
+        TableColumn::text("model", s.iter().map(|m| m.model.to_string()).collect()),
+        TableColumn::int(
+            "held_out_classes",
+            s.iter().map(|m| m.classes as i64).collect(),
+        ),
+        TableColumn::f64("loco_mae", s.iter().map(|m| m.mae).collect(), 4),
+        TableColumn::f64("loco_rmse", s.iter().map(|m| m.rmse).collect(), 4),
+        TableColumn::f64(
+            "correctness_ratio",
+            s.iter().map(|m| m.correctness_ratio).collect(),
+            4,
+        ),
+        TableColumn::int(
+            "descriptors",
+            s.iter().map(|m| m.descriptors as i64).collect(),
+        ),
+    ]
+}
+
 /// Writes `models.csv` (per model: classes, MAE, RMSE, R), `models_classes.csv` (per held-out
 /// class and model: measured, predicted, sd, correct), `models_over_time.csv` (R after each
 /// chunk) — all deterministic — and `models_timing.csv` (fit, update, prediction, memory:
 /// measured, so not byte-identical between runs).
+///
+/// Long: four CSV files from one pass over the results, each file's columns in their documented order (docs/formats.md).
 pub fn write_files(dir: &std::path::Path, b: &Benchmark, table: &CostTable) -> Result<()> {
     use crate::io::table::{TableColumn, write_table};
     std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
     let s = &b.scores;
-    write_table(
-        &dir.join("models.csv"),
-        &[
-            TableColumn::text("model", s.iter().map(|m| m.model.to_string()).collect()),
-            TableColumn::int(
-                "held_out_classes",
-                s.iter().map(|m| m.classes as i64).collect(),
-            ),
-            TableColumn::f64("loco_mae", s.iter().map(|m| m.mae).collect(), 4),
-            TableColumn::f64("loco_rmse", s.iter().map(|m| m.rmse).collect(), 4),
-            TableColumn::f64(
-                "correctness_ratio",
-                s.iter().map(|m| m.correctness_ratio).collect(),
-                4,
-            ),
-            TableColumn::int(
-                "descriptors",
-                s.iter().map(|m| m.descriptors as i64).collect(),
-            ),
-        ],
-    )?;
+    write_table(&dir.join("models.csv"), &score_columns(b))?;
     let abbr = |code: u8| {
         table
             .land_covers

@@ -209,6 +209,40 @@ pub struct DrainReport {
     pub cells: usize,
 }
 
+/// Which way the backlinks run (metadata `COSTDIST_DIRECTION`); the point must be given as
+/// the end the route does not share with the sources (`--to` for a surface from them).
+fn drain_direction(job: &DrainJob) -> Result<Towards> {
+    let direction = geotiff::metadata_item(job.backlink, "COSTDIST_DIRECTION")?;
+    let towards = match direction.as_deref() {
+        Some("from") => Towards::FromSources,
+        Some("to") => Towards::ToSources,
+        _ => {
+            return Err(Error::input(
+                job.backlink,
+                "metadata COSTDIST_DIRECTION",
+                "missing: not a backlink raster written by `locomap costdist --backlink`",
+            ));
+        }
+    };
+    let flag = job.point.0;
+    let expected = match towards {
+        Towards::FromSources => "--to",
+        Towards::ToSources => "--from",
+    };
+    if flag != expected {
+        return Err(Error::Flag {
+            flag: flag.into(),
+            message: format!(
+                "{} holds the cost {} its sources, so drain takes {expected} (where the route {})",
+                job.backlink.display(),
+                towards.word(),
+                if expected == "--to" { "ends" } else { "starts" }
+            ),
+        });
+    }
+    Ok(towards)
+}
+
 /// Follows the backlinks from a point to the sources and writes the route in travel order.
 pub fn drain(job: DrainJob) -> Result<DrainReport> {
     let cum = geotiff::read_band::<f32>(job.cum, 1)?;
@@ -229,34 +263,8 @@ pub fn drain(job: DrainJob) -> Result<DrainReport> {
         ));
     }
     same_costdist_run(job.cum, job.backlink)?;
-    let direction = geotiff::metadata_item(job.backlink, "COSTDIST_DIRECTION")?;
-    let towards = match direction.as_deref() {
-        Some("from") => Towards::FromSources,
-        Some("to") => Towards::ToSources,
-        _ => {
-            return Err(Error::input(
-                job.backlink,
-                "metadata COSTDIST_DIRECTION",
-                "missing: not a backlink raster written by `locomap costdist --backlink`",
-            ));
-        }
-    };
+    let towards = drain_direction(&job)?;
     let (flag, xy) = job.point;
-    let expected = match towards {
-        Towards::FromSources => "--to",
-        Towards::ToSources => "--from",
-    };
-    if flag != expected {
-        return Err(Error::Flag {
-            flag: flag.into(),
-            message: format!(
-                "{} holds the cost {} its sources, so drain takes {expected} (where the route {})",
-                job.backlink.display(),
-                towards.word(),
-                if expected == "--to" { "ends" } else { "starts" }
-            ),
-        });
-    }
     let p = super::plan::points_in(g.epsg, &[xy], job.crs)?;
     let (col, row) = g.cell_of(p[0].0, p[0].1).ok_or_else(|| Error::Flag {
         flag: flag.into(),

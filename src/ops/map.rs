@@ -84,17 +84,18 @@ pub fn write_map(
     out: &Path,
     w: &MapWrite,
 ) -> Result<MapSummary> {
-    write_map_on(site, None, table, out, w)
+    write_map_on(site, None, table, out, w, None)
 }
 
 /// [`write_map`] on the site's rasters already open (`open`; a run's, opened once), or
-/// opened here.
+/// opened here; `also` visits every block after the map has taken it (one pass for both).
 pub fn write_map_on(
     site: &SiteConfig,
     open: Option<SiteHandles>,
     table: &CostTable,
     out: &Path,
     w: &MapWrite,
+    also: Option<crate::terrain::blocks::BlockVisit>,
 ) -> Result<MapSummary> {
     let source = match w.format {
         MapFormat::GTiff => None,
@@ -112,19 +113,9 @@ pub fn write_map_on(
     };
     let target = source.as_deref().unwrap_or(out);
     let blocked = site.blocked_codes();
-    let s = match open {
-        Some((dem, land_cover)) => {
-            crate::costmap::write_layers_on(dem, land_cover, &blocked, table, target, &opts)?
-        }
-        None => crate::costmap::write_layers(
-            &site.dem_path(),
-            &site.land_cover_path(),
-            &blocked,
-            table,
-            target,
-            &opts,
-        )?,
-    };
+    let mut opened = None;
+    let (dem, land_cover) = crate::survey::classes::given_or_open(open, site, &mut opened)?;
+    let s = crate::costmap::write_layers_on(dem, land_cover, &blocked, table, target, &opts, also)?;
 
     if let Some(src) = &source {
         crate::io::geotiff::copy_to_cog(src, out, w.compress, w.threads)?;

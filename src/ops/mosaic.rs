@@ -110,6 +110,8 @@ fn same_map(
 
 /// Checks the tiles, joins them (through a temporary tiled GeoTIFF for a COG) and writes the
 /// map's QGIS style beside it.
+///
+/// Long: the command's steps in order (check every tile, join, COG, style), each a call with its message; the checks are `TileFacts`'.
 pub fn mosaic(job: MosaicJob) -> Result<()> {
     if job.tiles.is_empty() {
         return Err(Error::Flag {

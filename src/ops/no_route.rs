@@ -26,6 +26,8 @@ pub struct FrontClass {
 
 /// Why no route joins `start` and `goal`: the sentence for the error and the figure written
 /// (`<out stem>_blocked.png`), or `None` when the map cannot say (a route exists after all).
+///
+/// Long: cost surfaces from both ends, the blocking front, the classes on it and the sentence and figure made of them: one explanation read top to bottom.
 pub fn explain(
     path: &Path,
     map: &LayeredMap,

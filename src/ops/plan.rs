@@ -242,30 +242,9 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         job.any_angle,
     );
     let Some(planned) = planned else {
-        let why = super::no_route::explain(job.map, &map, (cells[0], cells[1]), opts, job.out)?;
-        return Err(Error::NoResult(match why {
-            Some((sentence, png)) => format!(
-                "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}: {sentence}. The blocking \
-                 cells: {}",
-                job.from.0,
-                job.from.1,
-                job.to.0,
-                job.to.1,
-                job.map.display(),
-                png.display()
-            ),
-            // The surfaces reach the goal where A* did not: cannot happen; say what is known.
-            None => format!(
-                "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}",
-                job.from.0,
-                job.from.1,
-                job.to.0,
-                job.to.1,
-                job.map.display()
-            ),
-        }));
+        return Err(no_route(&job, &map, (cells[0], cells[1]))?);
     };
-    let (route, turning) = (&planned.route, planned.turning);
+    let route = &planned.route;
     let line = route.line(&g);
     let properties = planned_properties(
         &planned,
@@ -275,42 +254,13 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         (turn_costs.as_ref(), job.risk, job.any_angle),
     );
     if let Some(png) = job.png {
-        let mut lines = vec![(
-            match (&turn_costs, turning) {
-                (Some(t), Some((units, _))) => format!("{}: {units:.0} × 45°", t.describe()),
-                _ if job.any_angle => "any-angle route".to_string(),
-                _ => "planned route".to_string(),
-            },
-            line.clone(),
-        )];
-        if job.any_angle {
-            lines.push(("grid route".to_string(), planned.grid_route.line(&g)));
-        } else if turning.is_some() {
-            let plain = plan::turns::astar_turns(
-                &map,
-                cells[0],
-                cells[1],
-                opts,
-                &plan::turns::TurnCosts::Uniform(0.0),
-            )
-            .expect("a route with turn costs is a route without");
-            lines.push((
-                format!("no turn cost: {:.0} × 45°", plain.turn_units),
-                plain.route.line(&g),
-            ));
-        }
-        crate::report::routes_png::write_routes_png(
+        write_png(
             png,
+            &job,
             &map,
-            &format!(
-                "{}: cost {:.1}",
-                job.map
-                    .file_name()
-                    .map(|f| f.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-                route.cost
-            ),
-            &lines,
+            &planned,
+            turn_costs.as_ref(),
+            (cells[0], cells[1]),
         )?;
     }
     crate::io::vector::write_route(job.out, g.epsg, &line, &properties)?;
@@ -323,6 +273,80 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         properties,
         snapped,
     })
+}
+
+/// The error when no route joins the ends, with the classes that close it off and the figure
+/// of the blocking cells (`super::no_route::explain`).
+fn no_route(job: &PlanJob, map: &LayeredMap, ends: (usize, usize)) -> Result<Error> {
+    let why = super::no_route::explain(job.map, map, ends, &job.options, job.out)?;
+    let between = format!(
+        "no route from ({:.1}, {:.1}) to ({:.1}, {:.1}) on {}",
+        job.from.0,
+        job.from.1,
+        job.to.0,
+        job.to.1,
+        job.map.display()
+    );
+    Ok(Error::NoResult(match why {
+        Some((sentence, png)) => {
+            format!(
+                "{between}: {sentence}. The blocking cells: {}",
+                png.display()
+            )
+        }
+        // The surfaces reach the goal where A* did not: cannot happen; say what is known.
+        None => between,
+    }))
+}
+
+/// The route's figure (`--png`): the route over the map, beside the grid route it was pulled
+/// from (`--any-angle`) or the route without turn costs (`--turn-cost`).
+fn write_png(
+    png: &Path,
+    job: &PlanJob,
+    map: &LayeredMap,
+    planned: &Planned,
+    turn_costs: Option<&plan::turns::TurnCosts>,
+    (from, to): (usize, usize),
+) -> Result<()> {
+    let (g, turning) = (map.grid, planned.turning);
+    let mut lines = vec![(
+        match (turn_costs, turning) {
+            (Some(t), Some((units, _))) => format!("{}: {units:.0} × 45°", t.describe()),
+            _ if job.any_angle => "any-angle route".to_string(),
+            _ => "planned route".to_string(),
+        },
+        planned.route.line(&g),
+    )];
+    if job.any_angle {
+        lines.push(("grid route".to_string(), planned.grid_route.line(&g)));
+    } else if turning.is_some() {
+        let plain = plan::turns::astar_turns(
+            map,
+            from,
+            to,
+            &job.options,
+            &plan::turns::TurnCosts::Uniform(0.0),
+        )
+        .expect("a route with turn costs is a route without");
+        lines.push((
+            format!("no turn cost: {:.0} × 45°", plain.turn_units),
+            plain.route.line(&g),
+        ));
+    }
+    crate::report::routes_png::write_routes_png(
+        png,
+        map,
+        &format!(
+            "{}: cost {:.1}",
+            job.map
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            planned.route.cost
+        ),
+        &lines,
+    )
 }
 
 /// What one query planned: the route (taut with `--any-angle`), its turning (turn units, turn

@@ -153,6 +153,66 @@ fn check_queries(path: &Path, queries: &[RouteQuery]) -> Result<()> {
 /// summary.
 pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
     super::plan::validate_settings(&job.options, job.turn_cost, job.risk, job.quantise)?;
+    let summary = check_outputs(&job)?;
+    let (queries, file_epsg) = read_queries(job.routes)?;
+    let crs = match (file_epsg, job.crs) {
+        (Some(e), _) => Some(format!("EPSG:{e}")),
+        (None, c) => c.map(str::to_string),
+    };
+    let points: Vec<(String, (f64, f64))> = queries
+        .iter()
+        .flat_map(|q| {
+            [
+                (format!("--routes {} from", q.name), q.from),
+                (format!("--routes {} to", q.name), q.to),
+            ]
+        })
+        .collect();
+    let labelled: Vec<(&str, (f64, f64))> = points.iter().map(|(l, p)| (l.as_str(), *p)).collect();
+    let started = std::time::Instant::now();
+    let (mut map, pts, parallel) = read_map_for(&job, queries.len(), &labelled, crs.as_deref())?;
+    if let Some(k) = job.risk {
+        add_risk(job.map, &mut map, k)?;
+    }
+    let turn_costs = turn_costs_of(job.map, job.turn_cost)?;
+    let read_s = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let leg = Leg {
+        job: &job,
+        map: &map,
+        name: map_name(job.map, job.out),
+        turn_costs: turn_costs.as_ref(),
+    };
+    let plan_one = |i: usize| -> BatchRow {
+        let ends = [
+            (labelled[2 * i].0, pts[2 * i]),
+            (labelled[2 * i + 1].0, pts[2 * i + 1]),
+        ];
+        let query = queries[i].clone();
+        let outcome = leg.plan(&query, &ends);
+        BatchRow { query, outcome }
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(parallel)
+        .build()
+        .map_err(|e| Error::Invalid(e.to_string()))?;
+    let rows: Vec<BatchRow> =
+        pool.install(|| (0..queries.len()).into_par_iter().map(plan_one).collect());
+    let plan_s = started.elapsed().as_secs_f64();
+    write_routes(job.out, map.grid.epsg, &rows)?;
+    write_summary(&summary, &rows)?;
+    Ok(BatchReport {
+        rows,
+        summary,
+        read_s,
+        plan_s,
+        parallel,
+    })
+}
+
+/// The summary's path; a routes file other than GeoJSON, or outputs that would overwrite the
+/// routes file, are refused.
+fn check_outputs(job: &BatchJob) -> Result<PathBuf> {
     if !matches!(
         job.out.extension().and_then(|e| e.to_str()),
         Some("geojson" | "json")
@@ -178,74 +238,72 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
             ));
         }
     }
-    let (queries, file_epsg) = read_queries(job.routes)?;
-    let crs = match (file_epsg, job.crs) {
-        (Some(e), _) => Some(format!("EPSG:{e}")),
-        (None, c) => c.map(str::to_string),
+    Ok(summary)
+}
+
+/// A point in the map's CRS.
+type Point = (f64, f64);
+
+/// The map read once, the points in its CRS, and how many searches may run at a time: one per
+/// thread (at most one per query), halved until they fit in memory, down to one.
+fn read_map_for(
+    job: &BatchJob,
+    queries: usize,
+    labelled: &[(&str, (f64, f64))],
+    crs: Option<&str>,
+) -> Result<(LayeredMap, Vec<Point>, usize)> {
+    let precision = if job.quantise {
+        plan::Precision::Quantised
+    } else {
+        plan::Precision::Float32
     };
-    let points: Vec<(String, (f64, f64))> = queries
-        .iter()
-        .flat_map(|q| {
-            [
-                (format!("--routes {} from", q.name), q.from),
-                (format!("--routes {} to", q.name), q.to),
-            ]
-        })
-        .collect();
-    let labelled: Vec<(&str, (f64, f64))> = points.iter().map(|(l, p)| (l.as_str(), *p)).collect();
-    let threads = rayon::current_num_threads().min(queries.len()).max(1);
-    let started = std::time::Instant::now();
-    // As many searches at a time as memory allows, down to one.
-    let mut parallel = threads;
-    let (mut map, pts) = loop {
-        let fits = LayeredMap::check_memory(
-            job.map,
-            job.max_memory,
-            if job.quantise {
-                plan::Precision::Quantised
-            } else {
-                plan::Precision::Float32
-            },
-            parallel as u64,
-            0,
-        );
-        match fits {
+    let mut parallel = rayon::current_num_threads().min(queries).max(1);
+    loop {
+        match LayeredMap::check_memory(job.map, job.max_memory, precision, parallel as u64, 0) {
             Ok(()) => {
-                break load_map(
+                let (map, pts) = load_map(
                     job.map,
                     job.unknown,
                     job.quantise,
                     job.max_memory,
                     (1, 0),
-                    &labelled,
-                    crs.as_deref(),
+                    labelled,
+                    crs,
                 )?;
+                return Ok((map, pts, parallel));
             }
             Err(e) if parallel == 1 => return Err(e),
             Err(_) => parallel = (parallel / 2).max(1),
         }
-    };
-    if let Some(k) = job.risk {
-        add_risk(job.map, &mut map, k)?;
     }
-    let turn_costs = turn_costs_of(job.map, job.turn_cost)?;
-    let read_s = started.elapsed().as_secs_f64();
-    let started = std::time::Instant::now();
-    let name = map_name(job.map, job.out);
-    let plan_one = |i: usize| -> BatchRow {
-        let query = queries[i].clone();
-        let ends = [
-            (points[2 * i].0.as_str(), pts[2 * i]),
-            (points[2 * i + 1].0.as_str(), pts[2 * i + 1]),
-        ];
-        let outcome = super::plan::resolve_points(&map, &ends, job.options.impassable, job.snap)
+}
+
+/// What every leg of a batch is planned with.
+struct Leg<'a> {
+    job: &'a BatchJob<'a>,
+    map: &'a LayeredMap,
+    /// How the routes' `map` property names the map.
+    name: String,
+    turn_costs: Option<&'a plan::turns::TurnCosts>,
+}
+
+impl Leg<'_> {
+    /// One leg: its ends resolved (snapped if asked), planned, and its properties as
+    /// `locomap plan` writes them, after its `name`; or why it failed.
+    fn plan(
+        &self,
+        query: &RouteQuery,
+        ends: &[(&str, (f64, f64)); 2],
+    ) -> std::result::Result<Vec<(&'static str, serde_json::Value)>, String> {
+        let (job, map) = (self.job, self.map);
+        super::plan::resolve_points(map, ends, job.options.impassable, job.snap)
             .map_err(|e| e.to_string())
             .and_then(|(cells, _)| {
                 plan_cells(
-                    &map,
+                    map,
                     (cells[0], cells[1]),
                     &job.options,
-                    turn_costs.as_ref(),
+                    self.turn_costs,
                     job.any_angle,
                 )
                 .ok_or_else(|| "no route".to_string())
@@ -254,32 +312,15 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
                 let mut props = vec![("name", serde_json::json!(query.name))];
                 props.extend(planned_properties(
                     &p,
-                    &map,
+                    map,
                     &job.options,
-                    &name,
-                    (turn_costs.as_ref(), job.risk, job.any_angle),
+                    &self.name,
+                    (self.turn_costs, job.risk, job.any_angle),
                 ));
                 props.push(("coordinates", serde_json::json!(p.route.line(&map.grid))));
                 props
-            });
-        BatchRow { query, outcome }
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(parallel)
-        .build()
-        .map_err(|e| Error::Invalid(e.to_string()))?;
-    let rows: Vec<BatchRow> =
-        pool.install(|| (0..queries.len()).into_par_iter().map(plan_one).collect());
-    let plan_s = started.elapsed().as_secs_f64();
-    write_routes(job.out, map.grid.epsg, &rows)?;
-    write_summary(&summary, &rows)?;
-    Ok(BatchReport {
-        rows,
-        summary,
-        read_s,
-        plan_s,
-        parallel,
-    })
+            })
+    }
 }
 
 /// The summary CSV of a batch written to `out`: `<out stem>_summary.csv` beside it.

@@ -22,9 +22,15 @@ pub fn write_coverage(
     dir: &Path,
 ) -> Result<Coverage> {
     let cov = survey::coverage(site, open, table, headings, Some(&dir.join("coverage.tif")))?;
-    survey::coverage::write_coverage_csv(&dir.join("coverage.csv"), &cov, table)?;
-    crate::report::coverage_png::write_coverage_png(&dir.join("coverage.png"), &cov)?;
+    write_coverage_files(&cov, table, dir)?;
     Ok(cov)
+}
+
+/// `coverage.csv` and `coverage.png` of a coverage into `dir` (its `coverage.tif` is written
+/// as it is counted).
+pub fn write_coverage_files(cov: &Coverage, table: &CostTable, dir: &Path) -> Result<()> {
+    survey::coverage::write_coverage_csv(&dir.join("coverage.csv"), cov, table)?;
+    crate::report::coverage_png::write_coverage_png(&dir.join("coverage.png"), cov)
 }
 
 /// A platform of a finished run: its configs, its table and its map's path.
@@ -99,6 +105,8 @@ pub struct SurveyJob<'a> {
 }
 
 /// Plans a survey and writes the route, the expected samples per class and the figure.
+///
+/// Long: the command's steps in order (classes, targets, route, expected samples, figure, GeoJSON), each a call into `survey`, then the files staged together.
 pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
     if !(job.budget_m.is_finite() && job.budget_m > 0.0) {
         return Err(Error::Option {

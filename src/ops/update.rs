@@ -77,6 +77,8 @@ pub fn read_state(dir: &Path) -> Result<TableState> {
 }
 
 /// Adds `job.recordings` to the table in `job.table` and writes the result.
+///
+/// Long: the steps of an update in order (read the table and its frozen cleaning, read the drives, refit, write), each a call with its message naming the file.
 pub fn update(job: UpdateJob) -> Result<UpdateReport> {
     let mut state = read_state(job.table)?;
     let state_path = job.table.join(STATE_FILE);

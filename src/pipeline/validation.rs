@@ -92,6 +92,39 @@ pub fn validate_platform(
 /// Writes `validation.csv` (one row per segment, the paper's combined row, then the
 /// descriptions no stretch matched) and `validation_repeats.csv` (the figures are `report`'s).
 pub fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
+    write_table(&dir.join("validation.csv"), &validation_columns(v))?;
+    let pct = |x: f64| 100.0 * x;
+    let r = &v.repeats;
+    write_table(
+        &dir.join("validation_repeats.csv"),
+        &[
+            TableColumn::int("repeat", (0..r.len() as i64).collect()),
+            TableColumn::int("seed", r.iter().map(|x| x.seed as i64).collect()),
+            TableColumn::int("segments", r.iter().map(|x| x.segments as i64).collect()),
+            TableColumn::f64(
+                "error_vs_actual_pct",
+                r.iter().map(|x| pct(x.error_vs_actual)).collect(),
+                2,
+            ),
+            TableColumn::f64(
+                "error_vs_predicted_pct",
+                r.iter().map(|x| pct(x.error_vs_predicted)).collect(),
+                2,
+            ),
+            TableColumn::f64(
+                "sums_error_vs_predicted_pct",
+                r.iter().map(|x| pct(x.sums_error_vs_predicted)).collect(),
+                2,
+            ),
+        ],
+    )
+}
+
+/// The columns of `validation.csv` (the report's Table 7 takes the same): one row per
+/// segment, the paper's combined row, then the descriptions no stretch matched.
+///
+/// Long: the rows and then the columns of one file, documented in docs/formats.md in this order.
+pub fn validation_columns(v: &Validation) -> Vec<TableColumn> {
     let pct = |x: f64| 100.0 * x;
     let nan = f64::NAN;
     let mut rows: Vec<ValidationRow> = v
@@ -139,53 +172,25 @@ pub fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
     }
     let f = |get: fn(&ValidationRow) -> f64| rows.iter().map(get).collect::<Vec<f64>>();
     let i = |get: fn(&ValidationRow) -> i64| rows.iter().map(get).collect::<Vec<i64>>();
-    write_table(
-        &dir.join("validation.csv"),
-        &[
-            TableColumn::text(
-                "description",
-                rows.iter().map(|r| r.description.clone()).collect(),
-            ),
-            TableColumn::int("samples", i(|r| r.samples)),
-            TableColumn::f64("length_m", f(|r| r.length_m), 1),
-            TableColumn::f64("cost_actual", f(|r| r.actual), 3),
-            TableColumn::f64("cost_predicted", f(|r| r.predicted), 3),
-            TableColumn::f64("error_vs_actual_pct", f(|r| r.vs_actual_pct), 2),
-            TableColumn::f64("error_vs_predicted_pct", f(|r| r.vs_predicted_pct), 2),
-            TableColumn::f64("sums_error_vs_actual_pct", f(|r| r.sums_vs_actual_pct), 2),
-            TableColumn::f64(
-                "sums_error_vs_predicted_pct",
-                f(|r| r.sums_vs_predicted_pct),
-                2,
-            ),
-            TableColumn::int("both_cost_1", i(|r| r.both_cost_1)),
-        ],
-    )?;
-    let r = &v.repeats;
-    write_table(
-        &dir.join("validation_repeats.csv"),
-        &[
-            TableColumn::int("repeat", (0..r.len() as i64).collect()),
-            TableColumn::int("seed", r.iter().map(|x| x.seed as i64).collect()),
-            TableColumn::int("segments", r.iter().map(|x| x.segments as i64).collect()),
-            TableColumn::f64(
-                "error_vs_actual_pct",
-                r.iter().map(|x| pct(x.error_vs_actual)).collect(),
-                2,
-            ),
-            TableColumn::f64(
-                "error_vs_predicted_pct",
-                r.iter().map(|x| pct(x.error_vs_predicted)).collect(),
-                2,
-            ),
-            TableColumn::f64(
-                "sums_error_vs_predicted_pct",
-                r.iter().map(|x| pct(x.sums_error_vs_predicted)).collect(),
-                2,
-            ),
-        ],
-    )?;
-    Ok(())
+    vec![
+        TableColumn::text(
+            "description",
+            rows.iter().map(|r| r.description.clone()).collect(),
+        ),
+        TableColumn::int("samples", i(|r| r.samples)),
+        TableColumn::f64("length_m", f(|r| r.length_m), 1),
+        TableColumn::f64("cost_actual", f(|r| r.actual), 3),
+        TableColumn::f64("cost_predicted", f(|r| r.predicted), 3),
+        TableColumn::f64("error_vs_actual_pct", f(|r| r.vs_actual_pct), 2),
+        TableColumn::f64("error_vs_predicted_pct", f(|r| r.vs_predicted_pct), 2),
+        TableColumn::f64("sums_error_vs_actual_pct", f(|r| r.sums_vs_actual_pct), 2),
+        TableColumn::f64(
+            "sums_error_vs_predicted_pct",
+            f(|r| r.sums_vs_predicted_pct),
+            2,
+        ),
+        TableColumn::int("both_cost_1", i(|r| r.both_cost_1)),
+    ]
 }
 
 /// One row of `validation.csv`.

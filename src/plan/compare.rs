@@ -166,23 +166,25 @@ pub fn compare_paths(
 /// Writes the rows as CSV (`path, length_m, cost, frechet_m, ape_pct, off_map_samples,
 /// impassable_samples`).
 pub fn write_rows(path: &std::path::Path, rows: &[PathRow]) -> crate::Result<()> {
-    use crate::io::table::{TableColumn, write_table};
-    write_table(
-        path,
-        &[
-            TableColumn::text("path", rows.iter().map(|r| r.name.clone()).collect()),
-            TableColumn::f64("length_m", rows.iter().map(|r| r.length_m).collect(), 1),
-            TableColumn::f64("cost", rows.iter().map(|r| r.cost).collect(), 2),
-            TableColumn::f64("frechet_m", rows.iter().map(|r| r.frechet_m).collect(), 1),
-            TableColumn::f64("ape_pct", rows.iter().map(|r| r.ape_pct).collect(), 2),
-            TableColumn::int(
-                "off_map_samples",
-                rows.iter().map(|r| r.off_map_samples as i64).collect(),
-            ),
-            TableColumn::int(
-                "impassable_samples",
-                rows.iter().map(|r| r.impassable_samples as i64).collect(),
-            ),
-        ],
-    )
+    crate::io::table::write_table(path, &row_columns(rows))
+}
+
+/// The columns [`write_rows`] writes (the report's Tables 8–9 take the same).
+pub fn row_columns(rows: &[PathRow]) -> Vec<crate::io::table::TableColumn> {
+    use crate::io::table::TableColumn;
+    vec![
+        TableColumn::text("path", rows.iter().map(|r| r.name.clone()).collect()),
+        TableColumn::f64("length_m", rows.iter().map(|r| r.length_m).collect(), 1),
+        TableColumn::f64("cost", rows.iter().map(|r| r.cost).collect(), 2),
+        TableColumn::f64("frechet_m", rows.iter().map(|r| r.frechet_m).collect(), 1),
+        TableColumn::f64("ape_pct", rows.iter().map(|r| r.ape_pct).collect(), 2),
+        TableColumn::int(
+            "off_map_samples",
+            rows.iter().map(|r| r.off_map_samples as i64).collect(),
+        ),
+        TableColumn::int(
+            "impassable_samples",
+            rows.iter().map(|r| r.impassable_samples as i64).collect(),
+        ),
+    ]
 }

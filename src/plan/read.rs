@@ -39,113 +39,45 @@ impl LayeredMap {
         unknown: UnknownCost,
         precision: Precision,
     ) -> Result<Self> {
-        let (path, ds, grid) = (raster.path.as_path(), &raster.ds, raster.grid);
+        let (path, grid) = (raster.path.as_path(), raster.grid);
         let names = raster.band_names()?;
         let header = crate::costmap::MapHeader::of_raster(raster)?;
-        let ours = header.as_ref().is_some_and(|h| {
-            matches!(
-                h.layout,
-                crate::costmap::header::Layout::Float32
-                    | crate::costmap::header::Layout::Float32Layout2
-            )
-        });
-        let unknown_cost = match unknown {
-            UnknownCost::Impassable => f32::INFINITY,
-            UnknownCost::Cost(c) => c as f32,
+        let cells = CostCells {
+            raster,
+            bands: heading_bands(path, &names)?,
+            layout: header.as_ref().map(|h| h.layout).filter(|l| {
+                matches!(
+                    l,
+                    crate::costmap::header::Layout::Float32
+                        | crate::costmap::header::Layout::Float32Layout2
+                )
+            }),
+            unknown_cost: match unknown {
+                UnknownCost::Impassable => f32::INFINITY,
+                UnknownCost::Cost(c) => c as f32,
+            },
         };
-        let bands = heading_bands(path, &names)?;
-        let (cols, n, h) = (grid.cols, grid.cols * grid.rows, bands.len());
+        let (n, h) = (grid.cols * grid.rows, cells.bands.len());
         if h == 0 {
             return Err(Error::input(path, "bands", "no cost band"));
         }
-        // Strips of whole 256-row block rows (~4 M cells), so each tile is decoded once.
-        let strip_rows = ((1usize << 22) / cols.max(1)).div_ceil(256).max(1) * 256;
-        // Calls `put(interleaved index, cost)` for every cell of every band, checked and mapped
-        // (nodata → NaN, a locomap map's impassable → +∞ and unknown → `unknown_cost`).
-        let each = |put: &mut dyn FnMut(usize, f32)| -> Result<()> {
-            for (k, (index, name)) in bands.iter().enumerate() {
-                let nd = crate::io::geotiff::nodata_of(ds, path, index + 1)?.map(|v| v as f32);
-                for row0 in (0..grid.rows).step_by(strip_rows) {
-                    let rows = strip_rows.min(grid.rows - row0);
-                    let values = crate::io::geotiff::read_window::<f32>(
-                        ds,
-                        path,
-                        index + 1,
-                        0,
-                        row0,
-                        cols,
-                        rows,
-                    )?;
-                    for (j, &v) in values.iter().enumerate() {
-                        let i = row0 * cols + j;
-                        let nodata = nd == Some(v) || v.is_nan();
-                        let special = if ours {
-                            crate::costmap::reserved(v)
-                        } else {
-                            None
-                        };
-                        let fits = v.is_finite() && v >= 0.0 && (!ours || v <= 1.0);
-                        if !nodata && special.is_none() && !fits {
-                            return Err(Error::input(
-                                path,
-                                format!(
-                                    "band {} ({name}), cell (col {}, row {})",
-                                    index + 1,
-                                    i % cols,
-                                    i / cols
-                                ),
-                                if ours {
-                                    format!(
-                                        "cost {v} is outside the map layout {} (costs in [0, 1], \
-                                         [2, 3) impassable, [1.5, 2) never driven, {} nodata)",
-                                        header
-                                            .as_ref()
-                                            .map(|h| h.layout.as_str())
-                                            .unwrap_or_default(),
-                                        crate::costmap::NODATA
-                                    )
-                                } else {
-                                    format!(
-                                        "cost {v} is not a finite value ≥ 0 (nor the band's \
-                                         nodata, {}); a cost map for planning needs costs ≥ 0",
-                                        nd.map_or("none declared".to_string(), |v| v.to_string())
-                                    )
-                                },
-                            ));
-                        }
-                        use crate::costmap::Reserved;
-                        let c = match (nodata, special) {
-                            (true, _) => f32::NAN,
-                            (_, Some((Reserved::Impassable, _))) => f32::INFINITY,
-                            (_, Some((Reserved::Unknown, _))) => unknown_cost,
-                            (_, None) => v,
-                        };
-                        put(i * h + k, c);
-                    }
-                }
-            }
-            Ok(())
-        };
         let mut any_cost = false;
         let costs = match precision {
             Precision::Float32 => {
                 let mut costs = vec![f32::NAN; n * h];
-                each(&mut |j, c| {
+                cells.for_each(&mut |j, c| {
                     any_cost |= !c.is_nan();
                     costs[j] = c;
                 })?;
                 Costs::Float32(costs)
             }
             Precision::Quantised => {
-                let max = if ours {
-                    1f32.max(if unknown_cost.is_finite() {
-                        unknown_cost
-                    } else {
-                        0.0
-                    })
+                let max = if cells.layout.is_some() {
+                    let unknown = cells.unknown_cost;
+                    1f32.max(if unknown.is_finite() { unknown } else { 0.0 })
                 } else {
                     let mut max = 0f32;
-                    each(&mut |_, c| {
+                    cells.for_each(&mut |_, c| {
                         if c.is_finite() {
                             max = max.max(c);
                         }
@@ -154,7 +86,7 @@ impl LayeredMap {
                 };
                 let step = max / 253.0;
                 let mut codes = vec![NODATA_CODE; n * h];
-                each(&mut |j, c| {
+                cells.for_each(&mut |j, c| {
                     any_cost |= !c.is_nan();
                     codes[j] = quantise(c, step);
                 })?;
@@ -232,6 +164,99 @@ impl LayeredMap {
             } else {
                 "plan on a window of the map (gdal_translate -srcwin COL ROW WIDTH HEIGHT), or on \
                  a map with fewer headings (locomap map --headings 4)"
+            },
+        )
+    }
+}
+
+/// The cost bands of a map, read in strips of rows, every cell checked and mapped.
+struct CostCells<'a> {
+    raster: &'a Raster,
+    /// (band index from 0, name) of each heading band, in heading order.
+    bands: Vec<(usize, &'a String)>,
+    /// The layout of a locomap Float32 map, whose reserved values apply; `None` for any
+    /// other raster.
+    layout: Option<crate::costmap::header::Layout>,
+    /// The cost of a never-driven cell (+∞ when impassable).
+    unknown_cost: f32,
+}
+
+impl CostCells<'_> {
+    /// Calls `put(interleaved index, cost)` for every cell of every band, checked and mapped
+    /// (nodata → NaN, a locomap map's impassable → +∞ and unknown → `unknown_cost`). Strips of
+    /// whole 256-row block rows (~4 M cells), so each tile is decoded once.
+    fn for_each(&self, put: &mut dyn FnMut(usize, f32)) -> Result<()> {
+        use crate::costmap::Reserved;
+        let (path, ds, grid) = (
+            self.raster.path.as_path(),
+            &self.raster.ds,
+            self.raster.grid,
+        );
+        let (cols, h) = (grid.cols, self.bands.len());
+        let strip_rows = ((1usize << 22) / cols.max(1)).div_ceil(256).max(1) * 256;
+        let ours = self.layout.is_some();
+        for (k, (index, name)) in self.bands.iter().enumerate() {
+            let nd = crate::io::geotiff::nodata_of(ds, path, index + 1)?.map(|v| v as f32);
+            for row0 in (0..grid.rows).step_by(strip_rows) {
+                let rows = strip_rows.min(grid.rows - row0);
+                let values = crate::io::geotiff::read_window::<f32>(
+                    ds,
+                    path,
+                    index + 1,
+                    0,
+                    row0,
+                    cols,
+                    rows,
+                )?;
+                for (j, &v) in values.iter().enumerate() {
+                    let i = row0 * cols + j;
+                    let nodata = nd == Some(v) || v.is_nan();
+                    let special = if ours {
+                        crate::costmap::reserved(v)
+                    } else {
+                        None
+                    };
+                    let fits = v.is_finite() && v >= 0.0 && (!ours || v <= 1.0);
+                    if !nodata && special.is_none() && !fits {
+                        return Err(self.refuse(*index, name, (i % cols, i / cols), v, nd));
+                    }
+                    let c = match (nodata, special) {
+                        (true, _) => f32::NAN,
+                        (_, Some((Reserved::Impassable, _))) => f32::INFINITY,
+                        (_, Some((Reserved::Unknown, _))) => self.unknown_cost,
+                        (_, None) => v,
+                    };
+                    put(i * h + k, c);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The error for a value that is neither a cost, nodata nor (in our layout) reserved.
+    fn refuse(
+        &self,
+        index: usize,
+        name: &str,
+        (col, row): (usize, usize),
+        v: f32,
+        nodata: Option<f32>,
+    ) -> Error {
+        Error::input(
+            &self.raster.path,
+            format!("band {} ({name}), cell (col {col}, row {row})", index + 1),
+            match self.layout {
+                Some(layout) => format!(
+                    "cost {v} is outside the map layout {} (costs in [0, 1], [2, 3) impassable, \
+                     [1.5, 2) never driven, {} nodata)",
+                    layout.as_str(),
+                    crate::costmap::NODATA
+                ),
+                None => format!(
+                    "cost {v} is not a finite value ≥ 0 (nor the band's nodata, {}); a cost map \
+                     for planning needs costs ≥ 0",
+                    nodata.map_or("none declared".to_string(), |v| v.to_string())
+                ),
             },
         )
     }

@@ -49,6 +49,8 @@ pub struct BlockingFigure<'a> {
 
 /// Draws the figure (≤ 700 px on the long side of the map, the legend below it, so it reads at
 /// the report's figure width).
+///
+/// Long: one figure drawn top to bottom (map, front, legend, scale bar); splitting it would scatter its layout.
 pub fn write_blocking_png(path: &Path, f: &BlockingFigure) -> Result<()> {
     super::register_fonts();
     let (cols, rows, cell_m) = f.size;

@@ -147,6 +147,20 @@ pub(super) fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>)> {
     Ok((header.iter().map(|h| label(h)).collect(), rows))
 }
 
+/// A table's typed columns as labelled header + rows of text, each cell as its CSV file holds
+/// it ([`crate::io::table::TableColumn::cell`]).
+pub(super) fn columns_text(
+    columns: &[crate::io::table::TableColumn],
+) -> (Vec<String>, Vec<Vec<String>>) {
+    let rows = columns.first().map_or(0, |c| c.len());
+    (
+        columns.iter().map(|c| label(&c.name)).collect(),
+        (0..rows)
+            .map(|r| columns.iter().map(|c| c.cell(r)).collect())
+            .collect(),
+    )
+}
+
 /// A reader's label for a column of our CSV files (the file keeps its machine name; the label
 /// gives the unit). Unknown names pass through.
 fn label(column: &str) -> String {

@@ -5,7 +5,7 @@
 //! One [`Doc`] builder writes both formats, so they cannot drift apart. The report has no
 //! timestamp: the same run gives the same bytes.
 
-use super::doc::{Doc, Figure, esc, read_csv};
+use super::doc::{Doc, Figure, columns_text, esc};
 use crate::config::SiteConfig;
 use crate::error::{Error, Result};
 use crate::summary::{PlatformRun, PlatformSummary, RunSummary};
@@ -178,7 +178,7 @@ pub fn write_report(
     side_by_side_section(&mut doc, summary, staged)?;
     super::paper_compare::paper_section(&mut doc, summary);
     for ((p, run), (ts, os)) in summary.platforms.iter().zip(platforms).zip(staged) {
-        platform_section(&mut doc, p, &run.table, ts, os)?;
+        platform_section(&mut doc, p, run, ts, os)?;
     }
     doc.html.push_str("</body></html>\n");
     crate::io::write_atomic(&dir.join("report.html"), doc.html.as_bytes())?;
@@ -331,6 +331,8 @@ fn summary_section(doc: &mut Doc, summary: &RunSummary) {
 }
 
 /// Every platform's cost map, routes and cost table next to each other (Figs. 6 and 9).
+///
+/// Long: one table of figures, a row per platform and a column per output, built cell by cell.
 fn side_by_side_section(
     doc: &mut Doc,
     summary: &RunSummary,
@@ -424,10 +426,11 @@ fn side_by_side_section(
 fn platform_section(
     doc: &mut Doc,
     p: &PlatformSummary,
-    table: &CostTable,
+    run: &PlatformRun,
     ts: &Path,
     os: &Path,
 ) -> Result<()> {
+    let (table, tables) = (&run.table, &run.tables);
     let fig = |stage: &Path, fin: &Path, name: &str, caption: String| Figure {
         caption,
         staged: stage.join(name),
@@ -447,7 +450,7 @@ fn platform_section(
         p.output_dir.display()
     ));
     super::paper_section::paper_settings(doc, p);
-    let (h, r) = read_csv(&ts.join("features.csv"))?;
+    let (h, r) = columns_text(&tables.features);
     doc.folded_table(
         "Table 5: locomotion features per class (L: scaled, 1 = best; sd; raw mean in the feature's unit)",
         &h,
@@ -460,8 +463,8 @@ fn platform_section(
             t.measured_mae, t.measured_n, t.filled_mae, t.filled_n
         ));
     }
-    if ts.join("turn_costs.csv").is_file() {
-        let (h, r) = read_csv(&ts.join("turn_costs.csv"))?;
+    if let Some(turn_costs) = &tables.turn_costs {
+        let (h, r) = columns_text(turn_costs);
         doc.folded_table(
             "Turn costs per land cover (cost·m per 45° of heading change, from the turning \
              windows of the drives, turns in place included; plan --turn-cost table uses them)",
@@ -469,7 +472,7 @@ fn platform_section(
             &r,
         );
     }
-    let (h, r) = read_csv(&ts.join("validation.csv"))?;
+    let (h, r) = columns_text(&tables.validation);
     doc.table(
         "Table 7: validation on held-out segments (cost actual vs predicted by the table)",
         &h,
@@ -530,8 +533,8 @@ fn platform_section(
         format!("{}: on what each cell's cost rests", p.name),
     )])?;
     let models = os.join("models");
-    if models.join("models.csv").is_file() {
-        let (h, r) = read_csv(&models.join("models.csv"))?;
+    if let Some(scores) = &tables.models {
+        let (h, r) = columns_text(scores);
         doc.table(
             "Learned cost models (run --models): leave-one-class-out error against the measured \
              classes' costs, and the correctness ratio R (the benchmark paper's Eq. 3–4) against \
@@ -547,9 +550,9 @@ fn platform_section(
         )])?;
     }
     for r in &p.routes {
-        let csv = os.join(format!("routes_{}.csv", r.name));
-        if csv.is_file() {
-            let (h, rows) = read_csv(&csv)?;
+        let compared = tables.routes.iter().find(|(name, _)| *name == r.name);
+        if let Some((_, columns)) = compared {
+            let (h, rows) = columns_text(columns);
             doc.table(
                 &format!("Tables 8–9: route {}: planned vs experts", r.name),
                 &h,

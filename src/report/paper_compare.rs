@@ -101,6 +101,8 @@ fn classes(p: &PlatformSummary, kinds: &[Provenance]) -> usize {
 }
 
 /// The rows (quantity, this run, the paper, definition) of one platform.
+///
+/// Long: the comparison's rows, one per quantity with the paper's number and its definition, in the report's order.
 pub(crate) fn rows(p: &PlatformSummary, r: &Reported) -> Vec<Vec<String>> {
     let v = &p.validation;
     let route = p.routes.first();

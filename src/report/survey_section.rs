@@ -3,7 +3,7 @@
 
 use super::doc::{Doc, Figure, read_csv};
 use crate::error::Result;
-use crate::summary::{PlatformSummary, RouteSummary, RunSummary, SurveyLoop};
+use crate::summary::{PlatformSummary, RouteSummary, RunSummary, SurveyLoop, SurveyRecord};
 
 fn route_text(routes: &[RouteSummary]) -> String {
     routes
@@ -41,6 +41,22 @@ pub(super) fn survey_loop_section(
          and routes with that recording added.",
         lp.before.report_html.display()
     ));
+    let (header, rows) = surveys_table(lp, after);
+    doc.table("The surveys and what they changed", &header, &rows);
+    for s in &lp.surveys {
+        let (Some(b), Some(k)) = (
+            lp.before.platforms.iter().find(|p| p.name == s.platform),
+            after.platforms.iter().position(|p| p.name == s.platform),
+        ) else {
+            continue;
+        };
+        survey_figures(doc, s, b, &after.platforms[k], &staged[k])?;
+    }
+    Ok(())
+}
+
+/// The surveys' table: one row per platform surveyed, before → after.
+fn surveys_table(lp: &SurveyLoop, after: &RunSummary) -> (Vec<String>, Vec<Vec<String>>) {
     let header: Vec<String> = [
         "platform",
         "why",
@@ -83,69 +99,71 @@ pub(super) fn survey_loop_section(
             format!("{} → {}", route_text(&b.routes), route_text(&a.routes)),
         ]);
     }
-    doc.table("The surveys and what they changed", &header, &rows);
-    for s in &lp.surveys {
-        let (Some(b), Some(k)) = (
-            lp.before.platforms.iter().find(|p| p.name == s.platform),
-            after.platforms.iter().position(|p| p.name == s.platform),
-        ) else {
-            continue;
-        };
-        let a = &after.platforms[k];
-        doc.heading(
-            3,
-            &format!("Survey: {}", s.platform),
-            &format!("survey-{}", s.platform),
+    (header, rows)
+}
+
+/// One platform's survey: its route, coverage and cost table before and after (`staged`: this
+/// run's table and output staging folders), and the survey's classes.
+fn survey_figures(
+    doc: &mut Doc,
+    s: &SurveyRecord,
+    b: &PlatformSummary,
+    a: &PlatformSummary,
+    staged: &(std::path::PathBuf, std::path::PathBuf),
+) -> Result<()> {
+    doc.heading(
+        3,
+        &format!("Survey: {}", s.platform),
+        &format!("survey-{}", s.platform),
+    );
+    let fig = |path: std::path::PathBuf, caption: String| Figure {
+        caption,
+        staged: path.clone(),
+        final_path: path,
+    };
+    doc.figures(&[
+        fig(
+            s.figure.clone(),
+            format!(
+                "{}: the survey route, target stretches in magenta ({} of {} m)",
+                s.platform,
+                s.length_m.round(),
+                s.budget_m
+            ),
+        ),
+        fig(
+            b.output_dir.join("coverage.png"),
+            format!("{}: coverage before the survey", s.platform),
+        ),
+        Figure {
+            caption: format!("{}: coverage after the survey", s.platform),
+            staged: staged.1.join("coverage.png"),
+            final_path: a.output_dir.join("coverage.png"),
+        },
+        fig(
+            b.table_dir.join("cost_table.png"),
+            format!("{}: cost table before the survey", s.platform),
+        ),
+        Figure {
+            caption: format!("{}: cost table after the survey", s.platform),
+            staged: staged.0.join("cost_table.png"),
+            final_path: a.table_dir.join("cost_table.png"),
+        },
+    ])?;
+    if s.classes_csv.is_file() {
+        let (h, r) = read_csv(&s.classes_csv)?;
+        let r: Vec<Vec<String>> = r
+            .into_iter()
+            .filter(|row| row.get(7).is_some_and(|c| !c.is_empty()))
+            .collect();
+        doc.folded_table(
+            &format!(
+                "{}: the survey's classes, their samples and the windows the plan expects (the paper's Tables 2–3 for the planned route)",
+                s.platform
+            ),
+            &h,
+            &r,
         );
-        let fig = |path: std::path::PathBuf, caption: String| Figure {
-            caption,
-            staged: path.clone(),
-            final_path: path,
-        };
-        doc.figures(&[
-            fig(
-                s.figure.clone(),
-                format!(
-                    "{}: the survey route, target stretches in magenta ({} of {} m)",
-                    s.platform,
-                    s.length_m.round(),
-                    s.budget_m
-                ),
-            ),
-            fig(
-                b.output_dir.join("coverage.png"),
-                format!("{}: coverage before the survey", s.platform),
-            ),
-            Figure {
-                caption: format!("{}: coverage after the survey", s.platform),
-                staged: staged[k].1.join("coverage.png"),
-                final_path: a.output_dir.join("coverage.png"),
-            },
-            fig(
-                b.table_dir.join("cost_table.png"),
-                format!("{}: cost table before the survey", s.platform),
-            ),
-            Figure {
-                caption: format!("{}: cost table after the survey", s.platform),
-                staged: staged[k].0.join("cost_table.png"),
-                final_path: a.table_dir.join("cost_table.png"),
-            },
-        ])?;
-        if s.classes_csv.is_file() {
-            let (h, r) = read_csv(&s.classes_csv)?;
-            let r: Vec<Vec<String>> = r
-                .into_iter()
-                .filter(|row| row.get(7).is_some_and(|c| !c.is_empty()))
-                .collect();
-            doc.folded_table(
-                &format!(
-                    "{}: the survey's classes, their samples and the windows the plan expects (the paper's Tables 2–3 for the planned route)",
-                    s.platform
-                ),
-                &h,
-                &r,
-            );
-        }
     }
     Ok(())
 }

@@ -12,8 +12,7 @@ mod staging;
 
 use crate::config::{RunConfig, RunPlatform};
 use crate::error::{Error, Result};
-use crate::summary::{PlatformRun, RunSummary};
-use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use crate::summary::{PlatformRun, REPORT_TABLES, RunSummary};
 use platform::{PlatformDirs, run_platform};
 use staging::Staging;
 use std::path::{Path, PathBuf};
@@ -24,10 +23,6 @@ pub struct RunOptions {
     /// Write everything under this folder (`<out>/<platform>/`, `<out>/cost_tables/`) instead
     /// of the run config's `output` and `cost_tables`.
     pub out: Option<PathBuf>,
-    /// Draw progress bars on stderr (they stay hidden when stderr is not a terminal).
-    pub progress: bool,
-    /// Print a line per stage and platform as it finishes.
-    pub verbose: bool,
     /// Build every platform's table by this method, overriding the configs (`--paper`).
     pub method: Option<crate::config::Method>,
     /// Run at most this many platforms at a time (default: all; at most one per thread runs at
@@ -57,30 +52,16 @@ pub const PLATFORM_SUMMARY: &str = "platform_summary.json";
 /// used), the report being assembled (measured about 120 MiB; docs/performance.md).
 const RUN_BASE_BYTES: u64 = 120 << 20;
 
-/// A platform's bar of the run's terminal display (the run draws its own bars: one per
-/// platform, stacked).
-struct Bar(ProgressBar);
-
-impl crate::progress::Progress for Bar {
-    fn set_length(&self, steps: u64) {
-        self.0.set_length(steps);
-    }
-    fn inc(&self, steps: u64) {
-        self.0.inc(steps);
-    }
-    fn set_message(&self, message: &str) {
-        self.0.set_message(message.to_string());
-    }
-    fn finish(&self, message: &str) {
-        self.0.finish_with_message(message.to_string());
-    }
-}
-
 /// Runs every platform of the run config at `run_path`, writes the report and `summary.json`
-/// into the output folder, and moves everything into place.
+/// into the output folder, and moves everything into place; each platform reports to its
+/// [`crate::progress::Progress`] from `progress`.
 ///
-/// Long: staging, progress bars, the parallel platform loop and the commit are the steps of one all-or-nothing run.
-pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
+/// Long: staging, the parallel platform loop and the commit are the steps of one all-or-nothing run.
+pub fn run(
+    run_path: &Path,
+    opts: &RunOptions,
+    progress: &dyn crate::progress::RunProgress,
+) -> Result<RunSummary> {
     use rayon::prelude::*;
     let (mut run, site) = RunConfig::load_with_configs(run_path)?;
     if opts.method.is_some() {
@@ -130,30 +111,12 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
             out_dir,
         });
     }
-    let multi = MultiProgress::with_draw_target(if opts.progress {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    });
-    let style = ProgressStyle::with_template("{prefix:>10} [{bar:30}] {pos}/{len} {wide_msg}")
-        .expect("a valid progress template")
-        .progress_chars("=> ");
-    let bars: Vec<Bar> = run
+    // Asked before any platform runs, so a display can lay them out in the run's order.
+    let bars: Vec<Box<dyn crate::progress::Progress>> = run
         .platforms
         .iter()
-        .map(|p| {
-            // The length is set once the platform config is read (run_platform).
-            let b = multi.add(ProgressBar::new(0));
-            b.set_style(style.clone());
-            b.set_prefix(p.name.clone());
-            Bar(b)
-        })
+        .map(|p| progress.platform(&p.name))
         .collect();
-    let log = |platform: &str, line: String| {
-        if opts.verbose {
-            multi.suspend(|| println!("{platform}: {line}"));
-        }
-    };
     // At most `jobs` platforms at a time, each holding its recordings in memory.
     let jobs = opts.jobs.unwrap_or(run.platforms.len()).max(1);
     let in_flight = jobs.min(rayon::current_num_threads()).max(1);
@@ -172,25 +135,37 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
         opts.max_memory,
         "run one platform at a time (--jobs 1), or split long recordings into shorter ones",
     )?;
-    let work: Vec<(&RunPlatform, (&PlatformDirs, &Bar))> =
-        run.platforms.iter().zip(stages.iter().zip(&bars)).collect();
+    let work: Vec<(
+        &RunPlatform,
+        (&PlatformDirs, &dyn crate::progress::Progress),
+    )> = run
+        .platforms
+        .iter()
+        .zip(stages.iter().zip(bars.iter().map(|b| b.as_ref())))
+        .collect();
     let mut results: Vec<Result<PlatformRun>> = Vec::new();
     for chunk in work.chunks(jobs) {
         results.par_extend(chunk.par_iter().map(|&(p, (dirs, bar))| {
-            let progress = platform::Progress {
-                bar,
-                log: &|l| log(&p.name, l),
-            };
-            let r = run_platform(&run, &site, p, dirs, &progress, opts.models);
-            crate::progress::Progress::finish(bar, if r.is_ok() { "done" } else { "failed" });
+            let r = run_platform(&run, &site, p, dirs, bar, opts.models);
+            bar.finish(if r.is_ok() { "done" } else { "failed" });
             r
         }));
     }
     let mut platforms = Vec::new();
-    for r in results {
-        platforms.push(r?);
+    let mut failures = Vec::new();
+    for (p, r) in run.platforms.iter().zip(results) {
+        match r {
+            Ok(done) => platforms.push(done),
+            Err(e) => failures.push((p.name.clone(), e)),
+        }
     }
-    multi.clear().ok();
+    // Every failure is reported, and nothing is committed (the staging folders go on drop).
+    match failures.len() {
+        0 => {}
+        1 => return Err(failures.remove(0).1),
+        _ => return Err(Error::Platforms(failures)),
+    }
+    progress.done();
     let summary = RunSummary {
         config: run_path.to_path_buf(),
         report_html: output_dir.join("report.html"),
@@ -203,6 +178,7 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     };
     for (p, d) in platforms.iter().zip(&stages) {
         write_json(&d.out_stage.join(PLATFORM_SUMMARY), &p.summary)?;
+        write_json(&d.out_stage.join(REPORT_TABLES), &p.tables)?;
     }
     if let Some(report_stage) = &report_stage {
         let staged: Vec<(PathBuf, PathBuf)> = stages
@@ -215,6 +191,30 @@ pub fn run(run_path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     staging.commit()?;
     drop(locks);
     Ok(summary)
+}
+
+/// One of the JSON files a finished platform run leaves for `run --report-only` (`what` it
+/// holds, for the message); a missing one says which command writes it.
+fn read_finished<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    what: &str,
+    run_path: &Path,
+    platform: &str,
+) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            Error::Invalid(format!(
+                "platform `{platform}` has no finished outputs: {} is missing; run `locomap run \
+                 --config {} --platform {platform}` first",
+                path.display(),
+                run_path.display(),
+            ))
+        } else {
+            Error::io(path, e)
+        }
+    })?;
+    serde_json::from_str(&text)
+        .map_err(|e| Error::input(path, "file", format!("not a {what}: {e}")))
 }
 
 /// `value` as pretty JSON, atomically.
@@ -244,31 +244,24 @@ fn report_only(
     let mut dirs = Vec::new();
     for p in &run.platforms {
         let (table_dir, out_dir) = (cost_tables_dir.join(&p.name), output_dir.join(&p.name));
-        let summary_path = out_dir.join(PLATFORM_SUMMARY);
-        let text = std::fs::read_to_string(&summary_path).map_err(|e| {
-            if e.kind() == std::io::ErrorKind::NotFound {
-                Error::Invalid(format!(
-                    "platform `{}` has no finished outputs: {} is missing; run `locomap run \
-                     --config {} --platform {}` first",
-                    p.name,
-                    summary_path.display(),
-                    run_path.display(),
-                    p.name
-                ))
-            } else {
-                Error::io(&summary_path, e)
-            }
-        })?;
-        let summary: crate::summary::PlatformSummary =
-            serde_json::from_str(&text).map_err(|e| {
-                Error::input(
-                    &summary_path,
-                    "file",
-                    format!("not a platform summary: {e}"),
-                )
-            })?;
+        let summary: crate::summary::PlatformSummary = read_finished(
+            &out_dir.join(PLATFORM_SUMMARY),
+            "platform summary",
+            run_path,
+            &p.name,
+        )?;
+        let tables: crate::summary::ReportTables = read_finished(
+            &out_dir.join(REPORT_TABLES),
+            "platform's report tables",
+            run_path,
+            &p.name,
+        )?;
         let table = crate::table::io::read_cost_table_json(&table_dir.join("cost_table.json"))?;
-        platforms.push(PlatformRun { summary, table });
+        platforms.push(PlatformRun {
+            summary,
+            table,
+            tables,
+        });
         dirs.push((table_dir, out_dir));
     }
     let summary = RunSummary {

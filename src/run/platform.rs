@@ -36,14 +36,6 @@ impl Lap {
     }
 }
 
-/// Where a platform's steps report: the progress bar and the `-v` log.
-pub struct Progress<'a> {
-    /// The platform's progress (advanced once per step).
-    pub bar: &'a dyn crate::progress::Progress,
-    /// A line per finished step (printed with `-v`).
-    pub log: &'a (dyn Fn(String) + Sync),
-}
-
 /// One platform through every stage, files into its staging folders.
 ///
 /// Long: the stages in order, each a few lines of call, log and progress; the heavier steps are functions below.
@@ -52,10 +44,10 @@ pub fn run_platform(
     site: &SiteConfig,
     p: &RunPlatform,
     dirs: &PlatformDirs,
-    progress: &Progress,
+    bar: &dyn crate::progress::Progress,
     benchmark_models: bool,
 ) -> Result<PlatformRun> {
-    let (bar, log) = (progress.bar, progress.log);
+    let log = |line: String| bar.log(&line);
     let mut lap = Lap(std::time::Instant::now());
     bar.set_message("reading recordings");
     let mut rasters = crate::terrain::raster::SiteRasters::open(site)?;
@@ -144,7 +136,7 @@ pub fn run_platform(
     bar.inc(1);
 
     bar.set_message("validation");
-    let validation = validation_step(&t, site, &dirs.table_stage, bar)?;
+    let (validation, validation_columns) = validation_step(&t, site, &dirs.table_stage, bar)?;
     log(format!(
         "validation: {} held-out segments, combined error {:.1} % of C_p; over {} hold-outs {:.1} ± {:.1} % [{:.2} s]",
         validation.segments,
@@ -167,10 +159,12 @@ pub fn run_platform(
         None => None,
     };
 
+    let mut model_columns = None;
     if benchmark_models {
         bar.set_message("learned models");
         let dir = dirs.out_stage.join("models");
         let (b, n) = crate::ops::models::benchmark_table(&t, &dir, &crate::models::ModelKind::ALL)?;
+        model_columns = Some(crate::models::benchmark::score_columns(&b));
         log(format!(
             "learned models: {} on {n} samples, {} classes held out [{:.2} s]",
             b.scores
@@ -185,41 +179,41 @@ pub fn run_platform(
 
     bar.set_message("layered map");
     let layers = dirs.out_stage.join("layers.tif");
-    // The map and the coverage read the rasters the samples were classified on, opened once.
+    // The map and the coverage read the rasters the samples were classified on, opened once,
+    // in one pass over the site's blocks.
     let handles = (&rasters.dem.raster, &rasters.land_cover.raster);
+    let blocks = crate::terrain::blocks::SiteBlocks::new(handles.0, Some(handles.1))?;
+    let mut tally = crate::survey::coverage::CoverageTally::new(
+        site,
+        &t.table,
+        t.data.platform.map.headings,
+        Some(&dirs.out_stage.join("coverage.tif")),
+        &blocks,
+    )?;
     let map = map_step(
         site,
         handles,
         &t,
-        &layers,
-        &dirs.out_stage.join("layers.png"),
+        (&layers, &dirs.out_stage.join("layers.png")),
+        &mut |b| tally.add(b),
     )?;
-    log(format!(
-        "layered map: {} headings, mean max_uphill cost {:.3} [{:.2} s]",
-        map.headings,
-        map.mean_max_uphill,
-        lap.take()
-    ));
-    bar.inc(1);
-
-    let cov = crate::ops::survey::write_coverage(
-        site,
-        Some(handles),
-        &t.table,
-        t.data.platform.map.headings,
-        &dirs.out_stage,
-    )?;
+    let cov = tally.finish()?;
+    crate::ops::survey::write_coverage_files(&cov, &t.table, &dirs.out_stage)?;
     let coverage = crate::summary::CoverageSummary::of(&cov);
     log(format!(
-        "coverage: measured {:.1} %, filled {:.1} %, unknown {:.1} % of the map [{:.2} s]",
+        "layered map: {} headings, mean max_uphill cost {:.3}; coverage: measured {:.1} %, \
+         filled {:.1} %, unknown {:.1} % of the map [{:.2} s]",
+        map.headings,
+        map.mean_max_uphill,
         coverage.measured_pct,
         coverage.filled_pct,
         coverage.unknown_pct,
         lap.take()
     ));
+    bar.inc(1);
 
     bar.set_message("planning");
-    let routes = plan_routes(run, p, &t, &dirs.out_stage, &layers, progress)?;
+    let (routes, route_columns) = plan_routes(run, p, &t, &dirs.out_stage, &layers, bar)?;
     log(format!("planning and comparison [{:.2} s]", lap.take()));
     bar.inc(1);
     Ok(PlatformRun {
@@ -241,6 +235,13 @@ pub fn run_platform(
             deviations_from_paper,
             overridden_by_paper,
         },
+        tables: crate::summary::ReportTables {
+            features: crate::table::io::features_columns(&t.table, &t.bins),
+            turn_costs: crate::table::io::turn_costs_columns(&t.table),
+            validation: validation_columns,
+            models: model_columns,
+            routes: route_columns,
+        },
         table: t.table,
     })
 }
@@ -251,14 +252,15 @@ fn validation_step(
     site: &SiteConfig,
     dir: &Path,
     bar: &dyn crate::progress::Progress,
-) -> Result<ValidationSummary> {
+) -> Result<(ValidationSummary, Vec<crate::io::table::TableColumn>)> {
     let v = pipeline::validate_platform(t, site, &|| bar.inc(1))?;
     pipeline::write_validation_files(dir, &v)?;
+    let columns = pipeline::validation_columns(&v);
     crate::report::figures::write_validation_figures(dir, &t.table.platform, &v.scores)?;
     let combined = crate::validate::combined(&v.scores);
     let (m, sd) =
         crate::stats::finite_mean_and_sample_sd(v.repeats.iter().map(|r| r.error_vs_predicted));
-    Ok(ValidationSummary {
+    let summary = ValidationSummary {
         segments: v.scores.len(),
         error_vs_predicted_pct: 100.0 * combined.vs_predicted,
         error_vs_actual_pct: 100.0 * combined.vs_actual,
@@ -269,16 +271,18 @@ fn validation_step(
         repeat_mean_pct: 100.0 * m,
         repeat_sd_pct: 100.0 * sd,
         unmatched: v.unmatched.clone(),
-    })
+    };
+    Ok((summary, columns))
 }
 
-/// Writes the layered map, its QGIS style and its previews (as `locomap map` does).
+/// Writes the layered map, its QGIS style and its previews (as `locomap map` does), handing
+/// every block of the site to `also` as it goes (the coverage, counted in the same pass).
 fn map_step(
     site: &SiteConfig,
     handles: crate::survey::classes::SiteHandles,
     t: &PlatformTable,
-    layers: &Path,
-    preview: &Path,
+    (layers, preview): (&Path, &Path),
+    also: crate::terrain::blocks::BlockVisit,
 ) -> Result<MapSummary> {
     let m = crate::ops::map::write_map_on(
         site,
@@ -296,6 +300,7 @@ fn map_step(
             threads: None,
             tile: None,
         },
+        Some(also),
     )?;
     let data_cell_headings = (m.cells - m.nodata_cells) * m.headings;
     let share = |n: usize| 100.0 * n as f64 / data_cell_headings.max(1) as f64;
@@ -313,15 +318,16 @@ fn map_step(
 /// Each route of a platform planned on its map, compared with the experts and drawn (paper
 /// Figs. 9–10). A start or goal on impassable ground moves to the nearest passable cell within
 /// [`plan::SNAP_RADIUS_CELLS`] (as `plan --snap` does); a platform that cannot reach the goal is
-/// reported, not failed.
+/// reported, not failed. With the summaries, each planned route's comparison rows (its
+/// `routes_<name>.csv`) by route name.
 fn plan_routes(
     run: &RunConfig,
     p: &RunPlatform,
     t: &PlatformTable,
     dir: &Path,
     layers: &Path,
-    progress: &Progress,
-) -> Result<Vec<RouteSummary>> {
+    progress: &dyn crate::progress::Progress,
+) -> Result<(Vec<RouteSummary>, RouteTables)> {
     let opts = PlanOptions::default();
     let unknown = t.data.platform.map.unknown;
     let unsampled = t
@@ -343,10 +349,10 @@ fn plan_routes(
     LayeredMap::check_memory_of(&raster, None, plan::Precision::Float32, 1, 0)?;
     let map = LayeredMap::read_raster(&raster, unknown, plan::Precision::Float32)?;
     drop(raster);
-    let mut out = Vec::new();
+    let (mut out, mut columns) = (Vec::new(), Vec::new());
     for r in &p.routes {
-        let experts = read_experts(run, &r.experts, &map, progress.log)?;
-        let ends = plan_one(&map, r, &opts, progress.log);
+        let experts = read_experts(run, &r.experts, &map, &|l| progress.log(&l))?;
+        let ends = plan_one(&map, r, &opts, &|l| progress.log(&l));
         let route = match ends {
             Ok((a, b)) => match plan::astar(&map, a, b, &opts) {
                 Some(route) => Ok(route),
@@ -366,19 +372,16 @@ fn plan_routes(
             },
             Err(problem) => Err(problem),
         };
-        progress.bar.inc(1);
+        progress.inc(1);
         match route {
-            Ok(route) => out.push(route_outputs(
-                dir,
-                p,
-                r,
-                (&map, &opts),
-                &route,
-                experts,
-                progress,
-            )?),
+            Ok(route) => {
+                let (summary, rows) =
+                    route_outputs(dir, p, r, (&map, &opts), &route, experts, progress)?;
+                out.push(summary);
+                columns.push((r.name.clone(), rows));
+            }
             Err(problem) => {
-                (progress.log)(format!("route {}: {problem}", r.name));
+                progress.log(&format!("route {}: {problem}", r.name));
                 out.push(RouteSummary {
                     name: r.name.clone(),
                     planned: None,
@@ -388,8 +391,11 @@ fn plan_routes(
             }
         }
     }
-    Ok(out)
+    Ok((out, columns))
 }
+
+/// Each planned route's comparison columns, by route name.
+type RouteTables = Vec<(String, Vec<crate::io::table::TableColumn>)>;
 
 /// A route's start and goal cells, snapped to passable ground, or why there are none.
 fn plan_one(
@@ -446,8 +452,8 @@ fn route_outputs(
     (map, opts): (&LayeredMap, &PlanOptions),
     route: &plan::Route,
     experts: Vec<compare::NamedLine>,
-    progress: &Progress,
-) -> Result<RouteSummary> {
+    progress: &dyn crate::progress::Progress,
+) -> Result<(RouteSummary, Vec<crate::io::table::TableColumn>)> {
     let line = route.line(&map.grid);
     let file = dir.join(format!("route_{}.geojson", r.name));
     let properties = crate::ops::plan::route_properties(
@@ -458,7 +464,8 @@ fn route_outputs(
     );
     crate::io::vector::write_line(&file, map.grid.epsg, &line, &properties)?;
     let rows = compare::compare_paths(map, &line, &experts, 1.0);
-    compare::write_rows(&dir.join(format!("routes_{}.csv", r.name)), &rows)?;
+    let columns = compare::row_columns(&rows);
+    crate::io::table::write_table(&dir.join(format!("routes_{}.csv", r.name)), &columns)?;
     let mut drawn = vec![("planned".to_string(), line)];
     drawn.extend(experts);
     crate::report::routes_png::write_routes_png(
@@ -467,11 +474,11 @@ fn route_outputs(
         &format!("{}: {}", p.name, r.name),
         &drawn,
     )?;
-    (progress.log)(format!(
+    progress.log(&format!(
         "route {}: {:.0} m, cost {:.1}, {} nodes expanded",
         r.name, route.length_m, route.cost, route.expanded
     ));
-    Ok(RouteSummary {
+    let summary = RouteSummary {
         name: r.name.clone(),
         planned: Some(PlannedRoute {
             length_m: rows[0].length_m,
@@ -489,5 +496,6 @@ fn route_outputs(
                 ape_pct: r.ape_pct,
             })
             .collect(),
-    })
+    };
+    Ok((summary, columns))
 }

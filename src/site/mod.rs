@@ -8,11 +8,12 @@
 pub mod mapping;
 pub mod presets;
 pub mod ways;
+mod write;
 
-use crate::config::{LegendEntry, SiteConfig, SiteInfo};
+use crate::config::LegendEntry;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{Band, GridSpec, WriteOptions, open_raster, write_bands};
-use mapping::{mapping_text, raster_legend, read_mapping, read_ways_mapping, ways_mapping_text};
+use crate::io::geotiff::{GridSpec, open_raster};
+use mapping::{raster_legend, read_mapping, read_ways_mapping};
 use presets::{MappingRow, Preset, WayRow};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -79,10 +80,83 @@ const WARPED_NODATA: u16 = 65535;
 
 /// Builds the site: see the module documentation.
 pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
-    let out_dir = match job.out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
+    let out_dir = out_dir_of(job)?;
+    refuse_unmetric_dem(job)?;
+    let warped_dem;
+    let dem_src: &Path = if job.reproject {
+        warped_dem = crate::terrain::export::warp_to_utm(&job.dem)?;
+        warped_dem.path()
+    } else {
+        &job.dem
     };
+    let (dem_ds, grid) = crate::terrain::dem::open_dem(dem_src)?;
+    let dem_crs = dem_ds
+        .spatial_ref()
+        .ok()
+        .and_then(|s| crate::geo_crs::identify(&s))
+        .ok_or_else(|| Error::Invalid(format!("{}: CRS lost", dem_src.display())))?;
+    let (lc_epsg, lc_cell) = land_cover_cell(&job.land_cover, grid.epsg)?;
+    let resampling = if lc_cell < grid.cell_m * 0.999 {
+        "mode"
+    } else {
+        "near"
+    };
+    let warped = warp_onto_dem(job, &grid, resampling, &out_dir)?;
+    let mut legend = presets::target_legend();
+    let mapping = choose_mapping(job, &warped.present, &mut legend)?;
+    let recode = recode_table(job, &mapping, &legend, &warped)?;
+    let mut codes: Vec<u8> = warped
+        .raw
+        .iter()
+        .map(|c| recode.get(c).copied().unwrap_or(0))
+        .collect();
+    let report_codes = warped
+        .present
+        .iter()
+        .map(|c| {
+            let class = recode
+                .get(c)
+                .and_then(|t| legend.iter().find(|e| e.code == *t))
+                .map_or("no data".to_string(), |e| e.abbr.clone());
+            (*c, warped.counts[c], class)
+        })
+        .collect();
+    let no_land_cover = codes.iter().filter(|&&c| c == 0).count();
+    let way_rows = match &job.ways_mapping {
+        Some(p) => read_ways_mapping(p)?,
+        None => presets::osm_ways(),
+    };
+    let (ways_burnt, ways_skipped) = match &job.ways {
+        Some(w) => burn_ways(w, &job.way_field, &way_rows, &legend, &grid, &mut codes)?,
+        None => (Vec::new(), Vec::new()),
+    };
+    let written = write::write_site(&write::SiteFiles {
+        job,
+        out_dir: &out_dir,
+        dem_src,
+        grid: &grid,
+        legend: &legend,
+        codes: &codes,
+        resampling,
+        mapping: &mapping,
+        way_rows: &way_rows,
+    })?;
+    Ok(SiteInitReport {
+        grid,
+        land_cover_epsg: lc_epsg,
+        land_cover_cell_m: lc_cell,
+        resampling,
+        codes: report_codes,
+        no_land_cover,
+        dem_crs,
+        ways: ways_burnt,
+        ways_skipped,
+        written,
+    })
+}
+
+/// The folder the site is written to; an existing site config is refused unless `force`.
+fn out_dir_of(job: &SiteInit) -> Result<PathBuf> {
     if job.out.exists() && !job.force {
         return Err(Error::Option {
             field: "out",
@@ -92,8 +166,14 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
             ),
         });
     }
-    let mut legend = presets::target_legend();
-    let warped_dem;
+    Ok(match job.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    })
+}
+
+/// A DEM in degrees or feet is refused unless it is to be warped to its UTM zone.
+fn refuse_unmetric_dem(job: &SiteInit) -> Result<()> {
     if !job.reproject
         && let Ok(srs) = open_raster(&job.dem)?.spatial_ref()
         && (srs.is_geographic() || (srs.linear_units() - 1.0).abs() > 1e-9)
@@ -116,29 +196,29 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
             ),
         ));
     }
-    let dem_src: &Path = if job.reproject {
-        warped_dem = crate::terrain::export::warp_to_utm(&job.dem)?;
-        warped_dem.path()
-    } else {
-        &job.dem
-    };
-    let (dem_ds, grid) = crate::terrain::dem::open_dem(dem_src)?;
-    let dem_crs = dem_ds
-        .spatial_ref()
-        .ok()
-        .and_then(|s| crate::geo_crs::identify(&s))
-        .ok_or_else(|| Error::Invalid(format!("{}: CRS lost", dem_src.display())))?;
-    let (lc_epsg, lc_cell) = land_cover_cell(&job.land_cover, grid.epsg)?;
-    let resampling = if lc_cell < grid.cell_m * 0.999 {
-        "mode"
-    } else {
-        "near"
-    };
-    let scratch = tempfile::tempdir().map_err(|e| Error::io(&out_dir, e))?;
-    let warped = scratch.path().join("land_cover_on_dem.tif");
-    warp_land_cover(&job.land_cover, &grid, resampling, &warped)?;
-    let raw = crate::io::geotiff::read_band::<u16>(&warped, 1)?.values;
+    Ok(())
+}
 
+/// The land cover's source codes on the DEM grid, and how many cells hold each.
+struct WarpedCodes {
+    /// One source code per DEM cell (`WARPED_NODATA` outside the land cover).
+    raw: Vec<u16>,
+    counts: BTreeMap<u16, usize>,
+    /// The codes present, nodata left out.
+    present: Vec<u16>,
+}
+
+/// Warps the land cover onto the DEM grid; refused when no land-cover cell falls on the DEM.
+fn warp_onto_dem(
+    job: &SiteInit,
+    grid: &GridSpec,
+    resampling: &str,
+    out_dir: &Path,
+) -> Result<WarpedCodes> {
+    let scratch = tempfile::tempdir().map_err(|e| Error::io(out_dir, e))?;
+    let warped = scratch.path().join("land_cover_on_dem.tif");
+    warp_land_cover(&job.land_cover, grid, resampling, &warped)?;
+    let raw = crate::io::geotiff::read_band::<u16>(&warped, 1)?.values;
     let mut counts: BTreeMap<u16, usize> = BTreeMap::new();
     for &c in &raw {
         *counts.entry(c).or_default() += 1;
@@ -170,16 +250,38 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
             ),
         ));
     }
-    let (mapping, mapping_source, own_legend) = match (&job.mapping, job.preset) {
+    Ok(WarpedCodes {
+        raw,
+        counts,
+        present,
+    })
+}
+
+/// How the source codes become the site's classes.
+struct Mapping {
+    rows: Vec<MappingRow>,
+    /// Where the rows came from, for messages and the site's description.
+    source: String,
+    /// The raster's own categories are the legend (no mapping CSV is written).
+    own_legend: bool,
+}
+
+/// The mapping: the user's CSV, the preset's, or the raster's own categories (which then
+/// replace `legend`, codes unchanged).
+fn choose_mapping(
+    job: &SiteInit,
+    present: &[u16],
+    legend: &mut Vec<LegendEntry>,
+) -> Result<Mapping> {
+    let (rows, source, own_legend) = match (&job.mapping, job.preset) {
         (Some(p), _) => (read_mapping(p)?, p.display().to_string(), false),
         (None, Some(preset)) => (
-            preset.mapping(&present),
+            preset.mapping(present),
             format!("the {} preset", preset.name()),
             false,
         ),
         (None, None) => {
-            // The raster's own category names and colours become the legend, codes unchanged.
-            let own = raster_legend(&job.land_cover, &present)?;
+            let own = raster_legend(&job.land_cover, present)?;
             let rows = own
                 .iter()
                 .map(|e| MappingRow {
@@ -188,18 +290,34 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
                     abbr: e.abbr.clone(),
                 })
                 .collect();
-            legend = own;
+            *legend = own;
             (rows, "the raster's own category names".to_string(), true)
         }
     };
+    Ok(Mapping {
+        rows,
+        source,
+        own_legend,
+    })
+}
+
+/// Source code → legend code; a row naming a class outside the legend, or a present code
+/// without a row (and not the product's nodata), is refused.
+fn recode_table(
+    job: &SiteInit,
+    mapping: &Mapping,
+    legend: &[LegendEntry],
+    warped: &WarpedCodes,
+) -> Result<BTreeMap<u16, u8>> {
+    let present = &warped.present;
     let grid_codes = !present.is_empty() && present.iter().all(|&c| c <= 48);
     let nodata_codes: &[u16] = job.preset.map_or(&[0], |p| p.nodata_codes(grid_codes));
     let code_of = |abbr: &str| legend.iter().find(|e| e.abbr == abbr).map(|e| e.code);
     let mut recode: BTreeMap<u16, u8> = BTreeMap::new();
-    for row in &mapping {
+    for row in &mapping.rows {
         let target = code_of(&row.abbr).ok_or_else(|| {
             Error::input(
-                Path::new(&mapping_source),
+                Path::new(&mapping.source),
                 format!("code {}", row.code),
                 format!(
                     "class {:?} is not in the site legend ({})",
@@ -217,151 +335,21 @@ pub fn init(job: &SiteInit) -> Result<SiteInitReport> {
     let unmapped: Vec<String> = present
         .iter()
         .filter(|c| !recode.contains_key(c) && !nodata_codes.contains(c))
-        .map(|c| format!("{c} ({} cells)", counts[c]))
+        .map(|c| format!("{c} ({} cells)", warped.counts[c]))
         .collect();
     if !unmapped.is_empty() {
         return Err(Error::input(
             &job.land_cover,
             "its codes",
             format!(
-                "{} not in {mapping_source}; add a row (code,name,abbr) for each to the mapping \
+                "{} not in {}; add a row (code,name,abbr) for each to the mapping \
                  and pass it with --mapping",
-                unmapped.join(", ")
+                unmapped.join(", "),
+                mapping.source
             ),
         ));
     }
-    let mut codes: Vec<u8> = raw
-        .iter()
-        .map(|c| recode.get(c).copied().unwrap_or(0))
-        .collect();
-    let report_codes = present
-        .iter()
-        .map(|c| {
-            let class = recode
-                .get(c)
-                .and_then(|t| legend.iter().find(|e| e.code == *t))
-                .map_or("no data".to_string(), |e| e.abbr.clone());
-            (*c, counts[c], class)
-        })
-        .collect();
-    let no_land_cover = codes.iter().filter(|&&c| c == 0).count();
-
-    let way_rows = match &job.ways_mapping {
-        Some(p) => read_ways_mapping(p)?,
-        None => presets::osm_ways(),
-    };
-    let (ways_burnt, ways_skipped) = match &job.ways {
-        Some(w) => burn_ways(w, &job.way_field, &way_rows, &legend, &grid, &mut codes)?,
-        None => (Vec::new(), Vec::new()),
-    };
-
-    // Stage everything, then move it in (the site's folder made first, as a new user's
-    // `--out mysite/site.toml` names one that does not exist yet).
-    std::fs::create_dir_all(&out_dir).map_err(|e| Error::io(&out_dir, e))?;
-    let staging = tempfile::Builder::new()
-        .prefix(".locomap-site-")
-        .tempdir_in(&out_dir)
-        .map_err(|e| Error::io(&out_dir, e))?;
-    let mut files: Vec<(PathBuf, String)> = Vec::new();
-    let palette: Vec<(u8, u8, u8, u8)> = legend
-        .iter()
-        .filter_map(|e| e.rgb().map(|(r, g, b)| (e.code, r, g, b)))
-        .collect();
-    write_bands(
-        &staging.path().join("land_cover.tif"),
-        &grid,
-        &[Band {
-            description: "land_cover",
-            values: &codes,
-        }],
-        &WriteOptions {
-            nodata: Some(0.0),
-            palette: Some(&palette),
-            metadata: &[(
-                "LOCOMAP_SOURCE",
-                format!(
-                    "{} ({resampling}, mapping: {mapping_source})",
-                    job.land_cover.display()
-                ),
-            )],
-            ..Default::default()
-        },
-    )?;
-    files.push((
-        staging.path().join("land_cover.tif"),
-        "land_cover.tif".into(),
-    ));
-    if !own_legend {
-        let mapping_csv = staging.path().join("land_cover_mapping.csv");
-        write_text(&mapping_csv, &mapping_text(&mapping))?;
-        files.push((mapping_csv, "land_cover_mapping.csv".into()));
-    }
-    if job.ways.is_some() {
-        let p = staging.path().join("ways_mapping.csv");
-        write_text(&p, &ways_mapping_text(&way_rows))?;
-        files.push((p, "ways_mapping.csv".into()));
-    }
-    let dem_entry = if job.reproject {
-        let p = staging.path().join("dem_utm.tif");
-        std::fs::copy(dem_src, &p).map_err(|e| Error::io(&p, e))?;
-        files.push((p, "dem_utm.tif".into()));
-        PathBuf::from("dem_utm.tif")
-    } else {
-        relative_to(&job.dem, &out_dir)
-    };
-    let name = job.name.clone().unwrap_or_else(|| {
-        std::fs::canonicalize(&out_dir)
-            .ok()
-            .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
-            .unwrap_or_else(|| "site".into())
-    });
-    let cfg = SiteConfig {
-        site: SiteInfo {
-            name,
-            description: format!(
-                "DEM {}, land cover {} ({})",
-                job.dem.display(),
-                job.land_cover.display(),
-                mapping_source
-            ),
-            dem: dem_entry,
-            land_cover: PathBuf::from("land_cover.tif"),
-            crs: format!("EPSG:{}", grid.epsg),
-        },
-        legend: legend.clone(),
-        base_dir: PathBuf::new(),
-    };
-    let text = format!(
-        "# Written by `locomap site init`; the legend is the paper's classes (edit the mapping\n\
-         # CSVs beside this file and re-run with --mapping / --ways-mapping to change them).\n{}",
-        toml::to_string(&cfg).map_err(|e| Error::Invalid(format!("site config: {e}")))?
-    );
-    let site_tmp = staging.path().join("site.toml");
-    write_text(&site_tmp, &text)?;
-    let site_name = job
-        .out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "site.toml".into());
-    files.push((site_tmp, site_name));
-    let mut written = Vec::new();
-    for (from, name) in files {
-        let to = out_dir.join(&name);
-        std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
-        written.push(to);
-    }
-    Ok(SiteInitReport {
-        grid,
-        land_cover_epsg: lc_epsg,
-        land_cover_cell_m: lc_cell,
-        resampling,
-        codes: report_codes,
-        no_land_cover,
-        dem_crs,
-        ways: ways_burnt,
-        ways_skipped,
-        written,
-    })
+    Ok(recode)
 }
 
 /// A raster's geotransform, EPSG code (declared or matched) and size, in any CRS.
@@ -529,16 +517,6 @@ fn burn_ways(
         }
     }
     Ok((burnt, skipped.into_iter().collect()))
-}
-
-fn write_text(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
-}
-
-/// `path` relative to `dir` (both made absolute first), for a config that moves with its folder.
-fn relative_to(path: &Path, dir: &Path) -> PathBuf {
-    let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-    pathdiff::diff_paths(abs(path), abs(dir)).unwrap_or_else(|| abs(path))
 }
 
 #[cfg(test)]

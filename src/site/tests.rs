@@ -4,7 +4,8 @@
 //! DEM cells' centres (nearest) or counted per DEM cell (mode), not from the code under test.
 
 use super::*;
-use crate::io::geotiff::read_band;
+use crate::config::SiteConfig;
+use crate::io::geotiff::{Band, WriteOptions, read_band, write_bands};
 
 /// A 2 m DEM, 300 × 200 cells, in EPSG:32633 near the demo site.
 fn dem(dir: &Path, cell_m: f64, cols: usize, rows: usize) -> (PathBuf, GridSpec) {

@@ -6,9 +6,10 @@ use crate::config::SiteConfig;
 use crate::costmap::CostLookup;
 use crate::error::{Error, Result};
 use crate::heading::Headings;
-use crate::io::geotiff::{GridSpec, Raster, nodata_of, open_projected, read_window};
+use crate::io::geotiff::{GridSpec, Raster, open_projected};
 use crate::table::CostTable;
-use crate::terrain::raster::{HaloBlock, block_gradient, halo_blocks};
+use crate::terrain::blocks::{SiteBlock, SiteBlocks};
+use crate::terrain::raster::HaloBlock;
 
 /// No class: a nodata cell, or a blocked land cover the table has no column for.
 pub const NO_CLASS: u16 = u16::MAX;
@@ -16,10 +17,28 @@ pub const NO_CLASS: u16 = u16::MAX;
 /// A site's DEM and land cover already open (a run's: [`crate::terrain::raster::SiteRasters`]).
 pub type SiteHandles<'a> = (&'a Raster, &'a Raster);
 
+/// The handles given, or the site's rasters opened here and held in `opened`.
+pub fn given_or_open<'a>(
+    given: Option<SiteHandles<'a>>,
+    site: &SiteConfig,
+    opened: &'a mut Option<(Raster, Raster)>,
+) -> Result<SiteHandles<'a>> {
+    Ok(match given {
+        Some(handles) => handles,
+        None => {
+            let pair = opened.insert(crate::terrain::dem::open_site_rasters(
+                &site.dem_path(),
+                &site.land_cover_path(),
+            )?);
+            (&pair.0, &pair.1)
+        }
+    })
+}
+
 /// Calls `visit(block, classes, gradients)` for every block of the site (its rasters `open`,
-/// or opened here): `classes[o · h + k]`
-/// is the index into `table.cells` of block cell `o` (row-major in the block) in heading `k`,
-/// or [`NO_CLASS`]; `gradients[o]` the cell's Horn gradient (dz/dx, dz/dy; NaN on nodata).
+/// or opened here): `classes[o · h + k]` is the index into `table.cells` of block cell `o`
+/// (row-major in the block) in heading `k`, or [`NO_CLASS`]; `gradients[o]` the cell's Horn
+/// gradient (dz/dx, dz/dy; NaN on nodata).
 pub fn visit_classes(
     site: &SiteConfig,
     open: Option<SiteHandles>,
@@ -27,84 +46,101 @@ pub fn visit_classes(
     headings: usize,
     mut visit: impl FnMut(&HaloBlock, &[u16], &[(f32, f32)]) -> Result<()>,
 ) -> Result<GridSpec> {
-    let opened;
-    let (dem_raster, lc_raster) = match open {
-        Some(handles) => handles,
-        None => {
-            opened =
-                crate::terrain::dem::open_site_rasters(&site.dem_path(), &site.land_cover_path())?;
-            (&opened.0, &opened.1)
+    let mut opened = None;
+    let (dem, land_cover) = given_or_open(open, site, &mut opened)?;
+    let blocks = SiteBlocks::new(dem, Some(land_cover))?;
+    let mut classes = BlockClasses::new(site, table, headings, &blocks);
+    blocks.for_each(None, |b| {
+        classes.of(b)?;
+        visit(&b.block, &classes.classes, &classes.gradients)
+    })?;
+    Ok(blocks.grid())
+}
+
+/// How a site block's cells become classes of a table in every heading (the land cover's
+/// column, the slope class of the map's tangent), and the last block's classes.
+pub struct BlockClasses<'t> {
+    table: &'t CostTable,
+    lookup: CostLookup,
+    /// The table's column of each land-cover code.
+    column: [Option<usize>; 256],
+    blocked: Vec<u8>,
+    /// Unit vectors of the headings.
+    dirs: Vec<(f64, f64)>,
+    land_cover_nodata: Option<u8>,
+    land_cover_path: std::path::PathBuf,
+    /// The last block's classes, `classes[o · headings + k]` (see [`visit_classes`]).
+    pub classes: Vec<u16>,
+    /// The last block's gradients, per cell.
+    pub gradients: Vec<(f32, f32)>,
+}
+
+impl<'t> BlockClasses<'t> {
+    /// The classes of `table` with `headings` headings on the blocks of `blocks`.
+    pub fn new(
+        site: &SiteConfig,
+        table: &'t CostTable,
+        headings: usize,
+        blocks: &SiteBlocks,
+    ) -> Self {
+        let mut column = [None::<usize>; 256];
+        for (j, l) in table.land_covers.iter().enumerate() {
+            column[l.code as usize] = Some(j);
         }
-    };
-    let (dem_path, lc_path) = (&dem_raster.path, &lc_raster.path);
-    let (dem, grid) = (&dem_raster.ds, dem_raster.grid);
-    let (lc, lc_grid) = (&lc_raster.ds, lc_raster.grid);
-    if lc_grid != grid {
-        return Err(Error::Invalid(format!(
-            "{} and {} are on different grids; resample the land cover onto the DEM grid first",
-            lc_path.display(),
-            dem_path.display()
-        )));
+        let h = Headings::new(headings);
+        BlockClasses {
+            table,
+            lookup: CostLookup::new(table, crate::config::UnknownCost::Impassable),
+            column,
+            blocked: site.blocked_codes(),
+            dirs: (0..headings).map(|k| h.unit_vector(k)).collect(),
+            land_cover_nodata: blocks.land_cover_nodata(),
+            land_cover_path: blocks.land_cover_path().to_path_buf(),
+            classes: Vec::new(),
+            gradients: Vec::new(),
+        }
     }
-    let dem_nd = nodata_of(dem, dem_path, 1)?;
-    let lc_nd = nodata_of(lc, lc_path, 1)?.map(|v| v as u8);
-    let lookup = CostLookup::new(table, crate::config::UnknownCost::Impassable);
-    let n_classes = table.slope_classes.len();
-    let mut column = [None::<usize>; 256];
-    for (j, l) in table.land_covers.iter().enumerate() {
-        column[l.code as usize] = Some(j);
-    }
-    let blocked = site.blocked_codes();
-    let h = Headings::new(headings);
-    let dirs: Vec<(f64, f64)> = (0..headings).map(|k| h.unit_vector(k)).collect();
-    let (mut classes, mut gradients) = (Vec::new(), Vec::new());
-    for block in halo_blocks(&grid, None) {
-        let HaloBlock {
-            c0,
-            r0,
-            w: bw,
-            h: bh,
-            ..
-        } = block;
-        let g = block_gradient(dem, dem_path, dem_nd, &block, grid.cell_m)?;
-        let codes = read_window::<u8>(lc, lc_path, 1, c0, r0, bw, bh)?;
-        classes.clear();
-        classes.resize(bw * bh * headings, NO_CLASS);
-        gradients.clear();
-        gradients.resize(bw * bh, (f32::NAN, f32::NAN));
+
+    /// Fills [`BlockClasses::classes`] and [`BlockClasses::gradients`] for block `b`; a
+    /// land-cover code outside the legend and the table is refused, naming the cell.
+    pub fn of(&mut self, b: &SiteBlock) -> Result<()> {
+        let (bw, bh, headings) = (b.block.w, b.block.h, self.dirs.len());
+        let n_classes = self.table.slope_classes.len();
+        self.classes.clear();
+        self.classes.resize(bw * bh * headings, NO_CLASS);
+        self.gradients.clear();
+        self.gradients.resize(bw * bh, (f32::NAN, f32::NAN));
         for r in 0..bh {
             for c in 0..bw {
                 let o = r * bw + c;
-                let i = block.halo_index(c, r);
-                let code = codes[o];
-                let (gx, gy) = (g.dz_dx[i] as f64, g.dz_dy[i] as f64);
-                if gx.is_nan() || lc_nd == Some(code) {
+                let i = b.block.halo_index(c, r);
+                let code = b.codes[o];
+                let (gx, gy) = (b.gradient.dz_dx[i] as f64, b.gradient.dz_dy[i] as f64);
+                if gx.is_nan() || self.land_cover_nodata == Some(code) {
                     continue;
                 }
-                let col = column[code as usize];
-                if col.is_none() && !blocked.contains(&code) {
+                let col = self.column[code as usize];
+                if col.is_none() && !self.blocked.contains(&code) {
                     return Err(Error::input(
-                        lc_path,
-                        format!("cell (col {}, row {})", c0 + c, r0 + r),
+                        &self.land_cover_path,
+                        format!("cell (col {}, row {})", b.block.c0 + c, b.block.r0 + r),
                         format!(
                             "land-cover code {code} is not in the legend of the site config \
                              (nor in the cost table)"
                         ),
                     ));
                 }
-                gradients[o] = (gx as f32, gy as f32);
-                for (k, &dir) in dirs.iter().enumerate() {
-                    let tan = table.slope_mode.tangent((gx, gy), dir);
-                    if let Some(j) = col {
-                        classes[o * headings + k] =
-                            (j * n_classes + lookup.class_index(tan)) as u16;
-                    }
+                self.gradients[o] = (gx as f32, gy as f32);
+                let Some(j) = col else { continue };
+                for (k, &dir) in self.dirs.iter().enumerate() {
+                    let tan = self.table.slope_mode.tangent((gx, gy), dir);
+                    self.classes[o * headings + k] =
+                        (j * n_classes + self.lookup.class_index(tan)) as u16;
                 }
             }
         }
-        visit(&block, &classes, &gradients)?;
+        Ok(())
     }
-    Ok(grid)
 }
 
 /// The classes of every cell-heading of a site, held whole (for the survey's stretch search).

@@ -4,13 +4,14 @@
 //! cell the weakest basis over its headings, and how many of its headings are measured) and,
 //! drawn by `report`, `coverage.png`.
 
-use super::classes::{NO_CLASS, visit_classes};
+use super::classes::{BlockClasses, NO_CLASS};
 use crate::config::SiteConfig;
 use crate::error::Result;
 use crate::heading::Headings;
 use crate::io::geotiff::{TiledWriter, WriteOptions};
 use crate::io::table::{TableColumn, write_table};
 use crate::table::{CostTable, Provenance};
+use crate::terrain::blocks::{SiteBlock, SiteBlocks};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -142,111 +143,180 @@ pub fn coverage(
     headings: usize,
     tif: Option<&Path>,
 ) -> Result<Coverage> {
-    let h = Headings::new(headings);
-    let basis: Vec<Basis> = table
-        .cells
-        .iter()
-        .map(|c| Basis::of(c.provenance))
-        .collect();
-    let mut counts = vec![vec![0u64; headings]; table.cells.len()];
-    let mut by_basis = [0u64; 5];
-    let mut data_cells = 0u64;
-    let opened;
-    let handles = match open {
-        Some(handles) => handles,
-        None => {
-            opened =
-                crate::terrain::dem::open_site_rasters(&site.dem_path(), &site.land_cover_path())?;
-            (&opened.0, &opened.1)
-        }
-    };
-    let grid = handles.0.grid;
-    let mut writer = match tif {
-        Some(p) => Some(TiledWriter::<u8>::create(
-            p,
-            &grid,
-            &["basis", "measured_headings"],
-            &WriteOptions {
-                nodata: Some(BASIS_NODATA as f64),
-                metadata: &[
-                    ("PLATFORM", table.platform.clone()),
-                    ("CONFIG_HASH", table.config_hash.clone()),
-                    (
-                        "BASIS_CODES",
-                        Basis::ALL
-                            .iter()
-                            .map(|b| format!("{}={}", b.code(), b.as_str()))
-                            .collect::<Vec<_>>()
-                            .join(","),
-                    ),
-                    ("HEADINGS", headings.to_string()),
-                ],
-                ..Default::default()
-            },
-        )?),
-        None => None,
-    };
-    // At most ~600 px on the long side: the figure is read beside two others in the report.
-    let stride = grid.cols.max(grid.rows).div_ceil(600).max(1);
-    let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
-    let mut preview = vec![BASIS_NODATA; pw * ph];
-    visit_classes(
-        site,
-        Some(handles),
-        table,
-        headings,
-        |b, classes, gradients| {
-            let n = b.w * b.h;
-            let (mut band, mut measured) = (vec![BASIS_NODATA; n], vec![BASIS_NODATA; n]);
-            for o in 0..n {
-                if gradients[o].0.is_nan() {
-                    continue;
-                }
-                data_cells += 1;
-                let (mut weakest, mut m) = (Basis::Blocked, 0u8);
-                for k in 0..headings {
-                    let cl = classes[o * headings + k];
-                    let bk = if cl == NO_CLASS {
-                        Basis::Blocked
-                    } else {
-                        counts[cl as usize][k] += 1;
-                        basis[cl as usize]
-                    };
-                    by_basis[bk as usize] += 1;
-                    weakest = weakest.max(bk);
-                    m += (bk == Basis::Measured) as u8;
-                }
-                band[o] = weakest.code();
-                measured[o] = m;
-                let (gr, gc) = (b.r0 + o / b.w, b.c0 + o % b.w);
-                if gr % stride == 0 && gc % stride == 0 {
-                    preview[(gr / stride) * pw + gc / stride] = weakest.code();
-                }
-            }
-            if let Some(w) = writer.as_mut() {
-                w.write_window(0, b.c0, b.r0, b.w, b.h, band)?;
-                w.write_window(1, b.c0, b.r0, b.w, b.h, measured)?;
-            }
-            Ok(())
-        },
-    )?;
-    if let Some(w) = writer {
-        w.finish()?;
+    let mut opened = None;
+    let (dem, land_cover) = super::classes::given_or_open(open, site, &mut opened)?;
+    let blocks = SiteBlocks::new(dem, Some(land_cover))?;
+    let mut tally = CoverageTally::new(site, table, headings, tif, &blocks)?;
+    blocks.for_each(None, |b| tally.add(b))?;
+    tally.finish()
+}
+
+/// The coverage counted block by block: fed by [`coverage`], or by the map's pass over the
+/// site in a run (`costmap::write_layers_on`'s `also`), so both read each block once.
+pub struct CoverageTally<'t> {
+    table: &'t CostTable,
+    classes: BlockClasses<'t>,
+    /// The basis of each class of the table.
+    basis: Vec<Basis>,
+    /// Cell-headings per class and heading.
+    counts: Vec<Vec<u64>>,
+    by_basis: [u64; 5],
+    data_cells: u64,
+    headings: usize,
+    writer: Option<TiledWriter<u8>>,
+    grid: crate::io::geotiff::GridSpec,
+    /// Every `stride`-th cell goes into the preview, `pw` preview columns a row.
+    stride: usize,
+    pw: usize,
+    ph: usize,
+    preview: Vec<u8>,
+}
+
+impl<'t> CoverageTally<'t> {
+    /// An empty tally of `table` with `headings` headings on the blocks of `blocks`; with
+    /// `tif`, the per-cell bands are written there as blocks come.
+    pub fn new(
+        site: &SiteConfig,
+        table: &'t CostTable,
+        headings: usize,
+        tif: Option<&Path>,
+        blocks: &SiteBlocks,
+    ) -> Result<Self> {
+        let grid = blocks.grid();
+        let writer = match tif {
+            Some(p) => Some(coverage_writer(p, &grid, table, headings)?),
+            None => None,
+        };
+        // At most ~600 px on the long side: the figure is read beside two others in the report.
+        let stride = grid.cols.max(grid.rows).div_ceil(600).max(1);
+        let (pw, ph) = (grid.cols.div_ceil(stride), grid.rows.div_ceil(stride));
+        Ok(CoverageTally {
+            table,
+            classes: BlockClasses::new(site, table, headings, blocks),
+            basis: table
+                .cells
+                .iter()
+                .map(|c| Basis::of(c.provenance))
+                .collect(),
+            counts: vec![vec![0u64; headings]; table.cells.len()],
+            by_basis: [0; 5],
+            data_cells: 0,
+            headings,
+            writer,
+            grid,
+            stride,
+            pw,
+            ph,
+            preview: vec![BASIS_NODATA; pw * ph],
+        })
     }
-    let total = (data_cells * headings as u64).max(1) as f64;
-    Ok(Coverage {
-        platform: table.platform.clone(),
-        headings: (0..headings).map(|k| h.name(k)).collect(),
-        min_samples: table.min_samples,
-        data_cells,
-        classes: class_rows(table, &basis, counts),
-        basis_pct: Basis::ALL
-            .iter()
-            .map(|&b| (b, 100.0 * by_basis[b as usize] as f64 / total))
-            .collect(),
-        preview,
-        preview_size: (pw, ph, stride as f64 * grid.cell_m),
-    })
+
+    /// Counts block `site_block` (and writes its bands).
+    pub fn add(&mut self, site_block: &SiteBlock) -> Result<()> {
+        self.classes.of(site_block)?;
+        let (b, headings) = (&site_block.block, self.headings);
+        let n = b.w * b.h;
+        let (mut band, mut measured) = (vec![BASIS_NODATA; n], vec![BASIS_NODATA; n]);
+        for o in 0..n {
+            if self.classes.gradients[o].0.is_nan() {
+                continue;
+            }
+            self.data_cells += 1;
+            let cell = &self.classes.classes[o * headings..(o + 1) * headings];
+            let (weakest, m) =
+                weakest_basis(cell, &self.basis, &mut self.counts, &mut self.by_basis);
+            band[o] = weakest.code();
+            measured[o] = m;
+            let (gr, gc) = (b.r0 + o / b.w, b.c0 + o % b.w);
+            if gr % self.stride == 0 && gc % self.stride == 0 {
+                self.preview[(gr / self.stride) * self.pw + gc / self.stride] = weakest.code();
+            }
+        }
+        if let Some(w) = self.writer.as_mut() {
+            w.write_window(0, b.c0, b.r0, b.w, b.h, band)?;
+            w.write_window(1, b.c0, b.r0, b.w, b.h, measured)?;
+        }
+        Ok(())
+    }
+
+    /// The coverage of every block added (the bands' file finished).
+    pub fn finish(self) -> Result<Coverage> {
+        if let Some(w) = self.writer {
+            w.finish()?;
+        }
+        let table = self.table;
+        let headings = self.headings;
+        let h = Headings::new(headings);
+        let total = (self.data_cells * headings as u64).max(1) as f64;
+        Ok(Coverage {
+            platform: table.platform.clone(),
+            headings: (0..headings).map(|k| h.name(k)).collect(),
+            min_samples: table.min_samples,
+            data_cells: self.data_cells,
+            classes: class_rows(table, &self.basis, self.counts),
+            basis_pct: Basis::ALL
+                .iter()
+                .map(|&b| (b, 100.0 * self.by_basis[b as usize] as f64 / total))
+                .collect(),
+            preview: self.preview,
+            preview_size: (self.pw, self.ph, self.stride as f64 * self.grid.cell_m),
+        })
+    }
+}
+
+/// A cell's weakest basis over its headings and how many headings are measured; counts each
+/// heading's class and basis.
+fn weakest_basis(
+    classes: &[u16],
+    basis: &[Basis],
+    counts: &mut [Vec<u64>],
+    by_basis: &mut [u64; 5],
+) -> (Basis, u8) {
+    let (mut weakest, mut measured) = (Basis::Blocked, 0u8);
+    for (k, &cl) in classes.iter().enumerate() {
+        let bk = if cl == NO_CLASS {
+            Basis::Blocked
+        } else {
+            counts[cl as usize][k] += 1;
+            basis[cl as usize]
+        };
+        by_basis[bk as usize] += 1;
+        weakest = weakest.max(bk);
+        measured += (bk == Basis::Measured) as u8;
+    }
+    (weakest, measured)
+}
+
+/// The coverage raster's writer: bands `basis` and `measured_headings`, the basis codes and
+/// the table it was made from in its metadata.
+fn coverage_writer(
+    path: &Path,
+    grid: &crate::io::geotiff::GridSpec,
+    table: &CostTable,
+    headings: usize,
+) -> Result<TiledWriter<u8>> {
+    TiledWriter::<u8>::create(
+        path,
+        grid,
+        &["basis", "measured_headings"],
+        &WriteOptions {
+            nodata: Some(BASIS_NODATA as f64),
+            metadata: &[
+                ("PLATFORM", table.platform.clone()),
+                ("CONFIG_HASH", table.config_hash.clone()),
+                (
+                    "BASIS_CODES",
+                    Basis::ALL
+                        .iter()
+                        .map(|b| format!("{}={}", b.code(), b.as_str()))
+                        .collect::<Vec<_>>()
+                        .join(","),
+                ),
+                ("HEADINGS", headings.to_string()),
+            ],
+            ..Default::default()
+        },
+    )
 }
 
 fn class_rows(table: &CostTable, basis: &[Basis], counts: Vec<Vec<u64>>) -> Vec<ClassCoverage> {

@@ -150,6 +150,8 @@ pub fn needed_length_m(target: &Target, rules: &TargetRules) -> f64 {
 /// candidate, its middle part of the needed length; per target the candidates nearest to
 /// `near` (a cell), at least `spacing_m` apart, are kept. Deterministic: ties go to the lower
 /// cell index and heading.
+///
+/// Long: the scan over cells and headings and the per-target spacing filter share the candidate order the result's determinism depends on.
 pub fn find_stretches(
     classes: &ClassGrid,
     targets: &[Target],

@@ -20,6 +20,11 @@ fn abbr_of(lcs: &[LandCover], code: u8) -> String {
 /// `features.csv`: per class and marginal, the count and for every feature the aggregated L,
 /// its σ and the mean raw value.
 pub fn write_features_csv(path: &Path, table: &CostTable, bins: &Bins) -> Result<()> {
+    write_table(path, &features_columns(table, bins))
+}
+
+/// The columns of `features.csv` (the report's Table 5 takes the same).
+pub fn features_columns(table: &CostTable, bins: &Bins) -> Vec<TableColumn> {
     let mut rows: Vec<(String, String, &Bin)> = Vec::new();
     for lc in &table.land_covers {
         for &c in &table.slope_classes {
@@ -60,7 +65,7 @@ pub fn write_features_csv(path: &Path, table: &CostTable, bins: &Bins) -> Result
             5,
         ));
     }
-    write_table(path, &cols)
+    cols
 }
 
 /// The columns that name a table's classes, one row per class in table order: `land_cover`,
@@ -147,9 +152,18 @@ pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
 /// `turn_costs.csv`: one row per land cover ([`super::turns`]); nothing when the table has no
 /// turn costs.
 pub fn write_turn_costs_csv(path: &Path, table: &CostTable) -> Result<()> {
+    match turn_costs_columns(table) {
+        Some(cols) => write_table(path, &cols),
+        None => Ok(()),
+    }
+}
+
+/// The columns of `turn_costs.csv`, none when the table has no turn costs (the report takes
+/// the same).
+pub fn turn_costs_columns(table: &CostTable) -> Option<Vec<TableColumn>> {
     let t = &table.turn_costs;
     if t.is_empty() {
-        return Ok(());
+        return None;
     }
     let opt = |f: fn(&super::turns::TurnCost) -> Option<f64>| -> Vec<f64> {
         t.iter().map(|x| f(x).unwrap_or(f64::NAN)).collect()
@@ -187,7 +201,7 @@ pub fn write_turn_costs_csv(path: &Path, table: &CostTable) -> Result<()> {
                 .collect(),
         ),
     ];
-    write_table(path, &cols)
+    Some(cols)
 }
 
 /// `cost_table.json`: the whole table with weights, limits, scaling and config hash.

@@ -1,9 +1,9 @@
 //! `locomap terrain`: the slope, aspect and gradient bands of a DEM written block by block, and
 //! a DEM in degrees or feet warped to its UTM zone first.
 
-use super::raster::{HaloBlock, block_gradient, halo_blocks};
+use super::raster::HaloBlock;
 use crate::error::{Error, Result};
-use crate::io::geotiff::{GridSpec, TiledWriter, WriteOptions, nodata_of};
+use crate::io::geotiff::{GridSpec, TiledWriter, WriteOptions};
 use std::path::{Path, PathBuf};
 
 /// Writes slope_deg, aspect_deg, dz_dx, dz_dy of a DEM as a tiled GeoTIFF, block by block
@@ -16,8 +16,9 @@ pub fn write_terrain(
     threads: Option<usize>,
 ) -> Result<GridSpec> {
     use rayon::prelude::*;
-    let (ds, grid) = super::dem::open_dem(dem_path)?;
-    let nodata = nodata_of(&ds, dem_path, 1)?;
+    let dem = super::dem::open_dem_raster(dem_path)?;
+    let blocks = super::blocks::SiteBlocks::new(&dem, None)?;
+    let grid = blocks.grid();
     let names = ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"];
     let nd_out = -9999.0f32;
     let mut w = TiledWriter::<f32>::create(
@@ -35,15 +36,15 @@ pub fn write_terrain(
             ..Default::default()
         },
     )?;
-    for block in halo_blocks(&grid, progress) {
+    blocks.for_each(progress, |site_block| {
+        let (block, g) = (&site_block.block, &site_block.gradient);
         let HaloBlock {
             c0,
             r0,
             w: bw,
             h: bh,
             ..
-        } = block;
-        let g = block_gradient(&ds, dem_path, nodata, &block, grid.cell_m)?;
+        } = *block;
         // Rows in parallel (rayon), each cell's four values interleaved, then split by band.
         let mut cells = vec![nd_out; bw * bh * 4];
         cells
@@ -68,7 +69,8 @@ pub fn write_terrain(
         for (k, b) in bands.into_iter().enumerate() {
             w.write_window(k, c0, r0, bw, bh, b)?;
         }
-    }
+        Ok(())
+    })?;
     w.finish()?;
     Ok(grid)
 }

@@ -1,5 +1,6 @@
 //! Terrain: DEM gradients and slope classes. Raster I/O lives in `crate::io::geotiff`.
 
+pub mod blocks;
 pub mod dem;
 pub mod export;
 pub mod raster;

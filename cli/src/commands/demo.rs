@@ -52,8 +52,9 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     if !quiet {
         println!("locomap demo: running {} ...", run_path.display());
     }
-    let opts = a.run.options(g);
-    let s = locomap::run::run(&run_path, &opts)?;
+    let opts = a.run.options();
+    let bars = crate::progress::RunBars::new(g.quiet, g.verbose);
+    let s = locomap::run::run(&run_path, &opts, &bars)?;
     if a.no_survey {
         print_summary(&s, json, quiet && !json);
         return Ok(());
@@ -65,7 +66,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
              running again ..."
         );
     }
-    match locomap_sim::survey_loop::close_the_loop(&run_path, a.seed, &s, &opts)? {
+    match locomap_sim::survey_loop::close_the_loop(&run_path, a.seed, &s, &opts, &bars)? {
         Some(after) => {
             if !quiet {
                 for r in after.survey_loop.iter().flat_map(|l| &l.surveys) {

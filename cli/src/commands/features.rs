@@ -87,6 +87,8 @@ enum GyroUnitArg {
 }
 
 /// Extracts, cleans and writes the samples, then prints what was read and kept.
+///
+/// Long: maps every flag to its field of the library's options in one place (the CLI seam), then prints the counts; no computation of its own.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let mut options = ReadOptions {
         time_unit: match a.time_unit {

@@ -43,6 +43,8 @@ pub struct Args {
 }
 
 /// Lists the topics, reads the chosen ones, writes the two recordings and says what it did.
+///
+/// Long: the topic listing, the flag-to-field mapping and the printed report of one command in the order the user reads them; the reading is `recording::bag`'s.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let platform = match &a.platform {
         Some(p) => PlatformConfig::effective(p, None)?,

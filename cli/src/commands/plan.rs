@@ -144,6 +144,8 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
 }
 
 /// `plan --routes`: every route of the file, then a line per route (or the summary as JSON).
+///
+/// Long: maps the flags to the batch job's fields and prints one line (or JSON object) per route; the planning is `ops::plan_batch`'s.
 fn batch(
     a: &Args,
     routes: &std::path::Path,

@@ -55,11 +55,9 @@ pub struct RunArgs {
 
 impl RunArgs {
     /// The library's run options from these flags.
-    pub fn options(self, g: &Global) -> locomap::run::RunOptions {
+    pub fn options(self) -> locomap::run::RunOptions {
         locomap::run::RunOptions {
             out: self.out,
-            progress: !g.quiet,
-            verbose: g.verbose,
             jobs: self.jobs.map(usize::from),
             method: self.paper.then_some(locomap::config::Method::Paper),
             survey_loop: None,
@@ -84,9 +82,10 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     let opts = locomap::run::RunOptions {
         platform: a.platform,
         report_only: a.report_only,
-        ..a.run.options(g)
+        ..a.run.options()
     };
-    let s = locomap::run::run(&a.config, &opts)?;
+    let bars = crate::progress::RunBars::new(g.quiet, g.verbose);
+    let s = locomap::run::run(&a.config, &opts, &bars)?;
     print_summary(&s, json, g.quiet);
     Ok(())
 }

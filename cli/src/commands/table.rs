@@ -89,6 +89,8 @@ fn provenance_line(t: &CostTable) -> String {
 }
 
 /// Builds and writes the table (or fills one) and prints its provenance counts.
+///
+/// Long: one arm per `table` action (fill, update, build), each mapping its flags to the library call and printing its counts.
 pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     if let Some(Action::Fill {
         input,

@@ -313,4 +313,24 @@ fn platforms_as_separate_jobs_then_the_report_equal_one_run() {
     for (k, v) in &a {
         assert!(b[k] == *v, "{} differs", k.display());
     }
+    // The report comes from the platforms' serialised results (report_tables.json), not from
+    // their CSV files: without any CSV it is the same.
+    let mut removed = 0;
+    for (k, _) in b
+        .iter()
+        .filter(|(k, _)| k.extension().is_some_and(|e| e == "csv"))
+    {
+        std::fs::remove_file(jobs.join("result").join(k)).unwrap();
+        removed += 1;
+    }
+    assert!(removed >= 8, "{removed} CSV files");
+    let r = run_in(&jobs, &["--report-only"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for name in ["report.html", "report.md", "summary.json"] {
+        let again = std::fs::read(jobs.join("result").join(name)).unwrap();
+        assert!(
+            a[Path::new(name)] == again,
+            "{name} differs without the CSV files"
+        );
+    }
 }

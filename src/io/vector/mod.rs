@@ -62,6 +62,8 @@ pub fn read_line_on(path: &Path, map: &GridSpec) -> Result<MapPath> {
 /// plausible lon/lat while the map is projected (then WGS84, RFC 7946); another format without a
 /// CRS is refused. Refused, naming the file: no line geometry, a part of fewer than two
 /// positions, non-finite coordinates, and a path of which no vertex lies on the map.
+///
+/// Long: one refusal per way a path file can be wrong, in the order they are checked (geometry, CRS, lon/lat guess, finite, on the map), each naming the file and the feature.
 pub fn read_paths_on(path: &Path, map: &GridSpec) -> Result<Vec<MapPath>> {
     let ext = extension(path);
     let raw = if ext == "geojson" || ext == "json" {

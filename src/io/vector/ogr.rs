@@ -7,6 +7,8 @@ use std::path::Path;
 
 /// Line features of every layer of a file GDAL's vector drivers read, with the CRS of the
 /// first layer that has lines (every such layer must share it) and each feature's `field`.
+///
+/// Long: the OGR walk (layer, feature, geometry, part) with the refusal each level can raise; GDAL's iterators borrow the dataset, so the walk stays in one scope.
 pub(super) fn read_ogr(path: &Path, field: &str) -> Result<RawPaths> {
     use gdal::vector::{LayerAccess, OGRwkbGeometryType, geometry_type_flatten};
     crate::io::geotiff::check_exists(path)?;

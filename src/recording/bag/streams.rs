@@ -20,16 +20,63 @@ const ODOMETRY: &str = "nav_msgs/Odometry";
 
 /// Reads the GNSS and IMU streams (and the receiver's speed) of a bag.
 pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStreams> {
+    let chosen = choose_topics(bag, topics)?;
+    let decoded = decode(bag, &chosen)?;
+    let mut report = BagReport::default();
+    for (role, t) in [("gnss", &chosen.gnss), ("imu", &chosen.imu)]
+        .into_iter()
+        .chain(chosen.velocity.iter().map(|v| ("velocity", v)))
+    {
+        report
+            .topics
+            .push((role.to_string(), t.name.clone(), t.msg_type.clone()));
+    }
+    for (k, t) in chosen.all().enumerate() {
+        let (name, lag) = (&t.name, decoded.lags[k]);
+        report.max_stamp_lag_s.push((name.to_string(), lag));
+        if lag > STAMP_LAG_WARN_S {
+            report.warnings.push(format!(
+                "topic `{name}`: header stamps differ from the bag's receive times by up to \
+                 {lag:.3} s (more than {STAMP_LAG_WARN_S} s); locomap uses the header stamps"
+            ));
+        }
+    }
+    let gnss = gnss_stream(bag, &chosen, &decoded, gap_periods, &mut report)?;
+    let imu = imu_stream(bag, &chosen.imu, &decoded.imus, gap_periods)?;
+    Ok(BagStreams { gnss, imu, report })
+}
+
+/// The topics read: GNSS, IMU and (when named or unambiguous) a velocity topic.
+struct Chosen {
+    gnss: TopicInfo,
+    imu: TopicInfo,
+    velocity: Option<TopicInfo>,
+}
+
+impl Chosen {
+    /// The topics in decoding order (GNSS, IMU, velocity).
+    fn all(&self) -> impl Iterator<Item = &TopicInfo> {
+        [&self.gnss, &self.imu].into_iter().chain(&self.velocity)
+    }
+
+    fn velocity_type(&self) -> Option<String> {
+        self.velocity.as_ref().map(|v| v.short_type())
+    }
+}
+
+/// Chooses the topics (named, or the only one of their type); a chosen topic without
+/// messages is refused.
+fn choose_topics(bag: &Bag, topics: &BagTopics) -> Result<Chosen> {
     let list = bag.topics()?;
-    let gnss_topic = choose(
+    let gnss = choose(
         bag,
         &list,
         topics.gnss.as_deref(),
         &[NAV_SAT_FIX],
         "--gnss-topic",
     )?;
-    let imu_topic = choose(bag, &list, topics.imu.as_deref(), &[IMU], "--imu-topic")?;
-    let velocity_topic = match &topics.velocity {
+    let imu = choose(bag, &list, topics.imu.as_deref(), &[IMU], "--imu-topic")?;
+    let velocity = match &topics.velocity {
         Some(v) => Some(choose(
             bag,
             &list,
@@ -43,33 +90,44 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
             (of_type.len() == 1).then(|| of_type[0].clone())
         }),
     };
-    for t in [&gnss_topic, &imu_topic].into_iter().chain(&velocity_topic) {
-        if t.count == 0 {
-            return Err(Error::input(
-                &bag.path,
-                format!("topic `{}`", t.name),
-                "has no messages".to_string(),
-            ));
-        }
+    let chosen = Chosen {
+        gnss,
+        imu,
+        velocity,
+    };
+    if let Some(t) = chosen.all().find(|t| t.count == 0) {
+        return Err(Error::input(
+            &bag.path,
+            format!("topic `{}`", t.name),
+            "has no messages".to_string(),
+        ));
     }
-    let mut wanted = vec![gnss_topic.name.as_str(), imu_topic.name.as_str()];
-    if let Some(v) = &velocity_topic {
-        wanted.push(v.name.as_str());
-    }
-    let encodings: Vec<Encoding> = [&gnss_topic, &imu_topic]
-        .into_iter()
-        .chain(&velocity_topic)
-        .map(|t| t.encoding)
-        .collect();
+    Ok(chosen)
+}
 
-    let velocity_type = velocity_topic.as_ref().map(|v| v.short_type());
+/// The chosen topics' messages, decoded, with their message numbers.
+struct Decoded {
+    fixes: Vec<(usize, messages::NavSatFix)>,
+    imus: Vec<(usize, messages::Imu)>,
+    velocities: Vec<messages::Velocity>,
+    /// The largest |header stamp − receive time| per topic [s].
+    lags: [f64; 3],
+}
+
+/// One pass over the bag decoding the chosen topics.
+fn decode(bag: &Bag, chosen: &Chosen) -> Result<Decoded> {
+    let wanted: Vec<&str> = chosen.all().map(|t| t.name.as_str()).collect();
+    let encodings: Vec<Encoding> = chosen.all().map(|t| t.encoding).collect();
+    let velocity_type = chosen.velocity_type();
     let velocity_stamped_only = velocity_type.as_deref() == Some(TWIST);
     let odometry = velocity_type.as_deref() == Some(ODOMETRY);
-    let mut fixes = Vec::with_capacity(gnss_topic.count as usize);
-    let mut imus = Vec::with_capacity(imu_topic.count as usize);
-    let mut velocities = Vec::new();
+    let mut out = Decoded {
+        fixes: Vec::with_capacity(chosen.gnss.count as usize),
+        imus: Vec::with_capacity(chosen.imu.count as usize),
+        velocities: Vec::new(),
+        lags: [0.0; 3],
+    };
     let mut counts = [0usize; 3];
-    let mut lags = [0.0f64; 3];
     bag.for_each(&wanted, &mut |k, bag_ns, bytes| {
         let index = counts[k];
         counts[k] += 1;
@@ -83,12 +141,12 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         let stamp = match k {
             0 => {
                 let m = messages::nav_sat_fix(bytes, encodings[0]).map_err(fail)?;
-                fixes.push((index, m));
+                out.fixes.push((index, m));
                 m.stamp
             }
             1 => {
                 let m = messages::imu(bytes, encodings[1]).map_err(fail)?;
-                imus.push((index, m));
+                out.imus.push((index, m));
                 m.stamp
             }
             _ => {
@@ -100,40 +158,31 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
                     messages::twist_with_covariance_stamped(bytes, encodings[2])
                 }
                 .map_err(fail)?;
-                velocities.push(m);
+                out.velocities.push(m);
                 m.stamp
             }
         };
         let lag = (stamp.nanos() - bag_ns as i128).unsigned_abs() as f64 * 1e-9;
-        lags[k] = lags[k].max(lag);
+        out.lags[k] = out.lags[k].max(lag);
         Ok(())
     })?;
+    Ok(out)
+}
 
-    let mut report = BagReport::default();
-    for (role, t) in [("gnss", &gnss_topic), ("imu", &imu_topic)]
-        .into_iter()
-        .chain(velocity_topic.iter().map(|v| ("velocity", v)))
-    {
-        report
-            .topics
-            .push((role.to_string(), t.name.clone(), t.msg_type.clone()));
-    }
-    for (k, name) in wanted.iter().enumerate() {
-        report.max_stamp_lag_s.push((name.to_string(), lags[k]));
-        if lags[k] > STAMP_LAG_WARN_S {
-            report.warnings.push(format!(
-                "topic `{name}`: header stamps differ from the bag's receive times by up to \
-                 {:.3} s (more than {STAMP_LAG_WARN_S} s); locomap uses the header stamps",
-                lags[k]
-            ));
-        }
-    }
-
-    // GNSS: drop fixes without a fix or without a finite position, keep the message numbers.
+/// The GNSS stream: fixes without a fix or without a finite position dropped (counted in the
+/// report), the message numbers kept for messages, the velocity topic's speed matched.
+fn gnss_stream(
+    bag: &Bag,
+    chosen: &Chosen,
+    decoded: &Decoded,
+    gap_periods: f64,
+    report: &mut BagReport,
+) -> Result<crate::recording::Gnss> {
+    let fixes = &decoded.fixes;
     let mut index = Vec::with_capacity(fixes.len());
     let (mut t, mut lat, mut lon, mut alt) = (vec![], vec![], vec![], vec![]);
     let mut fix_stamps = Vec::with_capacity(fixes.len());
-    for (i, m) in &fixes {
+    for (i, m) in fixes {
         if m.status < 0 {
             report.fixes_without_fix += 1;
             continue;
@@ -149,8 +198,8 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         lon.push(m.longitude);
         alt.push(m.altitude);
     }
-    let speed = velocity_topic.as_ref().and_then(|v| {
-        let s = speeds_at(&fix_stamps, &velocities);
+    let speed = chosen.velocity.as_ref().and_then(|v| {
+        let s = speeds_at(&fix_stamps, &decoded.velocities);
         if s.is_none() {
             report.warnings.push(format!(
                 "topic `{}`: not every fix has a velocity message within half a GNSS period, so \
@@ -161,23 +210,31 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         s
     });
     // Wheel speed is not ground speed (it overstates it where wheels slip): its own column.
-    let (speed, wheel_speed) = if odometry {
+    let (speed, wheel_speed) = if chosen.velocity_type().as_deref() == Some(ODOMETRY) {
         (None, speed)
     } else {
         (speed, None)
     };
     let gnss_place = Place::Topic {
-        topic: &gnss_topic.name,
+        topic: &chosen.gnss.name,
         index: &index,
     };
-    let gnss = gnss_from_columns(
+    gnss_from_columns(
         &bag.path,
         &gnss_place,
         [t, lat, lon, alt],
         [speed, wheel_speed],
         gap_periods,
-    )?;
+    )
+}
 
+/// The IMU stream (roll where every message carries an orientation).
+fn imu_stream(
+    bag: &Bag,
+    topic: &TopicInfo,
+    imus: &[(usize, messages::Imu)],
+    gap_periods: f64,
+) -> Result<crate::recording::Imu> {
     let imu_index: Vec<usize> = imus.iter().map(|(i, _)| *i).collect();
     let mut cols: [Vec<f64>; 7] = Default::default();
     for c in &mut cols {
@@ -185,7 +242,7 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
     }
     let with_roll = imus.iter().all(|(_, m)| m.roll().is_some());
     let mut roll = Vec::with_capacity(if with_roll { imus.len() } else { 0 });
-    for (_, m) in &imus {
+    for (_, m) in imus {
         let [gx, gy, gz] = m.angular_velocity;
         let [ax, ay, az] = m.linear_acceleration;
         for (c, v) in cols
@@ -199,17 +256,16 @@ pub fn read(bag: &Bag, topics: &BagTopics, gap_periods: f64) -> Result<BagStream
         }
     }
     let imu_place = Place::Topic {
-        topic: &imu_topic.name,
+        topic: &topic.name,
         index: &imu_index,
     };
-    let imu = imu_from_columns(
+    imu_from_columns(
         &bag.path,
         &imu_place,
         cols,
         with_roll.then_some(roll),
         gap_periods,
-    )?;
-    Ok(BagStreams { gnss, imu, report })
+    )
 }
 
 /// The topic of a type in `want` to read: the one named (which must have such a type) or the
