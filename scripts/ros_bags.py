@@ -10,6 +10,11 @@ geometry_msgs/TwistWithCovarianceStamped on /fix_velocity. Three extra fixes are
 with status -1, one with a NaN latitude): every reader must drop and count them. The velocity
 topic is received 0.8 s late (bag time = stamp + 0.8 s): readers use the header stamps and warn.
 
+Two lengths, so the fixtures stay small: the whole 15 s only as `drive_mcap_zstd/` (a ROS 2
+bag, zstd chunks; what `features`, `ingest` and the README's steps need), and the first 0.5 s
+(10 fixes, 50 IMU messages) in every other storage and compression (`drive.bag` ...), each with
+its CSV pair (`drive_gnss.csv`/`drive_imu.csv`, `drive_short_gnss.csv`/`drive_short_imu.csv`).
+
 The CSV pair holds what a reader must produce: time `sec + nsec * 1e-9` (the reader's rule, the
 same IEEE operations here), roll `atan2(2(w x + y z), 1 - 2(x^2 + y^2))`, speed `sqrt(vx^2 + vy^2)`,
 every float written with repr (round trip).
@@ -33,6 +38,7 @@ from rosbags.typesys import Stores, get_typestore
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "tests" / "fixtures" / "bags"
 SECONDS = 15.0
+SHORT_SECONDS = 0.5
 VELOCITY_LAG_NS = 800_000_000
 RECEIVE_LAG_NS = 2_000_000
 
@@ -53,14 +59,14 @@ def read_csv(path):
     return [dict(zip(head, line.split(","))) for line in lines[1:]]
 
 
-def drive():
+def drive(duration):
     gnss_rows = read_csv(ROOT / "recordings" / "sample" / "gnss.csv")
     imu_rows = read_csv(ROOT / "recordings" / "sample" / "imu.csv")
     t0 = float(gnss_rows[0]["t"])
     fixes, imus, vels = [], [], []
     prev = None
     for r in gnss_rows:
-        if float(r["t"]) - t0 >= SECONDS:
+        if float(r["t"]) - t0 >= duration:
             break
         sec, nsec = stamp_of(r["t"])
         lat, lon, alt = float(r["lat"]), float(r["lon"]), float(r["alt"])
@@ -79,7 +85,7 @@ def drive():
     prev_t = None
     for r in imu_rows:
         t = float(r["t"])
-        if t - t0 >= SECONDS:
+        if t - t0 >= duration:
             break
         sec, nsec = stamp_of(r["t"])
         g = [float(r[c]) for c in ("gx", "gy", "gz")]
@@ -102,13 +108,13 @@ def drive():
 
 
 def with_non_fixes(fixes):
-    """The fixes plus three that are not (inserted 25 ms after fixes 10, 50 and 90)."""
+    """The fixes plus three that are not (inserted 25 ms after fixes 2, 5 and 8)."""
     out = []
     for i, f in enumerate(fixes):
         out.append(f)
-        if i in (10, 50, 90):
+        if i in (2, 5, 8):
             bad = dict(f, nsec=f["nsec"] + 25_000_000)
-            if i == 50:
+            if i == 5:
                 bad["lat"] = float("nan")
             else:
                 bad["status"] = -1
@@ -116,7 +122,7 @@ def with_non_fixes(fixes):
     return out
 
 
-def messages(store, ros1):
+def messages(store, ros1, duration):
     """(topic, msgtype, bag time ns, message) in bag order, and the message classes."""
     T = store.types
     ty = lambda name: T[name]  # noqa: E731
@@ -130,7 +136,7 @@ def messages(store, ros1):
 
     import numpy as np
 
-    fixes, imus, vels = drive()
+    fixes, imus, vels = drive(duration)
     Vector3 = ty("geometry_msgs/msg/Vector3")
     out = []
     for f in with_non_fixes(fixes):
@@ -177,32 +183,32 @@ def messages(store, ros1):
     return out, fixes, imus, vels
 
 
-def write_csv(fixes, imus, vels):
-    """The pair a reader must reproduce bit for bit."""
+def write_csv(stem, fixes, imus, vels):
+    """The pair a reader must reproduce bit for bit (`<stem>_gnss.csv`, `<stem>_imu.csv`)."""
     lines = ["t,lat,lon,alt,speed_mps"]
     for f, v in zip(fixes, vels):
         speed = math.sqrt(v["vx"] * v["vx"] + v["vy"] * v["vy"])
         t = seconds(f["sec"], f["nsec"])
         lines.append(f"{t!r},{f['lat']!r},{f['lon']!r},{f['alt']!r},{speed!r}")
-    (OUT / "drive_gnss.csv").write_text("\n".join(lines) + "\n")
+    (OUT / f"{stem}_gnss.csv").write_text("\n".join(lines) + "\n")
     lines = ["t,gx,gy,gz,ax,ay,az,roll"]
     for i in imus:
         x, y, z, w = i["q"]
         roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
         vals = [seconds(i["sec"], i["nsec"])] + i["g"] + i["a"] + [roll]
         lines.append(",".join(repr(v) for v in vals))
-    (OUT / "drive_imu.csv").write_text("\n".join(lines) + "\n")
+    (OUT / f"{stem}_imu.csv").write_text("\n".join(lines) + "\n")
 
 
-def write_ros1(name, compression):
+def write_ros1(name, compression, duration):
     store = get_typestore(Stores.ROS1_NOETIC)
-    msgs, *_ = messages(store, ros1=True)
+    msgs, *_ = messages(store, ros1=True, duration=duration)
     path = OUT / name
     path.unlink(missing_ok=True)
     w = Writer1(path)
     if compression is not None:
         w.set_compression(compression)
-    w.chunk_threshold = 64 * 1024
+    w.chunk_threshold = 8 * 1024
     with w:
         conns = {}
         for topic, msgtype, t, m in msgs:
@@ -211,9 +217,9 @@ def write_ros1(name, compression):
             w.write(conns[topic], t, store.serialize_ros1(m, msgtype))
 
 
-def write_ros2(name, plugin, mode):
+def write_ros2(name, plugin, mode, duration):
     store = get_typestore(Stores.ROS2_HUMBLE)
-    msgs, *_ = messages(store, ros1=False)
+    msgs, *_ = messages(store, ros1=False, duration=duration)
     path = OUT / name
     if path.exists():
         shutil.rmtree(path)
@@ -228,13 +234,13 @@ def write_ros2(name, plugin, mode):
             w.write(conns[topic], t, store.serialize_cdr(m, msgtype))
 
 
-def write_mcap_lz4(name):
-    """A bare .mcap file (no folder, no metadata.yaml) with lz4 chunks of 64 KiB."""
+def write_mcap_lz4(name, duration):
+    """A bare .mcap file (no folder, no metadata.yaml) with lz4 chunks of 4 KiB."""
     store = get_typestore(Stores.ROS2_HUMBLE)
-    msgs, *_ = messages(store, ros1=False)
+    msgs, *_ = messages(store, ros1=False, duration=duration)
     path = OUT / name
     with open(path, "wb") as f:
-        w = McapWriter(f, chunk_size=64 * 1024, compression=CompressionType.LZ4)
+        w = McapWriter(f, chunk_size=4 * 1024, compression=CompressionType.LZ4)
         w.start(profile="ros2", library="locomap fixtures (mcap python)")
         channels = {}
         for topic, msgtype, t, m in msgs:
@@ -247,11 +253,11 @@ def write_mcap_lz4(name):
 
 
 def write_misc(name):
-    """A small MCAP (uncompressed, bare file) for the edge cases: the first 3 s, an IMU without
+    """A small MCAP (uncompressed, bare file) for the edge cases: the first second, an IMU without
     orientation (orientation_covariance[0] = -1), a second NavSatFix topic without messages, and
     the velocity as a geometry_msgs/TwistStamped on /vel (0.8 s late, as in the drive)."""
     store = get_typestore(Stores.ROS2_HUMBLE)
-    msgs, *_ = messages(store, ros1=False)
+    msgs, *_ = messages(store, ros1=False, duration=SECONDS)
     path = OUT / name
     with open(path, "wb") as f:
         w = McapWriter(f, compression=CompressionType.NONE)
@@ -270,7 +276,7 @@ def write_misc(name):
         stamp_ns = lambda m: m.header.stamp.sec * 10**9 + m.header.stamp.nanosec  # noqa: E731
         first = stamp_ns(msgs[0][3])
         for topic, msgtype, t, m in msgs:
-            if stamp_ns(m) > first + 3 * 10**9:
+            if stamp_ns(m) > first + 10**9:
                 continue
             if topic == "/fix_velocity":
                 # As nmea_navsat_driver publishes it: a TwistStamped on /vel, no covariance.
@@ -285,18 +291,21 @@ def write_misc(name):
 def main():
     OUT.mkdir(parents=True, exist_ok=True)
     store = get_typestore(Stores.ROS2_HUMBLE)
-    _, fixes, imus, vels = messages(store, ros1=False)
-    write_csv(fixes, imus, vels)
-    write_ros1("drive.bag", None)
-    write_ros1("drive_bz2.bag", Writer1.CompressionFormat.BZ2)
-    write_ros1("drive_lz4.bag", Writer1.CompressionFormat.LZ4)
-    write_ros2("drive_db3", StoragePlugin.SQLITE3, None)
-    write_ros2("drive_mcap", StoragePlugin.MCAP, None)
-    write_ros2("drive_mcap_zstd", StoragePlugin.MCAP, CompressionMode.STORAGE)
+    for stem, duration in (("drive", SECONDS), ("drive_short", SHORT_SECONDS)):
+        _, fixes, imus, vels = messages(store, ros1=False, duration=duration)
+        write_csv(stem, fixes, imus, vels)
+    short = SHORT_SECONDS
+    write_ros1("drive.bag", None, short)
+    write_ros1("drive_bz2.bag", Writer1.CompressionFormat.BZ2, short)
+    write_ros1("drive_lz4.bag", Writer1.CompressionFormat.LZ4, short)
+    write_ros2("drive_db3", StoragePlugin.SQLITE3, None, short)
+    write_ros2("drive_mcap", StoragePlugin.MCAP, None, short)
+    # The whole drive, once, compressed: what features, ingest and the README's steps read.
+    write_ros2("drive_mcap_zstd", StoragePlugin.MCAP, CompressionMode.STORAGE, SECONDS)
     # rosbag2's own compression (not the storage's): every message, or the whole file, zstd.
-    write_ros2("drive_db3_message_zstd", StoragePlugin.SQLITE3, CompressionMode.MESSAGE)
-    write_ros2("drive_mcap_file_zstd", StoragePlugin.MCAP, CompressionMode.FILE)
-    write_mcap_lz4("drive_lz4.mcap")
+    write_ros2("drive_db3_message_zstd", StoragePlugin.SQLITE3, CompressionMode.MESSAGE, short)
+    write_ros2("drive_mcap_file_zstd", StoragePlugin.MCAP, CompressionMode.FILE, short)
+    write_mcap_lz4("drive_lz4.mcap", short)
     write_misc("edge_cases.mcap")
     for p in sorted(OUT.rglob("*")):
         if p.is_file():

@@ -1,7 +1,7 @@
 //! The README's "Your own data" steps, run as written (issue 33 §4): the code block is taken
 //! from README.md and run by bash in an empty folder with `locomap` on the PATH, on stand-ins a
 //! new user would bring, written by GDAL's tools and rosbags, never by locomap's writers:
-//! - `drive_2024-05-03/`: the committed ROS 2 bag written by rosbags (tests/fixtures/bags/drive_mcap);
+//! - `drive_2024-05-03/`: the committed ROS 2 bag written by rosbags (tests/fixtures/bags/drive_mcap_zstd);
 //! - `dem.tif`: the demo DEM through `gdal_translate` at 3× the cells (3000², so the README's 8
 //!   tiles fit), `ESA_WorldCover_…_Map.tif`: WorldCover code 10 on it (gdal_translate -scale);
 //! - `region.osm.pbf`: an OpenStreetMap extract with one track (OSM XML, which GDAL's OSM driver
@@ -66,7 +66,7 @@ fn the_readme_your_own_data_steps_run_as_written() {
     let d = dir.path();
     let p = |n: &str| d.join(n).display().to_string();
     copy_dir(
-        &root.join("tests/fixtures/bags/drive_mcap"),
+        &root.join("tests/fixtures/bags/drive_mcap_zstd"),
         &d.join("drive_2024-05-03"),
     );
     let dem = root.join("rasters/seetal/dem.tif").display().to_string();

@@ -81,8 +81,8 @@ fn features_refuses_bad_input_without_writing() {
     );
 }
 
-/// `features` on every fixture bag writes the same samples, byte for byte (Parquet: full f64),
-/// as on the CSV pair the fixture script wrote beside them; `ingest` writes recordings that read
+/// `features` on the fixture bag of the whole drive writes the same samples, byte for byte
+/// (Parquet: full f64), as on the CSV pair the fixture script wrote beside it; `ingest` writes recordings that read
 /// back to the same samples, and a run config may name a bag directly.
 #[test]
 fn bags_give_the_samples_of_their_csv_pair() {
@@ -115,23 +115,16 @@ fn bags_give_the_samples_of_their_csv_pair() {
         ],
     );
     assert!(csv.len() > 1000);
-    for bag in [
-        "drive.bag",
-        "drive_bz2.bag",
-        "drive_lz4.bag",
-        "drive_db3",
-        "drive_mcap",
-        "drive_mcap_zstd",
-        "drive_lz4.mcap",
-        "drive_db3_message_zstd",
-        "drive_mcap_file_zstd",
-    ] {
-        let got = features(
-            &format!("{bag}.parquet"),
-            &["--bag".into(), format!("{bags}/{bag}")],
-        );
-        assert!(got == csv, "{bag}: samples differ from the CSV pair's");
-    }
+    // The whole drive is one container; every storage kind reads the same streams bit for
+    // bit (the library's bag tests, on the short drive), so the same samples.
+    let got = features(
+        "bag.parquet",
+        &["--bag".into(), format!("{bags}/drive_mcap_zstd")],
+    );
+    assert!(
+        got == csv,
+        "drive_mcap_zstd: samples differ from the CSV pair's"
+    );
     let ingested = dir.path().join("ingested");
     let o = locomap()
         .args(["ingest", "--bag", &format!("{bags}/drive_mcap_zstd")])
@@ -166,7 +159,7 @@ fn bags_give_the_samples_of_their_csv_pair() {
         format!(
             "site = \"{root}/rasters/seetal/site.toml\"\noutput = \"out\"\n[[platform]]\n\
              name = \"tracked\"\nconfig = \"{}\"\n[[platform.recording]]\nname = \"day1\"\n\
-             bag = \"{bags}/drive_mcap\"\nimu_topic = \"/imu/data\"\n",
+             bag = \"{bags}/drive_mcap_zstd\"\nimu_topic = \"/imu/data\"\n",
             platform.display()
         ),
     )

@@ -1,6 +1,7 @@
 //! The bag readers against fixtures written by `scripts/ros_bags.py` with Python's `rosbags`
 //! and `mcap` packages: every storage kind and compression reads back, bit for bit, the CSV pair
-//! the script wrote beside them.
+//! the script wrote beside it (the first 0.5 s of the drive in every container but one, the
+//! whole 15 s in `drive_mcap_zstd`).
 
 use super::*;
 use crate::recording::{ReadOptions, read_gnss, read_imu};
@@ -11,17 +12,30 @@ fn fixture(name: &str) -> PathBuf {
     Path::new(FIXTURES).join(name)
 }
 
-/// Every bag of the drive, with its storage kind.
-const DRIVE_BAGS: [(&str, Storage); 9] = [
-    ("drive.bag", Storage::Ros1),
-    ("drive_bz2.bag", Storage::Ros1),
-    ("drive_lz4.bag", Storage::Ros1),
-    ("drive_db3", Storage::Sqlite),
-    ("drive_mcap", Storage::Mcap),
-    ("drive_mcap_zstd/drive_mcap_zstd.mcap", Storage::Mcap),
-    ("drive_lz4.mcap", Storage::Mcap),
-    ("drive_db3_message_zstd", Storage::Sqlite),
-    ("drive_mcap_file_zstd", Storage::Mcap),
+/// Every bag of the drive, with its storage kind, and the stem of its CSV pair and its count of
+/// fixes and IMU messages.
+const DRIVE_BAGS: [(&str, Storage, &str, usize, usize); 9] = [
+    ("drive.bag", Storage::Ros1, "drive_short", 10, 50),
+    ("drive_bz2.bag", Storage::Ros1, "drive_short", 10, 50),
+    ("drive_lz4.bag", Storage::Ros1, "drive_short", 10, 50),
+    ("drive_db3", Storage::Sqlite, "drive_short", 10, 50),
+    ("drive_mcap", Storage::Mcap, "drive_short", 10, 50),
+    (
+        "drive_mcap_zstd/drive_mcap_zstd.mcap",
+        Storage::Mcap,
+        "drive",
+        300,
+        1500,
+    ),
+    ("drive_lz4.mcap", Storage::Mcap, "drive_short", 10, 50),
+    (
+        "drive_db3_message_zstd",
+        Storage::Sqlite,
+        "drive_short",
+        10,
+        50,
+    ),
+    ("drive_mcap_file_zstd", Storage::Mcap, "drive_short", 10, 50),
 ];
 
 /// Panics at the first value whose bits differ.
@@ -35,11 +49,10 @@ fn same_bits(a: &[f64], b: &[f64], what: &str) {
 #[test]
 fn every_storage_and_compression_reads_the_csv_pair_bit_for_bit() {
     let opts = ReadOptions::default();
-    let gnss = read_gnss(&fixture("drive_gnss.csv"), &opts, 5.0).unwrap();
-    let imu = read_imu(&fixture("drive_imu.csv"), &opts, 5.0).unwrap();
-    assert_eq!(gnss.t.len(), 300);
-    assert_eq!(imu.t.len(), 1500);
-    for (name, storage) in DRIVE_BAGS {
+    for (name, storage, stem, fixes, imus) in DRIVE_BAGS {
+        let gnss = read_gnss(&fixture(&format!("{stem}_gnss.csv")), &opts, 5.0).unwrap();
+        let imu = read_imu(&fixture(&format!("{stem}_imu.csv")), &opts, 5.0).unwrap();
+        assert_eq!((gnss.t.len(), imu.t.len()), (fixes, imus), "{stem}");
         let bag = Bag::open(&fixture(name)).unwrap();
         assert_eq!(bag.storage, storage, "{name}");
         let s = read(&bag, &BagTopics::default(), 5.0).unwrap();
@@ -88,7 +101,7 @@ fn every_storage_and_compression_reads_the_csv_pair_bit_for_bit() {
 
 #[test]
 fn topics_are_listed_with_types_and_counts() {
-    for (name, _) in DRIVE_BAGS {
+    for (name, _, _, fixes, imus) in DRIVE_BAGS {
         let t = Bag::open(&fixture(name)).unwrap().topics().unwrap();
         let got: Vec<(&str, String, u64)> = t
             .iter()
@@ -97,13 +110,17 @@ fn topics_are_listed_with_types_and_counts() {
         assert_eq!(
             got,
             [
-                ("/fix", "sensor_msgs/NavSatFix".to_string(), 303),
+                (
+                    "/fix",
+                    "sensor_msgs/NavSatFix".to_string(),
+                    fixes as u64 + 3
+                ),
                 (
                     "/fix_velocity",
                     "geometry_msgs/TwistWithCovarianceStamped".to_string(),
-                    300
+                    fixes as u64
                 ),
-                ("/imu/data", "sensor_msgs/Imu".to_string(), 1500),
+                ("/imu/data", "sensor_msgs/Imu".to_string(), imus as u64),
             ],
             "{name}"
         );
@@ -131,7 +148,7 @@ fn an_imu_without_orientation_has_no_roll_and_empty_or_wrong_topics_are_named() 
     // The only velocity topic is a TwistStamped (/vel): its speeds are the CSV pair's.
     let csv = read_gnss(&fixture("drive_gnss.csv"), &ReadOptions::default(), 5.0).unwrap();
     let speed = s.gnss.speed_mps.as_deref().unwrap();
-    assert!(speed.len() > 50);
+    assert!(speed.len() >= 20, "{} speeds", speed.len());
     same_bits(
         speed,
         &csv.speed_mps.unwrap()[..speed.len()],
