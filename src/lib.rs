@@ -15,6 +15,7 @@ pub mod costmap;
 pub mod error;
 pub mod features;
 pub mod geo_crs;
+pub mod grid;
 pub mod heading;
 pub mod io;
 pub mod memory;

@@ -1,7 +1,7 @@
 //! `locomap terrain`: Horn slope, aspect and gradient bands of a DEM.
 
 use crate::error::Result;
-use crate::io::geotiff::GridSpec;
+use crate::grid::GridSpec;
 use std::path::Path;
 
 /// Horn slope, aspect and gradient bands of a DEM (`locomap terrain`), warped to its UTM zone

@@ -4,7 +4,7 @@
 //! straight segment between cell centres (≥, by brute-force Dijkstra).
 
 use super::*;
-use crate::io::geotiff::GridSpec;
+use crate::grid::GridSpec;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 

@@ -103,7 +103,7 @@ fn first_blocked(map: &LayeredMap, a: usize, m: &Move, opts: &PlanOptions) -> Op
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::geotiff::GridSpec;
+    use crate::grid::GridSpec;
 
     #[test]
     fn a_walled_start_is_the_enclosure_and_its_wall_the_front() {

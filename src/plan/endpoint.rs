@@ -2,7 +2,7 @@
 //! it is impassable or nodata. One rule for `locomap plan` and `locomap run`.
 
 use super::{LayeredMap, nearest_passable, passable};
-use crate::io::geotiff::GridSpec;
+use crate::grid::GridSpec;
 
 /// How far [cells] an endpoint on impassable ground may move to reach passable ground.
 pub const SNAP_RADIUS_CELLS: usize = 50;
@@ -93,7 +93,7 @@ pub fn resolve_endpoint(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::geotiff::GridSpec;
+    use crate::grid::GridSpec;
 
     /// A 200 × 1 strip, impassable except for the cell at column `open`.
     fn strip(open: usize) -> LayeredMap {

@@ -26,7 +26,7 @@ use costs::{IMPASSABLE_CODE, code_table, quantise};
 pub use endpoint::{Endpoint, SNAP_RADIUS_CELLS, cell_on_grid, resolve_endpoint};
 pub(crate) use read::heading_bands;
 
-use crate::io::geotiff::GridSpec;
+use crate::grid::GridSpec;
 
 /// A map loaded for planning: one layer per heading (or one for every heading).
 ///

@@ -48,7 +48,7 @@ const TRACK_COLOURS: [RGBColor; 8] = [
 /// A site's rasters in memory, row-major on one grid.
 pub struct SiteRasters<'a> {
     /// The grid of both rasters.
-    pub grid: crate::io::geotiff::GridSpec,
+    pub grid: crate::grid::GridSpec,
     /// Elevations [m].
     pub dem: &'a [f32],
     /// Land-cover codes.

@@ -3,7 +3,7 @@
 //! way's class. Hand-written: GDAL's rasteriser burns a line one cell wide (or needs buffered
 //! polygons), and the distance rule is five lines.
 
-use crate::io::geotiff::GridSpec;
+use crate::grid::GridSpec;
 
 /// Burns `line` (in the grid's CRS) with `width_m` as `code`; returns the cells it set.
 pub fn burn_line(

@@ -164,7 +164,7 @@ pub struct CoverageTally<'t> {
     data_cells: u64,
     headings: usize,
     writer: Option<TiledWriter<u8>>,
-    grid: crate::io::geotiff::GridSpec,
+    grid: crate::grid::GridSpec,
     /// Every `stride`-th cell goes into the preview, `pw` preview columns a row.
     stride: usize,
     pw: usize,
@@ -291,7 +291,7 @@ fn weakest_basis(
 /// the table it was made from in its metadata.
 fn coverage_writer(
     path: &Path,
-    grid: &crate::io::geotiff::GridSpec,
+    grid: &crate::grid::GridSpec,
     table: &CostTable,
     headings: usize,
 ) -> Result<TiledWriter<u8>> {

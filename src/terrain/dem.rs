@@ -51,7 +51,7 @@ pub fn check_elevation_unit(ds: &gdal::Dataset, path: &Path) -> Result<()> {
 
 /// Opens a DEM: a north-up raster in a metric projected CRS (`open_projected`) whose
 /// elevations are metres ([`check_elevation_unit`]).
-pub fn open_dem(path: &Path) -> Result<(gdal::Dataset, crate::io::geotiff::GridSpec)> {
+pub fn open_dem(path: &Path) -> Result<(gdal::Dataset, crate::grid::GridSpec)> {
     let (ds, grid) = crate::io::geotiff::open_projected(path)?;
     check_elevation_unit(&ds, path)?;
     Ok((ds, grid))

@@ -11,7 +11,7 @@ mod ogr;
 pub use geojson::write_line;
 
 use crate::error::{Error, Result};
-use crate::io::geotiff::GridSpec;
+use crate::grid::GridSpec;
 use std::path::Path;
 
 /// A polyline's vertices.

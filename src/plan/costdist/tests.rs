@@ -1,5 +1,5 @@
 use super::*;
-use crate::io::geotiff::GridSpec;
+use crate::grid::GridSpec;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
