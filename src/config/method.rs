@@ -28,12 +28,17 @@ impl Method {
             Method::Paper => "paper",
         }
     }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
 
     /// The method of a name ([`Method::as_str`]).
-    pub fn parse(s: &str) -> Option<Self> {
+    fn from_str(s: &str) -> Result<Self, String> {
         [Method::Locomap, Method::Paper]
             .into_iter()
             .find(|m| m.as_str() == s)
+            .ok_or_else(|| format!("`{s}`: expected `locomap` or `paper`"))
     }
 }
 

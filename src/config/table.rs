@@ -59,12 +59,17 @@ impl SlopeMode {
             SlopeMode::TerrainSigned => "terrain_signed",
         }
     }
+}
+
+impl std::str::FromStr for SlopeMode {
+    type Err = String;
 
     /// The mode of a name ([`SlopeMode::as_str`]).
-    pub fn parse(s: &str) -> Option<Self> {
+    fn from_str(s: &str) -> Result<Self, String> {
         [SlopeMode::AlongHeading, SlopeMode::TerrainSigned]
             .into_iter()
             .find(|m| m.as_str() == s)
+            .ok_or_else(|| format!("`{s}`: expected `along_heading` or `terrain_signed`"))
     }
 }
 
@@ -188,16 +193,19 @@ pub enum UnknownCost {
     Cost(f64),
 }
 
-impl UnknownCost {
-    /// `impassable` or a number (as `--unknown` and the config write it).
-    pub fn parse(s: &str) -> Option<Self> {
+impl std::str::FromStr for UnknownCost {
+    type Err = String;
+
+    /// `impassable` or a cost in [0, 1] (as `--unknown` and the config write it).
+    fn from_str(s: &str) -> Result<Self, String> {
         if s == "impassable" {
-            return Some(Self::Impassable);
+            return Ok(Self::Impassable);
         }
         s.parse::<f64>()
             .ok()
             .filter(|c| (0.0..=1.0).contains(c))
             .map(Self::Cost)
+            .ok_or_else(|| format!("`{s}`: expected `impassable` or a cost in [0, 1]"))
     }
 }
 
@@ -233,7 +241,7 @@ impl<'de> Deserialize<'de> for UnknownCost {
             )
         };
         match Raw::deserialize(d)? {
-            Raw::Word(w) => Self::parse(&w).ok_or_else(bad),
+            Raw::Word(w) => w.parse::<Self>().map_err(|_| bad()),
             Raw::Number(c) if (0.0..=1.0).contains(&c) => Ok(Self::Cost(c)),
             Raw::Number(_) => Err(bad()),
         }
@@ -380,10 +388,20 @@ impl ModelKind {
             ModelKind::Lwpr => "predicted:lwpr",
         }
     }
+}
 
-    /// The model of a name.
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.as_str() == s)
+impl std::str::FromStr for ModelKind {
+    type Err = String;
+
+    /// The model of a name ([`ModelKind::as_str`]).
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.as_str() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|m| m.as_str()).collect();
+                format!("`{s}`: expected one of {}", names.join(", "))
+            })
     }
 }
 

@@ -341,11 +341,13 @@ impl MapHeader {
         };
         let numbers = |k: &str| parts(get(k), k, ',', |x| x.parse::<f64>().ok());
         let v = required("METHOD")?;
-        let method = Method::parse(v).ok_or_else(|| bad("METHOD", v))?;
+        let method = v.parse::<Method>().map_err(|_| bad("METHOD", v))?;
         let v = required("SLOPE_MODE")?;
-        let slope_mode = SlopeMode::parse(v).ok_or_else(|| bad("SLOPE_MODE", v))?;
+        let slope_mode = v.parse::<SlopeMode>().map_err(|_| bad("SLOPE_MODE", v))?;
         let v = required("UNKNOWN_CLASSES")?;
-        let unknown = UnknownCost::parse(v).ok_or_else(|| bad("UNKNOWN_CLASSES", v))?;
+        let unknown = v
+            .parse::<UnknownCost>()
+            .map_err(|_| bad("UNKNOWN_CLASSES", v))?;
         let tile = match get("TILE") {
             None => None,
             Some(_) => Some(tile_of(&get)?),
@@ -460,7 +462,7 @@ fn not_priced_of(p: &str) -> Option<NotPriced> {
     Some(NotPriced {
         land_cover: code.parse().ok()?,
         slope_class: slope_class.parse().ok()?,
-        provenance: Provenance::parse(provenance)?,
+        provenance: provenance.parse().ok()?,
     })
 }
 
@@ -471,7 +473,7 @@ fn turn_cost_of(p: &str) -> Option<MapTurnCost> {
     Some(MapTurnCost {
         land_cover: code.parse().ok()?,
         turn_cost: cost.parse().ok()?,
-        provenance: TurnProvenance::parse(provenance)?,
+        provenance: provenance.parse().ok()?,
     })
 }
 

@@ -41,13 +41,17 @@ impl MapFormat {
             Self::Cog => "cog",
         }
     }
+}
 
-    /// `gtiff` or `cog`.
-    pub fn parse(s: &str) -> Option<Self> {
+impl std::str::FromStr for MapFormat {
+    type Err = String;
+
+    /// `gtiff` (or `tif`, `geotiff`) or `cog`.
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
         match s {
-            "gtiff" | "tif" | "geotiff" => Some(Self::GTiff),
-            "cog" => Some(Self::Cog),
-            _ => None,
+            "gtiff" | "tif" | "geotiff" => Ok(Self::GTiff),
+            "cog" => Ok(Self::Cog),
+            _ => Err(format!("`{s}`: expected `gtiff` or `cog`")),
         }
     }
 }

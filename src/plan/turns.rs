@@ -55,13 +55,17 @@ pub enum TurnCostArg {
     Cost(f64),
 }
 
-impl TurnCostArg {
+impl std::str::FromStr for TurnCostArg {
+    type Err = String;
+
     /// `none`, `table` or a number (checked by the planner: finite and ≥ 0).
-    pub fn parse(s: &str) -> Option<Self> {
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
         match s.trim() {
-            "none" => Some(Self::None),
-            "table" => Some(Self::Table),
-            t => t.parse().ok().map(Self::Cost),
+            "none" => Ok(Self::None),
+            "table" => Ok(Self::Table),
+            t => t.parse().map(Self::Cost).map_err(|_| {
+                format!("`{s}`: expected `table`, `none` or a cost per 45° such as 2")
+            }),
         }
     }
 }

@@ -51,7 +51,8 @@ impl Serialize for Provenance {
 impl<'de> Deserialize<'de> for Provenance {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let s = String::deserialize(d)?;
-        Provenance::parse(&s)
+        s.parse::<Provenance>()
+            .ok()
             .ok_or_else(|| serde::de::Error::custom(format!("unknown provenance `{s}`")))
     }
 }
@@ -92,11 +93,6 @@ impl Provenance {
         }
     }
 
-    /// The provenance of a file name.
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::all().find(|p| p.as_str() == s)
-    }
-
     /// Whether a class of this provenance can be driven (METHOD.md §6): blocked land cover,
     /// attempted-but-not-traversable and over-limit classes are impassable, never-driven
     /// (fallback) classes unknown (impassable unless the map's `unknown` gives them a cost),
@@ -132,6 +128,18 @@ impl Provenance {
                 | Provenance::Fallback
                 | Provenance::Predicted(_)
         )
+    }
+}
+
+impl std::str::FromStr for Provenance {
+    type Err = String;
+
+    /// The provenance of a file name ([`Provenance::as_str`]).
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::all().find(|p| p.as_str() == s).ok_or_else(|| {
+            let names: Vec<&str> = Self::all().map(|p| p.as_str()).collect();
+            format!("`{s}`: expected one of {}", names.join(", "))
+        })
     }
 }
 

@@ -503,7 +503,7 @@ pub fn read_partial(
             ));
         }
         let p = prov.as_ref().map(|p| p[r].as_str()).unwrap_or("");
-        let given = Provenance::parse(p);
+        let given = p.parse::<Provenance>().ok();
         if given == Some(Provenance::NotTraversable) {
             out.attempted.insert((lc.code, sc));
             continue;

@@ -85,9 +85,13 @@ impl TurnProvenance {
             TurnProvenance::NoData => "no_data",
         }
     }
+}
+
+impl std::str::FromStr for TurnProvenance {
+    type Err = String;
 
     /// The provenance of a name ([`TurnProvenance::as_str`]).
-    pub fn parse(s: &str) -> Option<Self> {
+    fn from_str(s: &str) -> Result<Self, String> {
         [
             TurnProvenance::Measured,
             TurnProvenance::Filled,
@@ -95,6 +99,7 @@ impl TurnProvenance {
         ]
         .into_iter()
         .find(|p| p.as_str() == s)
+        .ok_or_else(|| format!("`{s}`: expected `measured`, `filled` or `no_data`"))
     }
 }
 

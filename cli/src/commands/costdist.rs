@@ -24,7 +24,7 @@ pub struct MapFlags {
     #[arg(long)]
     impassable: Option<f64>,
     /// Never-driven (unknown) cells of a locomap map: `impassable`, or the cost to plan them at.
-    #[arg(long, default_value_t = locomap::config::UnknownCost::default(), value_parser = super::parse_unknown)]
+    #[arg(long, default_value_t = locomap::config::UnknownCost::default())]
     unknown: locomap::config::UnknownCost,
     /// Extra cost per metre.
     #[arg(long, default_value_t = locomap::plan::PlanOptions::default().distance_weight)]

@@ -27,18 +27,18 @@ pub struct Args {
     uint8: Option<PathBuf>,
     /// Never-driven classes: `impassable` (marked unknown on the map, priced by `plan
     /// --unknown`) or a cost in [0, 1] written for them.
-    #[arg(long, default_value_t = locomap::config::UnknownCost::default(), value_parser = super::parse_unknown)]
+    #[arg(long, default_value_t = locomap::config::UnknownCost::default())]
     unknown: locomap::config::UnknownCost,
     /// Preview PNG (default: the output name with .png).
     #[arg(long)]
     preview: Option<PathBuf>,
     /// `gtiff` (a tiled GeoTIFF) or `cog` (a Cloud-Optimised GeoTIFF with overviews and
     /// statistics, for serving).
-    #[arg(long, default_value = locomap::ops::map::MapFormat::default().as_str(), value_parser = parse_format)]
+    #[arg(long, default_value = locomap::ops::map::MapFormat::default().as_str())]
     format: MapFormat,
     /// Block compression: `deflate` (what every reader knows), `zstd` (faster; older readers
     /// lack it) or `none`.
-    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str(), value_parser = parse_compress)]
+    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str())]
     compress: Compression,
     /// Threads computing and compressing blocks (default: all cores); the file is the same
     /// whatever the number.
@@ -64,14 +64,6 @@ pub(super) fn parse_threads(s: &str) -> Result<usize, String> {
         .ok()
         .filter(|&n| n >= 1)
         .ok_or_else(|| format!("`{s}`: expected a number of threads ≥ 1"))
-}
-
-fn parse_format(s: &str) -> Result<MapFormat, String> {
-    MapFormat::parse(s).ok_or_else(|| format!("`{s}`: expected `gtiff` or `cog`"))
-}
-
-pub(super) fn parse_compress(s: &str) -> Result<Compression, String> {
-    Compression::parse(s).ok_or_else(|| format!("`{s}`: expected `deflate`, `zstd` or `none`"))
 }
 
 /// Writes the map and its preview and prints the grid and the mean display cost.
@@ -130,10 +122,10 @@ pub struct MosaicArgs {
     #[arg(long)]
     out: PathBuf,
     /// `gtiff` or `cog` (default: `cog` for a `.cog` name, else `gtiff`).
-    #[arg(long, value_parser = parse_format)]
+    #[arg(long)]
     format: Option<MapFormat>,
     /// Block compression: `deflate`, `zstd` or `none`.
-    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str(), value_parser = parse_compress)]
+    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str())]
     compress: Compression,
     /// GDAL threads compressing blocks (default: all cores).
     #[arg(long, value_parser = parse_threads)]

@@ -189,12 +189,6 @@ impl Command {
     }
 }
 
-/// `--unknown`: `impassable` or a cost in [0, 1].
-pub fn parse_unknown(s: &str) -> Result<locomap::config::UnknownCost, String> {
-    locomap::config::UnknownCost::parse(s)
-        .ok_or_else(|| format!("`{s}`: expected `impassable` or a cost in [0, 1]"))
-}
-
 /// `--max-memory`: a size such as 8G, 500M or a number of bytes.
 pub fn parse_memory(s: &str) -> Result<u64, String> {
     locomap::bytes::parse_size(s)

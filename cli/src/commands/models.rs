@@ -19,15 +19,8 @@ pub struct Args {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Models to benchmark, comma-separated (default: all: linear,gp,bcm).
-    #[arg(long, value_delimiter = ',', value_parser = parse_model)]
+    #[arg(long, value_delimiter = ',')]
     models: Vec<ModelKind>,
-}
-
-fn parse_model(s: &str) -> Result<ModelKind, String> {
-    ModelKind::parse(s).ok_or_else(|| {
-        let names: Vec<&str> = ModelKind::ALL.iter().map(|m| m.as_str()).collect();
-        format!("`{s}`: expected one of {}", names.join(", "))
-    })
 }
 
 /// Runs the benchmark, writes its files and prints one line per model.

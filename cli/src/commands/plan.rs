@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long)]
     impassable: Option<f64>,
     /// Never-driven (unknown) cells of a locomap map: `impassable`, or the cost to plan them at.
-    #[arg(long, default_value_t = locomap::config::UnknownCost::default(), value_parser = super::parse_unknown)]
+    #[arg(long, default_value_t = locomap::config::UnknownCost::default())]
     unknown: locomap::config::UnknownCost,
     /// Refuse (exit 3) when planning would need more memory than this, e.g. 8G or 500M
     /// (default: the memory available).
@@ -56,7 +56,7 @@ pub struct Args {
     /// Plan over (cell, heading) with a cost per 45° of heading change (cost·m; the first move
     /// is free of turning): `table` (the map's `turn_cost` band, each land cover's turn cost
     /// estimated from the drives), a number such as 2 (everywhere), or `none`.
-    #[arg(long, allow_negative_numbers = true, default_value = "none", value_parser = parse_turn_cost)]
+    #[arg(long, allow_negative_numbers = true, default_value = "none")]
     turn_cost: locomap::plan::turns::TurnCostArg,
     /// Plan on cost + K · sd, the map's `cost_sd` band (maps of tables a learned model filled:
     /// `[table] fill_model`), so less certain terrain weighs more.
@@ -80,12 +80,6 @@ pub struct Args {
     /// `route`), .gpx (a route in WGS84).
     #[arg(long)]
     out: PathBuf,
-}
-
-/// `--turn-cost`: `table`, `none` or a number.
-fn parse_turn_cost(s: &str) -> Result<locomap::plan::turns::TurnCostArg, String> {
-    locomap::plan::turns::TurnCostArg::parse(s)
-        .ok_or_else(|| format!("`{s}`: expected `table`, `none` or a cost per 45° such as 2"))
 }
 
 /// Plans, writes the route and prints its length, cost and search effort.

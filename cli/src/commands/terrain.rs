@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// Block compression: `deflate`, `zstd` or `none`.
-    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str(), value_parser = super::map::parse_compress)]
+    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str())]
     compress: locomap::io::geotiff::Compression,
     /// Threads computing and compressing blocks (default: all cores); the file is the same
     /// whatever the number.

@@ -58,16 +58,6 @@ impl Compression {
         }
     }
 
-    /// `deflate`, `zstd` or `none`.
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "deflate" => Some(Self::Deflate),
-            "zstd" => Some(Self::Zstd),
-            "none" => Some(Self::None),
-            _ => None,
-        }
-    }
-
     /// The creation options of GDAL's GTiff or COG driver for it (`predictor`: GTiff's 2 or 3).
     fn options(self, predictor: &str, cog: bool) -> Vec<String> {
         let predictor = match (cog, predictor) {
@@ -87,6 +77,20 @@ impl Compression {
                 format!("PREDICTOR={predictor}"),
             ],
             Self::None => vec!["COMPRESS=NONE".into()],
+        }
+    }
+}
+
+impl std::str::FromStr for Compression {
+    type Err = String;
+
+    /// `deflate`, `zstd` or `none`.
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "deflate" => Ok(Self::Deflate),
+            "zstd" => Ok(Self::Zstd),
+            "none" => Ok(Self::None),
+            _ => Err(format!("`{s}`: expected `deflate`, `zstd` or `none`")),
         }
     }
 }
