@@ -6,29 +6,15 @@ use super::*;
 fn costdist_drain_and_corridor_agree_with_plan() {
     let dir = tempfile::tempdir().unwrap();
     let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
-    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
-    let ok = |out: std::process::Output| {
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout).to_string()
-    };
     let layers = p("layers.tif");
-    ok(run(&[
-        "map",
-        "--site",
-        "rasters/seetal/site.toml",
-        "--table",
+    demo_map(
         "cost_tables/wheeled/cost_table.json",
-        "--out",
-        &layers,
-    ]));
+        std::path::Path::new(&layers),
+    );
     let (a, b) = ((469163.0, 5215971.0), (469600.0, 5216300.0));
     let (sa, sb) = (format!("{},{}", a.0, a.1), format!("{},{}", b.0, b.1));
     let plan_cost = |from: &str, to: &str| -> f64 {
-        let out = ok(run(&[
+        let out = ok(run_in_root(&[
             "plan",
             "--map",
             &layers,
@@ -49,7 +35,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
         "A→B {ab} and B→A {ba} should differ on a layered map"
     );
     // Surfaces from A and to A, read at B by GDAL: the two route costs.
-    ok(run(&[
+    ok(run_in_root(&[
         "costdist",
         "--map",
         &layers,
@@ -60,7 +46,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
         "--backlink",
         &p("from_a_dir.tif"),
     ]));
-    ok(run(&[
+    ok(run_in_root(&[
         "costdist",
         "--map",
         &layers,
@@ -83,7 +69,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
     );
     // Drained routes cost the same as planned ones, each way.
     let drained = |cum: &str, dir_: &str, flag: &str, at: &str| -> serde_json::Value {
-        ok(run(&[
+        ok(run_in_root(&[
             "drain",
             "--cum",
             cum,
@@ -115,7 +101,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
         "ends at A: {last}"
     );
     // Draining a --to surface towards a point is refused, naming the flag to use.
-    let wrong = run(&[
+    let wrong = run_in_root(&[
         "drain",
         "--cum",
         &p("to_a.tif"),
@@ -131,7 +117,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
     assert!(!dir.path().join("x.geojson").exists());
     // A surface and the backlinks of another run (from B instead of A) are refused, naming the
     // metadata item that differs: their route's cost would belong to neither.
-    ok(run(&[
+    ok(run_in_root(&[
         "costdist",
         "--map",
         &layers,
@@ -142,7 +128,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
         "--backlink",
         &p("from_b_dir.tif"),
     ]));
-    let mixed = run(&[
+    let mixed = run_in_root(&[
         "drain",
         "--cum",
         &p("from_a.tif"),
@@ -164,7 +150,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
     assert!(!dir.path().join("x.geojson").exists());
     // The corridor holds the planned route (excess 0) and nothing dearer than the slack, as
     // GDAL's own statistics read it.
-    let out = ok(run(&[
+    let out = ok(run_in_root(&[
         "corridor",
         "--map",
         &layers,

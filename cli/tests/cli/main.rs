@@ -2,6 +2,8 @@
 //! the demo, one file per subcommand (`configs.rs` for `check` and config errors). The helpers
 //! below run the binary and ask GDAL's own tools about rasters.
 
+#[path = "../common/mod.rs"]
+mod common;
 mod configs;
 mod costdist;
 mod features;
@@ -12,22 +14,12 @@ mod terrain;
 
 use std::process::Command;
 
-pub(crate) fn locomap() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_locomap"))
-}
+pub(crate) use common::{ROOT, demo_map, fails_with, locomap, ok, run_in_root};
 
 /// Runs `locomap check PATH`, asserts exit code 1 and returns stderr.
 pub(crate) fn check_exit_1(path: &std::path::Path) -> String {
-    let out = locomap()
-        .args(["check", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    String::from_utf8_lossy(&out.stderr).into_owned()
+    fails_with(run_in_root(&["check", path.to_str().unwrap()]), 1)
 }
-
-/// The repository root (the demo inputs live there).
-pub(crate) const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
 /// The value of a raster at a point, read by GDAL's own `gdallocationinfo`.
 pub(crate) fn gdal_value_at(raster: &std::path::Path, x: f64, y: f64) -> f64 {

@@ -6,26 +6,17 @@ use super::*;
 fn map_writes_heading_layers_and_a_preview() {
     let dir = tempfile::tempdir().unwrap();
     let out_path = dir.path().join("layers.tif");
-    let out = locomap()
-        .current_dir(ROOT)
-        .args([
-            "map",
-            "--site",
-            "rasters/seetal/site.toml",
-            "--table",
-            "cost_tables/legged/cost_table.csv",
-            "--headings",
-            "4",
-            "--out",
-            out_path.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    ok(run_in_root(&[
+        "map",
+        "--site",
+        "rasters/seetal/site.toml",
+        "--table",
+        "cost_tables/legged/cost_table.csv",
+        "--headings",
+        "4",
+        "--out",
+        out_path.to_str().unwrap(),
+    ]));
     assert_eq!(
         locomap::io::geotiff::band_descriptions(&out_path).unwrap(),
         ["N", "E", "S", "W", "max_uphill"]

@@ -6,24 +6,10 @@ use super::*;
 fn plan_and_compare_on_a_demo_map() {
     let dir = tempfile::tempdir().unwrap();
     let layers = dir.path().join("layers.tif");
-    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
-    let out = run(&[
-        "map",
-        "--site",
-        "rasters/seetal/site.toml",
-        "--table",
-        "cost_tables/wheeled/cost_table.json",
-        "--out",
-        layers.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    demo_map("cost_tables/wheeled/cost_table.json", &layers);
     let route = dir.path().join("route.geojson");
     let ll = dir.path().join("route_wgs84.geojson");
-    let out = run(&[
+    let out = run_in_root(&[
         "plan",
         "--map",
         layers.to_str().unwrap(),
@@ -78,7 +64,7 @@ fn plan_and_compare_on_a_demo_map() {
     );
     // Compare the route with itself and an expert: zero Fréchet and APE for itself.
     let table = dir.path().join("routes.csv");
-    let out = run(&[
+    let out = run_in_root(&[
         "compare",
         "--map",
         layers.to_str().unwrap(),
@@ -105,7 +91,7 @@ fn plan_and_compare_on_a_demo_map() {
         "{self_row}"
     );
     // A goal outside the map is a flag error; a start in the lake says where to go instead.
-    let out = run(&[
+    let out = run_in_root(&[
         "plan",
         "--map",
         layers.to_str().unwrap(),
@@ -128,14 +114,14 @@ fn plan_and_compare_on_a_demo_map() {
         "469030,5216990",
     ];
     let rest = ["--to", "469600,5216300", "--out", route.to_str().unwrap()];
-    let out = run(&[&lake[..], &rest[..]].concat());
+    let out = run_in_root(&[&lake[..], &rest[..]].concat());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
         err.contains("--from") && err.contains("impassable") && err.contains("--snap"),
         "{err}"
     );
-    let out = run(&[&lake[..], &["--snap"], &rest[..]].concat());
+    let out = run_in_root(&[&lake[..], &["--snap"], &rest[..]].concat());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success() && err.contains("moved to the nearest passable cell"),
@@ -152,7 +138,7 @@ fn plan_and_compare_on_a_demo_map() {
             "geometry": {"type": "LineString", "coordinates": shifted}}]
     });
     std::fs::write(&shifted_path, doc.to_string()).unwrap();
-    let out = run(&[
+    let out = run_in_root(&[
         "compare",
         "--map",
         layers.to_str().unwrap(),
@@ -185,26 +171,12 @@ fn plan_and_compare_on_a_demo_map() {
 fn paths_in_any_vector_format_compare_alike() {
     let dir = tempfile::tempdir().unwrap();
     let d = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
-    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
-    let ok = |out: std::process::Output| {
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout).into_owned()
-    };
-    ok(run(&[
-        "map",
-        "--site",
-        "rasters/seetal/site.toml",
-        "--table",
+    demo_map(
         "cost_tables/wheeled/cost_table.json",
-        "--out",
-        &d("layers.tif"),
-    ]));
+        std::path::Path::new(&d("layers.tif")),
+    );
     for route in ["route.geojson", "route.gpkg", "route.gpx"] {
-        ok(run(&[
+        ok(run_in_root(&[
             "plan",
             "--map",
             &d("layers.tif"),
@@ -312,7 +284,7 @@ fn paths_in_any_vector_format_compare_alike() {
     ];
     args.extend(files.iter().map(|s| s.as_str()));
     args.extend(["--out", &csv_out]);
-    let stdout = ok(run(&args));
+    let stdout = ok(run_in_root(&args));
     assert!(stdout.contains("apart.geojson: holds 2 paths"), "{stdout}");
     assert!(
         stdout.contains("joined.geojson: 2 parts joined end to end"),
@@ -371,24 +343,10 @@ fn paths_in_any_vector_format_compare_alike() {
 fn no_route_names_the_classes_that_close_it_off_and_draws_them() {
     let dir = tempfile::tempdir().unwrap();
     let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
-    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
     let table = "cost_tables/ackermann/cost_table.csv";
-    let out = run(&[
-        "map",
-        "--site",
-        "rasters/seetal/site.toml",
-        "--table",
-        table,
-        "--out",
-        &p("l.tif"),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    demo_map(table, std::path::Path::new(&p("l.tif")));
     // The demo route: the Ackermann platform never drove the classes around the pasture.
-    let out = run(&[
+    let out = run_in_root(&[
         "plan",
         "--map",
         &p("l.tif"),
@@ -465,25 +423,11 @@ fn no_route_names_the_classes_that_close_it_off_and_draws_them() {
 fn plan_with_the_turn_costs_of_the_table() {
     let dir = tempfile::tempdir().unwrap();
     let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
-    let run = |args: &[&str]| locomap().current_dir(ROOT).args(args).output().unwrap();
-    let ok = |out: std::process::Output| {
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout).to_string()
-    };
     let layers = p("layers.tif");
-    ok(run(&[
-        "map",
-        "--site",
-        "rasters/seetal/site.toml",
-        "--table",
+    demo_map(
         "cost_tables/tracked/cost_table.json",
-        "--out",
-        &layers,
-    ]));
+        std::path::Path::new(&layers),
+    );
     // turn_costs.csv: code → turn cost per 45°.
     let csv = std::fs::read_to_string(
         std::path::Path::new(ROOT).join("cost_tables/tracked/turn_costs.csv"),
@@ -529,7 +473,7 @@ fn plan_with_the_turn_costs_of_the_table() {
     }
     assert!(seen.len() >= 3, "{seen:?}");
     let plan = |turn: &str| -> serde_json::Value {
-        let out = ok(run(&[
+        let out = ok(run_in_root(&[
             "plan",
             "--map",
             &layers,

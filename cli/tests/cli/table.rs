@@ -13,25 +13,16 @@ fn table_fill_completes_a_hand_edited_table() {
     )
     .unwrap();
     let out_path = dir.path().join("filled.csv");
-    let out = locomap()
-        .current_dir(ROOT)
-        .args([
-            "table",
-            "fill",
-            "--in",
-            input.to_str().unwrap(),
-            "--out",
-            out_path.to_str().unwrap(),
-            "--site",
-            "rasters/seetal/site.toml",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    ok(run_in_root(&[
+        "table",
+        "fill",
+        "--in",
+        input.to_str().unwrap(),
+        "--out",
+        out_path.to_str().unwrap(),
+        "--site",
+        "rasters/seetal/site.toml",
+    ]));
     let text = std::fs::read_to_string(&out_path).unwrap();
     let row = |lc: &str, sc: i32| -> String {
         text.lines()

@@ -6,22 +6,13 @@ use super::*;
 fn terrain_writes_four_named_bands() {
     let dir = tempfile::tempdir().unwrap();
     let out_path = dir.path().join("terrain.tif");
-    let out = locomap()
-        .current_dir(ROOT)
-        .args([
-            "terrain",
-            "--dem",
-            "rasters/seetal/dem.tif",
-            "--out",
-            out_path.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    ok(run_in_root(&[
+        "terrain",
+        "--dem",
+        "rasters/seetal/dem.tif",
+        "--out",
+        out_path.to_str().unwrap(),
+    ]));
     assert_eq!(
         locomap::io::geotiff::band_descriptions(&out_path).unwrap(),
         ["slope_deg", "aspect_deg", "dz_dx", "dz_dy"]

@@ -1,15 +1,75 @@
-//! Helpers the engine tests share (slurm.rs, image.rs): the binary, the repository root,
-//! GDAL's checksums, and the rule for a test whose engine is missing on this machine.
+//! Helpers every CLI test binary shares (ripgrep's `tests/util.rs` is the model): the binary
+//! and the repository root, running it and expecting success or an exit code, the demo maps
+//! made once per test binary, GDAL's checksums, and the rule for a test whose engine is
+//! missing on this machine.
 #![allow(dead_code)]
 
-use std::path::Path;
-use std::process::Command;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::Mutex;
 
 /// The repository root.
 pub const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
 /// The locomap binary under test.
 pub const LOCOMAP: &str = env!("CARGO_BIN_EXE_locomap");
+
+/// The binary as a command.
+pub fn locomap() -> Command {
+    Command::new(LOCOMAP)
+}
+
+/// Runs `locomap ARGS` from the repository root (the demo's relative paths hold there).
+pub fn run_in_root(args: &[&str]) -> Output {
+    locomap().current_dir(ROOT).args(args).output().unwrap()
+}
+
+/// Asserts that a run succeeded (showing its stderr if not); its stdout.
+pub fn ok(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Asserts that a run exited with `code`; its stderr.
+pub fn fails_with(out: Output, code: i32) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(code), "{stderr}");
+    stderr
+}
+
+/// `locomap map` of the demo site with `table` (a path from the repository root, e.g.
+/// `cost_tables/wheeled/cost_table.json`), made once per test binary and copied to `to`, so
+/// each test has its own map beside its own outputs.
+pub fn demo_map(table: &str, to: &Path) {
+    static MADE: Mutex<BTreeMap<String, PathBuf>> = Mutex::new(BTreeMap::new());
+    let mut made = MADE.lock().unwrap_or_else(|e| e.into_inner());
+    // In Cargo's folder for test files (a static is never dropped, so a temporary folder
+    // would be left behind at every run), emptied by the first map of each run.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("demo_maps");
+    if made.is_empty() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let cached = made.entry(table.to_string()).or_insert_with(|| {
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join(table.replace('/', "_")).with_extension("tif");
+        ok(run_in_root(&[
+            "map",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--table",
+            table,
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        out
+    });
+    std::fs::copy(&*cached, to).unwrap();
+}
 
 /// `gdalinfo -checksum` of every band of `raster`, in band order.
 pub fn checksums(raster: &Path) -> Vec<String> {
