@@ -2,7 +2,6 @@
 
 use super::Global;
 use locomap::Error;
-use locomap::io::geotiff::Compression;
 use locomap::ops::map::{MapFormat, MapJob, MapWrite, map};
 use std::path::{Path, PathBuf};
 
@@ -36,14 +35,8 @@ pub struct Args {
     /// statistics, for serving).
     #[arg(long, default_value = locomap::ops::map::MapFormat::default().as_str())]
     format: MapFormat,
-    /// Block compression: `deflate` (what every reader knows), `zstd` (faster; older readers
-    /// lack it) or `none`.
-    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str())]
-    compress: Compression,
-    /// Threads computing and compressing blocks (default: all cores); the file is the same
-    /// whatever the number.
-    #[arg(long, value_parser = parse_threads)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    write: super::RasterWriteArgs,
     /// Write only tile I of N: a strip of whole 256-row block rows (the last takes the
     /// remainder), each computed with the rows around it, to be joined by `locomap mosaic`.
     #[arg(long, value_parser = parse_tile)]
@@ -57,13 +50,6 @@ fn parse_tile(s: &str) -> Result<(usize, usize), String> {
         i.trim().parse().map_err(|_| bad())?,
         n.trim().parse().map_err(|_| bad())?,
     ))
-}
-
-pub(super) fn parse_threads(s: &str) -> Result<usize, String> {
-    s.parse::<usize>()
-        .ok()
-        .filter(|&n| n >= 1)
-        .ok_or_else(|| format!("`{s}`: expected a number of threads ≥ 1"))
 }
 
 /// Writes the map and its preview and prints the grid and the mean display cost.
@@ -81,8 +67,8 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
             preview: &preview,
             progress: Some(&bar),
             format: a.format,
-            compress: a.compress,
-            threads: a.threads,
+            compress: a.write.compress,
+            threads: a.write.threads,
             tile: a.tile,
         },
     })?;
@@ -124,12 +110,8 @@ pub struct MosaicArgs {
     /// `gtiff` or `cog` (default: `cog` for a `.cog` name, else `gtiff`).
     #[arg(long)]
     format: Option<MapFormat>,
-    /// Block compression: `deflate`, `zstd` or `none`.
-    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str())]
-    compress: Compression,
-    /// GDAL threads compressing blocks (default: all cores).
-    #[arg(long, value_parser = parse_threads)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    write: super::RasterWriteArgs,
     /// The tiles of `locomap map --tile I/N`, in any order.
     #[arg(required = true)]
     tiles: Vec<PathBuf>,
@@ -151,8 +133,8 @@ pub fn exec_mosaic(a: MosaicArgs, g: &Global) -> Result<(), Error> {
         tiles: &a.tiles,
         out: &a.out,
         format,
-        compress: a.compress,
-        threads: a.threads,
+        compress: a.write.compress,
+        threads: a.write.threads,
     })?;
     if !g.quiet {
         println!("{}: {} tiles joined", a.out.display(), a.tiles.len());

@@ -211,3 +211,24 @@ pub fn parse_xy(flag: &str, s: &str) -> Result<(f64, f64), Error> {
     }
     Ok((x, y))
 }
+
+/// How a raster is written, shared by `map`, `mosaic` and `terrain`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RasterWriteArgs {
+    /// Block compression: `deflate` (what every reader knows), `zstd` (faster; older readers
+    /// lack it) or `none`.
+    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str())]
+    pub compress: locomap::io::geotiff::Compression,
+    /// Threads compressing blocks, and computing them for `map` and `terrain` (default: all
+    /// cores); the file is the same whatever the number.
+    #[arg(long, value_parser = parse_threads)]
+    pub threads: Option<usize>,
+}
+
+/// `--threads`: a number ≥ 1.
+fn parse_threads(s: &str) -> Result<usize, String> {
+    s.parse::<usize>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| format!("`{s}`: expected a number of threads ≥ 1"))
+}

@@ -16,13 +16,8 @@ pub struct Args {
     /// Output GeoTIFF.
     #[arg(long)]
     out: PathBuf,
-    /// Block compression: `deflate`, `zstd` or `none`.
-    #[arg(long, default_value = locomap::io::geotiff::Compression::default().as_str())]
-    compress: locomap::io::geotiff::Compression,
-    /// Threads computing and compressing blocks (default: all cores); the file is the same
-    /// whatever the number.
-    #[arg(long, value_parser = super::map::parse_threads)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    write: super::RasterWriteArgs,
 }
 
 /// Writes the bands and prints the grid.
@@ -33,8 +28,8 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         a.reproject,
         &a.out,
         Some(&bar),
-        a.compress,
-        a.threads,
+        a.write.compress,
+        a.write.threads,
     )?;
     bar.finish_and_clear();
     if !g.quiet {
