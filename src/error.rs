@@ -12,11 +12,11 @@ pub mod exit_code {
     /// Bad input: a file, a config or a flag is wrong.
     pub const BAD_INPUT: i32 = 1;
     /// Nothing to do or no result: no route exists, nothing matched.
-    pub const NO_RESULT: i32 = 2;
+    pub(crate) const NO_RESULT: i32 = 2;
     /// The command would need more memory than is available (or than `--max-memory` allows).
-    pub const TOO_BIG: i32 = 3;
+    pub(crate) const TOO_BIG: i32 = 3;
     /// Reading or writing failed for a reason outside the input (disk, permissions, GDAL).
-    pub const IO: i32 = 4;
+    pub(crate) const IO: i32 = 4;
 }
 
 /// Everything that can go wrong in locomap.

@@ -30,7 +30,7 @@ pub const MIN_MATCH_CONFIDENCE: i32 = 70;
 
 /// The EPSG code of a CRS: its authority code when the authority is EPSG, else the code GDAL
 /// identifies (a GeoTIFF or layer whose WKT lacks the code, or names another authority).
-pub fn epsg_of(srs: &gdal::spatial_ref::SpatialRef) -> Option<u32> {
+pub(crate) fn epsg_of(srs: &gdal::spatial_ref::SpatialRef) -> Option<u32> {
     identify(srs).map(|m| m.epsg)
 }
 
@@ -38,7 +38,7 @@ pub fn epsg_of(srs: &gdal::spatial_ref::SpatialRef) -> Option<u32> {
 /// `AutoIdentifyEPSG` (UTM and a few others), else the best of PROJ's matches against the EPSG
 /// database (`OSRFindMatches`, as `gdalsrsinfo -e`) at [`MIN_MATCH_CONFIDENCE`] or more, e.g.
 /// an unnamed NAD27 / UTM zone 10 from an ESRI `.prj` is EPSG:26710. `None`: nothing matches.
-pub fn identify(srs: &gdal::spatial_ref::SpatialRef) -> Option<CrsMatch> {
+pub(crate) fn identify(srs: &gdal::spatial_ref::SpatialRef) -> Option<CrsMatch> {
     let code = |s: &gdal::spatial_ref::SpatialRef| {
         (s.auth_name().as_deref() == Some("EPSG"))
             .then(|| s.auth_code().ok())
@@ -115,7 +115,7 @@ fn best_match(srs: &gdal::spatial_ref::SpatialRef) -> Option<(u32, i32)> {
 }
 
 /// Points from EPSG `from` to EPSG `to` (traditional GIS axis order on both sides).
-pub fn transform(
+pub(crate) fn transform(
     from: u32,
     to: u32,
     pts: &[(f64, f64)],
@@ -141,7 +141,7 @@ pub fn to_wgs84(epsg: u32, xy: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, gdal::e
 }
 
 /// UTM zone EPSG code (WGS84) for a longitude/latitude.
-pub fn utm_epsg(lon: f64, lat: f64) -> u32 {
+pub(crate) fn utm_epsg(lon: f64, lat: f64) -> u32 {
     let zone = (((lon + 180.0) / 6.0).floor() as i64).clamp(0, 59) as u32 + 1;
     if lat >= 0.0 {
         32600 + zone
@@ -151,7 +151,7 @@ pub fn utm_epsg(lon: f64, lat: f64) -> u32 {
 }
 
 /// The code of an `EPSG:<code>` string (case and surrounding spaces ignored), e.g. `EPSG:32633`.
-pub fn parse_epsg(s: &str) -> Option<u32> {
+pub(crate) fn parse_epsg(s: &str) -> Option<u32> {
     s.trim()
         .to_ascii_uppercase()
         .strip_prefix("EPSG:")?

@@ -21,7 +21,7 @@ pub struct GridSpec {
 
 impl GridSpec {
     /// The GDAL geotransform of this grid.
-    pub fn geo_transform(&self) -> [f64; 6] {
+    pub(crate) fn geo_transform(&self) -> [f64; 6] {
         [self.min_x, self.cell_m, 0.0, self.max_y, 0.0, -self.cell_m]
     }
 

@@ -52,7 +52,7 @@ impl Headings {
 
     /// The layer of a direction given as an (east, north) offset: the nearest bearing.
     #[inline]
-    pub fn layer_of(self, east: f64, north: f64) -> usize {
+    pub(crate) fn layer_of(self, east: f64, north: f64) -> usize {
         if self.n == 1 {
             return 0;
         }

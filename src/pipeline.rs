@@ -22,7 +22,7 @@ pub use state::*;
 pub use validation::*;
 
 /// The GMM filter over pooled samples (all recordings of a platform).
-pub fn filter_outliers(
+pub(crate) fn filter_outliers(
     samples: &mut [Sample],
     platform: &PlatformConfig,
 ) -> Result<Vec<SensorFilter>> {
@@ -31,7 +31,11 @@ pub fn filter_outliers(
 
 /// Writes samples (`t, x, y, heading_deg, turn_deg, speed_mps, sal|sparc, stability, dropped`, plus
 /// `recording` when there are several) as CSV or Parquet.
-pub fn write_samples(path: &Path, samples: &[Sample], platform: &PlatformConfig) -> Result<()> {
+pub(crate) fn write_samples(
+    path: &Path,
+    samples: &[Sample],
+    platform: &PlatformConfig,
+) -> Result<()> {
     let col = |f: fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
     let smooth_name = match platform.features.smoothness_method {
         SmoothnessMethod::Sal => "sal",
@@ -110,7 +114,7 @@ pub struct PlatformSamples {
 }
 
 /// The platform `name` of a run config, or an error listing the ones it has.
-pub fn find_platform<'a>(
+pub(crate) fn find_platform<'a>(
     run: &'a crate::config::RunConfig,
     name: &str,
 ) -> Result<&'a crate::config::RunPlatform> {
@@ -142,7 +146,7 @@ pub fn platform_samples(
 
 /// [`platform_samples`], with the cleaning of an earlier table (`frozen`: its GMM mixtures
 /// instead of a fresh fit; [`platform_table`] then holds out its segments) when given.
-pub fn platform_samples_with(
+pub(crate) fn platform_samples_with(
     run: &crate::config::RunConfig,
     site: &crate::config::SiteConfig,
     rasters: &mut crate::terrain::raster::SiteRasters,
@@ -209,7 +213,7 @@ impl ConfigFiles {
     }
 
     /// SHA-256 of the platform config and of the site config, hex.
-    pub fn sha256(&self) -> (String, String) {
+    pub(crate) fn sha256(&self) -> (String, String) {
         use sha2::Digest;
         (
             hex(&sha2::Sha256::digest(&self.platform)),
@@ -219,7 +223,7 @@ impl ConfigFiles {
 
     /// A table's `config_hash`: SHA-256 of both files, the method (the same config file under
     /// another method is another table) and the recordings' names in order.
-    pub fn table_hash(&self, method: crate::config::Method, names: &[&str]) -> String {
+    pub(crate) fn table_hash(&self, method: crate::config::Method, names: &[&str]) -> String {
         use sha2::Digest;
         let mut hasher = sha2::Sha256::new();
         hasher.update(&self.platform);
@@ -260,7 +264,7 @@ pub fn classify(
 /// The land cover under every `stationary` sample that turned at least
 /// [`crate::table::turns::TURNING_DEG`] (a turn in place), by sample index; off the rasters, on
 /// nodata or outside the legend it has none.
-pub fn in_place_land_covers(
+pub(crate) fn in_place_land_covers(
     samples: &[Sample],
     rasters: &mut crate::terrain::raster::SiteRasters,
     site: &crate::config::SiteConfig,
@@ -289,7 +293,7 @@ pub fn in_place_land_covers(
 
 /// The windows the turn-cost estimator sees: the table's samples (kept or held out, classified)
 /// and the turn-in-place ones, each with its own cost (Eq. 6 on its normalised features).
-pub fn turn_windows(
+pub(crate) fn turn_windows(
     samples: &[Sample],
     data: &PlatformSamples,
     table: &crate::table::CostTable,
@@ -313,7 +317,7 @@ pub fn turn_windows(
 
 /// Terrain classes of "attempted but not traversable" marks (CSV: t, lat, lon, heading_deg
 /// [, note]); marks off the rasters are skipped.
-pub fn attempted_classes(
+pub(crate) fn attempted_classes(
     path: &Path,
     epsg: u32,
     rasters: &mut crate::terrain::raster::SiteRasters,
@@ -448,7 +452,7 @@ pub fn write_table_files(dir: &Path, t: &PlatformTable) -> Result<()> {
 
 /// Writes a table's files (features.csv, cost_table.csv/.json/.md, turn_costs.csv) and its
 /// state (table_state.json) into `dir`.
-pub fn write_table_and_state(
+pub(crate) fn write_table_and_state(
     dir: &Path,
     table: &crate::table::CostTable,
     bins: &crate::table::Bins,

@@ -111,7 +111,7 @@ impl Sample {
     }
 
     /// Marks the sample dropped unless an earlier reason already applies.
-    pub fn drop_for(&mut self, reason: DropReason) {
+    pub(crate) fn drop_for(&mut self, reason: DropReason) {
         if self.dropped.is_none_or(|r| reason < r) {
             self.dropped = Some(reason);
         }
@@ -124,7 +124,7 @@ impl Sample {
 }
 
 /// Kept and dropped counts by reason, for the summary line.
-pub fn drop_counts(samples: &[Sample]) -> (usize, Vec<(DropReason, usize)>) {
+pub(crate) fn drop_counts(samples: &[Sample]) -> (usize, Vec<(DropReason, usize)>) {
     let kept = samples.iter().filter(|s| s.kept()).count();
     let by = DropReason::ALL
         .iter()

@@ -7,12 +7,12 @@ pub fn mean(x: &[f64]) -> f64 {
 }
 
 /// Population variance Σ(x − mean)² / n around a given mean.
-pub fn population_variance_about(x: impl Iterator<Item = f64>, mean: f64, n: usize) -> f64 {
+pub(crate) fn population_variance_about(x: impl Iterator<Item = f64>, mean: f64, n: usize) -> f64 {
     x.map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64
 }
 
 /// Population standard deviation sqrt(Σ(x − mean)² / n); 0 for fewer than two values.
-pub fn population_sd(x: &[f64]) -> f64 {
+pub(crate) fn population_sd(x: &[f64]) -> f64 {
     if x.len() < 2 {
         return 0.0;
     }
@@ -21,7 +21,7 @@ pub fn population_sd(x: &[f64]) -> f64 {
 }
 
 /// Mean and population standard deviation (NaN for no values).
-pub fn mean_and_population_sd(x: &[f64]) -> (f64, f64) {
+pub(crate) fn mean_and_population_sd(x: &[f64]) -> (f64, f64) {
     let m = mean(x);
     (
         m,

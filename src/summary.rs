@@ -294,7 +294,7 @@ pub struct TruthSummary {
 }
 
 /// A platform's summary plus what the report draws from memory.
-pub struct PlatformRun {
+pub(crate) struct PlatformRun {
     /// The numbers.
     pub summary: PlatformSummary,
     /// The table, for the report's Table 6.

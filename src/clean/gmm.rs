@@ -49,7 +49,7 @@ impl GaussianMixture {
     }
 
     /// ln of the mixture density, by log-sum-exp over the components.
-    pub fn log_density(&self, raw: &[f64]) -> f64 {
+    pub(crate) fn log_density(&self, raw: &[f64]) -> f64 {
         let d = raw.len();
         let z = DVector::from_iterator(
             d,
@@ -101,7 +101,7 @@ pub struct ComponentParts {
 
 impl GaussianMixture {
     /// The mixture as plain numbers.
-    pub fn to_parts(&self) -> MixtureParts {
+    pub(crate) fn to_parts(&self) -> MixtureParts {
         MixtureParts {
             scaling: self.scaling.clone(),
             components: self
@@ -120,7 +120,7 @@ impl GaussianMixture {
     }
 
     /// A mixture from its parts; an error says which part does not fit the others.
-    pub fn from_parts(p: &MixtureParts) -> std::result::Result<Self, String> {
+    pub(crate) fn from_parts(p: &MixtureParts) -> std::result::Result<Self, String> {
         let d = p.scaling.len();
         let mut components = Vec::with_capacity(p.components.len());
         for (k, c) in p.components.iter().enumerate() {

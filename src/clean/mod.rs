@@ -14,7 +14,7 @@ pub use gmm::{GaussianMixture, fit_mixture};
 
 /// Marks `intervention` on samples whose window `[t − before_s, t + after_s]` overlaps any
 /// interval of `interventions` (of the sample's recording).
-pub fn mask_interventions(
+pub(crate) fn mask_interventions(
     samples: &mut [Sample],
     recording: usize,
     interventions: &[Intervention],
@@ -37,7 +37,7 @@ pub const SPEED_MARGIN: f64 = 1.25;
 
 /// Marks `implausible_speed` on samples faster than `SPEED_MARGIN × max_speed_mps` (GNSS jumps:
 /// a platform limited to 2 m/s did not drive 3 m/s). Returns how many were marked.
-pub fn mask_implausible_speed(samples: &mut [Sample], max_speed_mps: f64) -> usize {
+pub(crate) fn mask_implausible_speed(samples: &mut [Sample], max_speed_mps: f64) -> usize {
     let limit = SPEED_MARGIN * max_speed_mps;
     let mut n = 0;
     for s in samples.iter_mut().filter(|s| s.kept()) {
@@ -88,7 +88,7 @@ pub fn gmm_filter(
 /// The GMM filter with mixtures fitted before (a table's frozen cleaning): every kept sample
 /// below `density_threshold` under its sensor's mixture is dropped, as [`gmm_filter`] drops
 /// them under a fresh fit. Reports count the samples the mixtures were applied to.
-pub fn apply_mixtures(
+pub(crate) fn apply_mixtures(
     samples: &mut [Sample],
     mixtures: Vec<(Sensor, Vec<FeatureName>, GaussianMixture)>,
     density_threshold: f64,

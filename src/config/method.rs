@@ -178,7 +178,7 @@ impl PlatformConfig {
 
     /// Whether the cleaning rules beyond the paper run (implausible speed, standing still,
     /// windows across two land covers): never under `method = "paper"`, as configured otherwise.
-    pub fn extra_cleaning(&self) -> bool {
+    pub(crate) fn extra_cleaning(&self) -> bool {
         self.method == Method::Locomap
     }
 }

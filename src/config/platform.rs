@@ -403,4 +403,4 @@ impl GmmConfig {
 }
 
 /// Seed of every random choice when a config gives none.
-pub const DEFAULT_SEED: u64 = 42;
+pub(crate) const DEFAULT_SEED: u64 = 42;

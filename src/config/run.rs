@@ -76,7 +76,7 @@ impl Default for ImuAxes {
 
 impl ImuAxes {
     /// Whether this is the body frame itself (nothing to change).
-    pub fn is_identity(&self) -> bool {
+    pub(crate) fn is_identity(&self) -> bool {
         *self == Self::default()
     }
 }
@@ -254,7 +254,7 @@ pub struct RunConfig {
 impl RunConfig {
     /// Where a run writes: the output folder and the cost-table folder (`out` and
     /// `out/cost_tables` when given, else the config's `output` and `cost_tables`).
-    pub fn output_dirs(&self, out: Option<&Path>) -> (PathBuf, PathBuf) {
+    pub(crate) fn output_dirs(&self, out: Option<&Path>) -> (PathBuf, PathBuf) {
         match out {
             Some(o) => (o.to_path_buf(), o.join("cost_tables")),
             None => (self.resolve(&self.output), self.resolve(&self.cost_tables)),
@@ -271,7 +271,7 @@ impl RunConfig {
 
     /// Reads a run config together with its site config and every platform config it names,
     /// each checked.
-    pub fn load_with_configs(path: &Path) -> Result<(Self, super::SiteConfig)> {
+    pub(crate) fn load_with_configs(path: &Path) -> Result<(Self, super::SiteConfig)> {
         let run = Self::load(path)?;
         let site = super::SiteConfig::load(&run.resolve(&run.site))?;
         for p in &run.platforms {

@@ -30,7 +30,7 @@ impl LegendEntry {
 }
 
 /// Parses "#rrggbb".
-pub fn parse_hex_colour(s: &str) -> Option<(u8, u8, u8)> {
+pub(crate) fn parse_hex_colour(s: &str) -> Option<(u8, u8, u8)> {
     let h = s.strip_prefix('#')?;
     if h.len() != 6 {
         return None;

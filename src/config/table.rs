@@ -378,7 +378,7 @@ impl ModelKind {
     }
 
     /// The provenance name of a class this model filled.
-    pub fn provenance_str(self) -> &'static str {
+    pub(crate) fn provenance_str(self) -> &'static str {
         match self {
             ModelKind::Linear => "predicted:linear",
             ModelKind::Gp => "predicted:gp",

@@ -95,7 +95,7 @@ fn one_class() -> usize {
 /// RO, DR, P and "Vegetation" LV, MV, HV, a representative set traversing at least two of its
 /// land covers ("consecutive recordings that traverse at least two land cover classes of paved
 /// ways (RO, DR, P) or vegetation (LV, MV, HV)"); the two-cover rows AM, RO ask for both.
-pub fn table7_segments() -> Vec<SegmentDescription> {
+pub(crate) fn table7_segments() -> Vec<SegmentDescription> {
     let row = |description: &str, land_covers: &[&str], slope: SlopeSign, min_classes: usize| {
         SegmentDescription {
             description: description.into(),
@@ -131,7 +131,7 @@ pub fn table7_segments() -> Vec<SegmentDescription> {
 impl SegmentDescription {
     /// The land covers of this description the site's legend lacks (their segments can then
     /// only be drawn on the others; none left: no stretch can match).
-    pub fn missing_from(&self, site: &super::SiteConfig) -> Vec<&str> {
+    pub(crate) fn missing_from(&self, site: &super::SiteConfig) -> Vec<&str> {
         self.land_covers
             .iter()
             .filter(|a| site.by_abbr(a).is_none())

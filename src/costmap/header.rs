@@ -156,7 +156,7 @@ fn joined<T>(v: &[T], sep: &str, f: impl Fn(&T) -> String) -> String {
 
 impl MapHeader {
     /// The header of a Float32 map of `table` with these headings (and tile).
-    pub fn of_table(
+    pub(crate) fn of_table(
         table: &CostTable,
         unknown: UnknownCost,
         headings: Headings,
@@ -306,14 +306,14 @@ impl MapHeader {
     }
 
     /// [`MapHeader::read`] of a raster already open.
-    pub fn of_raster(raster: &Raster) -> Result<Option<Self>> {
+    pub(crate) fn of_raster(raster: &Raster) -> Result<Option<Self>> {
         Self::from_items(&raster.metadata_items()).map_err(|(key, message)| {
             Error::input(&raster.path, format!("metadata `{key}`"), message)
         })
     }
 
     /// The header of these items (see [`MapHeader::read`]); an error names the item.
-    pub fn from_items(
+    pub(crate) fn from_items(
         items: &[(String, String)],
     ) -> std::result::Result<Option<Self>, (String, String)> {
         let get = |k: &str| {
@@ -392,7 +392,7 @@ impl MapHeader {
     }
 
     /// The header without the tile's place (what the joined map carries).
-    pub fn without_tile(&self) -> Self {
+    pub(crate) fn without_tile(&self) -> Self {
         Self {
             tile: None,
             ..self.clone()
@@ -400,7 +400,7 @@ impl MapHeader {
     }
 
     /// The land cover's name, if the map names it.
-    pub fn land_cover_name(&self, code: u8) -> Option<&str> {
+    pub(crate) fn land_cover_name(&self, code: u8) -> Option<&str> {
         self.land_covers
             .iter()
             .find(|(c, _)| *c == code)

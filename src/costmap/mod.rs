@@ -32,7 +32,7 @@ use std::path::Path;
 
 /// Name of the display band (the paper's Fig. 6 layer); every band but it, [`TURN_BAND`] and
 /// [`SD_BAND`] is a heading.
-pub const DISPLAY_BAND: &str = "max_uphill";
+pub(crate) const DISPLAY_BAND: &str = "max_uphill";
 /// Name of the optional last band: the turn cost of the cell's land cover [cost·m per 45° of
 /// heading change] (`plan --turn-cost table`), when the table has turn costs.
 pub const TURN_BAND: &str = "turn_cost";
@@ -105,7 +105,7 @@ impl CostLookup {
 
     /// Index (into [`CostLookup::classes`]) of the slope class of directional tangent `tan`.
     #[inline]
-    pub fn class_index(&self, tan: f64) -> usize {
+    pub(crate) fn class_index(&self, tan: f64) -> usize {
         self.edge_tangents.partition_point(|&e| e <= tan)
     }
 

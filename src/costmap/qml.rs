@@ -24,7 +24,7 @@ const IMPASSABLE: &str = "#2d2d37";
 
 /// The style of a Float32 map (layout `locomap-layers-3`) showing band `band` (1-based, the
 /// display band): costs on the ramp, [1.5, 2) unknown, [2, 3) impassable.
-pub fn float_map_style(band: usize) -> String {
+pub(crate) fn float_map_style(band: usize) -> String {
     let mut stops: Vec<Stop> = COST_STOPS
         .iter()
         .map(|&(v, c)| (v, cost_label(v), c))
@@ -41,7 +41,7 @@ pub fn float_map_style(band: usize) -> String {
 
 /// The style of the UInt8 copy: codes 0–253 (cost × 253) on the ramp, 254 impassable or
 /// unknown, 255 nodata.
-pub fn uint8_map_style(band: usize) -> String {
+pub(crate) fn uint8_map_style(band: usize) -> String {
     let mut stops: Vec<Stop> = COST_STOPS
         .iter()
         .map(|&(v, c)| ((v * 253.0).round(), cost_label(v), c))
@@ -89,7 +89,7 @@ fn style(band: usize, stops: &[Stop], max: f64) -> String {
 }
 
 /// Writes `style` as the QGIS style of `map` (`<map stem>.qml` beside it).
-pub fn write_style(map: &Path, style: &str) -> Result<()> {
+pub(crate) fn write_style(map: &Path, style: &str) -> Result<()> {
     crate::io::write_atomic(&map.with_extension("qml"), style.as_bytes())
 }
 

@@ -62,7 +62,7 @@ pub trait Feature: Send {
 }
 
 /// The feature implementations a config enables.
-pub fn make_features(cfg: &FeatureConfig) -> Vec<Box<dyn Feature>> {
+pub(crate) fn make_features(cfg: &FeatureConfig) -> Vec<Box<dyn Feature>> {
     cfg.enabled
         .iter()
         .map(|f| -> Box<dyn Feature> {
@@ -76,7 +76,7 @@ pub fn make_features(cfg: &FeatureConfig) -> Vec<Box<dyn Feature>> {
 }
 
 /// The sensor a feature comes from.
-pub fn sensor_of(f: FeatureName) -> Sensor {
+pub(crate) fn sensor_of(f: FeatureName) -> Sensor {
     match f {
         FeatureName::Velocity => Sensor::Gnss,
         FeatureName::Smoothness | FeatureName::Stability => Sensor::Imu,
@@ -218,7 +218,7 @@ pub fn extract(
 
 /// The net heading change [deg] over a window: the yaw rate [rad/s] integrated by the
 /// trapezoid rule (counter-clockwise positive, as the IMU's z axis points up).
-pub fn net_turn_deg(t: &[f64], yaw_rate: &[f64]) -> f64 {
+pub(crate) fn net_turn_deg(t: &[f64], yaw_rate: &[f64]) -> f64 {
     let radians: f64 = t
         .windows(2)
         .zip(yaw_rate.windows(2))

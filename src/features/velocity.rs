@@ -36,7 +36,7 @@ impl Feature for Velocity {
 }
 
 /// Σ |p_k − p_{k−1}| / (t_last − t_first); NaN for a window without duration.
-pub fn path_length_speed(t: &[f64], x: &[f64], y: &[f64]) -> f64 {
+pub(crate) fn path_length_speed(t: &[f64], x: &[f64], y: &[f64]) -> f64 {
     let duration = t[t.len() - 1] - t[0];
     if duration <= 0.0 {
         return f64::NAN;
@@ -50,7 +50,7 @@ pub fn path_length_speed(t: &[f64], x: &[f64], y: &[f64]) -> f64 {
 /// |(b_x, b_y)| for the least-squares lines x = a_x + b_x t and y = a_y + b_y t through the
 /// fixes; NaN for fewer than two distinct times. On a curve of radius r it reads the chord
 /// speed, v · sin(θ/2)/(θ/2) with θ = v·T/r (−0.7 % at 2 m/s, r = 5 m, T = 1 s).
-pub fn line_fit_speed(t: &[f64], x: &[f64], y: &[f64]) -> f64 {
+pub(crate) fn line_fit_speed(t: &[f64], x: &[f64], y: &[f64]) -> f64 {
     let n = t.len() as f64;
     let (tm, xm, ym) = (
         t.iter().sum::<f64>() / n,

@@ -51,7 +51,7 @@ pub struct NumericColumns {
 
 /// Numeric columns plus one optional text column (empty strings when absent).
 #[derive(Debug)]
-pub struct MixedColumns {
+pub(crate) struct MixedColumns {
     /// The numeric columns, in the order asked.
     pub numbers: Vec<Vec<f64>>,
     /// The text column (empty strings when absent).
@@ -131,7 +131,7 @@ fn read_frame_or_header(src: &Source) -> Result<(DataFrame, Format)> {
 
 /// Where data row `row` (0-based) of `path` is, for messages: "row N (line N+1)" in a CSV file
 /// (the header is line 1), "row N" in Parquet.
-pub fn row_place(path: &Path, row: usize) -> String {
+pub(crate) fn row_place(path: &Path, row: usize) -> String {
     match format_of(path) {
         Ok(Format::Parquet) => line_of(&Format::Parquet, row),
         _ => line_of(&Format::Csv, row),
@@ -283,7 +283,7 @@ pub fn read_numeric_columns_from(
 }
 
 /// [`read_numeric_columns`] of any [`Source`].
-pub fn read_numeric_columns_in(
+pub(crate) fn read_numeric_columns_in(
     src: &Source,
     required: &[&str],
     optional: &[&str],
@@ -315,7 +315,11 @@ pub fn read_numeric_columns_in(
 }
 
 /// Reads numeric columns and one optional text column.
-pub fn read_columns_with_text(path: &Path, numbers: &[&str], text: &str) -> Result<MixedColumns> {
+pub(crate) fn read_columns_with_text(
+    path: &Path,
+    numbers: &[&str],
+    text: &str,
+) -> Result<MixedColumns> {
     let (df, fmt) = read_frame(&Source::File(path))?;
     let numbers = numbers
         .iter()
@@ -337,7 +341,7 @@ pub fn read_columns_with_text(path: &Path, numbers: &[&str], text: &str) -> Resu
 }
 
 /// Required text columns, and optional ones (`None` when absent).
-pub type TextColumns = (Vec<Vec<String>>, Vec<Option<Vec<String>>>);
+pub(crate) type TextColumns = (Vec<Vec<String>>, Vec<Option<Vec<String>>>);
 
 /// Text columns of a CSV or Parquet file: `required` (error if absent) and `optional` (`None`
 /// when absent); missing cells are empty strings.
@@ -364,7 +368,7 @@ pub fn read_text_columns_from(
 }
 
 /// [`read_text_columns`] of any [`Source`].
-pub fn read_text_columns_in(
+pub(crate) fn read_text_columns_in(
     src: &Source,
     required: &[&str],
     optional: &[&str],

@@ -43,7 +43,7 @@ impl TableColumn {
         }
     }
     /// An integer column.
-    pub fn int(name: &str, values: Vec<i64>) -> Self {
+    pub(crate) fn int(name: &str, values: Vec<i64>) -> Self {
         Self {
             name: name.to_string(),
             values: Values::Int(values),
@@ -109,7 +109,7 @@ pub fn write_table(path: &Path, columns: &[TableColumn]) -> Result<()> {
 }
 
 /// The CSV text of a table (also used for Markdown-free previews in tests).
-pub fn csv_text(columns: &[TableColumn], rows: usize) -> String {
+pub(crate) fn csv_text(columns: &[TableColumn], rows: usize) -> String {
     let mut s = String::with_capacity(rows * columns.len() * 10 + 64);
     let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
     s.push_str(&names.join(","));
@@ -135,7 +135,7 @@ pub fn csv_text(columns: &[TableColumn], rows: usize) -> String {
 mod missing_as_null {
     use serde::{Deserialize, Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer>(values: &[f64], s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(values: &[f64], s: S) -> Result<S::Ok, S::Error> {
         s.collect_seq(values.iter().map(|v| v.is_finite().then_some(*v)))
     }
 

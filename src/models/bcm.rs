@@ -21,9 +21,9 @@ use super::{CostModel, Descriptor, ModelKind, Observation, Prediction};
 use crate::error::Result;
 
 /// The RBCM paper's expert size.
-pub const M_MAX: usize = 50;
+pub(crate) const M_MAX: usize = 50;
 /// The RBCM paper's smallest expert taking part in a prediction.
-pub const M_MIN: usize = 25;
+pub(crate) const M_MIN: usize = 25;
 
 /// The `bcm` model.
 pub struct BcmModel {

@@ -362,7 +362,7 @@ fn over_time(
 }
 
 /// The columns of `models.csv`, one row per model (the report takes the same).
-pub fn score_columns(b: &Benchmark) -> Vec<crate::io::table::TableColumn> {
+pub(crate) fn score_columns(b: &Benchmark) -> Vec<crate::io::table::TableColumn> {
     use crate::io::table::TableColumn;
     let s = &b.scores;
     vec![
@@ -391,7 +391,7 @@ pub fn score_columns(b: &Benchmark) -> Vec<crate::io::table::TableColumn> {
 /// measured, so not byte-identical between runs).
 ///
 /// Long: four CSV files from one pass over the results, each file's columns in their documented order (docs/formats.md).
-pub fn write_files(dir: &std::path::Path, b: &Benchmark, table: &CostTable) -> Result<()> {
+pub(crate) fn write_files(dir: &std::path::Path, b: &Benchmark, table: &CostTable) -> Result<()> {
     use crate::io::table::{TableColumn, write_table};
     std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
     let s = &b.scores;

@@ -12,7 +12,11 @@ use crate::table::{CostTable, Provenance};
 
 /// Fills `table` with `kind` fitted on `obs` (the table's own training observations). The
 /// `linear` model is the table's own filling and changes nothing.
-pub fn fill_with_model(table: &mut CostTable, kind: ModelKind, obs: &[Observation]) -> Result<()> {
+pub(crate) fn fill_with_model(
+    table: &mut CostTable,
+    kind: ModelKind,
+    obs: &[Observation],
+) -> Result<()> {
     if kind == ModelKind::Linear {
         return Ok(());
     }
@@ -27,7 +31,7 @@ pub fn fill_with_model(table: &mut CostTable, kind: ModelKind, obs: &[Observatio
 }
 
 /// Fills `table` from a fitted `model` (see the module header).
-pub fn fill_from(table: &mut CostTable, model: &dyn CostModel, obs: &[Observation]) {
+pub(crate) fn fill_from(table: &mut CostTable, model: &dyn CostModel, obs: &[Observation]) {
     let k = table.slope_classes.len();
     for (lc_index, lc) in table.land_covers.iter().enumerate() {
         let column = &mut table.cells[lc_index * k..(lc_index + 1) * k];
@@ -56,7 +60,7 @@ pub fn fill_from(table: &mut CostTable, model: &dyn CostModel, obs: &[Observatio
 }
 
 /// Sample sd of the costs of one class's observations / √n (0 below two samples).
-pub fn standard_error(
+pub(crate) fn standard_error(
     obs: &[Observation],
     land_cover: usize,
     slope_class: i32,

@@ -59,7 +59,7 @@ pub struct LwprParams {
 
 impl LwprParams {
     /// The benchmark paper's LWPR⁺ (D_init = 10 I, α_init = 10) on the library's defaults.
-    pub const BENCHMARK: LwprParams = LwprParams {
+    pub(crate) const BENCHMARK: LwprParams = LwprParams {
         init_d: 10.0,
         init_alpha: 10.0,
         w_gen: 0.1,
@@ -511,7 +511,7 @@ impl LwprRegressor {
 }
 
 /// The `lwpr` cost model.
-pub struct Lwpr {
+pub(crate) struct Lwpr {
     land_covers: usize,
     model: LwprRegressor,
 }

@@ -93,7 +93,7 @@ pub fn write_map(
 
 /// [`write_map`] on the site's rasters already open (`open`; a run's, opened once), or
 /// opened here; `also` visits every block after the map has taken it (one pass for both).
-pub fn write_map_on(
+pub(crate) fn write_map_on(
     site: &SiteConfig,
     open: Option<SiteHandles>,
     table: &CostTable,

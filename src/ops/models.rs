@@ -40,7 +40,7 @@ pub fn models(
 
 /// Benchmarks `kinds` on a built table's training samples and writes the files and figure
 /// into `dir`; returns the scores and the number of observations.
-pub fn benchmark_table(
+pub(crate) fn benchmark_table(
     t: &pipeline::PlatformTable,
     dir: &Path,
     kinds: &[ModelKind],

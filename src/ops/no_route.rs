@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// One class of the blocking front.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FrontClass {
+pub(crate) struct FrontClass {
     /// What blocks: "lake (code 2), class +1 [3°, 10°), impassable: blocked land cover".
     pub label: String,
     /// Its colour in the figure.

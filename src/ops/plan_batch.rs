@@ -78,7 +78,7 @@ pub struct BatchReport {
 }
 
 /// Reads the queries of a routes file (see [`BatchJob::routes`]).
-pub fn read_queries(path: &Path) -> Result<(Vec<RouteQuery>, Option<u32>)> {
+pub(crate) fn read_queries(path: &Path) -> Result<(Vec<RouteQuery>, Option<u32>)> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase())

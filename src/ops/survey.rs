@@ -28,7 +28,7 @@ pub fn write_coverage(
 
 /// `coverage.csv` and `coverage.png` of a coverage into `dir` (its `coverage.tif` is written
 /// as it is counted).
-pub fn write_coverage_files(cov: &Coverage, table: &CostTable, dir: &Path) -> Result<()> {
+pub(crate) fn write_coverage_files(cov: &Coverage, table: &CostTable, dir: &Path) -> Result<()> {
     survey::coverage::write_coverage_csv(&dir.join("coverage.csv"), cov, table)?;
     crate::report::coverage_png::write_coverage_png(&dir.join("coverage.png"), cov)
 }

@@ -37,7 +37,7 @@ pub fn platform_table_of(
 
 /// [`platform_table_of`], cleaned by the frozen cleaning of the table in `frozen` (its
 /// `table_state.json`: GMM mixtures and hold-out) when given.
-pub fn platform_table_frozen(
+pub(crate) fn platform_table_frozen(
     config: &Path,
     platform: &str,
     frozen: Option<&Path>,

@@ -42,7 +42,7 @@ pub struct UpdateReport {
 }
 
 /// Reads a table folder's state.
-pub fn read_state(dir: &Path) -> Result<TableState> {
+pub(crate) fn read_state(dir: &Path) -> Result<TableState> {
     let path = dir.join(STATE_FILE);
     let bytes = std::fs::read(&path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => Error::input(

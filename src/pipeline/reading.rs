@@ -37,7 +37,10 @@ pub fn streams_bytes(s: &Streams) -> u64 {
 /// 16 MiB for the samples, the table and the map's blocks (the demo run, two platforms in
 /// flight: 327 MiB estimated with the run's base, 244 MiB measured; docs/performance.md,
 /// "Many platforms").
-pub fn platform_bytes(run: &crate::config::RunConfig, p: &crate::config::RunPlatform) -> u64 {
+pub(crate) fn platform_bytes(
+    run: &crate::config::RunConfig,
+    p: &crate::config::RunPlatform,
+) -> u64 {
     let streams: u64 = p
         .recordings
         .iter()
@@ -74,7 +77,7 @@ fn table_bytes(p: &Path) -> u64 {
 
 /// The files of one recording.
 #[derive(Debug, Clone)]
-pub struct RecordingFiles<'a> {
+pub(crate) struct RecordingFiles<'a> {
     /// The GNSS and IMU streams.
     pub streams: Streams<'a>,
     /// Operator-intervention file.
@@ -84,7 +87,7 @@ pub struct RecordingFiles<'a> {
 }
 
 /// Reads a recording's GNSS and IMU streams, with what a bag's reader noticed (None for tables).
-pub fn read_streams(
+pub(crate) fn read_streams(
     files: &RecordingFiles,
     gap_periods: f64,
 ) -> Result<(recording::Gnss, recording::Imu, Option<BagReport>)> {
@@ -162,7 +165,7 @@ pub fn check_imu_rate(imu: &recording::Imu, platform: &PlatformConfig) -> Result
 
 /// Reads one recording, projects it into `epsg` (without one: the UTM zone of its first fix),
 /// extracts features and masks interventions.
-pub fn recording_samples(
+pub(crate) fn recording_samples(
     files: &RecordingFiles,
     platform: &PlatformConfig,
     epsg: Option<u32>,
@@ -221,7 +224,7 @@ pub fn recording_samples(
 
 /// Reads recording `i` of a run config's platform entry (features, interventions masked) and
 /// the classes of its "attempted but not traversable" marks.
-pub fn read_recording(
+pub(crate) fn read_recording(
     run: &crate::config::RunConfig,
     rec: &crate::config::RecordingEntry,
     i: usize,

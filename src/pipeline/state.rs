@@ -4,7 +4,7 @@
 use super::*;
 
 /// A table state's GMM mixtures, checked against the platform's enabled features.
-pub fn frozen_mixtures(
+pub(crate) fn frozen_mixtures(
     state: &crate::table::state::TableState,
     platform: &PlatformConfig,
 ) -> Result<
@@ -105,7 +105,7 @@ pub fn table_state(t: &PlatformTable) -> crate::table::state::TableState {
 
 /// Why a platform's table cannot be updated from its state, if it cannot: median aggregation
 /// and a learned `fill_model` need every sample (the message names the key).
-pub fn updatable(p: &PlatformConfig) -> std::result::Result<(), String> {
+pub(crate) fn updatable(p: &PlatformConfig) -> std::result::Result<(), String> {
     if p.table.aggregate == crate::config::Aggregate::Median {
         return Err(
             "[table] aggregate = \"median\": a median cannot be updated from the kept statistics \

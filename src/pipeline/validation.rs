@@ -91,7 +91,7 @@ pub fn validate_platform(
 
 /// Writes `validation.csv` (one row per segment, the paper's combined row, then the
 /// descriptions no stretch matched) and `validation_repeats.csv` (the figures are `report`'s).
-pub fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
+pub(crate) fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
     write_table(&dir.join("validation.csv"), &validation_columns(v))?;
     let pct = |x: f64| 100.0 * x;
     let r = &v.repeats;
@@ -124,7 +124,7 @@ pub fn write_validation_files(dir: &Path, v: &Validation) -> Result<()> {
 /// segment, the paper's combined row, then the descriptions no stretch matched.
 ///
 /// Long: the rows and then the columns of one file, documented in docs/formats.md in this order.
-pub fn validation_columns(v: &Validation) -> Vec<TableColumn> {
+pub(crate) fn validation_columns(v: &Validation) -> Vec<TableColumn> {
     let pct = |x: f64| 100.0 * x;
     let nan = f64::NAN;
     let mut rows: Vec<ValidationRow> = v

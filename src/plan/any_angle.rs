@@ -34,7 +34,7 @@ const SLACK: f64 = 1e-12;
 /// exact integer arithmetic: in cell units from the centre of `a`, the k-th column boundary
 /// lies at t = (2k + 1) / (2 |dc|), the k-th row boundary at (2k + 1) / (2 |dr|); equal t is
 /// a corner, passed diagonally.
-pub fn segment_cost(
+pub(crate) fn segment_cost(
     map: &LayeredMap,
     a: usize,
     b: usize,
@@ -141,7 +141,7 @@ fn vertex_turns<'a>(
 
 /// A taut route and what it saved.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Taut {
+pub(crate) struct Taut {
     /// The route through its vertices (`cells` are the vertices; `cost` the segments' sum,
     /// plus the turn penalty when planned with turn costs, as a grid route's).
     pub route: Route,
@@ -156,7 +156,7 @@ pub struct Taut {
 /// route's penalty, which its `cost` includes) the taut route's segments plus its own turn
 /// penalty must not exceed the grid route's cost, else the grid route is returned
 /// (`kept_grid`).
-pub fn pull_taut(
+pub(crate) fn pull_taut(
     map: &LayeredMap,
     grid: &Route,
     opts: &PlanOptions,

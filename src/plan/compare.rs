@@ -43,11 +43,11 @@ pub fn length_m(line: &[(f64, f64)]) -> f64 {
 }
 
 /// A named polyline (an expert path, or the planned route) in the map's CRS.
-pub type NamedLine = (String, Vec<(f64, f64)>);
+pub(crate) type NamedLine = (String, Vec<(f64, f64)>);
 
 /// What a polyline costs on a map.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PathCost {
+pub(crate) struct PathCost {
     /// Σ C(t_i) d_i.
     pub cost: f64,
     /// Samples on nodata or off the map (counted as cost 1).
@@ -59,7 +59,7 @@ pub struct PathCost {
 
 /// Cost of a polyline on the map, with how many of its samples fell off the map, on nodata or
 /// on impassable cells (those count as cost 1).
-pub fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> PathCost {
+pub(crate) fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> PathCost {
     let pts = resample(line, map.grid.cell_m / 2.0);
     let headings = crate::heading::Headings::new(map.headings);
     let (mut bad, mut blocked) = (0, 0);
@@ -132,7 +132,7 @@ pub struct PathRow {
 }
 
 /// The planned route (first row) and every expert path, on the same map.
-pub fn compare_paths(
+pub(crate) fn compare_paths(
     map: &LayeredMap,
     planned: &[(f64, f64)],
     experts: &[(String, Vec<(f64, f64)>)],
@@ -170,7 +170,7 @@ pub fn write_rows(path: &std::path::Path, rows: &[PathRow]) -> crate::Result<()>
 }
 
 /// The columns [`write_rows`] writes (the report's Tables 8–9 take the same).
-pub fn row_columns(rows: &[PathRow]) -> Vec<crate::io::table::TableColumn> {
+pub(crate) fn row_columns(rows: &[PathRow]) -> Vec<crate::io::table::TableColumn> {
     use crate::io::table::TableColumn;
     vec![
         TableColumn::text("path", rows.iter().map(|r| r.name.clone()).collect()),

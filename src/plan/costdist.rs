@@ -35,9 +35,9 @@ impl Towards {
 }
 
 /// Backlink code of a source cell.
-pub const SOURCE: u8 = 0;
+pub(crate) const SOURCE: u8 = 0;
 /// Backlink code of a cell not reached (and the backlink band's nodata).
-pub const UNREACHED: u8 = 255;
+pub(crate) const UNREACHED: u8 = 255;
 /// What the backlink codes mean, as written into the file's metadata: code c ≥ 1 is the move
 /// `MOVES16[c − 1]` from the cell to the next one towards the sources.
 pub const BACKLINK_CODES: &str = "0 source, 1 N, 2 NE, 3 E, 4 SE, 5 S, 6 SW, 7 W, 8 NW, 9 NNE, \
@@ -66,7 +66,7 @@ pub fn code_of(dc: i32, dr: i32) -> Option<u8> {
 }
 
 /// The move of backlink code `c` (1–16).
-pub fn move_of(c: u8) -> Option<(i32, i32)> {
+pub(crate) fn move_of(c: u8) -> Option<(i32, i32)> {
     MOVES16.get((c as usize).wrapping_sub(1)).copied()
 }
 

@@ -79,7 +79,7 @@ impl Costs {
     }
 
     /// The Float32 costs, to change them; `None` for quantised ones.
-    pub fn as_f32_mut(&mut self) -> Option<&mut Vec<f32>> {
+    pub(crate) fn as_f32_mut(&mut self) -> Option<&mut Vec<f32>> {
         match self {
             Costs::Float32(v) => Some(v),
             Costs::Quantised { .. } => None,
@@ -87,7 +87,7 @@ impl Costs {
     }
 
     /// The code step of quantised costs.
-    pub fn quantised_step(&self) -> Option<f32> {
+    pub(crate) fn quantised_step(&self) -> Option<f32> {
         match self {
             Costs::Float32(_) => None,
             Costs::Quantised { step, .. } => Some(*step),

@@ -20,7 +20,7 @@ pub struct Endpoint {
 
 impl Endpoint {
     /// "moved from (x, y) to the nearest passable cell at (x, y), d m away", when it moved.
-    pub fn snap_note(&self) -> Option<String> {
+    pub(crate) fn snap_note(&self) -> Option<String> {
         let (x, y) = self.snapped_to?;
         let (ax, ay) = self.asked;
         Some(format!(

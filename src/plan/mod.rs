@@ -61,7 +61,7 @@ impl LayeredMap {
 
     /// Adds `k` · `sd[cell]` to every finite cost of every heading (`plan --risk K`: a cost
     /// the table is less sure of weighs more). Float32 costs only; quantised ones are left.
-    pub fn add_risk(&mut self, sd: &[f32], k: f32) {
+    pub(crate) fn add_risk(&mut self, sd: &[f32], k: f32) {
         let h = self.headings;
         if let Costs::Float32(costs) = &mut self.costs {
             for (i, &s) in sd.iter().enumerate() {
@@ -96,7 +96,7 @@ impl LayeredMap {
 
     /// The layer index for a step (dc, dr) in grid units (row grows southwards).
     #[inline]
-    pub fn layer_of(&self, dc: i32, dr: i32) -> usize {
+    pub(crate) fn layer_of(&self, dc: i32, dr: i32) -> usize {
         crate::heading::Headings::new(self.headings).layer_of(dc as f64, -dr as f64)
     }
 
@@ -107,7 +107,7 @@ impl LayeredMap {
     }
 
     /// Smallest cost over all layers and cells with data.
-    pub fn min_cost(&self) -> f64 {
+    pub(crate) fn min_cost(&self) -> f64 {
         let min = match &self.costs {
             Costs::Float32(v) => v
                 .iter()
@@ -349,7 +349,11 @@ pub(crate) fn distance_bound(
 
 /// The cost (Σ steps, f64, as the search charges them) and length [m] of a path of cells, each
 /// step one of the 8 or 16 moves; `None` if a step is not a move or not allowed.
-pub fn cells_cost(map: &LayeredMap, cells: &[usize], opts: &PlanOptions) -> Option<(f64, f64)> {
+pub(crate) fn cells_cost(
+    map: &LayeredMap,
+    cells: &[usize],
+    opts: &PlanOptions,
+) -> Option<(f64, f64)> {
     let moves = search::moves(map, 16);
     let cols = map.grid.cols;
     let (mut cost, mut length) = (0.0, 0.0);

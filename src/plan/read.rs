@@ -34,7 +34,7 @@ impl LayeredMap {
 
     /// [`LayeredMap::read_as`] of a map already open (names, metadata and bands read from the
     /// one dataset).
-    pub fn read_raster(
+    pub(crate) fn read_raster(
         raster: &Raster,
         unknown: UnknownCost,
         precision: Precision,
@@ -128,7 +128,7 @@ impl LayeredMap {
     }
 
     /// [`LayeredMap::check_memory`] of a map already open.
-    pub fn check_memory_of(
+    pub(crate) fn check_memory_of(
         raster: &Raster,
         max: Option<u64>,
         precision: Precision,

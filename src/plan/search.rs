@@ -143,7 +143,7 @@ impl Searched {
 
     /// The parent of cell `i`, `None` for a source or a cell not reached.
     #[inline]
-    pub fn parent_of(&self, i: usize) -> Option<usize> {
+    pub(crate) fn parent_of(&self, i: usize) -> Option<usize> {
         let p = self.node[i].parent & !CLOSED;
         (p != NO_PARENT).then_some(p as usize)
     }

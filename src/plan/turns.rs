@@ -73,7 +73,7 @@ impl std::str::FromStr for TurnCostArg {
 /// The `turn_cost` band of a locomap map ([`crate::costmap::TURN_BAND`]): `None` when the map
 /// has none. Every cell must be a finite cost ≥ 0 or nodata (which costs 0: the cell's heading
 /// bands are nodata too, so it is never entered).
-pub fn read_turn_band(path: &Path) -> Result<Option<Vec<f32>>> {
+pub(crate) fn read_turn_band(path: &Path) -> Result<Option<Vec<f32>>> {
     read_extra_band(
         path,
         crate::costmap::TURN_BAND,
@@ -85,7 +85,7 @@ pub fn read_turn_band(path: &Path) -> Result<Option<Vec<f32>>> {
 /// A map's band `name` (turn costs, cost sds) cell by cell: `None` when the map has none;
 /// nodata cells read 0, every other cell must be finite and ≥ 0 (`what` and `expected` name the
 /// value in the error).
-pub fn read_extra_band(
+pub(crate) fn read_extra_band(
     path: &Path,
     name: &str,
     what: &str,
@@ -146,7 +146,7 @@ fn turn_units(moves: &[Move]) -> Vec<f64> {
 
 /// A planned route with its turning.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TurnRoute {
+pub(crate) struct TurnRoute {
     /// The route; its `cost` includes the turn penalties.
     pub route: Route,
     /// Σ |heading change| over the route [multiples of 45°].
@@ -161,7 +161,7 @@ pub struct TurnRoute {
 ///
 /// Long: the search loop is one function so its hot state stays in locals (as in
 /// `search::search`).
-pub fn astar_turns(
+pub(crate) fn astar_turns(
     map: &LayeredMap,
     start: usize,
     goal: usize,

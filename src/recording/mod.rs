@@ -71,7 +71,7 @@ pub use crate::config::{RENAMABLE_COLUMNS, unknown_column};
 
 impl ReadOptions {
     /// The options a run config gives one recording.
-    pub fn from_entry(e: &RecordingEntry) -> Self {
+    pub(crate) fn from_entry(e: &RecordingEntry) -> Self {
         Self {
             time_unit: e.time_unit,
             gyro_unit: e.gyro_unit,
@@ -362,7 +362,7 @@ fn imu_streams(
 
 /// Reads operator interventions (CSV or Parquet: `t_start, t_end`, optional `reason`), in the
 /// recording's time unit.
-pub fn read_interventions(path: &Path, opts: &ReadOptions) -> Result<Vec<Intervention>> {
+pub(crate) fn read_interventions(path: &Path, opts: &ReadOptions) -> Result<Vec<Intervention>> {
     let read = table::read_columns_with_text(path, &["t_start", "t_end"], "reason")?;
     let s = opts.seconds();
     let mut out = Vec::with_capacity(read.numbers[0].len());
@@ -385,7 +385,7 @@ pub fn read_interventions(path: &Path, opts: &ReadOptions) -> Result<Vec<Interve
 }
 
 /// Refuses a GNSS and an IMU stream that do not share a clock (no overlap in time).
-pub fn check_overlap(gnss: &Gnss, imu: &Imu) -> Result<(f64, f64)> {
+pub(crate) fn check_overlap(gnss: &Gnss, imu: &Imu) -> Result<(f64, f64)> {
     let (g0, g1) = span(&gnss.t);
     let (i0, i1) = span(&imu.t);
     let (a, b) = (g0.max(i0), g1.min(i1));

@@ -10,7 +10,7 @@ use std::path::Path;
 
 /// What blocks a front cell-heading (its colour in the figure).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum BlockKind {
+pub(crate) enum BlockKind {
     /// Impassable (a reserved value, or +∞).
     Impassable,
     /// Never driven.
@@ -22,7 +22,7 @@ pub enum BlockKind {
 }
 
 /// Colour of a blocking kind.
-pub fn block_colour(k: BlockKind) -> RGBColor {
+pub(crate) fn block_colour(k: BlockKind) -> RGBColor {
     match k {
         BlockKind::Impassable => super::table_png::IMPASSABLE_COLOUR,
         BlockKind::Unknown => super::table_png::UNKNOWN_COLOUR,
@@ -32,7 +32,7 @@ pub fn block_colour(k: BlockKind) -> RGBColor {
 }
 
 /// What to draw.
-pub struct BlockingFigure<'a> {
+pub(crate) struct BlockingFigure<'a> {
     /// Grid size (cols, rows) and cell size [m].
     pub size: (usize, usize, f64),
     /// Per cell: 0 nodata, 1 passable, 2 inside the enclosure.
@@ -51,7 +51,7 @@ pub struct BlockingFigure<'a> {
 /// the report's figure width).
 ///
 /// Long: one figure drawn top to bottom (map, front, legend, scale bar); splitting it would scatter its layout.
-pub fn write_blocking_png(path: &Path, f: &BlockingFigure) -> Result<()> {
+pub(crate) fn write_blocking_png(path: &Path, f: &BlockingFigure) -> Result<()> {
     super::register_fonts();
     let (cols, rows, cell_m) = f.size;
     let stride = cols.max(rows).div_ceil(700).max(1);

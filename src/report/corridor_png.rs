@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// What to draw.
-pub struct CorridorFigure<'a> {
+pub(crate) struct CorridorFigure<'a> {
     /// Grid size (cols, rows) and cell size [m].
     pub size: (usize, usize, f64),
     /// Per cell the excess ((F + B) / optimum − 1), NaN outside the corridor.
@@ -25,7 +25,7 @@ pub struct CorridorFigure<'a> {
 }
 
 /// Draws the figure (≤ 700 px on the long side of the map).
-pub fn write_corridor_png(path: &Path, f: &CorridorFigure) -> Result<()> {
+pub(crate) fn write_corridor_png(path: &Path, f: &CorridorFigure) -> Result<()> {
     super::register_fonts();
     let (cols, rows, cell_m) = f.size;
     let stride = cols.max(rows).div_ceil(700).max(1);

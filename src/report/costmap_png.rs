@@ -59,7 +59,7 @@ fn draw_shaded(
 }
 
 /// Draws the decimated display band of [`Preview`] (nodata white) with its colour and scale bars.
-pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Result<()> {
+pub(crate) fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Result<()> {
     let (cells, w, h, px_m) = (
         &preview.cells[..],
         preview.cols,
@@ -109,7 +109,7 @@ pub fn write_costmap_png(path: &Path, preview: &Preview, platform: &str) -> Resu
 
 /// The largest sd the confidence figure's ramp shows (larger ones take its darkest colour), so
 /// the figures of several platforms compare.
-pub const SD_RAMP_MAX: f32 = 0.2;
+pub(crate) const SD_RAMP_MAX: f32 = 0.2;
 
 /// The confidence ramp: pale yellow (sure) to dark purple (unsure), t in [0, 1].
 fn sd_colour(t: f64) -> (u8, u8, u8) {
@@ -133,7 +133,7 @@ fn sd_colour(t: f64) -> (u8, u8, u8) {
 
 /// `<map>_sd.png`: the map's confidence layer (`cost_sd`) over the hillshade, next to the cost
 /// map in the report: how sure the table is of each cell's cost.
-pub fn write_confidence_png(path: &Path, preview: &Preview, platform: &str) -> Result<()> {
+pub(crate) fn write_confidence_png(path: &Path, preview: &Preview, platform: &str) -> Result<()> {
     let (w, h, px_m) = (preview.cols, preview.rows, preview.cell_m);
     super::register_fonts();
     let panel = 240;
@@ -198,7 +198,7 @@ pub fn write_confidence_png(path: &Path, preview: &Preview, platform: &str) -> R
 }
 
 /// Where the confidence figure of a map preview goes: `<preview stem>_sd.png` beside it.
-pub fn confidence_path(preview: &Path) -> std::path::PathBuf {
+pub(crate) fn confidence_path(preview: &Path) -> std::path::PathBuf {
     let stem = preview
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())

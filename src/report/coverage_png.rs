@@ -13,7 +13,7 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 /// Colour of a basis in the coverage figures.
-pub fn basis_colour(b: Basis) -> RGBColor {
+pub(crate) fn basis_colour(b: Basis) -> RGBColor {
     match b {
         Basis::Blocked => RGBColor(175, 175, 180),
         Basis::Measured => RGBColor(40, 150, 80),
@@ -24,7 +24,7 @@ pub fn basis_colour(b: Basis) -> RGBColor {
 }
 
 /// Draws the coverage preview with its legend.
-pub fn write_coverage_png(path: &Path, cov: &Coverage) -> Result<()> {
+pub(crate) fn write_coverage_png(path: &Path, cov: &Coverage) -> Result<()> {
     super::register_fonts();
     let (w, h, px_m) = cov.preview_size;
     let panel = 330;

@@ -24,7 +24,11 @@ pub fn write_table_figures(
 }
 
 /// Writes one `validation_<k>.png` per scored segment (k from 1) into `dir`.
-pub fn write_validation_figures(dir: &Path, platform: &str, scores: &[SegmentScore]) -> Result<()> {
+pub(crate) fn write_validation_figures(
+    dir: &Path,
+    platform: &str,
+    scores: &[SegmentScore],
+) -> Result<()> {
     for (k, s) in scores.iter().enumerate() {
         super::validation_png::write_segment_png(
             &dir.join(format!("validation_{}.png", k + 1)),

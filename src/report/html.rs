@@ -124,7 +124,7 @@ fn cost_table(doc: &mut Doc, t: &CostTable) {
 
 /// Writes `report.html` and `report.md` into `dir` (the output folder's staging folder).
 /// `staged[k]` are platform k's staging folders (cost table, outputs).
-pub fn write_report(
+pub(crate) fn write_report(
     dir: &Path,
     summary: &RunSummary,
     platforms: &[PlatformRun],

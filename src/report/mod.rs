@@ -23,7 +23,7 @@ use std::sync::Once;
 static FONT: Once = Once::new();
 
 /// Registers the bundled font as "sans-serif" for plotters (once per process).
-pub fn register_fonts() {
+pub(crate) fn register_fonts() {
     FONT.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
         let _ =

@@ -24,7 +24,7 @@ const COLOURS: [RGBColor; 7] = [
 ];
 
 /// Draws R over driving time for every model of `b`.
-pub fn write_models_png(path: &Path, platform: &str, b: &Benchmark) -> Result<()> {
+pub(crate) fn write_models_png(path: &Path, platform: &str, b: &Benchmark) -> Result<()> {
     super::register_fonts();
     let pending = PendingFile::new(path)?;
     {

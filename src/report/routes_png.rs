@@ -22,7 +22,7 @@ const COLOURS: [RGBColor; 5] = [
 ];
 
 /// Draws `lines` (name, map-CRS vertices; the first is the planned route) over the map.
-pub fn write_routes_png(
+pub(crate) fn write_routes_png(
     path: &Path,
     map: &LayeredMap,
     title: &str,
@@ -33,7 +33,7 @@ pub fn write_routes_png(
 
 /// The survey figure: the route (`lines[0]`) over the map with its target stretches drawn
 /// thick in magenta and named once in the legend as `label`.
-pub fn write_survey_png(
+pub(crate) fn write_survey_png(
     path: &Path,
     map: &LayeredMap,
     title: &str,

@@ -53,7 +53,7 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Draws the table into a PNG.
 ///
 /// Long: one figure drawn top to bottom; splitting it would scatter its layout.
-pub fn write_cost_table_png(path: &Path, table: &CostTable) -> Result<()> {
+pub(crate) fn write_cost_table_png(path: &Path, table: &CostTable) -> Result<()> {
     super::register_fonts();
     let (cw, ch) = (64i32, 40i32);
     let (left, top) = (150i32, 70i32);

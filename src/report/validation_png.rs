@@ -12,7 +12,7 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 /// Draws one segment's cost profile.
-pub fn write_segment_png(path: &Path, platform: &str, s: &SegmentScore) -> Result<()> {
+pub(crate) fn write_segment_png(path: &Path, platform: &str, s: &SegmentScore) -> Result<()> {
     super::register_fonts();
     let pending = PendingFile::new(path)?;
     {

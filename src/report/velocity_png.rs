@@ -34,7 +34,12 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Draws the samples' track coloured by speed; `title` names the platform or recording.
 ///
 /// Long: one figure drawn top to bottom; splitting it would scatter its layout.
-pub fn write_velocity_png(path: &Path, samples: &[Sample], title: &str, epsg: u32) -> Result<()> {
+pub(crate) fn write_velocity_png(
+    path: &Path,
+    samples: &[Sample],
+    title: &str,
+    epsg: u32,
+) -> Result<()> {
     super::register_fonts();
     let pts: Vec<&Sample> = samples
         .iter()

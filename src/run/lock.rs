@@ -13,7 +13,7 @@ use std::path::{Component, Path, PathBuf};
 
 /// A held lock on an output folder; released when dropped (or when the process ends).
 #[derive(Debug)]
-pub struct FolderLock {
+pub(crate) struct FolderLock {
     _file: File,
 }
 
@@ -34,7 +34,7 @@ fn normalised(dir: &Path) -> Result<PathBuf> {
 }
 
 /// The lock file of output folder `dir`.
-pub fn lock_file_of(dir: &Path) -> Result<PathBuf> {
+pub(crate) fn lock_file_of(dir: &Path) -> Result<PathBuf> {
     let key = normalised(dir)?;
     let hash = Sha256::digest(key.to_string_lossy().as_bytes());
     let name: String = hash[..12].iter().map(|b| format!("{b:02x}")).collect();
@@ -44,7 +44,7 @@ pub fn lock_file_of(dir: &Path) -> Result<PathBuf> {
 }
 
 /// Locks output folder `dir` for this process, or refuses when another run holds it.
-pub fn lock_folder(dir: &Path) -> Result<FolderLock> {
+pub(crate) fn lock_folder(dir: &Path) -> Result<FolderLock> {
     let path = lock_file_of(dir)?;
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;

@@ -46,7 +46,7 @@ pub struct RunOptions {
 }
 
 /// The file in each platform's output folder that `run --report-only` reads back.
-pub const PLATFORM_SUMMARY: &str = "platform_summary.json";
+pub(crate) const PLATFORM_SUMMARY: &str = "platform_summary.json";
 
 /// Bytes of a run besides its platforms: the process, GDAL's block cache (256 MB cap, partly
 /// used), the report being assembled (measured about 120 MiB; docs/performance.md).

@@ -13,7 +13,7 @@ use crate::summary::{
 use std::path::{Path, PathBuf};
 
 /// Staging and final folders of one platform.
-pub struct PlatformDirs {
+pub(crate) struct PlatformDirs {
     /// Where the cost-table files are written during the run.
     pub table_stage: PathBuf,
     /// Where the map, routes and figures are written during the run.
@@ -39,7 +39,7 @@ impl Lap {
 /// One platform through every stage, files into its staging folders.
 ///
 /// Long: the stages in order, each a few lines of call, log and progress; the heavier steps are functions below.
-pub fn run_platform(
+pub(crate) fn run_platform(
     run: &RunConfig,
     site: &SiteConfig,
     p: &RunPlatform,

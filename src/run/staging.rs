@@ -98,7 +98,7 @@ impl Staging {
 }
 
 /// The manifest a commit writes into each output folder: the files that run wrote.
-pub const MANIFEST: &str = ".locomap-manifest.json";
+pub(crate) const MANIFEST: &str = ".locomap-manifest.json";
 
 /// Whether `name` is a staging folder's (`.<name>.partial-…`).
 fn is_staging_name(name: &str) -> bool {
@@ -224,7 +224,7 @@ impl Steps {
 
 /// Removes the staging folders (`.<name>.partial-…`) that killed runs left beside `final_dir`:
 /// only those of this folder, which the caller holds the lock of.
-pub fn remove_stale(final_dir: &Path) -> Result<()> {
+pub(crate) fn remove_stale(final_dir: &Path) -> Result<()> {
     let (Some(parent), Some(name)) = (final_dir.parent(), final_dir.file_name()) else {
         return Ok(());
     };

@@ -142,7 +142,7 @@ fn csv_rows(path: &Path, header: &str) -> Result<Vec<(usize, Vec<String>)>> {
 }
 
 /// An edited land-cover mapping (`code,name,abbr`).
-pub fn read_mapping(path: &Path) -> Result<Vec<MappingRow>> {
+pub(crate) fn read_mapping(path: &Path) -> Result<Vec<MappingRow>> {
     let mut rows = Vec::new();
     for (line, c) in csv_rows(path, "code,name,abbr")? {
         let code = c[0].parse::<u16>().map_err(|_| {
@@ -169,7 +169,7 @@ pub fn read_mapping(path: &Path) -> Result<Vec<MappingRow>> {
 }
 
 /// An edited way mapping (`value,abbr,width_m`).
-pub fn read_ways_mapping(path: &Path) -> Result<Vec<WayRow>> {
+pub(crate) fn read_ways_mapping(path: &Path) -> Result<Vec<WayRow>> {
     let mut rows = Vec::new();
     for (line, c) in csv_rows(path, "value,abbr,width_m")? {
         let width_m = c[2]

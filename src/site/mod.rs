@@ -71,7 +71,7 @@ pub struct SiteInitReport {
 }
 
 /// Ways of one class burnt in: (abbr, features, cells set).
-pub type WaysBurnt = (String, usize, usize);
+pub(crate) type WaysBurnt = (String, usize, usize);
 
 /// Ways burnt per class, and the skipped features by value.
 type WaysResult = (Vec<WaysBurnt>, Vec<(String, usize)>);

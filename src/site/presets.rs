@@ -8,7 +8,7 @@ use crate::config::LegendEntry;
 
 /// The site legend `site init` writes: the paper's seventeen classes (codes 1–17, the demo
 /// site's) and snow and ice, which the paper's site lacks but land-cover products have.
-pub fn target_legend() -> Vec<LegendEntry> {
+pub(crate) fn target_legend() -> Vec<LegendEntry> {
     const CLASSES: [(&str, &str, bool, &str); 18] = [
         ("NF", "Natural forest", false, "#1f5f2a"),
         ("SL", "Shrubland", false, "#7a9a3a"),
@@ -160,7 +160,7 @@ impl Preset {
     }
 
     /// Codes the product uses for "no data" (cells left without land cover).
-    pub fn nodata_codes(self, grid_codes: bool) -> &'static [u16] {
+    pub(crate) fn nodata_codes(self, grid_codes: bool) -> &'static [u16] {
         match (self, grid_codes) {
             (Preset::WorldCover, _) => &[0],
             // CLC rasters: 48 = NODATA, 49/50 = unclassified, 128/255 = outside.
@@ -172,7 +172,7 @@ impl Preset {
 
 /// One way class: an OpenStreetMap `highway` value, its class and its width.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WayRow {
+pub(crate) struct WayRow {
     /// The attribute value (`highway=track`).
     pub value: String,
     /// The target legend's abbreviation (RO, DR or P).
@@ -183,7 +183,7 @@ pub struct WayRow {
 
 /// OpenStreetMap highway values (wiki "Key:highway") as the paper's way classes, with typical
 /// widths of the carriageway (the road's verge is left to the land cover).
-pub fn osm_ways() -> Vec<WayRow> {
+pub(crate) fn osm_ways() -> Vec<WayRow> {
     const WAYS: [(&str, &str, f64); 22] = [
         ("motorway", "RO", 20.0),
         ("trunk", "RO", 14.0),

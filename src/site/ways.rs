@@ -6,7 +6,7 @@
 use crate::grid::GridSpec;
 
 /// Burns `line` (in the grid's CRS) with `width_m` as `code`; returns the cells it set.
-pub fn burn_line(
+pub(crate) fn burn_line(
     codes: &mut [u8],
     grid: &GridSpec,
     line: &[(f64, f64)],

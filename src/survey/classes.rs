@@ -15,10 +15,10 @@ use crate::terrain::raster::HaloBlock;
 pub const NO_CLASS: u16 = u16::MAX;
 
 /// A site's DEM and land cover already open (a run's: [`crate::terrain::raster::SiteRasters`]).
-pub type SiteHandles<'a> = (&'a Raster, &'a Raster);
+pub(crate) type SiteHandles<'a> = (&'a Raster, &'a Raster);
 
 /// The handles given, or the site's rasters opened here and held in `opened`.
-pub fn given_or_open<'a>(
+pub(crate) fn given_or_open<'a>(
     given: Option<SiteHandles<'a>>,
     site: &SiteConfig,
     opened: &'a mut Option<(Raster, Raster)>,
@@ -209,7 +209,7 @@ impl ClassGrid {
 
     /// Whether cell `i` has data.
     #[inline]
-    pub fn has_data(&self, i: usize) -> bool {
+    pub(crate) fn has_data(&self, i: usize) -> bool {
         !self.gradients[i].0.is_nan()
     }
 

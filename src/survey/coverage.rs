@@ -128,7 +128,7 @@ impl Coverage {
     }
 
     /// Share [%] of the map's cell-headings in class `c`.
-    pub fn class_pct(&self, c: &ClassCoverage) -> f64 {
+    pub(crate) fn class_pct(&self, c: &ClassCoverage) -> f64 {
         100.0 * c.cell_headings as f64
             / (self.data_cells * self.headings.len() as u64).max(1) as f64
     }
@@ -153,7 +153,7 @@ pub fn coverage(
 
 /// The coverage counted block by block: fed by [`coverage`], or by the map's pass over the
 /// site in a run (`costmap::write_layers_on`'s `also`), so both read each block once.
-pub struct CoverageTally<'t> {
+pub(crate) struct CoverageTally<'t> {
     table: &'t CostTable,
     classes: BlockClasses<'t>,
     /// The basis of each class of the table.
@@ -340,7 +340,7 @@ fn class_rows(table: &CostTable, basis: &[Basis], counts: Vec<Vec<u64>>) -> Vec<
 
 /// `coverage.csv`: one row per class of `table` (the coverage's) — samples, provenance, basis,
 /// and the share of the map's cell-headings it covers, in all and per heading [%].
-pub fn write_coverage_csv(path: &Path, cov: &Coverage, table: &CostTable) -> Result<()> {
+pub(crate) fn write_coverage_csv(path: &Path, cov: &Coverage, table: &CostTable) -> Result<()> {
     let c = &cov.classes;
     let per = (cov.data_cells.max(1)) as f64;
     let mut cols = crate::table::io::class_columns(table);

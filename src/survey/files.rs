@@ -12,7 +12,11 @@ use std::path::Path;
 /// Writes the route: a FeatureCollection of LineStrings in the site CRS, properties `leg`,
 /// `kind` (`connection` or `target`), `length_m`, and for targets `land_cover`, `slope_class`,
 /// `slope_deg`, `heading`, `windows_needed`, `expected_windows`, `weight_pct`.
-pub fn write_survey_geojson(path: &Path, plan: &SurveyPlan, table: &CostTable) -> Result<()> {
+pub(crate) fn write_survey_geojson(
+    path: &Path,
+    plan: &SurveyPlan,
+    table: &CostTable,
+) -> Result<()> {
     let h8 = Headings::new(8);
     let n_classes = table.slope_classes.len();
     let features: Vec<serde_json::Value> = plan
@@ -79,7 +83,7 @@ pub fn write_survey_geojson(path: &Path, plan: &SurveyPlan, table: &CostTable) -
 }
 
 /// What the survey does with a class, for `survey_classes.csv`.
-pub fn class_status(plan: &SurveyPlan, class: usize) -> String {
+pub(crate) fn class_status(plan: &SurveyPlan, class: usize) -> String {
     if let Some(e) = plan.excluded.iter().find(|e| e.class == class) {
         return format!("excluded: {}", e.reason);
     }
@@ -100,7 +104,11 @@ pub fn class_status(plan: &SurveyPlan, class: usize) -> String {
 /// `survey_classes.csv`: per class its samples, what the survey does with it, the metres the
 /// route drives in it and the windows expected from them (at the planning speed, so a lower
 /// bound), and the samples it would then have.
-pub fn write_survey_classes_csv(path: &Path, plan: &SurveyPlan, table: &CostTable) -> Result<()> {
+pub(crate) fn write_survey_classes_csv(
+    path: &Path,
+    plan: &SurveyPlan,
+    table: &CostTable,
+) -> Result<()> {
     let cells = &table.cells;
     let expected: Vec<f64> = plan
         .route_m

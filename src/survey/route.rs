@@ -323,7 +323,7 @@ fn connect(
 
 /// Metres driven per table class (`n` classes) along a path of grid cells: each step counts
 /// for the class of the cell it enters, in the step's heading (the nearest of the grid's).
-pub fn metres_per_class(
+pub(crate) fn metres_per_class(
     classes: &ClassGrid,
     n: usize,
     cells: impl Iterator<Item = usize>,

@@ -42,7 +42,7 @@ impl Instance {
     }
 
     /// Length of a tour (stretch indices in order).
-    pub fn tour_length(&self, tour: &[usize]) -> f64 {
+    pub(crate) fn tour_length(&self, tour: &[usize]) -> f64 {
         let mut len = 0.0;
         let mut prev = None;
         for &s in tour {
@@ -53,7 +53,7 @@ impl Instance {
     }
 
     /// Summed weight of the targets a tour covers (each once).
-    pub fn covered_weight(&self, tour: &[usize]) -> f64 {
+    pub(crate) fn covered_weight(&self, tour: &[usize]) -> f64 {
         let mut seen = vec![false; self.weight.len()];
         let mut w = 0.0;
         for &s in tour {

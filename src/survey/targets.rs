@@ -10,7 +10,7 @@ use crate::table::{CostTable, Provenance};
 
 /// Windows a stretch is lengthened by beyond those needed: the first and last window of a
 /// stretch start or end on another class, and the GMM filter drops a few.
-pub const MARGIN_WINDOWS: usize = 3;
+pub(crate) const MARGIN_WINDOWS: usize = 3;
 
 /// What makes a class a target and a stretch long enough.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,7 +60,7 @@ pub struct Excluded {
 
 /// A straight run of cells of one target in one heading.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Stretch {
+pub(crate) struct Stretch {
     /// Index into the targets.
     pub target: usize,
     /// Heading (of eight).
@@ -72,13 +72,13 @@ pub struct Stretch {
 }
 
 /// The grid step of heading `k` of eight: (columns, rows), rows growing southwards.
-pub fn step_of(k: usize) -> (i32, i32) {
+pub(crate) fn step_of(k: usize) -> (i32, i32) {
     let (e, n) = Headings::new(8).unit_vector(k);
     (e.round() as i32, -(n.round() as i32))
 }
 
 /// Targets and the classes left out, from the table and the class grid (eight headings).
-pub fn choose_targets(
+pub(crate) fn choose_targets(
     table: &CostTable,
     classes: &ClassGrid,
     rules: &TargetRules,
@@ -141,7 +141,7 @@ pub fn choose_targets(
 }
 
 /// The length [m] a stretch of `target` must have.
-pub fn needed_length_m(target: &Target, rules: &TargetRules) -> f64 {
+pub(crate) fn needed_length_m(target: &Target, rules: &TargetRules) -> f64 {
     (target.needed + MARGIN_WINDOWS) as f64 * rules.window_s * rules.speed_mps
 }
 
@@ -152,7 +152,7 @@ pub fn needed_length_m(target: &Target, rules: &TargetRules) -> f64 {
 /// cell index and heading.
 ///
 /// Long: the scan over cells and headings and the per-target spacing filter share the candidate order the result's determinism depends on.
-pub fn find_stretches(
+pub(crate) fn find_stretches(
     classes: &ClassGrid,
     targets: &[Target],
     rules: &TargetRules,

@@ -20,7 +20,7 @@ pub struct CostFunction {
 
 impl CostFunction {
     /// The selected profile of a platform config, over `features`.
-    pub fn from_config(cfg: &CostConfig, features: &[FeatureName]) -> Result<Self> {
+    pub(crate) fn from_config(cfg: &CostConfig, features: &[FeatureName]) -> Result<Self> {
         let Some(profile) = cfg.profiles.get(&cfg.profile) else {
             return Err(Error::Invalid(format!(
                 "cost profile `{}` is not defined (have: {})",
@@ -55,7 +55,7 @@ impl CostFunction {
     /// Cost of `l` and which case of Eq. 6 gave it: [`Provenance::OverLimit`] (a feature at or
     /// above its ρ: cost 1, impassable), [`Provenance::Saturated`] (F ≥ 1 capped to 1,
     /// traversable) or [`Provenance::Measured`] (F < 1).
-    pub fn evaluate(&self, l: &[f64]) -> (f64, Provenance) {
+    pub(crate) fn evaluate(&self, l: &[f64]) -> (f64, Provenance) {
         if l.iter()
             .zip(&self.limits)
             .any(|(v, rho)| rho.is_some_and(|r| *v >= r))

@@ -120,7 +120,7 @@ impl Provenance {
     }
 
     /// Whether the cost was filled in rather than measured or given by a rule of the site.
-    pub fn is_filled(self) -> bool {
+    pub(crate) fn is_filled(self) -> bool {
         matches!(
             self,
             Provenance::Interpolated

@@ -19,12 +19,12 @@ fn abbr_of(lcs: &[LandCover], code: u8) -> String {
 
 /// `features.csv`: per class and marginal, the count and for every feature the aggregated L,
 /// its σ and the mean raw value.
-pub fn write_features_csv(path: &Path, table: &CostTable, bins: &Bins) -> Result<()> {
+pub(crate) fn write_features_csv(path: &Path, table: &CostTable, bins: &Bins) -> Result<()> {
     write_table(path, &features_columns(table, bins))
 }
 
 /// The columns of `features.csv` (the report's Table 5 takes the same).
-pub fn features_columns(table: &CostTable, bins: &Bins) -> Vec<TableColumn> {
+pub(crate) fn features_columns(table: &CostTable, bins: &Bins) -> Vec<TableColumn> {
     let mut rows: Vec<(String, String, &Bin)> = Vec::new();
     for lc in &table.land_covers {
         for &c in &table.slope_classes {
@@ -71,7 +71,7 @@ pub fn features_columns(table: &CostTable, bins: &Bins) -> Vec<TableColumn> {
 /// The columns that name a table's classes, one row per class in table order: `land_cover`,
 /// `code`, `slope_class`, `slope_min_deg`, `slope_max_deg` (shared by `cost_table.csv`,
 /// `coverage.csv` and a survey's `<stem>_classes.csv`).
-pub fn class_columns(table: &CostTable) -> Vec<TableColumn> {
+pub(crate) fn class_columns(table: &CostTable) -> Vec<TableColumn> {
     let edges = &table.slope_edges_deg;
     let k_of = |c: i32| {
         table
@@ -111,7 +111,7 @@ pub fn class_columns(table: &CostTable) -> Vec<TableColumn> {
 }
 
 /// `cost_table.csv`: one row per class.
-pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
+pub(crate) fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
     let cells = &table.cells;
     let mut cols = class_columns(table);
     cols.extend([
@@ -151,7 +151,7 @@ pub fn write_cost_table_csv(path: &Path, table: &CostTable) -> Result<()> {
 
 /// `turn_costs.csv`: one row per land cover ([`super::turns`]); nothing when the table has no
 /// turn costs.
-pub fn write_turn_costs_csv(path: &Path, table: &CostTable) -> Result<()> {
+pub(crate) fn write_turn_costs_csv(path: &Path, table: &CostTable) -> Result<()> {
     match turn_costs_columns(table) {
         Some(cols) => write_table(path, &cols),
         None => Ok(()),
@@ -160,7 +160,7 @@ pub fn write_turn_costs_csv(path: &Path, table: &CostTable) -> Result<()> {
 
 /// The columns of `turn_costs.csv`, none when the table has no turn costs (the report takes
 /// the same).
-pub fn turn_costs_columns(table: &CostTable) -> Option<Vec<TableColumn>> {
+pub(crate) fn turn_costs_columns(table: &CostTable) -> Option<Vec<TableColumn>> {
     let t = &table.turn_costs;
     if t.is_empty() {
         return None;
@@ -205,7 +205,7 @@ pub fn turn_costs_columns(table: &CostTable) -> Option<Vec<TableColumn>> {
 }
 
 /// `cost_table.json`: the whole table with weights, limits, scaling and config hash.
-pub fn write_cost_table_json(path: &Path, table: &CostTable) -> Result<()> {
+pub(crate) fn write_cost_table_json(path: &Path, table: &CostTable) -> Result<()> {
     let text = serde_json::to_string_pretty(table)
         .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
     write_atomic(path, format!("{text}\n").as_bytes())
@@ -243,7 +243,7 @@ pub fn marker(p: Provenance) -> &'static str {
 }
 
 /// `cost_table.md`: slope classes as rows (steepest uphill first), land covers as columns.
-pub fn cost_table_markdown(table: &CostTable) -> String {
+pub(crate) fn cost_table_markdown(table: &CostTable) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Cost table: {}\n", table.platform);
     if let Some(m) = &table.model {
@@ -332,7 +332,7 @@ pub struct PartialTable {
 /// cells are filled by the table rules (extrapolation on, fallback 1). The slope edges come
 /// from the table (JSON, or the CSV's min/max columns); a CSV without them is read with
 /// `default_edges`. `platform` names the table where the file does not.
-pub fn load_table(
+pub(crate) fn load_table(
     path: &Path,
     legend: &[LandCover],
     default_edges: &[f64],

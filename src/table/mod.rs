@@ -200,7 +200,7 @@ impl CostTable {
 }
 
 /// Everything a table is built from besides the bins.
-pub struct TableInputs<'a> {
+pub(crate) struct TableInputs<'a> {
     /// Platform name.
     pub platform: &'a str,
     /// Land covers (columns).
@@ -224,7 +224,7 @@ pub struct TableInputs<'a> {
 }
 
 /// Costs the bins with at least ε samples and fills the rest.
-pub fn build_table(
+pub(crate) fn build_table(
     bins: &Bins,
     scaling: &Scaling,
     model: &CostFunction,
@@ -305,7 +305,7 @@ fn with_measured_kinds(
 /// Fills a hand-edited table: `known` costs per (land cover, class) with their provenance
 /// (measured, saturated or over-limit), everything else unknown. Known cells keep their cost;
 /// the same rules fill the rest.
-pub fn fill_partial(
+pub(crate) fn fill_partial(
     land_covers: &[LandCover],
     slope_edges_deg: &[f64],
     known: &std::collections::BTreeMap<(u8, i32), (f64, Provenance)>,

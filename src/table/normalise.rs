@@ -36,7 +36,7 @@ impl FeatureScale {
 impl FeatureScale {
     /// The scaling of `f` between the training samples' extremes `lo` and `hi`; an error when
     /// they do not spread.
-    pub fn of_extremes(f: FeatureName, lo: f64, hi: f64) -> Result<Self> {
+    pub(crate) fn of_extremes(f: FeatureName, lo: f64, hi: f64) -> Result<Self> {
         if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
             return Err(Error::NoResult(format!(
                 "feature `{}`: no spread over the training samples (min {lo}, max {hi}); \
@@ -54,7 +54,7 @@ impl FeatureScale {
 }
 
 /// Whether lower raw values of a feature are worse (then it is inverted).
-pub fn lower_is_worse(f: FeatureName) -> bool {
+pub(crate) fn lower_is_worse(f: FeatureName) -> bool {
     matches!(f, FeatureName::Velocity | FeatureName::Smoothness)
 }
 
@@ -84,7 +84,7 @@ impl Scaling {
     }
 
     /// Normalised values of a sample's features, in `self.features` order.
-    pub fn normalise_sample(&self, s: &Sample) -> Vec<f64> {
+    pub(crate) fn normalise_sample(&self, s: &Sample) -> Vec<f64> {
         self.features
             .iter()
             .map(|fs| fs.normalise(s.value(fs.feature)))

@@ -27,7 +27,7 @@ use std::collections::BTreeMap;
 /// Version of the `table_state.json` layout.
 pub const STATE_VERSION: u32 = 1;
 /// File name of the state in a table folder.
-pub const STATE_FILE: &str = "table_state.json";
+pub(crate) const STATE_FILE: &str = "table_state.json";
 
 /// Count, mean, sum of squared deviations and extremes of one raw feature.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -279,7 +279,7 @@ impl TableState {
     /// Adds samples (cleaned and classified, held-out ones marked): the kept ones to their
     /// class, the estimator's windows to the turn records. `in_place` gives the land cover of
     /// each `stationary` sample that turned in place (by index into `samples`).
-    pub fn add_samples(&mut self, samples: &[Sample], in_place: &BTreeMap<usize, u8>) {
+    pub(crate) fn add_samples(&mut self, samples: &[Sample], in_place: &BTreeMap<usize, u8>) {
         let dims = self.features.len();
         let mut classes: BTreeMap<(u8, i32), Vec<RawStats>> = self
             .classes
@@ -432,7 +432,7 @@ impl TableState {
     }
 
     /// The straight speeds by land cover (the estimator's v̄ inputs).
-    pub fn straight_speeds(&self) -> BTreeMap<u8, (usize, f64)> {
+    pub(crate) fn straight_speeds(&self) -> BTreeMap<u8, (usize, f64)> {
         self.straight
             .iter()
             .map(|s| (s.land_cover, (s.windows, s.speed_sum_mps)))
@@ -443,7 +443,7 @@ impl TableState {
 /// `f64` fields that may be NaN: JSON has no NaN, so it is written as `null` and read back.
 mod nullable {
     use serde::{Deserialize, Deserializer, Serializer};
-    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
         if v.is_nan() {
             s.serialize_none()
         } else {
@@ -458,7 +458,7 @@ mod nullable {
 /// `Vec<f64>` fields whose entries may be NaN (see [`nullable`]).
 mod nullable_vec {
     use serde::{Deserialize, Deserializer, Serializer};
-    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
         s.collect_seq(v.iter().map(|x| (!x.is_nan()).then_some(*x)))
     }
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {

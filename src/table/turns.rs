@@ -42,7 +42,7 @@ pub struct TurnWindow {
 impl TurnWindow {
     /// The paper's m₂ = atan(|Δφ| / |Δ(x, y)|) [deg] with |Δφ| in radians and the length made
     /// good L = v·T (90° when the window did not move).
-    pub fn m2_deg(&self) -> f64 {
+    pub(crate) fn m2_deg(&self) -> f64 {
         let length = self.speed_mps * self.duration_s;
         if length <= 0.0 {
             return 90.0;
@@ -53,12 +53,12 @@ impl TurnWindow {
     }
 
     /// Whether the window turned enough to estimate a turn cost from.
-    pub fn is_turning(&self) -> bool {
+    pub(crate) fn is_turning(&self) -> bool {
         self.turn_deg.abs() >= TURNING_DEG
     }
 
     /// Whether the window drove straight (not in place, m₂ below [`STRAIGHT_M2_DEG`]).
-    pub fn is_straight(&self) -> bool {
+    pub(crate) fn is_straight(&self) -> bool {
         !self.in_place && self.m2_deg() < STRAIGHT_M2_DEG
     }
 }
@@ -136,7 +136,7 @@ pub fn estimate(windows: &[TurnWindow], land_covers: &[u8], min_windows: usize) 
 }
 
 /// Per land cover, the straight windows' count and summed speed (in window order).
-pub fn straight_speeds(windows: &[TurnWindow]) -> BTreeMap<u8, (usize, f64)> {
+pub(crate) fn straight_speeds(windows: &[TurnWindow]) -> BTreeMap<u8, (usize, f64)> {
     let mut out: BTreeMap<u8, (usize, f64)> = BTreeMap::new();
     for w in windows.iter().filter(|w| w.is_straight()) {
         let e = out.entry(w.land_cover).or_insert((0, 0.0));
@@ -148,7 +148,7 @@ pub fn straight_speeds(windows: &[TurnWindow]) -> BTreeMap<u8, (usize, f64)> {
 
 /// [`estimate`] from the straight windows' speeds (`straight`, by land cover) and the turning
 /// windows (`windows`; others are ignored): what a table's state keeps (`table update`).
-pub fn estimate_from(
+pub(crate) fn estimate_from(
     straight: &BTreeMap<u8, (usize, f64)>,
     windows: &[TurnWindow],
     land_covers: &[u8],

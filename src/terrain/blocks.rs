@@ -21,7 +21,7 @@ pub struct SiteBlock {
 
 /// A stage fed with every block of the site as another stage reads it (a run's coverage,
 /// beside the map).
-pub type BlockVisit<'a> = &'a mut dyn FnMut(&SiteBlock) -> Result<()>;
+pub(crate) type BlockVisit<'a> = &'a mut dyn FnMut(&SiteBlock) -> Result<()>;
 
 /// A site's DEM and (optionally) its land cover on the same grid, read block by block.
 pub struct SiteBlocks<'a> {
@@ -63,7 +63,7 @@ impl<'a> SiteBlocks<'a> {
     }
 
     /// The land cover's nodata code.
-    pub fn land_cover_nodata(&self) -> Option<u8> {
+    pub(crate) fn land_cover_nodata(&self) -> Option<u8> {
         self.land_cover_nodata
     }
 

@@ -59,7 +59,7 @@ pub fn open_dem(path: &Path) -> Result<(gdal::Dataset, crate::grid::GridSpec)> {
 
 /// A site's DEM ([`open_dem_raster`]) and land cover ([`crate::io::geotiff::Raster::open`]),
 /// opened for a stage that is not given them open.
-pub fn open_site_rasters(
+pub(crate) fn open_site_rasters(
     dem: &Path,
     land_cover: &Path,
 ) -> Result<(crate::io::geotiff::Raster, crate::io::geotiff::Raster)> {
@@ -80,13 +80,13 @@ pub fn open_dem_raster(path: &Path) -> Result<crate::io::geotiff::Raster> {
 }
 
 /// Lowest elevation accepted [m].
-pub const MIN_ELEVATION_M: f64 = -11_000.0;
+pub(crate) const MIN_ELEVATION_M: f64 = -11_000.0;
 /// Highest elevation accepted [m].
-pub const MAX_ELEVATION_M: f64 = 9_000.0;
+pub(crate) const MAX_ELEVATION_M: f64 = 9_000.0;
 
 /// Checks one elevation of `path` at (col, row); `nodata` is the band's declared nodata.
 #[inline]
-pub fn check_elevation(
+pub(crate) fn check_elevation(
     path: &Path,
     (col, row): (usize, usize),
     z: f64,
@@ -111,7 +111,7 @@ pub fn check_elevation(
 }
 
 /// Checks a window of `w` columns read at (c0, r0).
-pub fn check_window(
+pub(crate) fn check_window(
     path: &Path,
     z: &[f32],
     (c0, r0): (usize, usize),

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// Writes slope_deg, aspect_deg, dz_dx, dz_dy of a DEM as a tiled GeoTIFF, block by block
 /// (each block read with a one-cell halo so the result equals the whole-raster computation).
-pub fn write_terrain(
+pub(crate) fn write_terrain(
     dem_path: &Path,
     out: &Path,
     progress: Option<&dyn crate::progress::Progress>,
@@ -76,7 +76,7 @@ pub fn write_terrain(
 }
 
 /// A DEM warped into its UTM zone (a temporary file, removed when dropped).
-pub struct WarpedDem {
+pub(crate) struct WarpedDem {
     _dir: tempfile::TempDir,
     path: PathBuf,
 }
@@ -91,7 +91,7 @@ impl WarpedDem {
 /// Warps a DEM in geographic coordinates, or in a projected CRS measured in feet, to the UTM
 /// zone of its centre with `gdalwarp` (bilinear), so the Horn slope is computed in metres.
 /// Elevations keep their unit (a DEM in feet is refused when it is read).
-pub fn warp_to_utm(dem: &Path) -> Result<WarpedDem> {
+pub(crate) fn warp_to_utm(dem: &Path) -> Result<WarpedDem> {
     use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
     let ds = crate::io::geotiff::open_raster(dem)?;
     let gt = ds

@@ -32,7 +32,7 @@ pub fn slope_class(slope_deg: f64, edges: &[f64]) -> i32 {
 }
 
 /// Index (0-based, from the lowest interval) of the interval that contains 0°.
-pub fn zero_class_index(edges: &[f64]) -> usize {
+pub(crate) fn zero_class_index(edges: &[f64]) -> usize {
     let n = edges.len() - 1;
     edges[1..n].partition_point(|&e| e <= 0.0)
 }

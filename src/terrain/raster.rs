@@ -103,7 +103,7 @@ impl SiteRasters {
     /// [`super::slope::horn_at`] the maps use; `None` if any cell of the 3×3 neighbourhood
     /// (within the raster) is nodata: a sample's gradient is never guessed from a replaced
     /// neighbour.
-    pub fn gradient_at(&mut self, col: usize, row: usize) -> Result<Option<(f64, f64)>> {
+    pub(crate) fn gradient_at(&mut self, col: usize, row: usize) -> Result<Option<(f64, f64)>> {
         let g = self.dem.raster.grid;
         // The 3×3 cells within the raster, row-major from (col − 1, row − 1); the kernel also
         // reads nothing else (its edge extrapolation uses these).
@@ -131,7 +131,7 @@ impl SiteRasters {
 
     /// Land-cover code and slope (read by `mode`) at a position for a heading; `Err(reason)`
     /// when it is off a raster or on nodata.
-    pub fn class_at(
+    pub(crate) fn class_at(
         &mut self,
         x: f64,
         y: f64,
@@ -172,7 +172,7 @@ impl SiteRasters {
 
 /// How slopes become classes: the class edges and which slope is read.
 #[derive(Debug, Clone, Copy)]
-pub struct SlopeClassing<'a> {
+pub(crate) struct SlopeClassing<'a> {
     /// Slope-class edges [deg].
     pub edges: &'a [f64],
     /// Along the heading, or the terrain's slope signed by the motion.
@@ -197,7 +197,7 @@ pub struct ClassifyReport {
 /// Classifies every kept sample; samples off a raster or on nodata (and, with `drop_mixed`,
 /// boundary windows) are dropped and counted.
 /// If no sample at all lies on the rasters, that is an error (wrong site or CRS, not bad luck).
-pub fn classify_samples(
+pub(crate) fn classify_samples(
     samples: &mut [Sample],
     site: &SiteConfig,
     rasters: &mut SiteRasters,
@@ -302,7 +302,7 @@ impl HaloBlock {
 
 /// The Horn gradient over `block`'s halo window of a DEM, read and checked (finite or nodata,
 /// elevations in range); index it with [`HaloBlock::halo_index`].
-pub fn block_gradient(
+pub(crate) fn block_gradient(
     dem: &gdal::Dataset,
     dem_path: &Path,
     nodata: Option<f64>,
@@ -327,7 +327,7 @@ pub fn halo_blocks<'a>(
 /// The blocks of [`halo_blocks`] whose rows lie in `rows` (which starts on a block row), their
 /// halos still reaching into the rows around (a tile of the map equals the same rows of the
 /// whole map).
-pub fn halo_blocks_in<'a>(
+pub(crate) fn halo_blocks_in<'a>(
     grid: &GridSpec,
     rows_in: std::ops::Range<usize>,
     progress: Option<&'a dyn crate::progress::Progress>,

@@ -38,7 +38,7 @@ pub struct HoldOut {
 impl HoldOut {
     /// The hold-out a table froze ([`FrozenCleaning`]), found again in `samples` (pooled, recordings numbered by `names`' order): each segment
     /// found by its recording and first sample time, checked against its last.
-    pub fn from_frozen(
+    pub(crate) fn from_frozen(
         frozen: &FrozenCleaning,
         samples: &[Sample],
         names: &[String],
@@ -83,7 +83,7 @@ impl HoldOut {
 }
 
 /// Fewest samples a segment may have.
-pub const MIN_SEGMENT_SAMPLES: usize = 5;
+pub(crate) const MIN_SEGMENT_SAMPLES: usize = 5;
 /// Draws tried per description before it is reported as unmatched.
 const ATTEMPTS: usize = 400;
 
@@ -224,7 +224,7 @@ pub fn select_segments(
 }
 
 /// Marks the held-out samples so scaling and binning skip them.
-pub fn hold_out(samples: &mut [Sample], h: &HoldOut) {
+pub(crate) fn hold_out(samples: &mut [Sample], h: &HoldOut) {
     for seg in &h.segments {
         for &j in &seg.samples {
             samples[j].drop_for(DropReason::HeldOut);
@@ -262,7 +262,7 @@ pub struct ProfilePoint {
 
 impl SegmentScore {
     /// |C_a − C_p| / C_a (the paper's Eq. 10).
-    pub fn error_vs_actual(&self) -> f64 {
+    pub(crate) fn error_vs_actual(&self) -> f64 {
         relative(self.actual, self.predicted, self.actual)
     }
     /// |C_a − C_p| / C_p (the paper's Table 7 numbers).

@@ -255,7 +255,7 @@ impl Raster {
     }
 
     /// The band descriptions, band 1 first.
-    pub fn band_names(&self) -> Result<Vec<String>> {
+    pub(crate) fn band_names(&self) -> Result<Vec<String>> {
         band_names_of(&self.ds, &self.path)
     }
 

@@ -246,7 +246,7 @@ impl<T: GdalType + Copy> TiledWriter<T> {
     }
 
     /// Writes a `w × h` window of band `band` (0-based) at (`col`, `row`), row-major values.
-    pub fn write_window(
+    pub(crate) fn write_window(
         &mut self,
         band: usize,
         col: usize,

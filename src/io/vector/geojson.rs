@@ -34,7 +34,7 @@ fn declared_epsg(path: &Path, crs: &serde_json::Value) -> Result<u32> {
 /// geometry), with the legacy `crs` member's EPSG if it has one. Features of other geometry
 /// types are skipped (and named if nothing else is there); a position with fewer than two
 /// numbers is refused.
-pub fn read_raw(path: &Path) -> Result<RawPaths> {
+pub(crate) fn read_raw(path: &Path) -> Result<RawPaths> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let gj: GeoJson = text
         .parse()

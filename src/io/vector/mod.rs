@@ -243,7 +243,7 @@ pub fn read_lines(path: &Path, field: &str) -> Result<RawPaths> {
 /// Writes a route by the extension of `path`: GeoJSON (`.geojson`, `.json`) and GeoPackage
 /// (`.gpkg`, layer `route`) in the map's CRS, GPX (`.gpx`, a `<rte>` in WGS84, the properties as
 /// extensions). Properties are numbers or strings.
-pub fn write_route(
+pub(crate) fn write_route(
     path: &Path,
     epsg: u32,
     points: &[(f64, f64)],

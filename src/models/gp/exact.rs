@@ -91,7 +91,7 @@ impl Gp {
     }
 
     /// The predictive mean alone: m + k*ᵀα.
-    pub fn predict_mean(&self, x: &Descriptor) -> f64 {
+    pub(crate) fn predict_mean(&self, x: &Descriptor) -> f64 {
         self.prior_mean
             + self
                 .x
@@ -102,7 +102,7 @@ impl Gp {
     }
 
     /// log p(y | X) = −½ (y−m)ᵀα − Σ log Lᵢᵢ − n/2 log 2π (Rasmussen & Williams Eq. 2.30).
-    pub fn log_marginal_likelihood(&self) -> f64 {
+    pub(crate) fn log_marginal_likelihood(&self) -> f64 {
         let n = self.x.len() as f64;
         -0.5 * self.centred.dot(&self.alpha)
             - self.l.diagonal().iter().map(|d| d.ln()).sum::<f64>()

@@ -35,7 +35,7 @@ impl Stamp {
     }
 
     /// Nanoseconds since the epoch.
-    pub fn nanos(self) -> i128 {
+    pub(crate) fn nanos(self) -> i128 {
         self.sec as i128 * 1_000_000_000 + self.nsec as i128
     }
 }
@@ -136,7 +136,7 @@ impl std::fmt::Display for DecodeError {
 type Decoded<T> = std::result::Result<T, DecodeError>;
 
 /// Decodes a `sensor_msgs/NavSatFix`.
-pub fn nav_sat_fix(bytes: &[u8], encoding: Encoding) -> Decoded<NavSatFix> {
+pub(crate) fn nav_sat_fix(bytes: &[u8], encoding: Encoding) -> Decoded<NavSatFix> {
     let mut r = Reader::new(bytes, encoding)?;
     let stamp = r.header()?;
     let status = r.i8("status.status")?;
@@ -181,7 +181,7 @@ pub fn imu(bytes: &[u8], encoding: Encoding) -> Decoded<Imu> {
 }
 
 /// Decodes a `geometry_msgs/TwistWithCovarianceStamped`.
-pub fn twist_with_covariance_stamped(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
+pub(crate) fn twist_with_covariance_stamped(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
     let mut r = Reader::new(bytes, encoding)?;
     let stamp = r.header()?;
     let linear = r.vector3("twist.twist.linear")?;
@@ -207,7 +207,7 @@ pub fn odometry(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
 }
 
 /// Decodes a `geometry_msgs/TwistStamped` (what `nmea_navsat_driver` publishes on `/vel`).
-pub fn twist_stamped(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
+pub(crate) fn twist_stamped(bytes: &[u8], encoding: Encoding) -> Decoded<Velocity> {
     let mut r = Reader::new(bytes, encoding)?;
     let stamp = r.header()?;
     let linear = r.vector3("twist.linear")?;

@@ -60,7 +60,7 @@ pub struct TopicInfo {
 
 impl TopicInfo {
     /// The type without ROS 2's `/msg/` (`sensor_msgs/NavSatFix`).
-    pub fn short_type(&self) -> String {
+    pub(crate) fn short_type(&self) -> String {
         self.msg_type.replacen("/msg/", "/", 1)
     }
 }
