@@ -73,13 +73,8 @@ impl TableColumn {
         }
     }
 
-    /// Whether the column has no rows.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// Rows.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         match &self.values {
             Values::F64 { values, .. } => values.len(),
             Values::Int(v) => v.len(),
@@ -192,5 +187,55 @@ mod tests {
         write_table(&p, &[TableColumn::f64("t", vec![1.0, 2.5], 3)]).unwrap();
         let cols = crate::io::columns::read_numeric_columns(&p, &["t"], &[]).unwrap();
         assert_eq!(cols.required[0], vec![1.0, 2.5]);
+    }
+
+    /// The file `write_table` writes for a `.csv` name is the text written out here by hand
+    /// (quotes doubled inside a quoted cell, ±∞ left empty like NaN), and an unknown extension
+    /// is refused naming the file.
+    #[test]
+    fn a_csv_file_is_the_text_by_hand_and_other_names_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.csv");
+        let cols = [
+            TableColumn::f64("v", vec![0.125, f64::INFINITY, -2.0], 1),
+            TableColumn::text("s", vec!["a\"b".into(), "".into(), "line\nbreak".into()]),
+        ];
+        write_table(&p, &cols).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&p).unwrap(),
+            "v,s\n0.1,\"a\"\"b\"\n,\n-2.0,\"line\nbreak\"\n"
+        );
+        let e = write_table(&dir.path().join("t.txt"), &cols)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("t.txt") && e.contains("unknown output format"),
+            "{e}"
+        );
+        let short = [
+            TableColumn::int("a", vec![1]),
+            TableColumn::int("b", vec![]),
+        ];
+        assert!(
+            write_table(&p, &short).is_err(),
+            "columns of different lengths"
+        );
+    }
+
+    /// `run --report-only` reads the columns back from JSON: a missing number (NaN, ±∞) is
+    /// `null` there and NaN again after, every other value and the decimals unchanged.
+    #[test]
+    fn columns_round_trip_through_json_with_missing_numbers_as_null() {
+        let cols = vec![
+            TableColumn::f64("v", vec![1.5, f64::NAN, f64::NEG_INFINITY], 3),
+            TableColumn::int("n", vec![7, 0, -3]),
+            TableColumn::text("s", vec!["x".into(), "".into(), "z".into()]),
+        ];
+        let json = serde_json::to_string(&cols).unwrap();
+        assert!(json.contains("[1.5,null,null]"), "{json}");
+        let back: Vec<TableColumn> = serde_json::from_str(&json).unwrap();
+        assert_eq!(csv_text(&back, 3), csv_text(&cols, 3));
+        assert_eq!(back[0].cell(0), "1.500");
+        assert!(matches!(&back[0].values, Values::F64 { values, .. } if values[1].is_nan()));
     }
 }

@@ -57,11 +57,6 @@ impl<'a> SiteBlocks<'a> {
         self.dem.grid
     }
 
-    /// The DEM's nodata value.
-    pub fn dem_nodata(&self) -> Option<f64> {
-        self.dem_nodata
-    }
-
     /// The land cover's nodata code.
     pub(crate) fn land_cover_nodata(&self) -> Option<u8> {
         self.land_cover_nodata
@@ -142,4 +137,79 @@ fn grid_mismatch(
         grid.cell_m,
         grid.cell_m
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::geotiff::{Band, WriteOptions, write_bands};
+
+    /// On a tilted plane z = 0.5·x + 0.25·y (x east, y north) across two blocks, every cell off
+    /// the grid's edge has the plane's gradient, at the block seam too (the halo); the land
+    /// cover's own nodata (255 here, not 0) is read, and each block's codes are its cells'.
+    #[test]
+    fn blocks_carry_the_plane_gradient_and_the_land_covers_nodata() {
+        let dir = tempfile::tempdir().unwrap();
+        let grid = GridSpec {
+            min_x: 470_000.0,
+            max_y: 5_216_000.0,
+            cell_m: 2.0,
+            cols: 300,
+            rows: 6,
+            epsg: 32633,
+        };
+        let z: Vec<f32> = (0..grid.cols * grid.rows)
+            .map(|i| {
+                let (x, y) = grid.cell_centre(i % grid.cols, i / grid.cols);
+                (0.5 * (x - grid.min_x) + 0.25 * (y - 5_215_000.0)) as f32
+            })
+            .collect();
+        let mut codes = vec![3u8; grid.cols * grid.rows];
+        codes[2 * grid.cols + 270] = 255;
+        let (dem_path, lc_path) = (dir.path().join("dem.tif"), dir.path().join("lc.tif"));
+        let write = |nodata: f64| WriteOptions {
+            nodata: Some(nodata),
+            ..Default::default()
+        };
+        let dem_band = [Band {
+            description: "z",
+            values: &z,
+        }];
+        write_bands(&dem_path, &grid, &dem_band, &write(-9999.0)).unwrap();
+        let lc_band = [Band {
+            description: "lc",
+            values: &codes,
+        }];
+        write_bands(&lc_path, &grid, &lc_band, &write(255.0)).unwrap();
+        let (dem, lc) = (
+            Raster::open(&dem_path).unwrap(),
+            Raster::open(&lc_path).unwrap(),
+        );
+        let blocks = SiteBlocks::new(&dem, Some(&lc)).unwrap();
+        assert_eq!(blocks.land_cover_nodata(), Some(255));
+        assert_eq!(blocks.land_cover_path(), lc_path.as_path());
+        let mut seen = Vec::new();
+        blocks
+            .for_each(None, |b| {
+                for r in 0..b.block.h {
+                    for c in 0..b.block.w {
+                        let (gc, gr) = (b.block.c0 + c, b.block.r0 + r);
+                        assert_eq!(b.codes[r * b.block.w + c], codes[gr * grid.cols + gc]);
+                        if gc == 0 || gr == 0 || gc + 1 == grid.cols || gr + 1 == grid.rows {
+                            continue;
+                        }
+                        let i = b.block.halo_index(c, r);
+                        let g = (b.gradient.dz_dx[i], b.gradient.dz_dy[i]);
+                        assert!(
+                            (g.0 - 0.5).abs() < 1e-4 && (g.1 - 0.25).abs() < 1e-4,
+                            "cell ({gc}, {gr}): {g:?}"
+                        );
+                    }
+                }
+                seen.push((b.block.c0, b.block.w));
+                Ok(())
+            })
+            .unwrap();
+        assert_eq!(seen, [(0, 256), (256, 44)]);
+    }
 }
