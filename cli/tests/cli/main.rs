@@ -61,14 +61,5 @@ pub(crate) fn gdal_header(raster: &str) -> serde_json::Value {
 
 /// The per-band checksums `gdalinfo -checksum` reports for a raster.
 pub(crate) fn gdal_checksums(raster: &str) -> Vec<String> {
-    let o = Command::new("gdalinfo")
-        .args(["-checksum", raster])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout)
-        .lines()
-        .filter(|l| l.trim_start().starts_with("Checksum="))
-        .map(|l| l.trim().to_string())
-        .collect()
+    common::checksums(std::path::Path::new(raster))
 }
