@@ -43,7 +43,17 @@ impl GridSpec {
         )
     }
 
-    /// The cell containing (x, y), or `None` outside the grid.
+    /// The cell containing (x, y), or `None` outside the grid. A point on a cell's west or
+    /// north edge belongs to that cell; the grid's east and south edges lie outside.
+    ///
+    /// ```
+    /// use locomap::grid::GridSpec;
+    /// let g = GridSpec { min_x: 100.0, max_y: 50.0, cell_m: 10.0, cols: 3, rows: 2, epsg: 32633 };
+    /// assert_eq!(g.cell_of(100.0, 50.0), Some((0, 0)));
+    /// assert_eq!(g.cell_of(125.0, 31.0), Some((2, 1)));
+    /// assert_eq!(g.cell_of(130.0, 45.0), None); // the east edge
+    /// assert_eq!(g.cell_of(g.cell_centre(1, 1).0, g.cell_centre(1, 1).1), Some((1, 1)));
+    /// ```
     pub fn cell_of(&self, x: f64, y: f64) -> Option<(usize, usize)> {
         let c = ((x - self.min_x) / self.cell_m).floor();
         let r = ((self.max_y - y) / self.cell_m).floor();

@@ -184,6 +184,13 @@ impl Default for MapConfig {
 }
 
 /// The cost of never-driven classes on a map: `"impassable"` or a number.
+///
+/// ```
+/// use locomap::config::UnknownCost;
+/// assert_eq!("impassable".parse(), Ok(UnknownCost::Impassable));
+/// assert_eq!("0.8".parse(), Ok(UnknownCost::Cost(0.8)));
+/// assert!("1.5".parse::<UnknownCost>().unwrap_err().contains("a cost in [0, 1]"));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum UnknownCost {
     /// Never entered (the default).
