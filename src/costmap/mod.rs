@@ -214,7 +214,7 @@ pub fn write_layers(
 }
 
 /// `--headings` is 4, 8 or 16.
-fn check_headings(n: usize) -> Result<()> {
+pub(crate) fn check_headings(n: usize) -> Result<()> {
     if ![4, 8, 16].contains(&n) {
         return Err(Error::Option {
             field: "headings",

@@ -117,6 +117,8 @@ pub(crate) fn write_map_on(
     };
     let target = source.as_deref().unwrap_or(out);
     let blocked = site.blocked_codes();
+    // The layers asked for are checked before any raster is opened (as `write_layers` does).
+    crate::costmap::check_headings(w.headings)?;
     let mut opened = None;
     let (dem, land_cover) = crate::survey::classes::given_or_open(open, site, &mut opened)?;
     let s = crate::costmap::write_layers_on(dem, land_cover, &blocked, table, target, &opts, also)?;

@@ -52,19 +52,17 @@ fn table_fill_completes_a_hand_edited_table() {
 
     // A cost outside [0, 1] names the file, row and column.
     std::fs::write(&input, "land_cover,slope_class,cost\nLV,-1,1.8\n").unwrap();
-    let out = locomap()
-        .args([
+    let err = fails_with(
+        run_in_root(&[
             "table",
             "fill",
             "--in",
             input.to_str().unwrap(),
             "--out",
             out_path.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1));
+        ]),
+        1,
+    );
     assert!(
         err.contains("partial.csv") && err.contains("row 1 (line 2), column `cost`"),
         "{err}"
