@@ -40,12 +40,22 @@ pub enum Error {
         /// What is wrong and what was expected.
         message: String,
     },
-    /// A command-line value is wrong.
+    /// A command-line value is wrong (the CLI's own checks; the library names what it was given
+    /// by [`Error::Option`] or [`Error::Argument`]).
     #[error("{flag}: {message}")]
     Flag {
         /// The flag, e.g. `--from`.
         flag: String,
         /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A point or list of files a library call was given is wrong, named by its role; the CLI
+    /// names it by its flag (`--from`, `--routes NAME from`, `TILE`).
+    #[error("{argument}: {message}")]
+    Argument {
+        /// Which of the call's arguments.
+        argument: Argument,
+        /// The value given, what is wrong and what was expected.
         message: String,
     },
     /// An option of a library call is out of range. `field` is the option's name in its
@@ -106,6 +116,42 @@ pub enum Error {
     Platforms(Vec<(String, Error)>),
 }
 
+/// A point (or the tiles) a library call was given, by its role in the call: what
+/// [`Error::Argument`] and the notes on snapped points name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Argument {
+    /// Where a route starts, or the sources of a surface costed from them (`--from`).
+    From,
+    /// Where a route ends, or the sources of a surface costed towards them (`--to`).
+    To,
+    /// One end of a named query of a routes file (`--routes`).
+    QueryEnd {
+        /// The query's name in the file.
+        query: String,
+        /// Its start (`true`) or its end.
+        start: bool,
+    },
+    /// The tiles of a mosaic.
+    Tiles,
+}
+
+impl std::fmt::Display for Argument {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Argument::From => f.write_str("start"),
+            Argument::To => f.write_str("end"),
+            Argument::QueryEnd { query, start } => {
+                write!(
+                    f,
+                    "route `{query}` {}",
+                    if *start { "start" } else { "end" }
+                )
+            }
+            Argument::Tiles => f.write_str("tiles"),
+        }
+    }
+}
+
 /// One line per failed platform, its name first.
 fn platform_lines(failures: &[(String, Error)]) -> String {
     failures
@@ -121,6 +167,7 @@ impl Error {
             Error::Config { .. }
             | Error::Input { .. }
             | Error::Flag { .. }
+            | Error::Argument { .. }
             | Error::Option { .. }
             | Error::Invalid(_) => exit_code::BAD_INPUT,
             Error::NoResult(_) => exit_code::NO_RESULT,

@@ -53,12 +53,7 @@ fn main() -> ExitCode {
 /// the library names by its field is named by its flag: the field with `-` for `_` (every
 /// command's flags are its options' fields).
 fn print_error(e: &locomap::Error) {
-    let message = match e {
-        locomap::Error::Option { field, message } => {
-            format!("--{}: {message}", field.replace('_', "-"))
-        }
-        e => e.to_string(),
-    };
+    let message = message_of(e);
     eprintln!("locomap: error: {message}");
     let mut src = std::error::Error::source(e);
     while let Some(s) = src {
@@ -67,5 +62,26 @@ fn print_error(e: &locomap::Error) {
             eprintln!("  caused by: {cause}");
         }
         src = s.source();
+    }
+}
+
+/// The error's message with what the library names by a field or role named by its flag (in
+/// each failed platform of a batch too).
+fn message_of(e: &locomap::Error) -> String {
+    match e {
+        locomap::Error::Option { field, message } => {
+            format!("--{}: {message}", field.replace('_', "-"))
+        }
+        locomap::Error::Argument { argument, message } => {
+            format!("{}: {message}", commands::flag_of(argument))
+        }
+        locomap::Error::Platforms(failures) => {
+            let lines: String = failures
+                .iter()
+                .map(|(name, e)| format!("\n  {name}: {}", message_of(e)))
+                .collect();
+            format!("{} platforms failed:{lines}", failures.len())
+        }
+        e => e.to_string(),
     }
 }

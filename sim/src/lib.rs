@@ -184,8 +184,8 @@ pub fn drive_routes(opts: &SimOptions, jobs: &[DriveJob]) -> Result<Vec<Recordin
     let mut work = Vec::new();
     for j in jobs {
         let Some(pi) = behaviours.iter().position(|b| b.name == j.platform) else {
-            return Err(Error::Flag {
-                flag: "--platform".into(),
+            return Err(Error::Option {
+                field: "platform",
                 message: format!(
                     "`{}` is not a simulated platform (have: {})",
                     j.platform,

@@ -3,7 +3,7 @@
 
 use super::plan::{load_map, resolve_points};
 use crate::config::UnknownCost;
-use crate::error::{Error, Result};
+use crate::error::{Argument, Error, Result};
 use crate::io::geotiff::{self, GridSpec, WriteOptions};
 use crate::plan::costdist::{self, DrainError, Towards};
 use crate::plan::{LayeredMap, PlanOptions};
@@ -77,7 +77,7 @@ pub struct CostDistReport {
     /// The largest accumulated cost written.
     pub max_reached: f64,
     /// Notes on points moved by `--snap`.
-    pub snapped: Vec<String>,
+    pub snapped: Vec<super::plan::SnapNote>,
 }
 
 /// Computes and writes a cost-distance surface (and its backlinks).
@@ -92,21 +92,22 @@ pub fn costdist(job: CostDistJob) -> Result<CostDistReport> {
             message: format!("{c}: must be ≥ 0"),
         });
     }
-    let flag = match job.towards {
-        Towards::FromSources => "--from",
-        Towards::ToSources => "--to",
+    let sources = match job.towards {
+        Towards::FromSources => Argument::From,
+        Towards::ToSources => Argument::To,
     };
-    let named: Vec<(&str, (f64, f64))> = job.points.iter().map(|&p| (flag, p)).collect();
+    let named: Vec<(Argument, (f64, f64))> =
+        job.points.iter().map(|&p| (sources.clone(), p)).collect();
     let (map, pts) = load_map(
         st.map,
         st.unknown,
         st.quantise,
         st.max_memory,
-        (1, 5),
+        (1, 5, false),
         &named,
         st.crs,
     )?;
-    let named: Vec<(&str, (f64, f64))> = pts.iter().map(|&p| (flag, p)).collect();
+    let named: Vec<(Argument, (f64, f64))> = pts.iter().map(|&p| (sources.clone(), p)).collect();
     let (cells, snapped) = resolve_points(&map, &named, st.options.impassable, st.snap)?;
     let max_cost = job.max_cost.unwrap_or(f64::INFINITY);
     let s = costdist::surface(&map, &cells, &st.options, max_cost, job.towards)
@@ -190,9 +191,9 @@ pub struct DrainJob<'a> {
     pub cum: &'a Path,
     /// Its backlink raster.
     pub backlink: &'a Path,
-    /// The point to drain from: the route's end on a `--from` surface (`--to`), its start on a
-    /// `--to` surface (`--from`): (flag, X, Y).
-    pub point: (&'a str, (f64, f64)),
+    /// The point to drain from: the route's end ([`Argument::To`]) on a surface from the
+    /// sources, its start ([`Argument::From`]) on a surface towards them; and its X, Y.
+    pub point: (Argument, (f64, f64)),
     /// CRS of the point (default: the rasters').
     pub crs: Option<&'a str>,
     /// The route to write (.geojson, .gpkg, .gpx).
@@ -224,19 +225,17 @@ fn drain_direction(job: &DrainJob) -> Result<Towards> {
             ));
         }
     };
-    let flag = job.point.0;
-    let expected = match towards {
-        Towards::FromSources => "--to",
-        Towards::ToSources => "--from",
+    let (expected, flag, ends) = match towards {
+        Towards::FromSources => (Argument::To, "--to", "ends"),
+        Towards::ToSources => (Argument::From, "--from", "starts"),
     };
-    if flag != expected {
-        return Err(Error::Flag {
-            flag: flag.into(),
+    if job.point.0 != expected {
+        return Err(Error::Argument {
+            argument: job.point.0.clone(),
             message: format!(
-                "{} holds the cost {} its sources, so drain takes {expected} (where the route {})",
+                "{} holds the cost {} its sources, so drain takes {flag} (where the route {ends})",
                 job.backlink.display(),
                 towards.word(),
-                if expected == "--to" { "ends" } else { "starts" }
             ),
         });
     }
@@ -264,16 +263,16 @@ pub fn drain(job: DrainJob) -> Result<DrainReport> {
     }
     same_costdist_run(job.cum, job.backlink)?;
     let towards = drain_direction(&job)?;
-    let (flag, xy) = job.point;
+    let (point, xy) = job.point;
     let p = super::plan::points_in(g.epsg, &[xy], job.crs)?;
-    let (col, row) = g.cell_of(p[0].0, p[0].1).ok_or_else(|| Error::Flag {
-        flag: flag.into(),
+    let (col, row) = g.cell_of(p[0].0, p[0].1).ok_or_else(|| Error::Argument {
+        argument: point.clone(),
         message: format!("({}, {}) is off the surface's grid", xy.0, xy.1),
     })?;
     let start = row * g.cols + col;
     let mut cells = costdist::drain(&links.values, g.cols, g.rows, start).map_err(|e| match e {
-        DrainError::NotReached => Error::Flag {
-            flag: flag.into(),
+        DrainError::NotReached => Error::Argument {
+            argument: point,
             message: format!(
                 "({}, {}) was not reached by the surface (beyond its --max-cost, or cut off by \
                  impassable cells and nodata)",
@@ -395,8 +394,8 @@ pub struct CorridorReport {
     pub cells: usize,
     /// Nodes the three searches expanded.
     pub expanded: usize,
-    /// Notes on points moved by `--snap`.
-    pub snapped: Vec<String>,
+    /// Notes on points moved by `--snap`, each with the point it moved.
+    pub snapped: Vec<super::plan::SnapNote>,
 }
 
 /// Computes and writes the corridor between two points.
@@ -414,13 +413,13 @@ pub fn corridor(job: CorridorJob) -> Result<CorridorReport> {
         st.unknown,
         st.quantise,
         st.max_memory,
-        (2, 5),
-        &[("--from", job.from), ("--to", job.to)],
+        (2, 5, false),
+        &[(Argument::From, job.from), (Argument::To, job.to)],
         st.crs,
     )?;
     let (cells, snapped) = resolve_points(
         &map,
-        &[("--from", pts[0]), ("--to", pts[1])],
+        &[(Argument::From, pts[0]), (Argument::To, pts[1])],
         st.options.impassable,
         st.snap,
     )?;

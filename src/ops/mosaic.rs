@@ -114,8 +114,8 @@ fn same_map(
 /// Long: the command's steps in order (check every tile, join, COG, style), each a call with its message; the checks are `TileFacts`'.
 pub fn mosaic(job: MosaicJob) -> Result<()> {
     if job.tiles.is_empty() {
-        return Err(Error::Flag {
-            flag: "TILE".into(),
+        return Err(Error::Argument {
+            argument: crate::error::Argument::Tiles,
             message: "no tiles given".into(),
         });
     }
@@ -158,8 +158,8 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
         next_row = p.rows.1;
     }
     if places.len() != n || next_row != full {
-        return Err(Error::Flag {
-            flag: "TILE".into(),
+        return Err(Error::Argument {
+            argument: crate::error::Argument::Tiles,
             message: format!(
                 "{} of {n} tiles given, covering rows 0–{next_row} of {full}: the map needs all \
                  {n}",

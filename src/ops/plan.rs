@@ -1,7 +1,7 @@
 //! `locomap plan`: a route between two points of a map, its GeoJSON (and GPKG, GPX, WGS84
 //! copy, figure). The batch run plans its routes through [`route_properties`] too.
 
-use crate::error::{Error, Result};
+use crate::error::{Argument, Error, Result};
 use crate::plan::{self, LayeredMap, PlanOptions, Route};
 use std::path::Path;
 
@@ -91,11 +91,13 @@ pub struct PlanReport {
     /// The GeoJSON properties written.
     pub properties: Vec<(&'static str, serde_json::Value)>,
     /// "--from (…) is on an impassable cell; moved to …" for each endpoint that moved.
-    pub snapped: Vec<String>,
+    pub snapped: Vec<SnapNote>,
 }
 
 /// Reads a map for planning (Float32, or quantised to UInt8) after checking that `searches`
-/// searches and `written` bytes per cell of results (`crate::memory::plan_bytes`) fit in memory
+/// searches (each of two states where `two_way` and the map's size make it two-way:
+/// [`plan::two_way_applies`]) and `written` bytes per cell of results
+/// (`crate::memory::plan_bytes`) fit in memory
 /// and that every point (`(flag, (x, y))`, in the map's CRS or in
 /// `crs`) lies on it, so a mistyped point fails before a large map is read. Returns the map and
 /// the points in its CRS.
@@ -104,8 +106,8 @@ pub(crate) fn load_map(
     unknown: crate::config::UnknownCost,
     quantise: bool,
     max_memory: Option<u64>,
-    (searches, written): (u64, u64),
-    points: &[(&str, (f64, f64))],
+    (searches, written, two_way): (u64, u64, bool),
+    points: &[(Argument, (f64, f64))],
     crs: Option<&str>,
 ) -> Result<(LayeredMap, Vec<(f64, f64)>)> {
     let precision = if quantise {
@@ -117,14 +119,51 @@ pub(crate) fn load_map(
     let grid = raster.grid;
     let raw: Vec<(f64, f64)> = points.iter().map(|p| p.1).collect();
     let pts = points_in(grid.epsg, &raw, crs)?;
-    for (&(flag, _), &p) in points.iter().zip(&pts) {
-        plan::cell_on_grid(&grid, p).map_err(|message| Error::Flag {
-            flag: flag.into(),
+    for ((point, _), &p) in points.iter().zip(&pts) {
+        plan::cell_on_grid(&grid, p).map_err(|message| Error::Argument {
+            argument: point.clone(),
             message,
         })?;
     }
-    LayeredMap::check_memory_of(&raster, max_memory, precision, searches, written)?;
+    let states = searches * search_states(two_way, grid.cols * grid.rows);
+    LayeredMap::check_memory_of(&raster, max_memory, precision, states, written)?;
     Ok((LayeredMap::read_raster(&raster, unknown, precision)?, pts))
+}
+
+/// A note on a point `--snap` moved, with the point it moved.
+pub type SnapNote = (Argument, String);
+
+/// The search states one route on a map of `cells` cells holds at once: two for the two-way
+/// search, one forward only.
+pub(crate) fn search_states(two_way: bool, cells: usize) -> u64 {
+    if plan::two_way_applies(two_way, cells) {
+        2
+    } else {
+        1
+    }
+}
+
+/// A refusal for memory names the one-way search too when the search holds two states.
+pub(crate) fn one_way_hint(e: Error, opts: &PlanOptions) -> Error {
+    match e {
+        Error::TooBig {
+            what,
+            estimate,
+            limit,
+            limit_source,
+            way_out,
+        } if opts.two_way => Error::TooBig {
+            what,
+            estimate,
+            limit,
+            limit_source,
+            way_out: format!(
+                "search forward only (--one-way: one search state where the two-way search of a \
+                 map of 4–256 Mi cells holds two), {way_out}"
+            ),
+        },
+        e => e,
+    }
 }
 
 /// `points` given in `crs` (`--crs`, e.g. "EPSG:4326"; `None`: already in `epsg`) in EPSG
@@ -147,24 +186,25 @@ pub(crate) fn points_in(
     })
 }
 
-/// The cells of points (`(flag, (x, y))` in the map's CRS), each on a passable cell or, with
-/// `snap`, moved to the nearest one; with a note per moved point.
+/// The cells of points (`(argument, (x, y))` in the map's CRS), each on a passable cell or,
+/// with `snap`, moved to the nearest one; with a note per moved point.
 pub(crate) fn resolve_points(
     map: &LayeredMap,
-    points: &[(&str, (f64, f64))],
+    points: &[(Argument, (f64, f64))],
     impassable: f64,
     snap: bool,
-) -> Result<(Vec<usize>, Vec<String>)> {
+) -> Result<(Vec<usize>, Vec<SnapNote>)> {
     let mut cells = Vec::new();
     let mut snapped = Vec::new();
-    for &(flag, p) in points {
-        let e =
-            plan::resolve_endpoint(map, p, impassable, snap).map_err(|message| Error::Flag {
-                flag: flag.into(),
+    for (point, p) in points {
+        let e = plan::resolve_endpoint(map, *p, impassable, snap).map_err(|message| {
+            Error::Argument {
+                argument: point.clone(),
                 message,
-            })?;
+            }
+        })?;
         if let Some(note) = e.snap_note() {
-            snapped.push(format!("{flag} {note}"));
+            snapped.push((point.clone(), note));
         }
         cells.push(e.cell);
     }
@@ -219,17 +259,18 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         job.unknown,
         job.quantise,
         job.max_memory,
-        (1, 0),
-        &[("--from", job.from), ("--to", job.to)],
+        (1, 0, opts.two_way),
+        &[(Argument::From, job.from), (Argument::To, job.to)],
         job.crs,
-    )?;
+    )
+    .map_err(|e| one_way_hint(e, opts))?;
     if let Some(k) = job.risk {
         add_risk(job.map, &mut map, k)?;
     }
     let g = map.grid;
     let (cells, snapped) = resolve_points(
         &map,
-        &[("--from", pts[0]), ("--to", pts[1])],
+        &[(Argument::From, pts[0]), (Argument::To, pts[1])],
         opts.impassable,
         job.snap,
     )?;

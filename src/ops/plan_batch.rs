@@ -7,7 +7,7 @@
 use super::plan::{
     Planned, add_risk, load_map, map_name, plan_cells, planned_properties, turn_costs_of,
 };
-use crate::error::{Error, Result};
+use crate::error::{Argument, Error, Result};
 use crate::plan::{self, LayeredMap, PlanOptions};
 use rayon::prelude::*;
 use std::collections::BTreeSet;
@@ -159,16 +159,16 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
         (Some(e), _) => Some(format!("EPSG:{e}")),
         (None, c) => c.map(str::to_string),
     };
-    let points: Vec<(String, (f64, f64))> = queries
+    let labelled: Vec<(Argument, (f64, f64))> = queries
         .iter()
         .flat_map(|q| {
-            [
-                (format!("--routes {} from", q.name), q.from),
-                (format!("--routes {} to", q.name), q.to),
-            ]
+            let end = |start| Argument::QueryEnd {
+                query: q.name.clone(),
+                start,
+            };
+            [(end(true), q.from), (end(false), q.to)]
         })
         .collect();
-    let labelled: Vec<(&str, (f64, f64))> = points.iter().map(|(l, p)| (l.as_str(), *p)).collect();
     let started = std::time::Instant::now();
     let (mut map, pts, parallel) = read_map_for(&job, queries.len(), &labelled, crs.as_deref())?;
     if let Some(k) = job.risk {
@@ -185,8 +185,8 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
     };
     let plan_one = |i: usize| -> BatchRow {
         let ends = [
-            (labelled[2 * i].0, pts[2 * i]),
-            (labelled[2 * i + 1].0, pts[2 * i + 1]),
+            (labelled[2 * i].0.clone(), pts[2 * i]),
+            (labelled[2 * i + 1].0.clone(), pts[2 * i + 1]),
         ];
         let query = queries[i].clone();
         let outcome = leg.plan(&query, &ends);
@@ -249,7 +249,7 @@ type Point = (f64, f64);
 fn read_map_for(
     job: &BatchJob,
     queries: usize,
-    labelled: &[(&str, (f64, f64))],
+    labelled: &[(Argument, (f64, f64))],
     crs: Option<&str>,
 ) -> Result<(LayeredMap, Vec<Point>, usize)> {
     let precision = if job.quantise {
@@ -257,22 +257,27 @@ fn read_map_for(
     } else {
         plan::Precision::Float32
     };
-    let mut parallel = rayon::current_num_threads().min(queries).max(1);
+    // A two-way leg runs on two threads and holds two search states.
+    let grid = crate::io::geotiff::Raster::open(job.map)?.grid;
+    let states = super::plan::search_states(job.options.two_way, grid.cols * grid.rows);
+    let threads = (rayon::current_num_threads() as u64 / states).max(1) as usize;
+    let mut parallel = threads.min(queries).max(1);
     loop {
-        match LayeredMap::check_memory(job.map, job.max_memory, precision, parallel as u64, 0) {
+        let held = parallel as u64 * states;
+        match LayeredMap::check_memory(job.map, job.max_memory, precision, held, 0) {
             Ok(()) => {
                 let (map, pts) = load_map(
                     job.map,
                     job.unknown,
                     job.quantise,
                     job.max_memory,
-                    (1, 0),
+                    (1, 0, false),
                     labelled,
                     crs,
                 )?;
                 return Ok((map, pts, parallel));
             }
-            Err(e) if parallel == 1 => return Err(e),
+            Err(e) if parallel == 1 => return Err(super::plan::one_way_hint(e, &job.options)),
             Err(_) => parallel = (parallel / 2).max(1),
         }
     }
@@ -293,11 +298,18 @@ impl Leg<'_> {
     fn plan(
         &self,
         query: &RouteQuery,
-        ends: &[(&str, (f64, f64)); 2],
+        ends: &[(Argument, (f64, f64)); 2],
     ) -> std::result::Result<Vec<(&'static str, serde_json::Value)>, String> {
         let (job, map) = (self.job, self.map);
         super::plan::resolve_points(map, ends, job.options.impassable, job.snap)
-            .map_err(|e| e.to_string())
+            .map_err(|e| match e {
+                // The row names the query; the reason names its end by the file's columns.
+                Error::Argument {
+                    argument: Argument::QueryEnd { start, .. },
+                    message,
+                } => format!("{}: {message}", if start { "from" } else { "to" }),
+                e => e.to_string(),
+            })
             .and_then(|(cells, _)| {
                 plan_cells(
                     map,

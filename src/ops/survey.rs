@@ -125,7 +125,9 @@ pub fn survey_files(job: &SurveyJob) -> Result<SurveyPlan> {
     let min_samples = job.min_samples.unwrap_or(f.table.min_samples);
     let prior = UnknownCost::Cost(f.table.fallback_cost.clamp(0.0, 1.0));
     let raster = crate::io::geotiff::Raster::open(&f.map)?;
-    LayeredMap::check_memory_of(&raster, None, crate::plan::Precision::Float32, 1, 0)?;
+    // The connections are planned by the default search (two states on a large map).
+    let states = crate::ops::plan::search_states(true, raster.grid.cols * raster.grid.rows);
+    LayeredMap::check_memory_of(&raster, None, crate::plan::Precision::Float32, states, 0)?;
     let map = LayeredMap::read_raster(&raster, prior, crate::plan::Precision::Float32)?;
     let (from, to) = match job.crs {
         None => (job.from, job.to),

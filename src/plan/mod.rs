@@ -20,6 +20,9 @@ mod endpoint;
 mod read;
 mod search;
 pub mod turns;
+mod two_way;
+#[cfg(test)]
+mod two_way_tests;
 
 pub use costs::{Costs, Precision};
 use costs::{IMPASSABLE_CODE, code_table, quantise};
@@ -121,6 +124,22 @@ impl LayeredMap {
         min.max(0.0) as f64
     }
 
+    /// The two-way search (`two_way::two_way`, exchanging every `round` expansions) on this
+    /// map's costs, whichever way they are held.
+    fn search_two_way(
+        &self,
+        ends: (usize, usize),
+        opts: &PlanOptions,
+        round: usize,
+    ) -> Option<(Vec<usize>, usize)> {
+        match &self.costs {
+            Costs::Float32(v) => two_way::two_way(self, v.as_slice(), ends, opts, round),
+            Costs::Quantised { codes, lut, .. } => {
+                two_way::two_way(self, &search::Coded { codes, lut }, ends, opts, round)
+            }
+        }
+    }
+
     /// Runs the search on this map's costs, whichever way they are held.
     fn search<const FORWARD: bool>(
         &self,
@@ -162,6 +181,10 @@ pub struct PlanOptions {
     pub impassable: f64,
     /// Added to every step per metre (prefers shorter routes).
     pub distance_weight: f64,
+    /// Search from both ends at once, on two threads, on maps of [`TWO_WAY_CELLS`] cells
+    /// ([`astar`]; `false`: forward only, one search state instead of two). The route's cost
+    /// is the same either way.
+    pub two_way: bool,
 }
 
 impl PlanOptions {
@@ -199,6 +222,7 @@ impl Default for PlanOptions {
             neighbours: 8,
             impassable: f64::INFINITY,
             distance_weight: 0.0,
+            two_way: true,
         }
     }
 }
@@ -294,11 +318,16 @@ pub fn step_cost(map: &LayeredMap, a: usize, dc: i32, dr: i32, opts: &PlanOption
 ///
 /// The heuristic is the lower bound of the module header (octile or straight-line distance ×
 /// the cheapest cost per metre), consistent, so the search (`search::search`) closes every
-/// cell once. The route's cost is summed in f64 along the path found.
+/// cell once. With `opts.two_way` the search runs from both ends on two threads
+/// (`two_way::two_way`), the same optimum. The route's cost is summed in f64 along the path
+/// found.
 pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) -> Option<Route> {
     let cols = map.grid.cols;
     if goal >= cols * map.grid.rows {
         return None;
+    }
+    if two_way_applies(opts.two_way, cols * map.grid.rows) {
+        return astar_two_way(map, (start, goal), opts, two_way::ROUND);
     }
     let h = distance_bound(map, goal, opts);
     let stop = search::Stop {
@@ -320,6 +349,36 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
         cost,
         length_m,
         expanded: s.expanded,
+    })
+}
+
+/// Maps on which [`astar`] searches from both ends (when `PlanOptions::two_way`): from 4 Mi
+/// cells (2048²), where it pays — on the 1 000² demo maps the second state, the threads and
+/// the rounds cost more than the search saves (docs/performance.md, "Two-way A*") —, to 256 Mi
+/// cells (16 384²), above which a second 8 B/cell state (2 GiB and more) would push a
+/// quantised map past 8 GB (the 20 000² map: 3.2 GB of costs, 3.2 GB per state). By size, so
+/// the route does not depend on the machine.
+pub const TWO_WAY_CELLS: std::ops::Range<usize> = (1 << 22)..(1 << 28);
+
+/// Whether a query on a map of `cells` cells searches from both ends.
+pub fn two_way_applies(two_way: bool, cells: usize) -> bool {
+    two_way && TWO_WAY_CELLS.contains(&cells)
+}
+
+/// [`astar`] from both ends, exchanging every `round` expansions.
+fn astar_two_way(
+    map: &LayeredMap,
+    ends: (usize, usize),
+    opts: &PlanOptions,
+    round: usize,
+) -> Option<Route> {
+    let (cells, expanded) = map.search_two_way(ends, opts, round)?;
+    let (cost, length_m) = cells_cost(map, &cells, opts)?;
+    Some(Route {
+        cells,
+        cost,
+        length_m,
+        expanded,
     })
 }
 

@@ -153,15 +153,6 @@ impl Searched {
 /// b) or backwards (g(a) = cost of the best path a → source, each step charged in its own
 /// heading). `h(col, row)` is the A* heuristic (a consistent lower bound on what is left to the
 /// goal; 0 for Dijkstra). `None` when a source is off the grid or the grid has 2^31 cells.
-///
-/// The open list is a radix heap (`radix-heap`) keyed by the f-value's f32 bits (non-negative
-/// floats order like their bits): pushes are O(1) and pops touch few buckets, where a binary heap
-/// of 16 M entries missed the cache at every level. A search with a consistent heuristic pops
-/// f-values in non-decreasing order, which a radix heap needs; a key rounded below the last
-/// popped one is raised to it.
-///
-/// Long: the loop is one function so its hot state (heap, g, parents, moves) stays in locals;
-/// see benches/astar.rs.
 pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
     map: &LayeredMap,
     costs: &C,
@@ -170,79 +161,196 @@ pub(crate) fn search<C: CellCosts + ?Sized, const FORWARD: bool>(
     h: impl Fn(usize, usize) -> f64,
     stop: Stop,
 ) -> Option<Searched> {
-    use radix_heap::RadixHeapMap;
-    use std::cmp::Reverse;
-    let (cols, rows) = (map.grid.cols, map.grid.rows);
-    let n = cols * rows;
-    if n >= NO_PARENT as usize || sources.iter().any(|&s| s >= n) {
-        return None;
-    }
-    let moves = moves(map, opts.neighbours);
-    let hl = map.headings;
-    let mut node = vec![
-        Node {
-            g: f32::INFINITY,
-            parent: NO_PARENT,
-        };
-        n
-    ];
-    let mut open: RadixHeapMap<Reverse<u32>, u32> = RadixHeapMap::new();
-    let key = |f: f64| (f as f32).to_bits();
-    for &s in sources {
-        node[s].g = 0.0;
-        open.push(Reverse(key(h(s % cols, s / cols))), s as u32);
-    }
-    let mut expanded = 0;
-    while let Some((Reverse(f), a)) = open.pop() {
-        let a = a as usize;
-        if node[a].parent & CLOSED != 0 {
-            continue;
+    let mut f = Frontier::<C, _, FORWARD>::new(map, costs, sources, opts, h, stop)?;
+    f.run::<false>(usize::MAX, &mut Vec::new());
+    Some(Searched {
+        node: f.node,
+        expanded: f.expanded,
+    })
+}
+
+/// Why [`Frontier::run`] returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Halt {
+    /// The goal of its [`Stop`] is closed.
+    Goal,
+    /// Nothing left to expand (the open list is empty, or its least f is beyond the
+    /// [`Stop`]'s cost).
+    Done,
+    /// The budget of expansions is spent; `run` again to go on.
+    Budget,
+}
+
+/// A search in progress: its per-cell state, its open list and how it moves. [`search`] runs
+/// one to the end; the two-way search (`super::two_way`) runs two in rounds.
+///
+/// The open list is a radix heap (`radix-heap`) keyed by the f-value's f32 bits (non-negative
+/// floats order like their bits): pushes are O(1) and pops touch few buckets, where a binary heap
+/// of 16 M entries missed the cache at every level. A search with a consistent heuristic pops
+/// f-values in non-decreasing order, which a radix heap needs; a key rounded below the last
+/// popped one is raised to it.
+pub(crate) struct Frontier<'a, C: ?Sized, H, const FORWARD: bool> {
+    costs: &'a C,
+    moves: Vec<Move>,
+    cols: usize,
+    rows: usize,
+    headings: usize,
+    opts: PlanOptions,
+    h: H,
+    stop: Stop,
+    /// Per cell: g and parent (with the closed bit).
+    pub node: Vec<Node>,
+    open: radix_heap::RadixHeapMap<std::cmp::Reverse<u32>, u32>,
+    /// Cells expanded so far.
+    pub expanded: usize,
+    /// Per cell, whether it was ever reached (a finite g): kept only when `run` records.
+    pub reached: Vec<u64>,
+    /// The f of the last cell expanded: no open cell has a smaller one.
+    pub last_f: f64,
+}
+
+impl<'a, C: CellCosts + ?Sized, H: Fn(usize, usize) -> f64, const FORWARD: bool>
+    Frontier<'a, C, H, FORWARD>
+{
+    /// A search from `sources` (see [`search`]); `None` when a source is off the grid or the
+    /// grid has 2^31 cells.
+    pub fn new(
+        map: &LayeredMap,
+        costs: &'a C,
+        sources: &[usize],
+        opts: &PlanOptions,
+        h: H,
+        stop: Stop,
+    ) -> Option<Self> {
+        let (cols, rows) = (map.grid.cols, map.grid.rows);
+        let n = cols * rows;
+        if n >= NO_PARENT as usize || sources.iter().any(|&s| s >= n) {
+            return None;
         }
-        if f32::from_bits(f) as f64 > stop.max_cost {
-            break;
-        }
-        node[a].parent |= CLOSED;
-        expanded += 1;
-        if stop.goal == Some(a) {
-            break;
-        }
-        let (ac, ar) = (a % cols, a / cols);
-        let ga = node[a].g as f64;
-        // Two cells from every edge, no move can leave the grid.
-        let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
-        for m in &moves {
-            let (bc, br) = if FORWARD {
-                (ac as i32 + m.dc, ar as i32 + m.dr)
-            } else {
-                (ac as i32 - m.dc, ar as i32 - m.dr)
-            };
-            if !interior && (bc < 0 || br < 0 || bc >= cols as i32 || br >= rows as i32) {
-                continue;
-            }
-            let b = if FORWARD {
-                (a as isize + m.off) as usize
-            } else {
-                (a as isize - m.off) as usize
-            };
-            if node[b].parent & CLOSED != 0 {
-                continue;
-            }
-            // The step runs a → b forwards, b → a backwards.
-            let from = if FORWARD { a } else { b };
-            let Some(step) = edge(costs, hl, from, m, opts.impassable, opts.distance_weight) else {
-                continue;
-            };
-            let ng = (ga + step) as f32;
-            if ng < node[b].g {
-                node[b] = Node {
-                    g: ng,
-                    parent: a as u32,
+        let mut f = Frontier {
+            costs,
+            moves: moves(map, opts.neighbours),
+            cols,
+            rows,
+            headings: map.headings,
+            opts: *opts,
+            h,
+            stop,
+            node: vec![
+                Node {
+                    g: f32::INFINITY,
+                    parent: NO_PARENT,
                 };
-                let top = open.top().map_or(0, |t| t.0);
-                let f = key(ng as f64 + h(bc as usize, br as usize)).max(top);
-                open.push(Reverse(f), b as u32);
+                n
+            ],
+            open: radix_heap::RadixHeapMap::new(),
+            expanded: 0,
+            reached: Vec::new(),
+            last_f: 0.0,
+        };
+        for &s in sources {
+            f.node[s].g = 0.0;
+            // A potential may round a hair below 0: keys are the bits of non-negative floats.
+            let key = (f.h)(s % cols, s / cols).max(0.0) as f32;
+            f.open.push(std::cmp::Reverse(key.to_bits()), s as u32);
+        }
+        Some(f)
+    }
+
+    /// Marks in [`Frontier::reached`] which cells have a g (from now on, `run::<true>` keeps it).
+    pub fn keep_reached(&mut self) {
+        let mut reached = vec![0u64; self.node.len().div_ceil(64)];
+        for (i, n) in self.node.iter().enumerate() {
+            if n.g.is_finite() {
+                reached[i / 64] |= 1 << (i % 64);
             }
         }
+        self.reached = reached;
     }
-    Some(Searched { node, expanded })
+
+    /// Whether cell `i` was reached (needs [`Frontier::keep_reached`]).
+    #[inline]
+    pub fn was_reached(&self, i: usize) -> bool {
+        self.reached[i / 64] & (1 << (i % 64)) != 0
+    }
+
+    /// Expands up to `budget` cells. With `RECORD`, each expanded cell and its g go to
+    /// `closed`, and the cells reached are marked in [`Frontier::reached`].
+    ///
+    /// Long: the loop is one function so its hot state (heap, g, parents, moves) stays in
+    /// locals; see benches/astar.rs.
+    pub fn run<const RECORD: bool>(&mut self, budget: usize, closed: &mut Vec<(u32, f32)>) -> Halt {
+        use std::cmp::Reverse;
+        let (cols, rows, hl) = (self.cols, self.rows, self.headings);
+        let (impassable, distance_weight) = (self.opts.impassable, self.opts.distance_weight);
+        let (costs, moves, h, stop) = (self.costs, &self.moves[..], &self.h, self.stop);
+        let (node, open, reached) = (&mut self.node, &mut self.open, &mut self.reached);
+        // A potential may round a hair below 0: keys are the bits of non-negative floats.
+        let key = |f: f64| (f.max(0.0) as f32).to_bits();
+        let mut left = budget;
+        while let Some((Reverse(f), a)) = open.pop() {
+            let a = a as usize;
+            if node[a].parent & CLOSED != 0 {
+                continue;
+            }
+            let fa = f32::from_bits(f) as f64;
+            if fa > stop.max_cost {
+                return Halt::Done;
+            }
+            self.last_f = fa;
+            node[a].parent |= CLOSED;
+            self.expanded += 1;
+            if RECORD {
+                closed.push((a as u32, node[a].g));
+            }
+            if stop.goal == Some(a) {
+                return Halt::Goal;
+            }
+            let (ac, ar) = (a % cols, a / cols);
+            let ga = node[a].g as f64;
+            // Two cells from every edge, no move can leave the grid.
+            let interior = ac >= 2 && ar >= 2 && ac + 2 < cols && ar + 2 < rows;
+            for m in moves {
+                let (bc, br) = if FORWARD {
+                    (ac as i32 + m.dc, ar as i32 + m.dr)
+                } else {
+                    (ac as i32 - m.dc, ar as i32 - m.dr)
+                };
+                if !interior && (bc < 0 || br < 0 || bc >= cols as i32 || br >= rows as i32) {
+                    continue;
+                }
+                let b = if FORWARD {
+                    (a as isize + m.off) as usize
+                } else {
+                    (a as isize - m.off) as usize
+                };
+                if node[b].parent & CLOSED != 0 {
+                    continue;
+                }
+                // The step runs a → b forwards, b → a backwards.
+                let from = if FORWARD { a } else { b };
+                let Some(step) = edge(costs, hl, from, m, impassable, distance_weight) else {
+                    continue;
+                };
+                let ng = (ga + step) as f32;
+                if ng < node[b].g {
+                    node[b] = Node {
+                        g: ng,
+                        parent: a as u32,
+                    };
+                    if RECORD {
+                        reached[b / 64] |= 1 << (b % 64);
+                    }
+                    let top = open.top().map_or(0, |t| t.0);
+                    let f = key(ng as f64 + h(bc as usize, br as usize)).max(top);
+                    open.push(Reverse(f), b as u32);
+                }
+            }
+            left -= 1;
+            if left == 0 {
+                return Halt::Budget;
+            }
+        }
+        Halt::Done
+    }
 }

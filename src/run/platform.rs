@@ -328,7 +328,11 @@ fn plan_routes(
     layers: &Path,
     progress: &dyn crate::progress::Progress,
 ) -> Result<(Vec<RouteSummary>, RouteTables)> {
-    let opts = PlanOptions::default();
+    // The paper's A* searches forward (its §4.5); locomap's from both ends, the same optimum.
+    let opts = PlanOptions {
+        two_way: t.data.platform.method != crate::config::Method::Paper,
+        ..PlanOptions::default()
+    };
     let unknown = t.data.platform.map.unknown;
     let unsampled = t
         .table
@@ -346,7 +350,8 @@ fn plan_routes(
     };
     // The map is opened once for its size, header, names and bands.
     let raster = crate::io::geotiff::Raster::open(layers)?;
-    LayeredMap::check_memory_of(&raster, None, plan::Precision::Float32, 1, 0)?;
+    let states = crate::ops::plan::search_states(opts.two_way, raster.grid.cols * raster.grid.rows);
+    LayeredMap::check_memory_of(&raster, None, plan::Precision::Float32, states, 0)?;
     let map = LayeredMap::read_raster(&raster, unknown, plan::Precision::Float32)?;
     drop(raster);
     let (mut out, mut columns) = (Vec::new(), Vec::new());

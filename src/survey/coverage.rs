@@ -373,3 +373,7 @@ pub(crate) fn write_coverage_csv(path: &Path, cov: &Coverage, table: &CostTable)
     }
     write_table(path, &cols)
 }
+
+#[cfg(test)]
+#[path = "coverage_tests.rs"]
+mod tests;

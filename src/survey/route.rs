@@ -13,7 +13,7 @@ use super::classes::{ClassGrid, NO_CLASS};
 use super::select::{Instance, select};
 use super::targets::{self, Excluded, Stretch, Target, TargetRules};
 use crate::config::SiteConfig;
-use crate::error::{Error, Result};
+use crate::error::{Argument, Error, Result};
 use crate::grid::GridSpec;
 use crate::heading::Headings;
 use crate::plan::{self, LayeredMap, PlanOptions};
@@ -129,17 +129,14 @@ pub fn plan_survey(
         None => map,
     };
     let popts = PlanOptions::default();
-    let endpoint = |flag: &str, xy: (f64, f64)| {
+    let endpoint = |argument: Argument, xy: (f64, f64)| {
         plan::resolve_endpoint(map, xy, popts.impassable, true)
             .map(|e| e.cell)
-            .map_err(|m| Error::Flag {
-                flag: flag.into(),
-                message: m,
-            })
+            .map_err(|message| Error::Argument { argument, message })
     };
-    let start = endpoint("--from", opts.from)?;
+    let start = endpoint(Argument::From, opts.from)?;
     let end = match opts.to {
-        Some(xy) => endpoint("--to", xy)?,
+        Some(xy) => endpoint(Argument::To, xy)?,
         None => start,
     };
     let allowed = |p: usize, dc: i32, dr: i32| plan::step_cost(map, p, dc, dr, &popts).is_some();

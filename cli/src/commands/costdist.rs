@@ -2,10 +2,10 @@
 //! paths drained from them, and corridors of near-optimal routes.
 
 use super::Global;
-use locomap::Error;
 use locomap::ops::costdist::{self, CorridorJob, CostDistJob, DrainJob, MapSettings};
 use locomap::plan::PlanOptions;
 use locomap::plan::costdist::Towards;
+use locomap::{Argument, Error};
 use std::path::PathBuf;
 
 /// How the map is read and searched (shared by costdist and corridor).
@@ -49,6 +49,7 @@ impl MapFlags {
                 neighbours: self.neighbours,
                 impassable: self.impassable.unwrap_or(f64::INFINITY),
                 distance_weight: self.distance_weight,
+                ..PlanOptions::default()
             },
             unknown: self.unknown,
             quantise: self.quantise,
@@ -109,7 +110,7 @@ pub fn exec_costdist(a: CostDistArgs, g: &Global) -> Result<(), Error> {
     })?;
     if !g.quiet {
         for s in &r.snapped {
-            eprintln!("locomap costdist: {s}");
+            eprintln!("locomap costdist: {}", super::snap_note(s));
         }
         println!(
             "{}: {} of {} cells reached (cost up to {:.2}), {} nodes expanded",
@@ -153,15 +154,15 @@ pub struct DrainArgs {
 
 /// Writes the drained route and prints its length and cost.
 pub fn exec_drain(a: DrainArgs, g: &Global) -> Result<(), Error> {
-    let (flag, raw) = match (&a.to, &a.from) {
-        (Some(t), _) => ("--to", t),
-        (None, Some(f)) => ("--from", f),
+    let (point, flag, raw) = match (&a.to, &a.from) {
+        (Some(t), _) => (Argument::To, "--to", t),
+        (None, Some(f)) => (Argument::From, "--from", f),
         (None, None) => unreachable!("clap requires --to or --from"),
     };
     let r = costdist::drain(DrainJob {
         cum: &a.cum,
         backlink: &a.backlink,
-        point: (flag, super::parse_xy(flag, raw)?),
+        point: (point, super::parse_xy(flag, raw)?),
         crs: a.crs.as_deref(),
         out: &a.out,
     })?;
@@ -213,7 +214,7 @@ pub fn exec_corridor(a: CorridorArgs, g: &Global) -> Result<(), Error> {
     })?;
     if !g.quiet {
         for s in &r.snapped {
-            eprintln!("locomap corridor: {s}");
+            eprintln!("locomap corridor: {}", super::snap_note(s));
         }
         println!(
             "{}: {} cells within {:.1} % of the optimum {:.2}, {} nodes expanded",

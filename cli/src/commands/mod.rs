@@ -20,7 +20,7 @@ mod terrain;
 mod validate;
 
 use clap::Subcommand;
-use locomap::Error;
+use locomap::{Argument, Error};
 
 /// Flags every subcommand takes.
 #[derive(clap::Args)]
@@ -190,6 +190,23 @@ impl Command {
 }
 
 /// `--max-memory`: a size such as 8G, 500M or a number of bytes.
+/// The flag (or positional argument) a library call's [`Argument`] came from.
+pub fn flag_of(argument: &Argument) -> String {
+    match argument {
+        Argument::From => "--from".into(),
+        Argument::To => "--to".into(),
+        Argument::QueryEnd { query, start } => {
+            format!("--routes {query} {}", if *start { "from" } else { "to" })
+        }
+        Argument::Tiles => "TILE".into(),
+    }
+}
+
+/// A note on a point that `--snap` moved, the point named by its flag.
+pub fn snap_note((argument, note): &(Argument, String)) -> String {
+    format!("{} {note}", flag_of(argument))
+}
+
 pub fn parse_memory(s: &str) -> Result<u64, String> {
     locomap::bytes::parse_size(s)
         .ok_or_else(|| format!("`{s}`: expected a size such as 8G, 500M or 123456"))

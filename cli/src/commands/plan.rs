@@ -62,6 +62,12 @@ pub struct Args {
     /// `[table] fill_model`), so less certain terrain weighs more.
     #[arg(long, allow_negative_numbers = true)]
     risk: Option<f64>,
+    /// Search forward only, on one thread, with one search state instead of two (8 B per
+    /// cell less). By default A* runs from both ends at once on two threads on maps of 4 Mi
+    /// to 256 Mi cells (forward only on smaller and larger ones); the route's cost is the same
+    /// (with --turn-cost the search is always forward only).
+    #[arg(long)]
+    one_way: bool,
     /// Pull the grid route taut: straight segments at any bearing between cell centres, each
     /// charged by the cells it crosses in its own heading, never costlier than the grid route
     /// (greedy, not the optimum among any-angle routes: docs/method.md).
@@ -88,6 +94,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         neighbours: a.neighbours,
         impassable: a.impassable.unwrap_or(f64::INFINITY),
         distance_weight: a.distance_weight,
+        two_way: !a.one_way,
     };
     if let Some(routes) = &a.routes {
         return batch(&a, routes, options, g);
@@ -111,7 +118,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
     })?;
     if !g.quiet {
         for s in &r.snapped {
-            eprintln!("locomap plan: {s}");
+            eprintln!("locomap plan: {}", super::snap_note(s));
         }
         if let Some((_, note)) = r.properties.iter().find(|(k, _)| *k == "costs") {
             eprintln!("locomap plan: costs {}", note.as_str().unwrap_or_default());
