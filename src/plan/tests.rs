@@ -4,7 +4,7 @@ use crate::config::UnknownCost;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-fn grid(cols: usize, rows: usize) -> GridSpec {
+pub(super) fn grid(cols: usize, rows: usize) -> GridSpec {
     GridSpec {
         min_x: 0.0,
         max_y: rows as f64 * 2.0,

@@ -30,15 +30,7 @@ fn bumpy_map(rng: &mut Xoshiro256PlusPlus, cols: usize, rows: usize, layers: usi
                 .collect()
         })
         .collect();
-    let grid = GridSpec {
-        min_x: 0.0,
-        max_y: rows as f64 * 2.0,
-        cell_m: 2.0,
-        cols,
-        rows,
-        epsg: 32633,
-    };
-    LayeredMap::from_layers(grid, layers)
+    LayeredMap::from_layers(super::tests::grid(cols, rows), layers)
 }
 
 /// Dijkstra over the reference step costs, in nano-units.
