@@ -125,8 +125,9 @@ pub(crate) fn load_map(
             message,
         })?;
     }
-    let states = searches * search_states(two_way, grid.cols * grid.rows);
-    LayeredMap::check_memory_of(&raster, max_memory, precision, states, written)?;
+    let ways = search_states(two_way, grid.cols * grid.rows);
+    LayeredMap::check_memory_of(&raster, max_memory, precision, searches * ways, written)
+        .map_err(|e| one_way_hint(e, ways))?;
     Ok((LayeredMap::read_raster(&raster, unknown, precision)?, pts))
 }
 
@@ -143,8 +144,9 @@ pub(crate) fn search_states(two_way: bool, cells: usize) -> u64 {
     }
 }
 
-/// A refusal for memory names the one-way search too when the search holds two states.
-pub(crate) fn one_way_hint(e: Error, opts: &PlanOptions) -> Error {
+/// A refusal for memory names the one-way search too when each search holds `ways` = two
+/// states.
+pub(crate) fn one_way_hint(e: Error, ways: u64) -> Error {
     match e {
         Error::TooBig {
             what,
@@ -152,7 +154,7 @@ pub(crate) fn one_way_hint(e: Error, opts: &PlanOptions) -> Error {
             limit,
             limit_source,
             way_out,
-        } if opts.two_way => Error::TooBig {
+        } if ways == 2 => Error::TooBig {
             what,
             estimate,
             limit,
@@ -262,8 +264,7 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         (1, 0, opts.two_way),
         &[(Argument::From, job.from), (Argument::To, job.to)],
         job.crs,
-    )
-    .map_err(|e| one_way_hint(e, opts))?;
+    )?;
     if let Some(k) = job.risk {
         add_risk(job.map, &mut map, k)?;
     }

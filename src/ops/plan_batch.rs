@@ -258,13 +258,14 @@ fn read_map_for(
         plan::Precision::Float32
     };
     // A two-way leg runs on two threads and holds two search states.
-    let grid = crate::io::geotiff::Raster::open(job.map)?.grid;
-    let states = super::plan::search_states(job.options.two_way, grid.cols * grid.rows);
+    let raster = crate::io::geotiff::Raster::open(job.map)?;
+    let cells = raster.grid.cols * raster.grid.rows;
+    let states = super::plan::search_states(job.options.two_way, cells);
     let threads = (rayon::current_num_threads() as u64 / states).max(1) as usize;
     let mut parallel = threads.min(queries).max(1);
     loop {
         let held = parallel as u64 * states;
-        match LayeredMap::check_memory(job.map, job.max_memory, precision, held, 0) {
+        match LayeredMap::check_memory_of(&raster, job.max_memory, precision, held, 0) {
             Ok(()) => {
                 let (map, pts) = load_map(
                     job.map,
@@ -277,7 +278,7 @@ fn read_map_for(
                 )?;
                 return Ok((map, pts, parallel));
             }
-            Err(e) if parallel == 1 => return Err(super::plan::one_way_hint(e, &job.options)),
+            Err(e) if parallel == 1 => return Err(super::plan::one_way_hint(e, states)),
             Err(_) => parallel = (parallel / 2).max(1),
         }
     }

@@ -112,22 +112,11 @@ impl LayeredMap {
         })
     }
 
-    /// Refuses planning on a map that would not fit in memory (`crate::memory::plan_bytes`
-    /// for `searches` searches held at once and `written` bytes per cell of results, costs at
-    /// `precision`) against `max` bytes or,
-    /// without it, the memory available: exit 3 with the estimate and the way out, instead of an
+    /// Refuses planning on a map (already open) that would not fit in memory
+    /// (`crate::memory::plan_bytes` for `searches` search states held at once and `written`
+    /// bytes per cell of results, costs at `precision`) against `max` bytes or, without it,
+    /// the memory available: exit 3 with the estimate and the way out, instead of an
     /// allocation failure halfway.
-    pub fn check_memory(
-        path: &Path,
-        max: Option<u64>,
-        precision: Precision,
-        searches: u64,
-        written: u64,
-    ) -> Result<()> {
-        Self::check_memory_of(&Raster::open(path)?, max, precision, searches, written)
-    }
-
-    /// [`LayeredMap::check_memory`] of a map already open.
     pub(crate) fn check_memory_of(
         raster: &Raster,
         max: Option<u64>,
