@@ -17,6 +17,9 @@ pub mod compare;
 pub mod costdist;
 mod costs;
 mod endpoint;
+pub mod landmarks;
+#[cfg(test)]
+mod landmarks_tests;
 mod read;
 mod search;
 pub mod turns;
@@ -329,7 +332,21 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
     if two_way_applies(opts.two_way, cols * map.grid.rows) {
         return astar_two_way(map, (start, goal), opts, two_way::ROUND);
     }
-    let h = distance_bound(map, goal, opts);
+    astar_bounded(map, (start, goal), opts, distance_bound(map, goal, opts))
+}
+
+/// A* forward from `start` to `goal` with the heuristic `h(col, row)`, a consistent lower
+/// bound on the cost left to the goal ([`distance_bound`], or with landmarks
+/// [`landmarks::Landmarks::bound`]).
+fn astar_bounded(
+    map: &LayeredMap,
+    (start, goal): (usize, usize),
+    opts: &PlanOptions,
+    h: impl Fn(usize, usize) -> f64,
+) -> Option<Route> {
+    if goal >= map.grid.cols * map.grid.rows {
+        return None;
+    }
     let stop = search::Stop {
         goal: Some(goal),
         max_cost: f64::INFINITY,

@@ -8,7 +8,12 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// A `cols` × `rows` map of `layers` heading layers: costs 0–0.99 with blocks of impassable
 /// and nodata cells, so routes bend.
-fn bumpy_map(rng: &mut Xoshiro256PlusPlus, cols: usize, rows: usize, layers: usize) -> LayeredMap {
+pub(super) fn bumpy_map(
+    rng: &mut Xoshiro256PlusPlus,
+    cols: usize,
+    rows: usize,
+    layers: usize,
+) -> LayeredMap {
     let walls: Vec<(usize, usize)> = (0..cols * rows / 40)
         .map(|_| (rng.gen_range(0..cols), rng.gen_range(0..rows)))
         .collect();
@@ -34,7 +39,7 @@ fn bumpy_map(rng: &mut Xoshiro256PlusPlus, cols: usize, rows: usize, layers: usi
 }
 
 /// Dijkstra over the reference step costs, in nano-units.
-fn dijkstra(map: &LayeredMap, s: usize, g: usize, opts: &PlanOptions) -> Option<f64> {
+pub(super) fn dijkstra(map: &LayeredMap, s: usize, g: usize, opts: &PlanOptions) -> Option<f64> {
     let cols = map.grid.cols;
     let moves = MOVES16[..opts.neighbours].to_vec();
     let (_, c) = pathfinding::prelude::dijkstra(
