@@ -227,3 +227,87 @@ fn a_batch_of_routes_equals_the_routes_planned_one_by_one() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("would overwrite the routes file"));
     assert_eq!(std::fs::read(d.join("legs.geojson")).unwrap(), before);
 }
+
+#[test]
+fn landmarks_prune_a_batch_and_keep_its_costs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let map = d.join("layers.tif");
+    let o = Command::new(LOCOMAP)
+        .current_dir(ROOT)
+        .args(["-q", "map", "--site", "rasters/seetal/site.toml"])
+        .args(["--table", "cost_tables/tracked/cost_table.json", "--out"])
+        .arg(&map)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(
+        d.join("legs.csv"),
+        "name,from_x,from_y,to_x,to_y\nup,469163,5215971,470105,5216601\n\
+         down,470105,5216601,469163,5215971\nacross,468800,5216000,470500,5216500\n\
+         diagonal,470400,5215600,469000,5217100\n",
+    )
+    .unwrap();
+    let path = |n: &str| d.join(n).display().to_string();
+    let run = |landmarks: &str, out: &str, extra: &[&str]| {
+        Command::new(LOCOMAP)
+            .arg("plan")
+            .arg("--map")
+            .arg(&map)
+            .args(["--snap", "--routes", &path("legs.csv"), "--out", &path(out)])
+            .args(["--landmarks", landmarks])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let summary = |out: &str| -> Vec<(f64, u64)> {
+        let text = std::fs::read_to_string(d.join(out)).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                assert_eq!(f[1], "ok", "{l}");
+                (f[8].parse().unwrap(), f[9].parse().unwrap())
+            })
+            .collect()
+    };
+    let o = run("0", "plain.geojson", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("landmarks chosen"));
+    let o = run("3", "alt.geojson", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(", 3 landmarks chosen in "), "{err}");
+    let (plain, alt) = (summary("plain_summary.csv"), summary("alt_summary.csv"));
+    for (i, (p, a)) in plain.iter().zip(&alt).enumerate() {
+        // Costs are written to 3 decimals; an equal-cost twin may round the other way.
+        assert!((p.0 - a.0).abs() <= 0.0015, "leg {i}: {} vs {}", p.0, a.0);
+        assert!(
+            a.1 < p.1,
+            "leg {i}: {} nodes with landmarks, {} without",
+            a.1,
+            p.1
+        );
+    }
+
+    // Out of range, and with turn costs: refused naming the flag, nothing written.
+    for (n, extra, says) in [
+        ("65", &[][..], "--landmarks: 65: at most 64"),
+        (
+            "2",
+            &["--turn-cost", "2"][..],
+            "--landmarks: 2: landmarks bound searches over cells",
+        ),
+    ] {
+        let o = run(n, "refused.geojson", extra);
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{err}");
+        assert!(!d.join("refused.geojson").exists());
+    }
+}

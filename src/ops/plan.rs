@@ -280,7 +280,7 @@ pub fn plan(job: PlanJob) -> Result<PlanReport> {
         &map,
         (cells[0], cells[1]),
         opts,
-        turn_costs.as_ref(),
+        (turn_costs.as_ref(), None),
         job.any_angle,
     );
     let Some(planned) = planned else {
@@ -440,18 +440,26 @@ pub(crate) fn turn_costs_of(
     })
 }
 
-/// One query on a loaded map: A* (over cells, or over (cell, heading) with turn costs), then,
-/// with `any_angle`, the route pulled taut. `None` when no route exists.
+/// One query on a loaded map: A* (over cells, or over (cell, heading) with turn costs; with
+/// `landmarks`, their bound, forward only), then, with `any_angle`, the route pulled taut.
+/// `None` when no route exists.
 pub(crate) fn plan_cells(
     map: &LayeredMap,
     (start, goal): (usize, usize),
     opts: &PlanOptions,
-    turn_costs: Option<&plan::turns::TurnCosts>,
+    (turn_costs, landmarks): (
+        Option<&plan::turns::TurnCosts>,
+        Option<&plan::landmarks::Landmarks>,
+    ),
     any_angle: bool,
 ) -> Option<Planned> {
-    let (route, turning) = match turn_costs {
-        None => (plan::astar(map, start, goal, opts)?, None),
-        Some(t) => {
+    let (route, turning) = match (turn_costs, landmarks) {
+        (None, Some(l)) => (
+            plan::landmarks::astar_landmarks(map, (start, goal), opts, l)?,
+            None,
+        ),
+        (None, None) => (plan::astar(map, start, goal, opts)?, None),
+        (Some(t), _) => {
             let r = plan::turns::astar_turns(map, start, goal, opts, t)?;
             (r.route, Some((r.turn_units, r.turn_penalty)))
         }

@@ -1,8 +1,11 @@
 //! `locomap plan --routes FILE`: many routes on one map (issue 34 §3). The map is read once,
 //! the queries are planned in parallel (as many at a time as memory allows for their search
 //! state), and one GeoJSON (a feature per route found) and one summary CSV (a row per query,
-//! in the file's order) are written. Each query is planned exactly as `locomap plan` plans one
-//! (`plan_cells`): the same route, cost and properties.
+//! in the file's order) are written. Each query is planned as `locomap plan` plans one
+//! (`plan_cells`): the same route, cost and properties; except that a batch of
+//! [`LANDMARK_QUERIES`] or more first chooses landmarks (`plan::landmarks`) whose bound prunes
+//! every leg's search: then each route costs the same, but among routes of equal cost a leg may
+//! take another, and its `expanded_nodes` are fewer.
 
 use super::plan::{
     Planned, add_risk, load_map, map_name, plan_cells, planned_properties, turn_costs_of,
@@ -49,6 +52,8 @@ pub struct BatchJob<'a> {
     pub risk: Option<f64>,
     /// Pull every route taut.
     pub any_angle: bool,
+    /// Landmarks to choose for the batch: `None` as [`landmark_count`] decides, `Some(0)` none.
+    pub landmarks: Option<usize>,
     /// The routes' GeoJSON; the summary CSV goes beside it ([`summary_path`]).
     pub out: &'a Path,
 }
@@ -75,6 +80,43 @@ pub struct BatchReport {
     pub plan_s: f64,
     /// Queries planned at a time.
     pub parallel: usize,
+    /// Landmarks chosen (0: none), the seconds choosing them and their surfaces took, and the
+    /// cells those searches expanded.
+    pub landmarks: (usize, f64, usize),
+}
+
+/// Landmarks a batch chooses unless told ([`landmark_count`]): of 2, 4, 8 and 16, the count
+/// with the least total time (preprocessing and queries) for 64 legs on the demo's map
+/// (docs/performance.md, "Many routes on one map"; 4 paid back from 21 and 33 queries on the
+/// two maps measured, 2 from 16 and 27, 8 from 58).
+pub const LANDMARKS: usize = 4;
+
+/// Queries from which a batch chooses [`LANDMARKS`] landmarks unless told: past the larger of
+/// the break-even counts measured for 4 landmarks (21 and 33 queries), so that a batch which
+/// gets them pays for their preprocessing (a Dijkstra search over the whole map per landmark
+/// and direction) on either map.
+pub const LANDMARK_QUERIES: usize = 40;
+
+/// How many landmarks a batch of `queries` chooses: `requested` if given, else [`LANDMARKS`]
+/// from [`LANDMARK_QUERIES`] queries on; none with turn costs (their search is over (cell,
+/// heading)). A request of landmarks with turn costs, or of more than 64, is refused.
+pub fn landmark_count(requested: Option<usize>, queries: usize, turn_costs: bool) -> Result<usize> {
+    match requested {
+        Some(n) if n > 0 && turn_costs => Err(Error::option(
+            "landmarks",
+            format!(
+                "{n}: landmarks bound searches over cells, not the (cell, heading) \
+                     search of --turn-cost; give 0 or leave them out"
+            ),
+        )),
+        Some(n) if n > 64 => Err(Error::option(
+            "landmarks",
+            format!("{n}: at most 64 (each holds 8 B per cell; a few dozen prune as well)"),
+        )),
+        Some(n) => Ok(n),
+        None if turn_costs || queries < LANDMARK_QUERIES => Ok(0),
+        None => Ok(LANDMARKS),
+    }
 }
 
 /// Reads the queries of a routes file (see [`BatchJob::routes`]).
@@ -169,19 +211,29 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
             [(end(true), q.from), (end(false), q.to)]
         })
         .collect();
+    let count = landmark_count(
+        job.landmarks,
+        queries.len(),
+        job.turn_cost != plan::turns::TurnCostArg::None,
+    )?;
     let started = std::time::Instant::now();
-    let (mut map, pts, parallel) = read_map_for(&job, queries.len(), &labelled, crs.as_deref())?;
+    let (mut map, pts, parallel) =
+        read_map_for(&job, (queries.len(), count), &labelled, crs.as_deref())?;
     if let Some(k) = job.risk {
         add_risk(job.map, &mut map, k)?;
     }
     let turn_costs = turn_costs_of(job.map, job.turn_cost)?;
     let read_s = started.elapsed().as_secs_f64();
     let started = std::time::Instant::now();
+    let landmarks = choose_landmarks(&job, &map, &labelled, &pts, count);
+    let landmarks_s = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
     let leg = Leg {
         job: &job,
         map: &map,
         name: map_name(job.map, job.out),
         turn_costs: turn_costs.as_ref(),
+        landmarks: landmarks.as_ref(),
     };
     let plan_one = |i: usize| -> BatchRow {
         let ends = [
@@ -207,7 +259,31 @@ pub fn plan_batch(job: BatchJob) -> Result<BatchReport> {
         read_s,
         plan_s,
         parallel,
+        landmarks: landmarks.map_or((0, landmarks_s, 0), |l| {
+            (l.cells.len(), landmarks_s, l.expanded)
+        }),
     })
+}
+
+/// `count` landmarks for the batch, seeded at the first start that resolves (none when no
+/// start does, or `count` is 0).
+fn choose_landmarks(
+    job: &BatchJob,
+    map: &LayeredMap,
+    labelled: &[(Argument, (f64, f64))],
+    pts: &[Point],
+    count: usize,
+) -> Option<plan::landmarks::Landmarks> {
+    if count == 0 {
+        return None;
+    }
+    let seed = (0..pts.len()).step_by(2).find_map(|i| {
+        let start = [(labelled[i].0.clone(), pts[i])];
+        super::plan::resolve_points(map, &start, job.options.impassable, job.snap)
+            .ok()
+            .map(|(cells, _)| cells[0])
+    })?;
+    plan::landmarks::Landmarks::choose(map, &job.options, count, seed)
 }
 
 /// The summary's path; a routes file other than GeoJSON, or outputs that would overwrite the
@@ -245,10 +321,12 @@ fn check_outputs(job: &BatchJob) -> Result<PathBuf> {
 type Point = (f64, f64);
 
 /// The map read once, the points in its CRS, and how many searches may run at a time: one per
-/// thread (at most one per query), halved until they fit in memory, down to one.
+/// thread (at most one per query), halved until they fit in memory, down to one. With
+/// `landmarks`, legs search forward only, and the landmarks' surfaces (and the two searches
+/// that build each landmark's) are counted too.
 fn read_map_for(
     job: &BatchJob,
-    queries: usize,
+    (queries, landmarks): (usize, usize),
     labelled: &[(Argument, (f64, f64))],
     crs: Option<&str>,
 ) -> Result<(LayeredMap, Vec<Point>, usize)> {
@@ -260,12 +338,20 @@ fn read_map_for(
     // A two-way leg runs on two threads and holds two search states.
     let raster = crate::io::geotiff::Raster::open(job.map)?;
     let cells = raster.grid.cols * raster.grid.rows;
-    let states = super::plan::search_states(job.options.two_way, cells);
+    let states = match landmarks {
+        0 => super::plan::search_states(job.options.two_way, cells),
+        _ => 1,
+    };
     let threads = (rayon::current_num_threads() as u64 / states).max(1) as usize;
     let mut parallel = threads.min(queries).max(1);
+    // Per cell: the surfaces, and the least cost from the landmarks while they are chosen.
+    let written = match landmarks {
+        0 => 0,
+        l => plan::landmarks::Landmarks::bytes_per_cell(l) + 4,
+    };
     loop {
-        let held = parallel as u64 * states;
-        match LayeredMap::check_memory_of(&raster, job.max_memory, precision, held, 0) {
+        let held = (parallel as u64 * states).max(if landmarks > 0 { 2 } else { 0 });
+        match LayeredMap::check_memory_of(&raster, job.max_memory, precision, held, written) {
             Ok(()) => {
                 let (map, pts) = load_map(
                     job.map,
@@ -291,6 +377,7 @@ struct Leg<'a> {
     /// How the routes' `map` property names the map.
     name: String,
     turn_costs: Option<&'a plan::turns::TurnCosts>,
+    landmarks: Option<&'a plan::landmarks::Landmarks>,
 }
 
 impl Leg<'_> {
@@ -316,7 +403,7 @@ impl Leg<'_> {
                     map,
                     (cells[0], cells[1]),
                     &job.options,
-                    self.turn_costs,
+                    (self.turn_costs, self.landmarks),
                     job.any_angle,
                 )
                 .ok_or_else(|| "no route".to_string())
@@ -431,4 +518,22 @@ fn write_summary(path: &Path, rows: &[BatchRow]) -> Result<()> {
         );
     }
     crate::io::write_atomic(path, csv.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{LANDMARK_QUERIES, LANDMARKS, landmark_count};
+
+    #[test]
+    fn a_batch_gets_landmarks_from_the_break_even_on_and_never_with_turn_costs() {
+        assert_eq!(landmark_count(None, 39, false).unwrap(), 0);
+        assert_eq!(landmark_count(None, 40, false).unwrap(), 4);
+        assert_eq!((LANDMARKS, LANDMARK_QUERIES), (4, 40));
+        assert_eq!(landmark_count(None, 1000, true).unwrap(), 0);
+        assert_eq!(landmark_count(Some(0), 1000, true).unwrap(), 0);
+        assert_eq!(landmark_count(Some(3), 1, false).unwrap(), 3);
+        assert_eq!(landmark_count(Some(64), 1, false).unwrap(), 64);
+        assert!(landmark_count(Some(65), 1, false).is_err());
+        assert!(landmark_count(Some(1), 1, true).is_err());
+    }
 }

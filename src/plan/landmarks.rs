@@ -1,6 +1,6 @@
 //! Landmarks for many queries on one map (ALT: A*, landmarks and the triangle inequality;
 //! Goldberg & Harrelson 2005), used by `plan --routes` when the batch is large enough to pay
-//! for them ([`landmarks_for`]).
+//! for them (`ops::plan_batch::landmark_count`).
 //!
 //! For a landmark ℓ two full Dijkstra surfaces are kept: d(ℓ, v) (forward from ℓ) and
 //! d(v, ℓ) (backward to ℓ, on reversed moves: costs depend on the heading, so the two differ).
@@ -10,13 +10,17 @@
 //! a step is at most the step's cost, by the triangle inequality on the surfaces), so their
 //! maximum is, and A* closes every cell once and returns an optimal route.
 //!
-//! The surfaces are f32 sums (about 6e-8 relative per step, as every search state here). So
-//! that a rounded surface does not make a bound overestimate, the term with d(v, ·) loses
-//! 2ε of it, ε = [`ROUNDING`] (covering the accumulated rounding of 256 steps in the worst
-//! case, of millions in the usual random walk of roundings); the terms' slopes stay ≤ 1, so the
-//! bound stays consistent. Cells that one surface reached and another did not give +∞ where
-//! that proves the goal out of reach from them (v cannot reach ℓ but t can), and no bound
-//! where it proves nothing.
+//! The surfaces are f32 sums, which costs two allowances. *Admissible*: a rounded surface must
+//! not make a bound overestimate, so the larger distance of each term loses 2ε of itself,
+//! ε = [`ROUNDING`] (the accumulated rounding of 256 steps in the worst case, of millions in the
+//! usual random walk of roundings). *Consistent*: an f32 surface obeys the triangle inequality
+//! only up to its last bit, d(a, ℓ) ≤ d(b, ℓ) + c(a, b) + ulp, and an ulp of a surface of
+//! thousands is a good part of a cheap step's cost; A* closing every cell once then returned
+//! routes up to 4e-5 dearer on a 4 000² map. So each term is multiplied by s = 1 − 2^-23 · D / c,
+//! D the largest surface value and c the cheapest step (docs/method.md): its change over a step
+//! is then at most s · (c(a, b) + ulp(D)) ≤ c(a, b). Cells that one surface reached and another
+//! did not give +∞ where that proves the goal out of reach from them (v cannot reach ℓ but t
+//! can), and no bound where it proves nothing.
 //!
 //! Landmarks are chosen farthest-first: the first is the cell farthest (by cost) from a seed
 //! (the batch's first start), each next the cell whose least cost from the landmarks chosen is
@@ -39,6 +43,8 @@ pub struct Landmarks {
     dist: Vec<f32>,
     /// Cells the searches that built them expanded.
     pub expanded: usize,
+    /// The factor s of the module header that keeps the bound consistent.
+    pub shrink: f64,
 }
 
 impl Landmarks {
@@ -88,10 +94,21 @@ impl Landmarks {
             let l = 2 * cells.len();
             dist = (0..n * l).map(|i| dist[i / l * stride + i % l]).collect();
         }
+        let largest = dist
+            .iter()
+            .filter(|d| d.is_finite())
+            .fold(0.0f32, |a, &d| a.max(d));
+        let cheapest_step = map.grid.cell_m * (map.min_cost() + opts.distance_weight);
+        let shrink = if cheapest_step > 0.0 {
+            (1.0 - largest as f64 / cheapest_step / 8_388_608.0).max(0.0)
+        } else {
+            0.0
+        };
         Some(Landmarks {
             cells,
             dist,
             expanded,
+            shrink,
         })
     }
 
@@ -109,7 +126,7 @@ impl Landmarks {
             .iter()
             .map(|&d| d as f64)
             .collect();
-        let shrink = 1.0 - 2.0 * ROUNDING;
+        let (keep, s) = (1.0 - 2.0 * ROUNDING, self.shrink);
         move |c: usize, r: usize| {
             let v = r * cols + c;
             let here = &self.dist[v * 2 * l..(v + 1) * 2 * l];
@@ -119,8 +136,8 @@ impl Landmarks {
                 let (from_l_t, t_to_l) = (at_goal[2 * j], at_goal[2 * j + 1]);
                 // d(v, t) ≥ d(v, ℓ) − d(t, ℓ) and ≥ d(ℓ, t) − d(ℓ, v); NaN (∞ − ∞) is no
                 // bound, and f64::max ignores it.
-                h = h.max(v_to_l * shrink - t_to_l);
-                h = h.max(from_l_t * shrink - from_l_v);
+                h = h.max(s * (v_to_l * keep - t_to_l));
+                h = h.max(s * (from_l_t * keep - from_l_v));
             }
             h
         }

@@ -74,9 +74,9 @@ fn bounds_never_exceed_the_cost_left_and_change_by_at_most_a_step() {
         let goal = rng.gen_range(0..n);
         let h = lm.bound(&map, goal, &opts);
         let left = cost_left(&map, goal, &opts);
-        for v in 0..n {
+        for (v, left) in left.iter().enumerate() {
             let hv = h(v % cols, v / cols);
-            if let Some(d) = left[v] {
+            if let Some(d) = *left {
                 assert!(
                     hv <= d + 1e-9,
                     "case {case} cell {v}: bound {hv} > cost left {d}"
@@ -90,7 +90,7 @@ fn bounds_never_exceed_the_cost_left_and_change_by_at_most_a_step() {
                     ((v / cols) as i32 + dr) as usize * cols + ((v % cols) as i32 + dc) as usize;
                 let hb = h(b % cols, b / cols);
                 assert!(
-                    hv <= c + hb + 1e-5 * hv.max(1.0),
+                    hv <= c + hb + 1e-12 * hv.max(1.0),
                     "case {case}: {v} → {b} costs {c}, the bound drops {hv} → {hb}"
                 );
             }
@@ -118,7 +118,7 @@ fn a_bound_to_a_landmark_is_the_cost_left_to_it() {
             if let Some(d) = d {
                 let hv = h(v % 18, v / 18);
                 assert!(
-                    hv >= d * (1.0 - 2.0 * ROUNDING) - 1e-4 && hv <= d + 1e-9,
+                    hv >= d * (1.0 - 2.0 * ROUNDING) * lm.shrink - 1e-4 && hv <= d + 1e-9,
                     "cell {v}: bound {hv}, cost left {d}"
                 );
                 exact += 1;
@@ -190,8 +190,10 @@ fn a_reach_of_fewer_cells_than_landmarks_gives_fewer() {
     // Two steps of 2 m (the test grid's cells) at mean costs 0.75 and 1: 3.5, above the
     // distance bound (4 m × 0.5).
     assert!((route.cost - 3.5).abs() < 1e-12);
+    // s = 1 − 2^-23 · 3.5 / (2 m · 0.5): the largest surface value over the cheapest step.
+    assert_eq!(lm.shrink, 1.0 - 3.5 / 8_388_608.0);
     assert!(
-        (h(0, 0) - 3.5 * (1.0 - 2.0 * ROUNDING)).abs() < 1e-12,
+        (h(0, 0) - 3.5 * (1.0 - 2.0 * ROUNDING) * lm.shrink).abs() < 1e-12,
         "{}",
         h(0, 0)
     );

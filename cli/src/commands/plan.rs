@@ -68,6 +68,11 @@ pub struct Args {
     /// (with --turn-cost the search is always forward only).
     #[arg(long)]
     one_way: bool,
+    /// With --routes: landmarks to choose before the routes are planned (0: none), each a
+    /// Dijkstra search over the whole map in both directions, whose bound then prunes every
+    /// route's search (8 B per cell and landmark). Default: 4 from 40 routes on, none below.
+    #[arg(long, requires = "routes")]
+    landmarks: Option<usize>,
     /// Pull the grid route taut: straight segments at any bearing between cell centres, each
     /// charged by the cells it crosses in its own heading, never costlier than the grid route
     /// (greedy, not the optimum among any-angle routes: docs/method.md).
@@ -165,6 +170,7 @@ fn batch(
         turn_cost: a.turn_cost,
         risk: a.risk,
         any_angle: a.any_angle,
+        landmarks: a.landmarks,
         out: &a.out,
     })?;
     let found = r.rows.iter().filter(|row| row.outcome.is_ok()).count();
@@ -212,8 +218,16 @@ fn batch(
         );
     }
     if !g.quiet {
+        let (landmarks, landmarks_s, expanded) = r.landmarks;
+        let chosen = if landmarks > 0 {
+            format!(
+                ", {landmarks} landmarks chosen in {landmarks_s:.2} s ({expanded} nodes expanded)"
+            )
+        } else {
+            String::new()
+        };
         eprintln!(
-            "locomap plan: map read in {:.2} s, {} routes planned in {:.2} s ({} at a time)",
+            "locomap plan: map read in {:.2} s{chosen}, {} routes planned in {:.2} s ({} at a time)",
             r.read_s,
             r.rows.len(),
             r.plan_s,
