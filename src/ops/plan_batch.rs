@@ -2,10 +2,10 @@
 //! the queries are planned in parallel (as many at a time as memory allows for their search
 //! state), and one GeoJSON (a feature per route found) and one summary CSV (a row per query,
 //! in the file's order) are written. Each query is planned as `locomap plan` plans one
-//! (`plan_cells`): the same route, cost and properties; except that a batch of
-//! [`LANDMARK_QUERIES`] or more first chooses landmarks (`plan::landmarks`) whose bound prunes
-//! every leg's search: then each route costs the same, but among routes of equal cost a leg may
-//! take another, and its `expanded_nodes` are fewer.
+//! (`plan_cells`): the same route, cost and properties; except that a batch of 32 queries or
+//! more ([`LANDMARK_STEPS`]) first chooses landmarks (`plan::landmarks`) whose bound prunes
+//! every leg's search: then each route costs the same, but among routes of equal cost a leg
+//! may take another, and its `expanded_nodes` are fewer.
 
 use super::plan::{
     Planned, add_risk, load_map, map_name, plan_cells, planned_properties, turn_costs_of,
@@ -85,20 +85,15 @@ pub struct BatchReport {
     pub landmarks: (usize, f64, usize),
 }
 
-/// Landmarks a batch chooses unless told ([`landmark_count`]): of 2, 4, 8 and 16, the count
-/// with the least total time (preprocessing and queries) for 64 legs on the demo's map
-/// (docs/performance.md, "Many routes on one map"; 4 paid back from 21 and 33 queries on the
-/// two maps measured, 2 from 16 and 27, 8 from 58).
-pub const LANDMARKS: usize = 4;
+/// Landmarks a batch chooses unless told ([`landmark_count`]): `(queries, landmarks)`, the
+/// count from that many queries on. Each step is past the break-even measured on the demo's
+/// tracked map at 1 000² and 4 000² (docs/performance.md, "Many routes on one map"): 2
+/// landmarks paid for their preprocessing from 28 and 15 queries; going from 2 to 4 paid from
+/// ~100 and 46 more; from 4 to 8 only from ~320 and ~650, so no default takes 8.
+pub const LANDMARK_STEPS: [(usize, usize); 2] = [(32, 2), (100, 4)];
 
-/// Queries from which a batch chooses [`LANDMARKS`] landmarks unless told: past the larger of
-/// the break-even counts measured for 4 landmarks (21 and 33 queries), so that a batch which
-/// gets them pays for their preprocessing (a Dijkstra search over the whole map per landmark
-/// and direction) on either map.
-pub const LANDMARK_QUERIES: usize = 40;
-
-/// How many landmarks a batch of `queries` chooses: `requested` if given, else [`LANDMARKS`]
-/// from [`LANDMARK_QUERIES`] queries on; none with turn costs (their search is over (cell,
+/// How many landmarks a batch of `queries` chooses: `requested` if given, else as
+/// [`LANDMARK_STEPS`] says; none with turn costs (their search is over (cell,
 /// heading)). A request of landmarks with turn costs, or of more than 64, is refused.
 pub fn landmark_count(requested: Option<usize>, queries: usize, turn_costs: bool) -> Result<usize> {
     match requested {
@@ -114,8 +109,13 @@ pub fn landmark_count(requested: Option<usize>, queries: usize, turn_costs: bool
             format!("{n}: at most 64 (each holds 8 B per cell; a few dozen prune as well)"),
         )),
         Some(n) => Ok(n),
-        None if turn_costs || queries < LANDMARK_QUERIES => Ok(0),
-        None => Ok(LANDMARKS),
+        None if turn_costs => Ok(0),
+        None => Ok(LANDMARK_STEPS
+            .iter()
+            .rev()
+            .find(|&&(from, _)| queries >= from)
+            .map(|&(_, count)| count)
+            .unwrap_or(0)),
     }
 }
 
@@ -522,13 +522,16 @@ fn write_summary(path: &Path, rows: &[BatchRow]) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{LANDMARK_QUERIES, LANDMARKS, landmark_count};
+    use super::{LANDMARK_STEPS, landmark_count};
 
     #[test]
     fn a_batch_gets_landmarks_from_the_break_even_on_and_never_with_turn_costs() {
-        assert_eq!(landmark_count(None, 39, false).unwrap(), 0);
-        assert_eq!(landmark_count(None, 40, false).unwrap(), 4);
-        assert_eq!((LANDMARKS, LANDMARK_QUERIES), (4, 40));
+        assert_eq!(LANDMARK_STEPS, [(32, 2), (100, 4)]);
+        assert_eq!(landmark_count(None, 31, false).unwrap(), 0);
+        assert_eq!(landmark_count(None, 32, false).unwrap(), 2);
+        assert_eq!(landmark_count(None, 99, false).unwrap(), 2);
+        assert_eq!(landmark_count(None, 100, false).unwrap(), 4);
+        assert_eq!(landmark_count(None, 100_000, false).unwrap(), 4);
         assert_eq!(landmark_count(None, 1000, true).unwrap(), 0);
         assert_eq!(landmark_count(Some(0), 1000, true).unwrap(), 0);
         assert_eq!(landmark_count(Some(3), 1, false).unwrap(), 3);

@@ -70,7 +70,8 @@ pub struct Args {
     one_way: bool,
     /// With --routes: landmarks to choose before the routes are planned (0: none), each a
     /// Dijkstra search over the whole map in both directions, whose bound then prunes every
-    /// route's search (8 B per cell and landmark). Default: 4 from 40 routes on, none below.
+    /// route's search (8 B per cell and landmark). Default: none below 32 routes, 2 from 32,
+    /// 4 from 100.
     #[arg(long, requires = "routes")]
     landmarks: Option<usize>,
     /// Pull the grid route taut: straight segments at any bearing between cell centres, each
