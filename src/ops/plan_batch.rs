@@ -3,7 +3,7 @@
 //! state), and one GeoJSON (a feature per route found) and one summary CSV (a row per query,
 //! in the file's order) are written. Each query is planned as `locomap plan` plans one
 //! (`plan_cells`): the same route, cost and properties; except that a batch of 32 queries or
-//! more ([`LANDMARK_STEPS`]) first chooses landmarks (`plan::landmarks`) whose bound prunes
+//! more (`LANDMARK_STEPS`) first chooses landmarks (`plan::landmarks`) whose bound prunes
 //! every leg's search: then each route costs the same, but among routes of equal cost a leg
 //! may take another, and its `expanded_nodes` are fewer.
 
@@ -52,7 +52,7 @@ pub struct BatchJob<'a> {
     pub risk: Option<f64>,
     /// Pull every route taut.
     pub any_angle: bool,
-    /// Landmarks to choose for the batch: `None` as [`landmark_count`] decides, `Some(0)` none.
+    /// Landmarks to choose for the batch: `None` as `landmark_count` decides, `Some(0)` none.
     pub landmarks: Option<usize>,
     /// The routes' GeoJSON; the summary CSV goes beside it ([`summary_path`]).
     pub out: &'a Path,
@@ -90,12 +90,16 @@ pub struct BatchReport {
 /// tracked map at 1 000² and 4 000² (docs/performance.md, "Many routes on one map"): 2
 /// landmarks paid for their preprocessing from 28 and 15 queries; going from 2 to 4 paid from
 /// ~100 and 46 more; from 4 to 8 only from ~320 and ~650, so no default takes 8.
-pub const LANDMARK_STEPS: [(usize, usize); 2] = [(32, 2), (100, 4)];
+pub(crate) const LANDMARK_STEPS: [(usize, usize); 2] = [(32, 2), (100, 4)];
 
 /// How many landmarks a batch of `queries` chooses: `requested` if given, else as
 /// [`LANDMARK_STEPS`] says; none with turn costs (their search is over (cell,
 /// heading)). A request of landmarks with turn costs, or of more than 64, is refused.
-pub fn landmark_count(requested: Option<usize>, queries: usize, turn_costs: bool) -> Result<usize> {
+pub(crate) fn landmark_count(
+    requested: Option<usize>,
+    queries: usize,
+    turn_costs: bool,
+) -> Result<usize> {
     match requested {
         Some(n) if n > 0 && turn_costs => Err(Error::option(
             "landmarks",

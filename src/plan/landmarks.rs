@@ -32,19 +32,19 @@ use super::search::Stop;
 use super::{LayeredMap, PlanOptions, Route, distance_bound};
 
 /// The relative rounding a landmark bound allows for (2^-16; see the module header).
-pub const ROUNDING: f64 = 1.0 / 65536.0;
+pub(crate) const ROUNDING: f64 = 1.0 / 65536.0;
 
 /// Landmarks and their surfaces on one map.
-pub struct Landmarks {
+pub(crate) struct Landmarks {
     /// The landmark cells, in the order chosen.
-    pub cells: Vec<usize>,
+    pub(crate) cells: Vec<usize>,
     /// Per cell, per landmark j: d(ℓ_j, cell) at `cell · 2L + 2j`, d(cell, ℓ_j) at `+ 1`;
     /// +∞ where not reached.
-    dist: Vec<f32>,
+    pub(crate) dist: Vec<f32>,
     /// Cells the searches that built them expanded.
-    pub expanded: usize,
+    pub(crate) expanded: usize,
     /// The factor s of the module header that keeps the bound consistent.
-    pub shrink: f64,
+    pub(crate) shrink: f64,
 }
 
 impl Landmarks {
@@ -52,7 +52,12 @@ impl Landmarks {
     /// surfaces under `opts` (one-way Dijkstra searches, the two of a landmark on two threads).
     /// `None` if the seed is off the grid; fewer landmarks than asked when the seed's reach
     /// has fewer cells.
-    pub fn choose(map: &LayeredMap, opts: &PlanOptions, count: usize, seed: usize) -> Option<Self> {
+    pub(crate) fn choose(
+        map: &LayeredMap,
+        opts: &PlanOptions,
+        count: usize,
+        seed: usize,
+    ) -> Option<Self> {
         let n = map.grid.cols * map.grid.rows;
         let full = Stop {
             goal: None,
@@ -114,7 +119,7 @@ impl Landmarks {
 
     /// The heuristic for queries to `goal`: a consistent lower bound on d(v, goal) for cell
     /// v = (col, row), the largest of the landmark bounds and [`distance_bound`].
-    pub fn bound(
+    pub(crate) fn bound(
         &self,
         map: &LayeredMap,
         goal: usize,
@@ -144,7 +149,7 @@ impl Landmarks {
     }
 
     /// Bytes `count` landmarks hold per cell of the map.
-    pub fn bytes_per_cell(count: usize) -> u64 {
+    pub(crate) fn bytes_per_cell(count: usize) -> u64 {
         8 * count as u64
     }
 }
@@ -163,7 +168,7 @@ fn farthest(nearest: &[f32], chosen: &[usize]) -> Option<usize> {
 
 /// A* from `start` to `goal` forward only, with the landmarks' bound: the same optimum as
 /// [`super::astar`] (among routes of equal cost it may pick another).
-pub fn astar_landmarks(
+pub(crate) fn astar_landmarks(
     map: &LayeredMap,
     (start, goal): (usize, usize),
     opts: &PlanOptions,

@@ -143,6 +143,12 @@ fn landmarks_are_chosen_farthest_first() {
     assert_eq!(lm.cells, vec![59, 0, 6]);
     // Every search is a full one: the seed's and two per landmark, each closing all 60 cells.
     assert_eq!(lm.expanded, 7 * 60);
+    // The memory estimate is what the surfaces hold: two f32 per cell and landmark.
+    assert_eq!(Landmarks::bytes_per_cell(3), 24);
+    assert_eq!(
+        lm.dist.len() * std::mem::size_of::<f32>(),
+        60 * Landmarks::bytes_per_cell(3) as usize
+    );
 }
 
 #[test]

@@ -17,7 +17,7 @@ pub mod compare;
 pub mod costdist;
 mod costs;
 mod endpoint;
-pub mod landmarks;
+pub(crate) mod landmarks;
 #[cfg(test)]
 mod landmarks_tests;
 mod read;
