@@ -7,20 +7,33 @@ mod common;
 use common::{LOCOMAP, ROOT};
 use std::process::Command;
 
+/// The platform's map from its committed cost table on the demo site, written to `out`.
+fn write_map(platform: &str, out: &std::path::Path) {
+    let table = format!("cost_tables/{platform}/cost_table.json");
+    let o = Command::new(LOCOMAP)
+        .current_dir(ROOT)
+        .args([
+            "-q",
+            "map",
+            "--site",
+            "rasters/seetal/site.toml",
+            "--table",
+            &table,
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 #[test]
 fn an_any_angle_route_is_no_costlier_than_the_grid_route_and_turns_less() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("route.geojson");
     // The committed tracked table's map, written here.
     let map = dir.path().join("layers.tif");
-    let o = Command::new(LOCOMAP)
-        .current_dir(ROOT)
-        .args(["-q", "map", "--site", "rasters/seetal/site.toml"])
-        .args(["--table", "cost_tables/tracked/cost_table.json", "--out"])
-        .arg(&map)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    write_map("tracked", &map);
     let plan = |extra: &[&str], out: &std::path::Path| {
         let o = Command::new(LOCOMAP)
             .args(["plan", "--map"])
@@ -81,14 +94,7 @@ fn a_batch_of_routes_equals_the_routes_planned_one_by_one() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let map = d.join("layers.tif");
-    let o = Command::new(LOCOMAP)
-        .current_dir(ROOT)
-        .args(["-q", "map", "--site", "rasters/seetal/site.toml"])
-        .args(["--table", "cost_tables/tracked/cost_table.json", "--out"])
-        .arg(&map)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    write_map("tracked", &map);
     let legs = [
         ("up", (469163.0, 5215971.0), (470105.0, 5216601.0)),
         ("down", (470105.0, 5216601.0), (469163.0, 5215971.0)),
@@ -183,14 +189,7 @@ fn a_batch_of_routes_equals_the_routes_planned_one_by_one() {
     // The Ackermann platform's map (its pasture is closed off: no route up): that row says
     // why, the route it can drive is written, exit 2.
     let ackermann = d.join("ackermann.tif");
-    let o = Command::new(LOCOMAP)
-        .current_dir(ROOT)
-        .args(["-q", "map", "--site", "rasters/seetal/site.toml"])
-        .args(["--table", "cost_tables/ackermann/cost_table.json", "--out"])
-        .arg(&ackermann)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    write_map("ackermann", &ackermann);
     std::fs::write(
         d.join("wet.csv"),
         "name,from_x,from_y,to_x,to_y\nup,469163,5215971,470105,5216601\nvillage,469163,5215971,469250,5215900\n",
@@ -233,14 +232,7 @@ fn landmarks_prune_a_batch_and_keep_its_costs() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let map = d.join("layers.tif");
-    let o = Command::new(LOCOMAP)
-        .current_dir(ROOT)
-        .args(["-q", "map", "--site", "rasters/seetal/site.toml"])
-        .args(["--table", "cost_tables/tracked/cost_table.json", "--out"])
-        .arg(&map)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    write_map("tracked", &map);
     std::fs::write(
         d.join("legs.csv"),
         "name,from_x,from_y,to_x,to_y\nup,469163,5215971,470105,5216601\n\
