@@ -337,16 +337,14 @@ pub fn astar(map: &LayeredMap, start: usize, goal: usize, opts: &PlanOptions) ->
 
 /// A* forward from `start` to `goal` with the heuristic `h(col, row)`, a consistent lower
 /// bound on the cost left to the goal ([`distance_bound`], or with landmarks
-/// [`landmarks::Landmarks::bound`]).
+/// [`landmarks::Landmarks::bound`]). The callers check that `goal` is on the grid, as they
+/// must before building a bound for it.
 fn astar_bounded(
     map: &LayeredMap,
     (start, goal): (usize, usize),
     opts: &PlanOptions,
     h: impl Fn(usize, usize) -> f64,
 ) -> Option<Route> {
-    if goal >= map.grid.cols * map.grid.rows {
-        return None;
-    }
     let stop = search::Stop {
         goal: Some(goal),
         max_cost: f64::INFINITY,
