@@ -178,7 +178,11 @@ pub(crate) fn marked_numbers_are_what_the_summary_says(
             let end = start + text[start..].find("-->").unwrap();
             let body = text[start + tag.len()..end].trim();
             let (path, value) = body.split_once(" = ").expect("PATH = VALUE");
-            let before = &text[start.saturating_sub(1500)..start];
+            let mut lo = start.saturating_sub(1500);
+            while !text.is_char_boundary(lo) {
+                lo -= 1;
+            }
+            let before = &text[lo..start];
             let shown = before.contains(value);
             let v = at_path(summary, path.trim());
             let ok = match v {
