@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Side by side on one single-band isotropic cost raster, 8 neighbours, early stopping for
-# every tool (issue 18 §3): `locomap plan` (whole process), scikit-image MCP_Geometric with
+# every tool (issue 18 §3): `locomap plan --grid` (whole process; the grid route, as the peers return), scikit-image MCP_Geometric with
 # `ends` (find_costs + traceback, and the whole Python process), GRASS r.cost with
 # stop_coordinates (r.cost alone, and the whole grass --exec session with the import).
 # Installs its peers: scikit-image, rasterio (PyPI) into a venv, grass-core (Debian).
@@ -42,7 +42,7 @@ x1=$((500000 + 2 * (size - 2) + 1)); y1=$((5200000 + 2 * 2 - 1))
 secs() { /usr/bin/time -f "%e %M" "$@" 2>&1 >/dev/null | tail -1; }
 echo "raster $size x $size, from ($x0, $y0) to ($x1, $y1)"
 echo "== locomap plan (whole process)"
-/usr/bin/time -f "wall %e s, max RSS %M KiB" "$bin" plan --map "$raster" --from "$x0,$y0" --to "$x1,$y1" --json --out "$work/locomap.geojson"
+/usr/bin/time -f "wall %e s, max RSS %M KiB" "$bin" plan --map "$raster" --grid --from "$x0,$y0" --to "$x1,$y1" --json --out "$work/locomap.geojson"
 echo "== scikit-image MCP_Geometric (ends = the goal)"
 /usr/bin/time -f "whole process: wall %e s, max RSS %M KiB" "$venv/bin/python" - "$raster" "$size" <<'PY'
 import sys, time, numpy as np, rasterio

@@ -26,7 +26,7 @@ for i in range(n):
     print(f"leg{i}," + ",".join(f"{v:.1f}" for v in p))
 PY
 run() {
-  "$bin" plan --map "$map" --routes "$work/legs.csv" --snap --landmarks "$1" \
+  "$bin" plan --map "$map" --routes "$work/legs.csv" --grid --snap --landmarks "$1" \
     --out "$work/r$1.geojson" 2>"$work/t$1.txt" >/dev/null || true
 }
 run 0

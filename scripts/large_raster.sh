@@ -27,5 +27,5 @@ done
 read -r x0 y1 x1 y0 < <(gdalinfo "$work/layers.tif" | awk '/Upper Left/{gsub(/[(),]/," ");ulx=$3;uly=$4}
   /Lower Right/{gsub(/[(),]/," ");lrx=$3;lry=$4} END{printf "%.2f %.2f %.2f %.2f\n", ulx+0.35, uly-0.35, lrx-0.35, lry+0.35}')
 echo "== locomap plan --quantise from ($x0, $y1) to ($x1, $y0)"
-/usr/bin/time -v "$bin" plan --map "$work/layers.tif" --quantise --snap --from "$x0,$y1" --to "$x1,$y0" \
+/usr/bin/time -v "$bin" plan --map "$work/layers.tif" --grid --quantise --snap --from "$x0,$y1" --to "$x1,$y0" \
   --json --out "$work/route.geojson" 2>&1 | grep -E "Elapsed|Maximum resident|Percent of CPU|error|expanded" || true

@@ -259,8 +259,10 @@ pub struct RouteSummary {
 pub struct PlannedRoute {
     /// Length [m].
     pub length_m: f64,
-    /// Cost on the map (Σ C d).
+    /// Cost on the map (Σ C(t_i) d_i, the paper's, sampled every half cell).
     pub cost: f64,
+    /// The same cost integrated exactly over the cells the route crosses.
+    pub cost_exact: f64,
     /// Nodes A* expanded.
     pub expanded: usize,
 }
@@ -272,8 +274,10 @@ pub struct ExpertRow {
     pub name: String,
     /// Length [m].
     pub length_m: f64,
-    /// Cost on the map (Σ C d).
+    /// Cost on the map (Σ C(t_i) d_i, the paper's, sampled every half cell).
     pub cost: f64,
+    /// The same cost integrated exactly over the cells the path crosses.
+    pub cost_exact: f64,
     /// Discrete Fréchet distance to the planned route [m].
     pub frechet_m: f64,
     /// |C_expert − C_planned| / C_planned [%].

@@ -54,8 +54,34 @@ fn an_any_angle_route_is_no_costlier_than_the_grid_route_and_turns_less() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
     };
-    let grid = plan(&[], &dir.path().join("grid.geojson"));
-    let any = plan(&["--any-angle"], &out);
+    let grid = plan(&["--grid"], &dir.path().join("grid.geojson"));
+    let any = plan(&[], &out);
+    // The default is the taut route; --any-angle says so explicitly and writes the same.
+    let explicit = plan(&["--any-angle"], &dir.path().join("explicit.geojson"));
+    assert_eq!(any, explicit);
+    // --paper: the paper's A*, the grid route searched forward only.
+    let paper = plan(&["--paper"], &dir.path().join("paper.geojson"));
+    let one_way = plan(
+        &["--grid", "--one-way"],
+        &dir.path().join("one_way.geojson"),
+    );
+    assert_eq!(paper, one_way);
+    assert_eq!(paper["cost"], grid["cost"]);
+    let refused = Command::new(LOCOMAP)
+        .args(["plan", "--paper", "--any-angle", "--map"])
+        .arg(&map)
+        .args(["--from", "469163,5215971", "--to", "470105,5216601"])
+        .arg("--out")
+        .arg(dir.path().join("refused.geojson"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--paper") && err.contains("--any-angle"),
+        "{err}"
+    );
+    assert!(!dir.path().join("refused.geojson").exists());
     let num = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
     assert_eq!(num(&any, "grid_cost"), num(&grid, "cost"));
     assert_eq!(num(&any, "grid_length_m"), num(&grid, "length_m"));
@@ -247,7 +273,7 @@ fn landmarks_prune_a_batch_and_keep_its_costs() {
             .arg("--map")
             .arg(&map)
             .args(["--snap", "--routes", &path("legs.csv"), "--out", &path(out)])
-            .args(["--landmarks", landmarks])
+            .args(["--landmarks", landmarks, "--grid"])
             .args(extra)
             .output()
             .unwrap()

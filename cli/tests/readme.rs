@@ -260,10 +260,11 @@ fn the_readme_tour_commands_run_as_written() {
         }
         assert!(!err.contains("panicked"), "{err}");
     }
-    // The any-angle block wrote route.geojson last among the plans that write it.
+    // The any-angle block (the default route, drawn into any_angle.png) wrote route.geojson
+    // last among the plans that write it.
     let any = commands
         .iter()
-        .rposition(|c| c.contains("--any-angle"))
+        .rposition(|c| c.contains("any_angle.png"))
         .unwrap();
     assert!(
         commands[any + 1..]

@@ -1,6 +1,8 @@
 //! Comparing routes on a layered map (METHOD.md §10, the paper's Tables 8–9): the cost of any
-//! polyline (`Σ C(t_i) d_i`, heading-aware, sampled at half-cell spacing), the discrete Fréchet
-//! distance after resampling both paths to equal spacing, lengths, and the cost APE.
+//! polyline (`Σ C(t_i) d_i`, heading-aware, sampled at half-cell spacing: the paper's), the
+//! same cost integrated exactly over the cells each segment crosses (a named extra column: the
+//! planner's own measure, which the samples miss on zigzags), the discrete Fréchet distance
+//! after resampling both paths to equal spacing, lengths, and the cost APE.
 
 use super::LayeredMap;
 use geo::line_measures::FrechetDistance;
@@ -50,6 +52,8 @@ pub(crate) type NamedLine = (String, Vec<(f64, f64)>);
 pub(crate) struct PathCost {
     /// Σ C(t_i) d_i.
     pub cost: f64,
+    /// ∫ C ds over the polyline, exactly ([`exact_cost`]).
+    pub exact: f64,
     /// Samples on nodata or off the map (counted as cost 1).
     pub off_map: usize,
     /// Samples on cells impassable in the path's heading (counted as cost 1, the paper's "not
@@ -96,9 +100,64 @@ pub(crate) fn path_cost(map: &LayeredMap, line: &[(f64, f64)]) -> PathCost {
     }
     PathCost {
         cost: total,
+        exact: exact_cost(map, line),
         off_map: bad,
         impassable: blocked,
     }
+}
+
+/// The cost of a polyline integrated exactly: for each segment, the length of it inside each
+/// cell times that cell's cost in the segment's heading layer (the nearest of the map's
+/// headings, as the planner's steps and segments take), with a cell off the map, on nodata or
+/// impassable in that heading at cost 1 (as [`path_cost`] counts its samples there). For a
+/// route of cell-centre vertices this is the planner's cost (`any_angle::segment_cost`, grid
+/// steps included) without its distance weight.
+///
+/// The pieces are found by their parameters: every t in (0, 1) where the segment crosses a
+/// column or row boundary, sorted; the cell of a piece is the one holding its midpoint, so a
+/// corner passed exactly gives a piece of length 0 to neither side cell.
+pub(crate) fn exact_cost(map: &LayeredMap, line: &[(f64, f64)]) -> f64 {
+    let g = &map.grid;
+    let headings = crate::heading::Headings::new(map.headings);
+    let mut ts = Vec::new();
+    let mut total = 0.0;
+    for w in line.windows(2) {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        let length = (x1 - x0).hypot(y1 - y0);
+        if length == 0.0 {
+            continue;
+        }
+        let k = headings.layer_of(x1 - x0, y1 - y0);
+        // Grid units: u east from the west edge, v south from the north edge.
+        let (u0, v0) = ((x0 - g.min_x) / g.cell_m, (g.max_y - y0) / g.cell_m);
+        let (u1, v1) = ((x1 - g.min_x) / g.cell_m, (g.max_y - y1) / g.cell_m);
+        ts.clear();
+        ts.push(0.0);
+        // Off the grid every piece costs 1: only the grid's own boundaries cut the segment.
+        for (a, b, n) in [(u0, u1, g.cols), (v0, v1, g.rows)] {
+            let (lo, hi) = (a.min(b), a.max(b));
+            let mut edge = (lo.floor() + 1.0).max(0.0);
+            while edge < hi && edge <= n as f64 {
+                ts.push((edge - a) / (b - a));
+                edge += 1.0;
+            }
+        }
+        ts.push(1.0);
+        ts.sort_by(f64::total_cmp);
+        for p in ts.windows(2) {
+            let (t_in, t_out) = (p[0], p[1]);
+            if t_out <= t_in {
+                continue;
+            }
+            let t = (t_in + t_out) / 2.0;
+            let (x, y) = (x0 + t * (x1 - x0), y0 + t * (y1 - y0));
+            let v = g
+                .cell_of(x, y)
+                .map_or(f64::NAN, |(c, r)| map.cost(k, r * g.cols + c) as f64);
+            total += (t_out - t_in) * length * if v.is_finite() { v } else { 1.0 };
+        }
+    }
+    total
 }
 
 /// Discrete Fréchet distance between two paths after resampling both to `spacing` metres.
@@ -119,8 +178,10 @@ pub struct PathRow {
     pub name: String,
     /// Length [m].
     pub length_m: f64,
-    /// Σ C(t_i) d_i along the path on the map.
+    /// Σ C(t_i) d_i along the path on the map (the paper's, sampled).
     pub cost: f64,
+    /// ∫ C ds along the path, exactly over the cells it crosses ([`exact_cost`]).
+    pub cost_exact: f64,
     /// Fréchet distance to the planned route [m] (0 for the planned route itself).
     pub frechet_m: f64,
     /// |C − C_planned| / C_planned · 100.
@@ -143,6 +204,7 @@ pub(crate) fn compare_paths(
         name: "planned".into(),
         length_m: length_m(planned),
         cost: p.cost,
+        cost_exact: p.exact,
         frechet_m: 0.0,
         ape_pct: 0.0,
         off_map_samples: p.off_map,
@@ -154,6 +216,7 @@ pub(crate) fn compare_paths(
             name: name.clone(),
             length_m: length_m(line),
             cost: e.cost,
+            cost_exact: e.exact,
             frechet_m: frechet_m(planned, line, spacing),
             ape_pct: ape_pct(e.cost, p.cost),
             off_map_samples: e.off_map,
@@ -164,7 +227,7 @@ pub(crate) fn compare_paths(
 }
 
 /// Writes the rows as CSV (`path, length_m, cost, frechet_m, ape_pct, off_map_samples,
-/// impassable_samples`).
+/// impassable_samples, cost_exact`: the paper's columns, then ours).
 pub fn write_rows(path: &std::path::Path, rows: &[PathRow]) -> crate::Result<()> {
     crate::io::table::write_table(path, &row_columns(rows))
 }
@@ -186,5 +249,10 @@ pub(crate) fn row_columns(rows: &[PathRow]) -> Vec<crate::io::table::TableColumn
             "impassable_samples",
             rows.iter().map(|r| r.impassable_samples as i64).collect(),
         ),
+        TableColumn::f64("cost_exact", rows.iter().map(|r| r.cost_exact).collect(), 2),
     ]
 }
+
+#[cfg(test)]
+#[path = "compare_tests.rs"]
+mod tests;

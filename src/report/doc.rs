@@ -176,6 +176,7 @@ fn label(column: &str) -> String {
         "sums_error_vs_predicted_pct" => "ratio of sums vs C_p [%]",
         "both_cost_1" => "C_a = C_p = 1 throughout",
         "frechet_m" => "Fréchet to planned [m]",
+        "cost_exact" => "cost, exact integral",
         "ape_pct" => "cost APE [%]",
         "off_map_samples" => "samples off the map",
         "impassable_samples" => "samples on impassable cells",

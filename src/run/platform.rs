@@ -328,26 +328,15 @@ fn plan_routes(
     layers: &Path,
     progress: &dyn crate::progress::Progress,
 ) -> Result<(Vec<RouteSummary>, RouteTables)> {
-    // The paper's A* searches forward (its §4.5); locomap's from both ends, the same optimum.
+    // The paper's A* searches forward on the grid (its §4.5); locomap's from both ends (the
+    // same optimum), its route then pulled taut (as `locomap plan` by default).
+    let locomap = t.data.platform.method != crate::config::Method::Paper;
     let opts = PlanOptions {
-        two_way: t.data.platform.method != crate::config::Method::Paper,
+        two_way: locomap,
         ..PlanOptions::default()
     };
     let unknown = t.data.platform.map.unknown;
-    let unsampled = t
-        .table
-        .cells
-        .iter()
-        .filter(|c| c.provenance == crate::table::Provenance::Fallback)
-        .count();
-    let no_route = if unknown == crate::config::UnknownCost::Impassable && unsampled > 0 {
-        format!(
-            "no route: every way crosses impassable cells for this platform; {unsampled} of its \
-             classes were never driven and are impassable (map.unknown = \"impassable\")"
-        )
-    } else {
-        "no route: every way crosses impassable cells for this platform".to_string()
-    };
+    let no_route = no_route_sentence(t);
     // The map is opened once for its size, header, names and bands.
     let raster = crate::io::geotiff::Raster::open(layers)?;
     let states = crate::ops::plan::search_states(opts.two_way, raster.grid.cols * raster.grid.rows);
@@ -359,29 +348,39 @@ fn plan_routes(
         let experts = read_experts(run, &r.experts, &map, &|l| progress.log(&l))?;
         let ends = plan_one(&map, r, &opts, &|l| progress.log(&l));
         let route = match ends {
-            Ok((a, b)) => match plan::astar(&map, a, b, &opts) {
-                Some(route) => Ok(route),
-                // Why, from the map: the classes of the blocking front, and their figure.
-                None => {
-                    let file = dir.join(format!("route_{}.geojson", r.name));
-                    Err(
-                        match crate::ops::no_route::explain(layers, &map, (a, b), &opts, &file)? {
-                            Some((why, png)) => format!(
-                                "{no_route}; {why} ({})",
-                                png.file_name().unwrap_or_default().to_string_lossy()
-                            ),
-                            None => no_route.clone(),
-                        },
-                    )
+            Ok((a, b)) => {
+                match crate::ops::plan::plan_cells(&map, (a, b), &opts, (None, None), locomap) {
+                    Some(planned) => Ok(planned),
+                    // Why, from the map: the classes of the blocking front, and their figure.
+                    None => {
+                        let file = dir.join(format!("route_{}.geojson", r.name));
+                        Err(
+                            match crate::ops::no_route::explain(layers, &map, (a, b), &opts, &file)?
+                            {
+                                Some((why, png)) => format!(
+                                    "{no_route}; {why} ({})",
+                                    png.file_name().unwrap_or_default().to_string_lossy()
+                                ),
+                                None => no_route.clone(),
+                            },
+                        )
+                    }
                 }
-            },
+            }
             Err(problem) => Err(problem),
         };
         progress.inc(1);
         match route {
-            Ok(route) => {
-                let (summary, rows) =
-                    route_outputs(dir, p, r, (&map, &opts), &route, experts, progress)?;
+            Ok(planned) => {
+                let (summary, rows) = route_outputs(
+                    dir,
+                    p,
+                    r,
+                    (&map, &opts, locomap),
+                    &planned,
+                    experts,
+                    progress,
+                )?;
                 out.push(summary);
                 columns.push((r.name.clone(), rows));
             }
@@ -397,6 +396,25 @@ fn plan_routes(
         }
     }
     Ok((out, columns))
+}
+
+/// What a run says when a platform has no route: every way crosses impassable cells, and how
+/// many of its classes were never driven when those count as impassable.
+fn no_route_sentence(t: &PlatformTable) -> String {
+    let unsampled = t
+        .table
+        .cells
+        .iter()
+        .filter(|c| c.provenance == crate::table::Provenance::Fallback)
+        .count();
+    if t.data.platform.map.unknown == crate::config::UnknownCost::Impassable && unsampled > 0 {
+        format!(
+            "no route: every way crosses impassable cells for this platform; {unsampled} of its \
+             classes were never driven and are impassable (map.unknown = \"impassable\")"
+        )
+    } else {
+        "no route: every way crosses impassable cells for this platform".to_string()
+    }
 }
 
 /// Each planned route's comparison columns, by route name.
@@ -454,18 +472,20 @@ fn route_outputs(
     dir: &Path,
     p: &RunPlatform,
     r: &crate::config::RouteEntry,
-    (map, opts): (&LayeredMap, &PlanOptions),
-    route: &plan::Route,
+    (map, opts, any_angle): (&LayeredMap, &PlanOptions, bool),
+    planned: &crate::ops::plan::Planned,
     experts: Vec<compare::NamedLine>,
     progress: &dyn crate::progress::Progress,
 ) -> Result<(RouteSummary, Vec<crate::io::table::TableColumn>)> {
+    let route = &planned.route;
     let line = route.line(&map.grid);
     let file = dir.join(format!("route_{}.geojson", r.name));
-    let properties = crate::ops::plan::route_properties(
-        route,
-        opts,
+    let properties = crate::ops::plan::planned_properties(
+        planned,
         map,
+        opts,
         &crate::ops::plan::map_name(&dir.join("layers.tif"), &file),
+        (None, None, any_angle),
     );
     crate::io::vector::write_line(&file, map.grid.epsg, &line, &properties)?;
     let rows = compare::compare_paths(map, &line, &experts, 1.0);
@@ -488,6 +508,7 @@ fn route_outputs(
         planned: Some(PlannedRoute {
             length_m: rows[0].length_m,
             cost: rows[0].cost,
+            cost_exact: rows[0].cost_exact,
             expanded: route.expanded,
         }),
         problem: None,
@@ -497,6 +518,7 @@ fn route_outputs(
                 name: r.name.clone(),
                 length_m: r.length_m,
                 cost: r.cost,
+                cost_exact: r.cost_exact,
                 frechet_m: r.frechet_m,
                 ape_pct: r.ape_pct,
             })

@@ -51,8 +51,8 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         }
         for row in &r.rows {
             println!(
-                "  {:<12} {:>7.0} m  cost {:>8.2}  Fréchet {:>6.1} m  APE {:>6.2} %",
-                row.name, row.length_m, row.cost, row.frechet_m, row.ape_pct
+                "  {:<12} {:>7.0} m  cost {:>8.2} (exact {:>8.2})  Fréchet {:>6.1} m  APE {:>6.2} %",
+                row.name, row.length_m, row.cost, row.cost_exact, row.frechet_m, row.ape_pct
             );
         }
         println!("{}: written", a.out.display());

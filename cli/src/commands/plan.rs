@@ -68,15 +68,24 @@ pub struct Args {
     /// (with --turn-cost the search is always forward only).
     #[arg(long)]
     one_way: bool,
+    /// Keep the search's grid route, cell by cell on the grid's 8 (16) bearings, instead of
+    /// pulling it taut (the default).
+    #[arg(long, conflicts_with = "any_angle")]
+    grid: bool,
+    /// The paper's A* (its §4.5): the grid route, searched forward only (--grid --one-way),
+    /// without turn costs or risk.
+    #[arg(long, conflicts_with_all = ["any_angle", "turn_cost", "risk"])]
+    paper: bool,
     /// With --routes: landmarks to choose before the routes are planned (0: none), each a
     /// Dijkstra search over the whole map in both directions, whose bound then prunes every
     /// route's search (8 B per cell and landmark). Default: none below 32 routes, 2 from 32,
     /// 4 from 100.
     #[arg(long, requires = "routes")]
     landmarks: Option<usize>,
-    /// Pull the grid route taut: straight segments at any bearing between cell centres, each
-    /// charged by the cells it crosses in its own heading, never costlier than the grid route
-    /// (greedy, not the optimum among any-angle routes: docs/method.md).
+    /// Pull the grid route taut (the default; --grid keeps the grid route): straight segments
+    /// at any bearing between cell centres, each charged by the cells it crosses in its own
+    /// heading, never costlier than the grid route (greedy, not the optimum among any-angle
+    /// routes: docs/method.md).
     #[arg(long)]
     any_angle: bool,
     /// Draw the route on the map (with --turn-cost, beside the route without turn costs).
@@ -100,7 +109,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         neighbours: a.neighbours,
         impassable: a.impassable.unwrap_or(f64::INFINITY),
         distance_weight: a.distance_weight,
-        two_way: !a.one_way,
+        two_way: !(a.one_way || a.paper),
     };
     if let Some(routes) = &a.routes {
         return batch(&a, routes, options, g);
@@ -117,7 +126,7 @@ pub fn exec(a: Args, g: &Global) -> Result<(), Error> {
         quantise: a.quantise,
         turn_cost: a.turn_cost,
         risk: a.risk,
-        any_angle: a.any_angle,
+        any_angle: !(a.grid || a.paper),
         png: a.png.as_deref(),
         wgs84: a.wgs84.as_deref(),
         out: &a.out,
@@ -170,7 +179,7 @@ fn batch(
         quantise: a.quantise,
         turn_cost: a.turn_cost,
         risk: a.risk,
-        any_angle: a.any_angle,
+        any_angle: !(a.grid || a.paper),
         landmarks: a.landmarks,
         out: &a.out,
     })?;

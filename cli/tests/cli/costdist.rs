@@ -22,6 +22,7 @@ fn costdist_drain_and_corridor_agree_with_plan() {
             from,
             "--to",
             to,
+            "--grid",
             "--json",
             "--out",
             &p("r.geojson"),

@@ -34,8 +34,8 @@ fn plan_and_compare_on_a_demo_map() {
         summary["length_m"].as_f64().unwrap(),
         summary["cost"].as_f64().unwrap(),
     );
-    // No route is shorter than the straight line, 547.2 m (observed 776.3 m, 1.42 × it; bound
-    // 1.8 ×), and none costs less than the table's cheapest class (0.45 per metre; observed
+    // No route is shorter than the straight line, 547.2 m (observed 764.5 m, 1.40 × it, taut;
+    // the grid route 776.3 m; bound 1.8 ×), and none costs less than the table's cheapest class (0.45 per metre; observed
     // 0.66) or more than 1 per metre.
     let straight = (469_600.0f64 - 469_163.0).hypot(5_216_300.0 - 5_215_971.0);
     assert!(
@@ -85,9 +85,12 @@ fn plan_and_compare_on_a_demo_map() {
     );
     assert!(dir.path().join("routes.png").is_file());
     let text = std::fs::read_to_string(&table).unwrap();
+    // The exact column (last) is the planner's cost of the route (to its 2 decimals).
+    let planned_row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(planned_row[7], format!("{cost:.2}"), "{text}");
     let self_row = text.lines().nth(2).unwrap();
     assert!(
-        self_row.starts_with("route,") && self_row.ends_with(",0.0,0.00,0,0"),
+        self_row.starts_with("route,") && self_row.contains(",0.0,0.00,0,0,"),
         "{self_row}"
     );
     // A goal outside the map is a flag error; a start in the lake says where to go instead.
