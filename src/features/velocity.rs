@@ -169,13 +169,15 @@ mod tests {
     #[test]
     fn path_length_is_the_polyline_length_over_the_window_duration_by_hand() {
         // A window late in a recording (t from 100 s): steps of 5 m (3-4-5) and 4 m (a turn
-        // back south), 9 m in 1 s. A quotient of the times, t_last / t_first, or the one-axis
-        // sum |dx| + |dy| would give 8.91 and 11 m/s (cargo-mutants found the first surviving).
-        // No coordinate is 0, so a sum y_k + y_{k−1} in place of the difference gives 12.7
-        // (with y = 0, 4, 0 it gave 9 as well: the second mutant found surviving).
-        let t = [100.0, 100.5, 101.0];
+        // back south), 9 m in 2 s. A quotient of the times, t_last / t_first, or the one-axis
+        // sum |dx| + |dy| would give 8.82 and 5.5 m/s (cargo-mutants found the first surviving).
+        // No coordinate is 0, so a sum y_k + y_{k−1} in place of the difference gives 6.35
+        // (with y = 0, 4, 0 it gave 4.5 as well: the second mutant found surviving). The
+        // duration is not 1 s, so length × duration (18) is not length / duration either (the
+        // third survivor, when the window lasted 1 s).
+        let t = [100.0, 100.5, 102.0];
         let (x, y) = ([2.0, 5.0, 5.0], [1.0, 5.0, 1.0]);
-        assert!((path_length_speed(&t, &x, &y) - 9.0).abs() < 1e-12);
+        assert!((path_length_speed(&t, &x, &y) - 4.5).abs() < 1e-12);
         assert!(path_length_speed(&[5.0, 5.0], &[0.0, 1.0], &[0.0, 0.0]).is_nan());
     }
 
