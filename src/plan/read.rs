@@ -42,9 +42,13 @@ impl LayeredMap {
         let (path, grid) = (raster.path.as_path(), raster.grid);
         let names = raster.band_names()?;
         let header = crate::costmap::MapHeader::of_raster(raster)?;
+        let bands = heading_bands(path, &names)?;
         let cells = CostCells {
-            raster,
-            bands: heading_bands(path, &names)?,
+            path,
+            grid,
+            strip_cells: STRIP_CELLS,
+            nodata: band_nodata(raster, &bands)?,
+            bands,
             layout: header.as_ref().map(|h| h.layout).filter(|l| {
                 matches!(
                     l,
@@ -61,14 +65,11 @@ impl LayeredMap {
         if h == 0 {
             return Err(Error::input(path, "bands", "no cost band"));
         }
-        let mut any_cost = false;
+        let any_cost;
         let costs = match precision {
             Precision::Float32 => {
                 let mut costs = vec![f32::NAN; n * h];
-                cells.for_each(&mut |j, c| {
-                    any_cost |= !c.is_nan();
-                    costs[j] = c;
-                })?;
+                any_cost = cells.fill(&mut costs, |c| c)?;
                 Costs::Float32(costs)
             }
             Precision::Quantised => {
@@ -76,20 +77,11 @@ impl LayeredMap {
                     let unknown = cells.unknown_cost;
                     1f32.max(if unknown.is_finite() { unknown } else { 0.0 })
                 } else {
-                    let mut max = 0f32;
-                    cells.for_each(&mut |_, c| {
-                        if c.is_finite() {
-                            max = max.max(c);
-                        }
-                    })?;
-                    max
+                    cells.max_finite()?
                 };
                 let step = max / 253.0;
                 let mut codes = vec![NODATA_CODE; n * h];
-                cells.for_each(&mut |j, c| {
-                    any_cost |= !c.is_nan();
-                    codes[j] = quantise(c, step);
-                })?;
+                any_cost = cells.fill(&mut codes, |c| quantise(c, step))?;
                 Costs::Quantised {
                     codes,
                     step,
@@ -158,11 +150,34 @@ impl LayeredMap {
     }
 }
 
+/// Each heading band's nodata value, from the open raster.
+fn band_nodata(raster: &Raster, bands: &[(usize, &String)]) -> Result<Vec<Option<f32>>> {
+    bands
+        .iter()
+        .map(|(index, _)| {
+            Ok(
+                crate::io::geotiff::nodata_of(&raster.ds, &raster.path, index + 1)?
+                    .map(|v| v as f32),
+            )
+        })
+        .collect()
+}
+
+/// Cells of a strip of rows read at once (4 Mi: 16 MiB of Float32 per band and thread).
+const STRIP_CELLS: usize = 1 << 22;
+
 /// The cost bands of a map, read in strips of rows, every cell checked and mapped.
 struct CostCells<'a> {
-    raster: &'a Raster,
+    /// The file (each reading thread opens its own GDAL handle of it).
+    path: &'a Path,
+    /// Its grid.
+    grid: crate::grid::GridSpec,
+    /// Cells per strip read at once ([`STRIP_CELLS`]), rounded up to whole 256-row block rows.
+    strip_cells: usize,
     /// (band index from 0, name) of each heading band, in heading order.
     bands: Vec<(usize, &'a String)>,
+    /// Each heading band's nodata value.
+    nodata: Vec<Option<f32>>,
     /// The layout of a locomap Float32 map, whose reserved values apply; `None` for any
     /// other raster.
     layout: Option<crate::costmap::header::Layout>,
@@ -171,52 +186,112 @@ struct CostCells<'a> {
 }
 
 impl CostCells<'_> {
-    /// Calls `put(interleaved index, cost)` for every cell of every band, checked and mapped
-    /// (nodata → NaN, a locomap map's impassable → +∞ and unknown → `unknown_cost`). Strips of
-    /// whole 256-row block rows (~4 M cells), so each tile is decoded once.
-    fn for_each(&self, put: &mut dyn FnMut(usize, f32)) -> Result<()> {
+    /// Rows per strip: whole 256-row block rows of ~`strip_cells` cells, so each tile is
+    /// decoded once.
+    fn strip_rows(&self) -> usize {
+        let cols = self.grid.cols.max(1);
+        (self.strip_cells / cols).div_ceil(256).max(1) * 256
+    }
+
+    /// Writes `convert(cost)` of every cell of every band into `out` (interleaved: cell i's
+    /// heading k at i · h + k), each cost checked and mapped ([`CostCells::strip`]); whether
+    /// any cell holds a cost (is not nodata). Strips are read in parallel, each worker on its
+    /// own GDAL handle of the file (a handle is not shared between threads), into disjoint
+    /// ranges of `out`; of several refused cells the first strip's is reported, so the error
+    /// does not depend on the threads.
+    fn fill<T: Send>(&self, out: &mut [T], convert: impl Fn(f32) -> T + Sync) -> Result<bool> {
+        use rayon::prelude::*;
+        let (cols, h) = (self.grid.cols, self.bands.len());
+        let strip_rows = self.strip_rows();
+        let strips: Vec<Result<bool>> = out
+            .par_chunks_mut(strip_rows * cols * h)
+            .enumerate()
+            .map_init(
+                || crate::io::geotiff::open_raster(self.path),
+                |ds, (s, chunk)| {
+                    let ds = ds
+                        .as_ref()
+                        .map_err(|e| Error::input(self.path, "file", e.to_string()))?;
+                    let mut any = false;
+                    self.strip(ds, s * strip_rows, |j, k, c| {
+                        any |= !c.is_nan();
+                        chunk[j * h + k] = convert(c);
+                    })?;
+                    Ok(any)
+                },
+            )
+            .collect();
+        strips
+            .into_iter()
+            .try_fold(false, |any, strip| Ok(any | strip?))
+    }
+
+    /// The largest finite cost of any band (0 when there is none), strips read as in
+    /// [`CostCells::fill`].
+    fn max_finite(&self) -> Result<f32> {
+        use rayon::prelude::*;
+        let strip_rows = self.strip_rows();
+        let strips: Vec<Result<f32>> = (0..self.grid.rows.div_ceil(strip_rows))
+            .into_par_iter()
+            .map_init(
+                || crate::io::geotiff::open_raster(self.path),
+                |ds, s| {
+                    let ds = ds
+                        .as_ref()
+                        .map_err(|e| Error::input(self.path, "file", e.to_string()))?;
+                    let mut max = 0f32;
+                    self.strip(ds, s * strip_rows, |_, _, c| {
+                        if c.is_finite() {
+                            max = max.max(c);
+                        }
+                    })?;
+                    Ok(max)
+                },
+            )
+            .collect();
+        strips
+            .into_iter()
+            .try_fold(0f32, |max, strip| Ok(max.max(strip?)))
+    }
+
+    /// Calls `put(cell index within the strip, heading k, cost)` for every cell of every band
+    /// in the strip of rows from `row0`, band by band, checked and mapped (nodata → NaN, a
+    /// locomap map's impassable → +∞ and unknown → `unknown_cost`); a value that is none of
+    /// these is refused with its band, cell and value.
+    fn strip(
+        &self,
+        ds: &gdal::Dataset,
+        row0: usize,
+        mut put: impl FnMut(usize, usize, f32),
+    ) -> Result<()> {
         use crate::costmap::Reserved;
-        let (path, ds, grid) = (
-            self.raster.path.as_path(),
-            &self.raster.ds,
-            self.raster.grid,
-        );
-        let (cols, h) = (grid.cols, self.bands.len());
-        let strip_rows = ((1usize << 22) / cols.max(1)).div_ceil(256).max(1) * 256;
+        let (path, grid) = (self.path, self.grid);
+        let cols = grid.cols;
+        let rows = self.strip_rows().min(grid.rows - row0);
         let ours = self.layout.is_some();
         for (k, (index, name)) in self.bands.iter().enumerate() {
-            let nd = crate::io::geotiff::nodata_of(ds, path, index + 1)?.map(|v| v as f32);
-            for row0 in (0..grid.rows).step_by(strip_rows) {
-                let rows = strip_rows.min(grid.rows - row0);
-                let values = crate::io::geotiff::read_window::<f32>(
-                    ds,
-                    path,
-                    index + 1,
-                    0,
-                    row0,
-                    cols,
-                    rows,
-                )?;
-                for (j, &v) in values.iter().enumerate() {
+            let nd = self.nodata[k];
+            let values =
+                crate::io::geotiff::read_window::<f32>(ds, path, index + 1, 0, row0, cols, rows)?;
+            for (j, &v) in values.iter().enumerate() {
+                let nodata = nd == Some(v) || v.is_nan();
+                let special = if ours {
+                    crate::costmap::reserved(v)
+                } else {
+                    None
+                };
+                let fits = v.is_finite() && v >= 0.0 && (!ours || v <= 1.0);
+                if !nodata && special.is_none() && !fits {
                     let i = row0 * cols + j;
-                    let nodata = nd == Some(v) || v.is_nan();
-                    let special = if ours {
-                        crate::costmap::reserved(v)
-                    } else {
-                        None
-                    };
-                    let fits = v.is_finite() && v >= 0.0 && (!ours || v <= 1.0);
-                    if !nodata && special.is_none() && !fits {
-                        return Err(self.refuse(*index, name, (i % cols, i / cols), v, nd));
-                    }
-                    let c = match (nodata, special) {
-                        (true, _) => f32::NAN,
-                        (_, Some((Reserved::Impassable, _))) => f32::INFINITY,
-                        (_, Some((Reserved::Unknown, _))) => self.unknown_cost,
-                        (_, None) => v,
-                    };
-                    put(i * h + k, c);
+                    return Err(self.refuse(*index, name, (i % cols, i / cols), v, nd));
                 }
+                let c = match (nodata, special) {
+                    (true, _) => f32::NAN,
+                    (_, Some((Reserved::Impassable, _))) => f32::INFINITY,
+                    (_, Some((Reserved::Unknown, _))) => self.unknown_cost,
+                    (_, None) => v,
+                };
+                put(j, k, c);
             }
         }
         Ok(())
@@ -232,7 +307,7 @@ impl CostCells<'_> {
         nodata: Option<f32>,
     ) -> Error {
         Error::input(
-            &self.raster.path,
+            self.path,
             format!("band {} ({name}), cell (col {col}, row {row})", index + 1),
             match self.layout {
                 Some(layout) => format!(
@@ -301,3 +376,7 @@ pub(crate) fn heading_bands<'a>(
     }
     Ok(bands)
 }
+
+#[cfg(test)]
+#[path = "read_tests.rs"]
+mod tests;
