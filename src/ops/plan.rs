@@ -2,6 +2,7 @@
 //! copy, figure). The batch run plans its routes through [`route_properties`] too.
 
 use crate::error::{Argument, Error, Result};
+use crate::plan::query::{Planned, plan_cells};
 use crate::plan::{self, LayeredMap, PlanOptions, Route};
 use std::path::Path;
 
@@ -391,14 +392,6 @@ fn write_png(
     )
 }
 
-/// What one query planned: the route (taut with `--any-angle`), its turning (turn units, turn
-/// penalty) when planned with turn costs, and the grid route it came from.
-pub(crate) struct Planned {
-    pub route: Route,
-    pub turning: Option<(f64, f64)>,
-    pub grid_route: Route,
-}
-
 /// Adds K · the map's `cost_sd` band to its costs (`--risk K`), or says the map has none.
 pub(crate) fn add_risk(path: &Path, map: &mut LayeredMap, k: f64) -> Result<()> {
     let sd =
@@ -437,46 +430,6 @@ pub(crate) fn turn_costs_of(
                 ),
             })?,
         )),
-    })
-}
-
-/// One query on a loaded map: A* (over cells, or over (cell, heading) with turn costs; with
-/// `landmarks`, their bound, forward only), then, with `any_angle`, the route pulled taut.
-/// `None` when no route exists.
-pub(crate) fn plan_cells(
-    map: &LayeredMap,
-    (start, goal): (usize, usize),
-    opts: &PlanOptions,
-    (turn_costs, landmarks): (
-        Option<&plan::turns::TurnCosts>,
-        Option<&plan::landmarks::Landmarks>,
-    ),
-    any_angle: bool,
-) -> Option<Planned> {
-    let (route, turning) = match (turn_costs, landmarks) {
-        (None, Some(l)) => (
-            plan::landmarks::astar_landmarks(map, (start, goal), opts, l)?,
-            None,
-        ),
-        (None, None) => (plan::astar(map, start, goal, opts)?, None),
-        (Some(t), _) => {
-            let r = plan::turns::astar_turns(map, start, goal, opts, t)?;
-            (r.route, Some((r.turn_units, r.turn_penalty)))
-        }
-    };
-    if !any_angle {
-        return Some(Planned {
-            grid_route: route.clone(),
-            route,
-            turning,
-        });
-    }
-    let taut = plan::any_angle::pull_taut(map, &route, opts, turn_costs.zip(turning.map(|t| t.1)));
-    let units = plan::any_angle::bearing_changes(map, &taut.route.cells).1;
-    Some(Planned {
-        turning: taut.turn_penalty.map(|p| (units, p)),
-        route: taut.route,
-        grid_route: route,
     })
 }
 

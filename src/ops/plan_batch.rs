@@ -7,10 +7,9 @@
 //! every leg's search: then each route costs the same, but among routes of equal cost a leg
 //! may take another, and its `expanded_nodes` are fewer.
 
-use super::plan::{
-    Planned, add_risk, load_map, map_name, plan_cells, planned_properties, turn_costs_of,
-};
+use super::plan::{add_risk, load_map, map_name, planned_properties, turn_costs_of};
 use crate::error::{Argument, Error, Result};
+use crate::plan::query::{Planned, plan_cells};
 use crate::plan::{self, LayeredMap, PlanOptions};
 use rayon::prelude::*;
 use std::collections::BTreeSet;

@@ -20,6 +20,7 @@ mod endpoint;
 pub(crate) mod landmarks;
 #[cfg(test)]
 mod landmarks_tests;
+pub(crate) mod query;
 mod read;
 mod search;
 pub mod turns;

@@ -349,7 +349,7 @@ fn plan_routes(
         let ends = plan_one(&map, r, &opts, &|l| progress.log(&l));
         let route = match ends {
             Ok((a, b)) => {
-                match crate::ops::plan::plan_cells(&map, (a, b), &opts, (None, None), locomap) {
+                match plan::query::plan_cells(&map, (a, b), &opts, (None, None), locomap) {
                     Some(planned) => Ok(planned),
                     // Why, from the map: the classes of the blocking front, and their figure.
                     None => {
@@ -473,7 +473,7 @@ fn route_outputs(
     p: &RunPlatform,
     r: &crate::config::RouteEntry,
     (map, opts, any_angle): (&LayeredMap, &PlanOptions, bool),
-    planned: &crate::ops::plan::Planned,
+    planned: &plan::query::Planned,
     experts: Vec<compare::NamedLine>,
     progress: &dyn crate::progress::Progress,
 ) -> Result<(RouteSummary, Vec<crate::io::table::TableColumn>)> {

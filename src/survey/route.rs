@@ -1,7 +1,9 @@
 //! The survey route (`locomap survey`): targets and their candidate stretches (`targets`),
 //! legs between them estimated on a coarse copy of the platform's map, the stretches chosen
-//! within the budget (`select`), then connected with A* on the full map; whatever the real
-//! legs make longer than the budget is dropped again, cheapest weight per metre first.
+//! within the budget (`select`), then connected on the full map by the planner's own query
+//! (`plan::query`, the grid route `plan --grid` plans: a leg's cells are counted step by step
+//! into metres per class, so the connections stay on the grid); whatever the real legs make
+//! longer than the budget is dropped again, cheapest weight per metre first.
 //!
 //! Unmeasured classes are priced by a prior: the map is read with never-driven classes at the
 //! table's fallback cost (1 by default, the dearest passable cost), so a connection crosses
@@ -207,7 +209,7 @@ fn beyond_slope_impassable(
     Ok(out)
 }
 
-/// Connects the chosen stretches with A* on the full map; while the real route is longer than
+/// Connects the chosen stretches with the planner's grid query on the full map; while the real route is longer than
 /// the budget (or a stretch cannot be reached), the stretch whose removal costs the least
 /// weight per metre saved (an unreachable one first) is dropped.
 ///
@@ -236,7 +238,8 @@ fn connect(
                         expanded: 0,
                     })
                 } else {
-                    plan::astar(map, a, b, &popts)
+                    plan::query::plan_cells(map, (a, b), &popts, (None, None), false)
+                        .map(|p| p.route)
                 }
             })
             .clone()
