@@ -480,3 +480,73 @@ fn a_benchmark_without_measured_classes_is_refused() {
         .to_string();
     assert!(e.contains("no measured class"), "{e}");
 }
+
+/// The benchmark's leave-one-class-out by hand, with the `linear` model (the table's own
+/// filling over the samples' means) on one land cover whose classes −1 … 3 were driven at
+/// 0.2, 0.3, 0.4, 0.5 and 1.0, four equal samples each. Holding a class out, the model fills
+/// it from the others: −1 extrapolates 0.3 − 0.1 = 0.2, 0 interpolates (0.2 + 0.4)/2 = 0.3,
+/// 1 interpolates 0.4, 2 interpolates (0.4 + 1.0)/2 = 0.7 (0.2 off), 3 extrapolates
+/// 0.5 + 0.1 = 0.6 (0.4 off). So MAE = (0.2 + 0.4)/5 = 0.12 and RMSE = √((0.04 + 0.16)/5) = 0.2;
+/// every sample of the first three classes is correct (0 off, within any 2σ > 0), none of the
+/// last two (a reference fitted on four equal costs has 2σ far below 0.2): R = 12/20 = 0.6
+/// over 20 descriptors. The held-out class has no training sample, so its sd is NaN.
+#[test]
+fn the_benchmark_scores_a_leave_one_class_out_by_hand() {
+    use crate::table::{FillRules, LandCover, Provenance, fill_partial};
+    let edges = crate::config::paper::slope_edges_deg();
+    let lc = LandCover {
+        code: 7,
+        abbr: "G".into(),
+        name: "grass".into(),
+        blocked: false,
+    };
+    // A slope inside each class: −1 is [−10, −3), 0 [−3, 3), 1 [3, 10), 2 [10, 15), 3 [15, 45).
+    let classes = [
+        (-1, -5.0, 0.2),
+        (0, 0.0, 0.3),
+        (1, 5.0, 0.4),
+        (2, 12.0, 0.5),
+        (3, 20.0, 1.0),
+    ];
+    let mut known = std::collections::BTreeMap::new();
+    let mut data = Vec::new();
+    for &(sc, slope, cost) in &classes {
+        known.insert((7u8, sc), (cost, Provenance::Measured));
+        data.extend(std::iter::repeat_n(obs(0, slope, cost), 4));
+    }
+    let rules = FillRules {
+        extrapolate: true,
+        fallback_cost: 1.0,
+    };
+    let table = fill_partial(&[lc], &edges, &known, &Default::default(), rules);
+    let b = super::benchmark::run(&table, &data, &[ModelKind::Linear]).unwrap();
+    let predicted: Vec<(i32, f64, usize, usize)> = b
+        .classes
+        .iter()
+        .map(|c| (c.slope_class, c.predicted[0].0, c.predicted[0].2, c.n))
+        .collect();
+    let expected = [
+        (-1, 0.2, 4),
+        (0, 0.3, 4),
+        (1, 0.4, 4),
+        (2, 0.7, 0),
+        (3, 0.6, 0),
+    ];
+    assert_eq!(predicted.len(), expected.len(), "{predicted:?}");
+    for (p, e) in predicted.iter().zip(&expected) {
+        assert_eq!((p.0, p.2, p.3), (e.0, e.2, 4), "{predicted:?}");
+        assert!((p.1 - e.1).abs() < 1e-12, "{predicted:?}");
+    }
+    assert!(b.classes.iter().all(|c| c.predicted[0].1.is_nan()));
+    for (c, &(_, _, cost)) in b.classes.iter().zip(&classes) {
+        assert_eq!((c.land_cover, c.measured), (7, cost));
+    }
+    let s = &b.scores[0];
+    assert_eq!(
+        (s.model, s.classes, s.descriptors),
+        (ModelKind::Linear, 5, 20)
+    );
+    assert!((s.mae - 0.12).abs() < 1e-12, "{s:?}");
+    assert!((s.rmse - 0.2).abs() < 1e-12, "{s:?}");
+    assert!((s.correctness_ratio - 0.6).abs() < 1e-12, "{s:?}");
+}
