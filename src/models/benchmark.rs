@@ -527,7 +527,8 @@ mod tests {
     /// latent variance 0.04 − 0.04²/0.05 = 0.008 and the full one 0.008 + 0.01 = 0.018, so
     /// 2σ = 0.268328 (latent alone: 0.178885). A prediction of 0.80 (0.24 off) is correct only
     /// with the noise in σ, as the paper's GPy `predict` has it; 0.84 (0.28 off) is not; 0.30
-    /// (0.26 below) is. R counts the correct descriptors over all of them: 2 of 3.
+    /// (0.26 below) is. R counts the correct descriptors over all of them: 2 of 3. A prediction
+    /// exactly 2σ off is not correct (Eq. 3 is strict), one a float closer is.
     #[test]
     fn the_correctness_ratio_by_hand() {
         let x = Descriptor {
@@ -557,5 +558,20 @@ mod tests {
         assert_eq!(verdicts, [true, false, true]);
         let ratio = verdicts.iter().filter(|v| **v).count() as f64 / verdicts.len() as f64;
         assert!((ratio - 2.0 / 3.0).abs() < 1e-12);
+        // Eq. 3 is strict: a prediction exactly 2σ off is not correct. Among the floats next
+        // to 0.56 ± 2σ, one whose distance to the mean is 2σ to the last bit.
+        let two_sd = 2.0 * (r.sd * r.sd + hyper.noise).sqrt();
+        let tie = [r.mean + two_sd, r.mean - two_sd]
+            .into_iter()
+            .flat_map(|p| [p, p.next_up(), p.next_down()])
+            .find(|p| (p - r.mean).abs() == two_sd)
+            .expect("a float exactly 2σ off");
+        assert!(!correct(&Constant(tie), &reference, &obs[0]), "{tie}");
+        let closer = if tie > r.mean {
+            tie.next_down()
+        } else {
+            tie.next_up()
+        };
+        assert!(correct(&Constant(closer), &reference, &obs[0]), "{closer}");
     }
 }
