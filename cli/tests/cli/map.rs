@@ -260,6 +260,32 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
         err.contains("crop_tile2.tif") && err.contains("is not on the grid"),
         "{err}"
     );
+    // The same tile in another CRS (labelled EPSG:32632, one UTM zone west; its cells, origin
+    // and metadata as they were): another grid, though nothing else differs.
+    let o = Command::new("gdal_translate")
+        .args([
+            "-q",
+            "-a_srs",
+            "EPSG:32632",
+            &p("n4_tile2.tif"),
+            &p("zone_tile2.tif"),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = locomap()
+        .args(["-q", "mosaic", "--out", &p("zone.tif")])
+        .args([&p("n4_tile1.tif"), &p("zone_tile2.tif")])
+        .args([&p("n4_tile3.tif"), &p("n4_tile4.tif")])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("zone_tile2.tif") && err.contains("EPSG:32632"),
+        "{err}"
+    );
+    assert!(!std::path::Path::new(&p("zone.tif")).exists());
     let local = Command::new("bash")
         .arg(root.join("deploy/local.sh"))
         .args(["3", "2", &p("site.toml")])
