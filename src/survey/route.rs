@@ -209,9 +209,9 @@ fn beyond_slope_impassable(
     Ok(out)
 }
 
-/// Connects the chosen stretches with the planner's grid query on the full map; while the real route is longer than
-/// the budget (or a stretch cannot be reached), the stretch whose removal costs the least
-/// weight per metre saved (an unreachable one first) is dropped.
+/// Connects the chosen stretches with the planner's grid query on the full map; while the real
+/// route is longer than the budget (or a stretch cannot be reached), the stretch whose removal
+/// costs the least weight per metre saved (an unreachable one first) is dropped.
 ///
 /// Long: the drop-and-replan loop keeps its state (stretches kept, legs planned, length) together so its deterministic drop order reads in one place.
 fn connect(
