@@ -54,16 +54,16 @@ fn facts_of(tile: &PathBuf) -> Result<TileFacts<'_>> {
     })
 }
 
-/// Why tile `t` (its first row `row`) is not of the map the first tile is of (its path, grid
-/// and own metadata, read once; its first row `first_row`): another grid (CRS, cell size, columns, or an origin off the first tile's by its rows), or
-/// another build (any metadata item but the tile's own: platform, table, layout, headings).
+/// Why a tile whose first row is `row` is not of the map the first tile is of (its path, grid
+/// and own metadata, read once; it starts at row 0, as the checks before ask): another grid
+/// (CRS, cell size, columns, or a top `row` cells below the first tile's), or another build
+/// (any metadata item but the tile's own: platform, table, layout, headings).
 fn same_map(
     (first, a, ma): (&Path, &geotiff::GridSpec, &MapHeader),
     (b, mb): (&geotiff::GridSpec, &MapHeader),
-    first_row: usize,
     row: usize,
 ) -> Option<String> {
-    let expected_top = a.max_y - (row as f64 - first_row as f64) * a.cell_m;
+    let expected_top = a.max_y - row as f64 * a.cell_m;
     if a.epsg != b.epsg
         || a.cell_m != b.cell_m
         || a.cols != b.cols
@@ -148,7 +148,6 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
             same_map(
                 (first.path, &first.grid, &first.header),
                 (&f.grid, &f.header),
-                first.place.rows.0,
                 p.rows.0,
             )
         };
@@ -193,3 +192,7 @@ pub fn mosaic(job: MosaicJob) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+#[path = "mosaic_tests.rs"]
+mod tests;

@@ -79,25 +79,36 @@ fn basis_code(provenance: &str) -> u8 {
 }
 
 fn write_site(dir: &Path) -> SiteConfig {
+    write_site_sized(dir, (COLS, ROWS), land_cover)
+}
+
+/// The plane on `cols × rows` cells of 2 m with land cover `lc(c, r)`, [`DEM_HOLE`] its DEM's
+/// nodata, and the site file naming both.
+fn write_site_sized(
+    dir: &Path,
+    (cols, rows): (usize, usize),
+    lc_of: fn(usize, usize) -> u8,
+) -> SiteConfig {
+    let height = 2.0 * rows as f64;
     let grid = GridSpec {
         min_x: 600_000.0,
-        max_y: 5_100_016.0,
+        max_y: 5_100_000.0 + height,
         cell_m: 2.0,
-        cols: COLS,
-        rows: ROWS,
+        cols,
+        rows,
         epsg: 32632,
     };
     let (mut z, mut lc) = (Vec::new(), Vec::new());
-    for r in 0..ROWS {
-        for c in 0..COLS {
-            let (x, y) = (2.0 * c as f64 + 1.0, 16.0 - 2.0 * r as f64 - 1.0);
+    for r in 0..rows {
+        for c in 0..cols {
+            let (x, y) = (2.0 * c as f64 + 1.0, height - 2.0 * r as f64 - 1.0);
             let hole = (c, r) == DEM_HOLE;
             z.push(if hole {
                 -9999.0
             } else {
                 (GRADIENT.0 * x + GRADIENT.1 * y + 300.0) as f32
             });
-            lc.push(land_cover(c, r));
+            lc.push(lc_of(c, r));
         }
     }
     let nodata = |v: f64| crate::io::geotiff::WriteOptions {
@@ -262,4 +273,136 @@ fn coverage_of_a_plane_is_its_closed_form() {
             cov.pct(basis)
         );
     }
+}
+
+/// The data cells of each land cover on the 300 × 8 plane (not the raster's nodata, not the
+/// DEM's hole), counted from [`land_cover`].
+fn data_cells_per_land_cover() -> [u64; 256] {
+    let mut cells_of = [0u64; 256];
+    for r in 0..ROWS {
+        for c in 0..COLS {
+            let lc = land_cover(c, r);
+            if lc != 0 && (c, r) != DEM_HOLE {
+                cells_of[lc as usize] += 1;
+            }
+        }
+    }
+    cells_of
+}
+
+/// The basis names `coverage.csv` writes, from the codes of docs/method.md.
+fn basis_name(code: u8) -> &'static str {
+    ["", "blocked", "measured", "marked", "filled", "unknown"][code as usize]
+}
+
+#[test]
+fn coverage_csv_and_tif_metadata_are_the_plane_s_shares_and_the_codes_by_hand() {
+    let dir = tempfile::tempdir().unwrap();
+    let site = write_site(dir.path());
+    let table = table();
+    let tif = dir.path().join("coverage.tif");
+    let cov = coverage(&site, None, &table, 8, Some(&tif)).unwrap();
+    let csv = dir.path().join("coverage.csv");
+    write_coverage_csv(&csv, &cov, &table).unwrap();
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 14, "one row per class of the table");
+    let classes: Vec<i32> = (0..8).map(|k| class_of(slope_in_heading(k))).collect();
+    let cells_of = data_cells_per_land_cover();
+    let data = (cells_of[1] + cells_of[2] + cells_of[9]) as f64;
+    let names = ["N", "NE", "E", "SE", "S", "SW", "W", "NW"];
+    let number = |row: &[&str], name: &str| row[col(name)].parse::<f64>().unwrap();
+    for (i, row) in rows.iter().enumerate() {
+        let (lc, k) = (1 + i as u8 / 7, i as i32 % 7 - 3);
+        assert_eq!(row[col("code")], lc.to_string());
+        assert_eq!(row[col("slope_class")], k.to_string());
+        assert_eq!(row[col("n")], "7");
+        assert_eq!(row[col("provenance")], provenance(lc, k));
+        assert_eq!(row[col("basis")], basis_name(basis_code(provenance(lc, k))));
+        let headings_in_class = classes.iter().filter(|&&c| c == k).count() as f64;
+        let share = 100.0 * headings_in_class * cells_of[lc as usize] as f64 / (8.0 * data);
+        // Written with 3 decimals: within half a unit of the last.
+        assert!(
+            (number(row, "map_share_pct") - share).abs() <= 5e-4 + 1e-12,
+            "row {i}"
+        );
+        for (h, name) in names.iter().enumerate() {
+            let per = if classes[h] == k {
+                cells_of[lc as usize] as f64
+            } else {
+                0.0
+            };
+            let got = number(row, &format!("share_{name}_pct"));
+            assert!(
+                (got - 100.0 * per / data).abs() <= 5e-4 + 1e-12,
+                "row {i}, {name}"
+            );
+        }
+    }
+
+    let mut items = crate::io::geotiff::metadata_items(&tif).unwrap();
+    items.retain(|(k, _)| {
+        ["PLATFORM", "CONFIG_HASH", "BASIS_CODES", "HEADINGS"].contains(&k.as_str())
+    });
+    items.sort();
+    let expected = [
+        (
+            "BASIS_CODES",
+            "1=blocked,2=measured,3=marked,4=filled,5=unknown",
+        ),
+        ("CONFIG_HASH", "h"),
+        ("HEADINGS", "8"),
+        ("PLATFORM", "p"),
+    ];
+    let expected: Vec<(String, String)> = expected
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    assert_eq!(items, expected);
+    let bands = crate::io::geotiff::band_descriptions(&tif).unwrap();
+    assert_eq!(bands, ["basis", "measured_headings"]);
+}
+
+/// 1300 × 7 cells: the preview keeps every 3rd cell (⌈1300 / 600⌉) of each 3rd row.
+fn wide_land_cover(c: usize, r: usize) -> u8 {
+    if (c, r) == (99, 3) {
+        0
+    } else if r == 3 && c % 5 == 0 {
+        9
+    } else if c % 11 < 5 {
+        1
+    } else {
+        2
+    }
+}
+
+#[test]
+fn the_preview_is_every_third_cell_of_the_basis_band_on_a_site_1300_cells_wide() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cols, rows) = (1300, 7);
+    let site = write_site_sized(dir.path(), (cols, rows), wide_land_cover);
+    let tif = dir.path().join("coverage.tif");
+    let cov = coverage(&site, None, &table(), 8, Some(&tif)).unwrap();
+    let basis = read_band::<u8>(&tif, 1).unwrap().values;
+    // ⌈1300 / 3⌉ = 434 columns, ⌈7 / 3⌉ = 3 rows, of 3 · 2 m.
+    assert_eq!(cov.preview_size, (434, 3, 6.0));
+    assert_eq!(cov.preview.len(), 434 * 3);
+    let mut seen = std::collections::BTreeSet::new();
+    for (i, &p) in cov.preview.iter().enumerate() {
+        let (r, c) = (3 * (i / 434), 3 * (i % 434));
+        assert_eq!(
+            p,
+            basis[r * cols + c],
+            "preview cell {i}: band cell ({c}, {r})"
+        );
+        seen.insert(p);
+    }
+    // Blocked water, land cover 1's filled, land cover 2's unknown, nodata, and measured on
+    // the raster's edge (where the Horn kernel repeats the edge cells, so the gradient across
+    // the edge is half the plane's and its slopes fall in measured classes).
+    assert_eq!(seen.into_iter().collect::<Vec<_>>(), [1, 2, 4, 5, 255]);
 }
