@@ -365,6 +365,10 @@ fn coverage_csv_and_tif_metadata_are_the_plane_s_shares_and_the_codes_by_hand() 
     assert_eq!(items, expected);
     let bands = crate::io::geotiff::band_descriptions(&tif).unwrap();
     assert_eq!(bands, ["basis", "measured_headings"]);
+    for band in [1, 2] {
+        let nodata = read_band::<u8>(&tif, band).unwrap().nodata;
+        assert_eq!(nodata, Some(255.0), "band {band}'s nodata");
+    }
 }
 
 /// 1300 × 7 cells: the preview keeps every 3rd cell (⌈1300 / 600⌉) of each 3rd row.

@@ -176,9 +176,15 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
         assert_eq!(gdal_checksums(&out), whole, "{n} tiles");
         if n == 4 {
-            // Band names, nodata and every metadata item as GDAL reads them, and a route
-            // planned on the mosaic, equal the single map's.
+            // Band names, nodata and every metadata item as GDAL reads them, the QGIS style
+            // beside it, and a route planned on the mosaic, equal the single map's.
             assert_eq!(gdal_header(&out), gdal_header(&p("whole.tif")), "4 tiles");
+            let style = |name: &str| std::fs::read_to_string(p(name)).unwrap();
+            assert_eq!(
+                style("n4.qml"),
+                style("whole.qml"),
+                "the QGIS style beside each"
+            );
             let route = |map: &str| -> serde_json::Value {
                 let r = locomap()
                     .current_dir(ROOT)
@@ -286,6 +292,53 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
         "{err}"
     );
     assert!(!std::path::Path::new(&p("zone.tif")).exists());
+    // A tile of the site cut into 3 among the 4 (the same rows, another N): refused, naming
+    // both counts. The last of the 7 tiles relabelled to end 10 rows short (every tile there,
+    // the rows not all covered): refused, naming the rows covered.
+    map(&p("n3_tile2.tif"), &["--tile", "2/3"]);
+    let refused = |tiles: &[String]| -> String {
+        let r = locomap()
+            .args(["-q", "mosaic", "--out", &p("refused.tif")])
+            .args(tiles)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&r.stderr).into_owned();
+        assert_eq!(r.status.code(), Some(1), "{err}");
+        assert!(!std::path::Path::new(&p("refused.tif")).exists());
+        err
+    };
+    let mixed = [
+        "n4_tile1.tif",
+        "n3_tile2.tif",
+        "n4_tile3.tif",
+        "n4_tile4.tif",
+    ]
+    .map(p);
+    let err = refused(&mixed);
+    assert!(
+        err.contains("n3_tile2.tif")
+            && err.contains("tile 2/3 of a map of 2000 rows, the others are of 4 tiles"),
+        "{err}"
+    );
+    let last = p("n7_tile7.tif");
+    let rows = locomap::io::geotiff::metadata_item(std::path::Path::new(&last), "TILE_ROWS")
+        .unwrap()
+        .unwrap();
+    let (first_row, end) = rows.split_once(',').unwrap();
+    assert_eq!(end, "2000", "the last tile ends at the last row");
+    let o = Command::new("gdal_translate")
+        .args(["-q", "-mo", &format!("TILE_ROWS={first_row},1990"), &last])
+        .arg(p("short_tile7.tif"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut short: Vec<String> = (1..=6).map(|i| p(&format!("n7_tile{i}.tif"))).collect();
+    short.push(p("short_tile7.tif"));
+    let err = refused(&short);
+    assert!(
+        err.contains("7 of 7 tiles given, covering rows 0–1990 of 2000"),
+        "{err}"
+    );
     let local = Command::new("bash")
         .arg(root.join("deploy/local.sh"))
         .args(["3", "2", &p("site.toml")])
