@@ -375,7 +375,7 @@ fn coverage_csv_and_tif_metadata_are_the_plane_s_shares_and_the_codes_by_hand() 
 fn wide_land_cover(c: usize, r: usize) -> u8 {
     if (c, r) == (99, 3) {
         0
-    } else if r == 3 && c % 5 == 0 {
+    } else if r == 3 && c.is_multiple_of(5) {
         9
     } else if c % 11 < 5 {
         1
