@@ -258,6 +258,23 @@ mod tests {
         }
     }
 
+    /// The straight test is strict (m₂ below 1°): a window whose m₂ is 1° to the last bit is
+    /// not straight, the next turn below it is. L = 0.5 m/s · 2 s = 1 m, so m₂ = atan(|Δφ|) with
+    /// |Δφ| searched bit by bit around tan 1°.
+    #[test]
+    fn a_window_at_exactly_one_degree_of_m2_is_not_straight() {
+        let at = |turn: f64| window(1, 0.3, 0.5, turn, Some(0.3));
+        let guess = 1f64.to_radians().tan().to_degrees();
+        let exact = (-4000i64..=4000)
+            .map(|k| f64::from_bits(guess.to_bits().wrapping_add_signed(k)))
+            .find(|&t| at(t).m2_deg() == STRAIGHT_M2_DEG)
+            .expect("a turn whose m₂ is 1° exactly");
+        assert!(!at(exact).is_straight(), "turn {exact}°");
+        let below = f64::from_bits(exact.to_bits() - 1);
+        assert!(at(below).m2_deg() < STRAIGHT_M2_DEG);
+        assert!(at(below).is_straight(), "turn {below}°");
+    }
+
     /// The worked example of docs/method.md, by hand: v̄ = 1.5 m/s from two straight windows;
     /// a 90° turn at 1 m/s with cost 0.45 on a class of cost 0.3 has excess
     /// 0.45·1.5·2 − 0.3·1·2 = 0.75 over 2 units; a 90° turn in place with cost 1 has
