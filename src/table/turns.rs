@@ -312,10 +312,14 @@ mod tests {
         let se = (2.0 * 1.125f64.powi(2) / 8.0).sqrt();
         assert!((t[0].se.unwrap() - se).abs() < 1e-12);
         // Land cover 2 has a straight window but no turns, 3 no windows: both filled with the
-        // measured mean.
+        // measured mean, and neither has an estimate of its own (no turn to fit, not 0/0).
         for k in [1, 2] {
             assert_eq!(t[k].provenance, TurnProvenance::Filled);
             assert_eq!(t[k].turn_cost, t[0].turn_cost);
+            assert_eq!(
+                (t[k].estimate, t[k].se, t[k].turning_windows),
+                (None, None, 0)
+            );
         }
     }
 
