@@ -320,6 +320,8 @@ mod tests {
                 (t[k].estimate, t[k].se, t[k].turning_windows),
                 (None, None, 0)
             );
+            // 0°, written as 0 (an empty f64 sum is −0, which the table would print as -0).
+            assert!(t[k].turned_deg == 0.0 && t[k].turned_deg.is_sign_positive());
         }
     }
 
