@@ -279,23 +279,6 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r = locomap()
-        .args(["-q", "mosaic", "--out", &p("zone.tif")])
-        .args([&p("n4_tile1.tif"), &p("zone_tile2.tif")])
-        .args([&p("n4_tile3.tif"), &p("n4_tile4.tif")])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&r.stderr);
-    assert_eq!(r.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("zone_tile2.tif") && err.contains("EPSG:32632"),
-        "{err}"
-    );
-    assert!(!std::path::Path::new(&p("zone.tif")).exists());
-    // A tile of the site cut into 3 among the 4 (the same rows, another N): refused, naming
-    // both counts. The last of the 7 tiles relabelled to end 10 rows short (every tile there,
-    // the rows not all covered): refused, naming the rows covered.
-    map(&p("n3_tile2.tif"), &["--tile", "2/3"]);
     let refused = |tiles: &[String]| -> String {
         let r = locomap()
             .args(["-q", "mosaic", "--out", &p("refused.tif")])
@@ -307,6 +290,22 @@ fn tiles_and_their_mosaic_equal_the_single_map() {
         assert!(!std::path::Path::new(&p("refused.tif")).exists());
         err
     };
+    let zone = [
+        "n4_tile1.tif",
+        "zone_tile2.tif",
+        "n4_tile3.tif",
+        "n4_tile4.tif",
+    ]
+    .map(p);
+    let err = refused(&zone);
+    assert!(
+        err.contains("zone_tile2.tif") && err.contains("EPSG:32632"),
+        "{err}"
+    );
+    // A tile of the site cut into 3 among the 4 (the same rows, another N): refused, naming
+    // both counts. The last of the 7 tiles relabelled to end 10 rows short (every tile there,
+    // the rows not all covered): refused, naming the rows covered.
+    map(&p("n3_tile2.tif"), &["--tile", "2/3"]);
     let mixed = [
         "n4_tile1.tif",
         "n3_tile2.tif",
