@@ -290,8 +290,11 @@ mod tests {
             window(1, 0.9, 1.0, 10.0, Some(0.3)),
             // Another land cover.
             window(2, 0.2, 2.0, 0.0, Some(0.2)),
+            // Turns without a straight window: no v̄ to price them by, so no points.
+            window(4, 0.6, 1.0, 90.0, Some(0.3)),
+            window(4, 0.6, 1.0, -45.0, Some(0.3)),
         ];
-        let t = estimate(&w, &[1, 2, 3], 2);
+        let t = estimate(&w, &[1, 2, 3, 4], 2);
         assert!(
             (t[0].estimate.unwrap() - 0.9375).abs() < 1e-12,
             "{:?}",
@@ -311,9 +314,17 @@ mod tests {
         // Residuals 0.75 − 1.875 and 3 − 1.875: se = sqrt((1.125² · 2) / 1 / 8).
         let se = (2.0 * 1.125f64.powi(2) / 8.0).sqrt();
         assert!((t[0].se.unwrap() - se).abs() < 1e-12);
-        // Land cover 2 has a straight window but no turns, 3 no windows: both filled with the
-        // measured mean, and neither has an estimate of its own (no turn to fit, not 0/0).
-        for k in [1, 2] {
+        // Land cover 2 has a straight window but no turns, 3 no windows, 4 turns but no straight
+        // window: all filled with the measured mean, and none has an estimate of its own (no
+        // turn to fit, not 0/0) or a straight speed it did not measure (not 0/0 either).
+        let straight_speeds = [Some(2.0), None, None];
+        for k in [1, 2, 3] {
+            assert_eq!(
+                t[k].straight_speed_mps,
+                straight_speeds[k - 1],
+                "{:?}",
+                t[k]
+            );
             assert_eq!(t[k].provenance, TurnProvenance::Filled);
             assert_eq!(t[k].turn_cost, t[0].turn_cost);
             assert_eq!(
