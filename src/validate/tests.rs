@@ -1,4 +1,6 @@
 use super::*;
+use crate::config::{SegmentDescription, SiteConfig, SlopeSign, ValidationConfig};
+use crate::sample::{DropReason, Sample, TerrainClass};
 
 #[test]
 fn errors_reproduce_the_paper_table_7() {
@@ -251,15 +253,9 @@ fn scoring_takes_the_euclidean_step_from_the_previous_sample() {
     assert_eq!(along, [0.0, 5.0, 15.0, 20.0]);
 }
 
-/// Segment selection on a hand-made drive: 30 samples 1 m apart, the first 15 on meadow (M) on
-/// the level with a time gap after sample 6, the last 15 on forest (F) uphill. "M, no slope"
-/// must come from one of the two meadow runs (the gap splits them), "F, positive slope" from the
-/// forest without touching the meadow segment, and "F, negative slope" has no stretch.
-#[test]
-fn segments_are_drawn_from_matching_runs_and_never_touch() {
-    use crate::config::{SegmentDescription, SiteConfig, SlopeSign, ValidationConfig};
-    use crate::sample::{Sample, TerrainClass};
-    let site: SiteConfig = toml::from_str(
+/// A site of meadow (M, code 1), forest (F, 2) and water (W, 3).
+fn three_class_site() -> SiteConfig {
+    toml::from_str(
         r##"
         [site]
         name = "t"
@@ -276,43 +272,168 @@ fn segments_are_drawn_from_matching_runs_and_never_touch() {
         abbr = "F"
         name = "forest"
         color = "#006600"
+        [[legend]]
+        code = 3
+        abbr = "W"
+        name = "water"
+        color = "#0000ff"
         "##,
     )
-    .unwrap();
-    let samples: Vec<Sample> = (0..30)
-        .map(|i| {
-            let meadow = i < 15;
-            Sample {
-                recording: 0,
-                // A 5 s gap between samples 6 and 7.
-                t: i as f64 + if i >= 7 { 5.0 } else { 0.0 },
-                x: i as f64,
-                y: 0.0,
-                heading_deg: 90.0,
-                turn_deg: 0.0,
-                values: [1.0, -2.0, 0.01],
-                dropped: None,
-                terrain: Some(TerrainClass {
-                    land_cover: if meadow { 1 } else { 2 },
-                    slope_deg: if meadow { 0.0 } else { 6.0 },
-                    slope_class: if meadow { 0 } else { 1 },
-                }),
-                ends: [(i as f64, 0.0); 2],
-            }
-        })
-        .collect();
-    let seg = |description: &str, lc: &str, slope| SegmentDescription {
-        description: description.into(),
-        land_covers: vec![lc.into()],
+    .unwrap()
+}
+
+/// Kept sample `i` of recording 0 at t = i s, x = i m, on a land cover and a slope class.
+fn on(i: usize, land_cover: u8, slope_class: i32) -> Sample {
+    Sample {
+        recording: 0,
+        t: i as f64,
+        x: i as f64,
+        y: 0.0,
+        heading_deg: 90.0,
+        turn_deg: 0.0,
+        values: [1.0, -2.0, 0.01],
+        dropped: None,
+        terrain: Some(TerrainClass {
+            land_cover,
+            slope_deg: 6.0 * slope_class as f64,
+            slope_class,
+        }),
+        ends: [(i as f64, 0.0); 2],
+    }
+}
+
+fn description(name: &str, land_covers: &[&str], slope: SlopeSign) -> SegmentDescription {
+    SegmentDescription {
+        description: name.into(),
+        land_covers: land_covers.iter().map(|a| a.to_string()).collect(),
         slope,
         min_classes: 1,
-    };
+    }
+}
+
+/// Which samples may lie in a segment, by hand: its land cover among the description's, its
+/// slope class of the description's sign (−1, 0, 1 against each sign), and kept or dropped only
+/// as a boundary sample (mixed land cover); any other drop, or no terrain, never.
+#[test]
+fn a_sample_matches_a_description_by_land_cover_slope_sign_and_drop_reason() {
+    use SlopeSign::{Any, Negative, None as Level, Positive};
+    let codes = [1u8, 3];
+    // (slope class, sign, matches)
+    let signs = [
+        (-1, Negative, true),
+        (0, Negative, false),
+        (1, Negative, false),
+        (-1, Level, false),
+        (0, Level, true),
+        (1, Level, false),
+        (-1, Positive, false),
+        (0, Positive, false),
+        (1, Positive, true),
+        (-1, Any, true),
+        (0, Any, true),
+        (1, Any, true),
+    ];
+    for (class, sign, expected) in signs {
+        let d = description("d", &["M", "W"], sign);
+        for lc in [1, 3] {
+            assert_eq!(
+                matches(&on(0, lc, class), &d, &codes),
+                expected,
+                "{lc} {class} {sign:?}"
+            );
+        }
+        // Forest is not among the description's land covers, whatever its slope.
+        assert!(!matches(&on(0, 2, class), &d, &codes), "F {class} {sign:?}");
+    }
+    let d = description("d", &["M", "W"], Any);
+    for reason in DropReason::ALL {
+        let mut s = on(0, 1, 0);
+        s.dropped = Some(reason);
+        let expected = reason == DropReason::MixedLandCover;
+        assert_eq!(matches(&s, &d, &codes), expected, "dropped as {reason:?}");
+    }
+    let mut unclassified = on(0, 1, 0);
+    unclassified.terrain = None;
+    assert!(!matches(&unclassified, &d, &codes));
+}
+
+/// Segments never touch, on either side, and a drop other than a boundary one splits a run:
+/// water samples 5–9 are the only run the first description (W) has, so for every seed its
+/// segment is exactly 5–9 (4 m, under the 6 m cap). The second (M or W, any slope) then has
+/// 0–3 and 11–14 free, 4 samples each, one short of a segment: unmatched, while with sample 4
+/// or sample 10 free (a neighbour test broken on either side) it would find 5. With a 16th
+/// sample, 11–15 is a segment. A sample dropped as stationary in a 9-sample meadow run leaves
+/// two runs of 4 (unmatched); dropped as a boundary sample, it leaves a run of 9.
+#[test]
+fn a_segment_s_neighbours_and_dropped_samples_are_never_in_the_next_segment() {
+    let site = three_class_site();
     let cfg = ValidationConfig {
         max_length_m: 6.0,
         segments: vec![
-            seg("M, no slope", "M", SlopeSign::None),
-            seg("F, positive slope", "F", SlopeSign::Positive),
-            seg("F, negative slope", "F", SlopeSign::Negative),
+            description("W", &["W"], SlopeSign::Any),
+            description("M or W", &["M", "W"], SlopeSign::Any),
+        ],
+        ..Default::default()
+    };
+    let drive = |n: usize| -> Vec<Sample> {
+        (0..n)
+            .map(|i| on(i, if (5..=9).contains(&i) { 3 } else { 1 }, 0))
+            .collect()
+    };
+    for seed in 0..20 {
+        let h = select_segments(&drive(15), &cfg, &site, 1.0, seed);
+        assert_eq!(h.segments.len(), 1, "seed {seed}: {h:?}");
+        assert_eq!(h.segments[0].samples, (5..=9).collect::<Vec<_>>());
+        assert_eq!(h.segments[0].length_m, 4.0);
+        assert_eq!(h.unmatched, [1], "seed {seed}");
+        let h = select_segments(&drive(16), &cfg, &site, 1.0, seed);
+        assert_eq!(h.segments[1].samples, (11..=15).collect::<Vec<_>>());
+        assert!(h.unmatched.is_empty());
+    }
+    let cfg = ValidationConfig {
+        max_length_m: 6.0,
+        segments: vec![description("M", &["M"], SlopeSign::None)],
+        ..Default::default()
+    };
+    for (reason, matched) in [
+        (DropReason::Stationary, false),
+        (DropReason::MixedLandCover, true),
+    ] {
+        let mut samples: Vec<Sample> = (0..9).map(|i| on(i, 1, 0)).collect();
+        samples[4].dropped = Some(reason);
+        for seed in 0..20 {
+            let h = select_segments(&samples, &cfg, &site, 1.0, seed);
+            assert_eq!(
+                h.segments.len() == 1,
+                matched,
+                "{reason:?}, seed {seed}: {h:?}"
+            );
+        }
+    }
+}
+
+/// Segment selection on a hand-made drive: 30 samples 1 m apart, the first 15 on meadow (M) on
+/// the level with a time gap after sample 6, the last 15 on forest (F) uphill. "M, no slope"
+/// must come from one of the two meadow runs (the gap splits them), "F, positive slope" from the
+/// forest without touching the meadow segment, and "F, negative slope" has no stretch.
+#[test]
+fn segments_are_drawn_from_matching_runs_and_never_touch() {
+    let site = three_class_site();
+    let samples: Vec<Sample> = (0..30)
+        .map(|i| {
+            let meadow = i < 15;
+            let mut s = on(i, if meadow { 1 } else { 2 }, if meadow { 0 } else { 1 });
+            // A 5 s gap between samples 6 and 7.
+            s.t += if i >= 7 { 5.0 } else { 0.0 };
+            s
+        })
+        .collect();
+    let cfg = ValidationConfig {
+        max_length_m: 6.0,
+        segments: vec![
+            description("M, no slope", &["M"], SlopeSign::None),
+            description("F, positive slope", &["F"], SlopeSign::Positive),
+            description("F, negative slope", &["F"], SlopeSign::Negative),
         ],
         ..Default::default()
     };
