@@ -466,3 +466,36 @@ fn segments_are_drawn_from_matching_runs_and_never_touch() {
         );
     }
 }
+
+/// A run is drawn with probability proportional to its usable length (capped at the maximum
+/// segment length, plus 1 mm): a 5-sample run of 4 m and, after a time gap, a 100-sample run of
+/// 99 m capped at 40 m, so the long one is drawn with p = 40.001 / 44.002 = 0.909. Over 400
+/// seeds its share is within 0.06 of that (3.6 binomial σ of 0.0144; seen 0.9075), where equal
+/// weights would give 0.5.
+#[test]
+fn a_run_is_drawn_in_proportion_to_its_usable_length() {
+    let site = three_class_site();
+    let samples: Vec<Sample> = (0..105)
+        .map(|i| {
+            let mut s = on(i, 1, 0);
+            s.t += if i >= 5 { 10.0 } else { 0.0 };
+            s
+        })
+        .collect();
+    let cfg = ValidationConfig {
+        max_length_m: 40.0,
+        segments: vec![description("M", &["M"], SlopeSign::Any)],
+        ..Default::default()
+    };
+    let seeds = 400;
+    let long = (0..seeds)
+        .filter(|&seed| {
+            let h = select_segments(&samples, &cfg, &site, 1.0, seed);
+            let first = h.segments[0].samples[0];
+            assert!(first == 0 || first >= 5, "seed {seed}: {h:?}");
+            first >= 5
+        })
+        .count();
+    let share = long as f64 / seeds as f64;
+    assert!((share - 40.001 / 44.002).abs() < 0.06, "share {share}");
+}
