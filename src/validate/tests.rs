@@ -471,7 +471,8 @@ fn segments_are_drawn_from_matching_runs_and_never_touch() {
 /// segment length, plus 1 mm): a 5-sample run of 4 m and, after a time gap, a 100-sample run of
 /// 99 m capped at 40 m, so the long one is drawn with p = 40.001 / 44.002 = 0.909. Over 400
 /// seeds its share is within 0.06 of that (3.6 binomial σ of 0.0144; seen 0.9075), where equal
-/// weights would give 0.5.
+/// weights would give 0.5. Inside a run the window starts at a random sample from which the
+/// full 40 m still fits, and is the full 40 m.
 #[test]
 fn a_run_is_drawn_in_proportion_to_its_usable_length() {
     let site = three_class_site();
@@ -488,14 +489,23 @@ fn a_run_is_drawn_in_proportion_to_its_usable_length() {
         ..Default::default()
     };
     let seeds = 400;
-    let long = (0..seeds)
-        .filter(|&seed| {
-            let h = select_segments(&samples, &cfg, &site, 1.0, seed);
-            let first = h.segments[0].samples[0];
-            assert!(first == 0 || first >= 5, "seed {seed}: {h:?}");
-            first >= 5
-        })
-        .count();
+    let (mut starts, mut long) = (std::collections::BTreeSet::new(), 0);
+    for seed in 0..seeds {
+        let seg = &select_segments(&samples, &cfg, &site, 1.0, seed).segments[0];
+        let (first, last) = (seg.samples[0], seg.samples[seg.samples.len() - 1]);
+        if first < 5 {
+            // The short run whole.
+            assert_eq!((first, last, seg.length_m), (0, 4, 4.0), "seed {seed}");
+        } else {
+            // A full 40 m window, from a start at which one still fits: 5 … 104 − 40 = 64.
+            assert_eq!((last - first, seg.length_m), (40, 40.0), "seed {seed}");
+            starts.insert(first);
+            long += 1;
+        }
+    }
     let share = long as f64 / seeds as f64;
     assert!((share - 40.001 / 44.002).abs() < 0.06, "share {share}");
+    // Starts spread over the whole range (59 of its 60 values seen), not one place.
+    assert!(starts.len() >= 50, "{starts:?}");
+    assert_eq!((starts.first(), starts.last()), (Some(&5), Some(&64)));
 }
