@@ -509,3 +509,58 @@ fn a_run_is_drawn_in_proportion_to_its_usable_length() {
     assert!(starts.len() >= 50, "{starts:?}");
     assert_eq!((starts.first(), starts.last()), (Some(&5), Some(&64)));
 }
+
+/// A description that asks for two land covers (`min_classes = 2`) gets a window that crosses
+/// from one to the other: meadow 0–19 then water 20–29 at 1 m, windows of at most 6 m, so the
+/// segment holds sample 19 and sample 20 (a window inside one land cover has 5 samples or more
+/// but one class, and is drawn again).
+#[test]
+fn a_segment_asked_for_two_land_covers_crosses_a_boundary() {
+    let site = three_class_site();
+    let samples: Vec<Sample> = (0..30)
+        .map(|i| on(i, if i < 20 { 1 } else { 3 }, 0))
+        .collect();
+    let mut d = description("M and W", &["M", "W"], SlopeSign::Any);
+    d.min_classes = 2;
+    let cfg = ValidationConfig {
+        max_length_m: 6.0,
+        segments: vec![d],
+        ..Default::default()
+    };
+    let mut matched = 0;
+    for seed in 0..50 {
+        let h = select_segments(&samples, &cfg, &site, 1.0, seed);
+        if let Some(seg) = h.segments.first() {
+            assert!(
+                seg.samples.contains(&19) && seg.samples.contains(&20),
+                "seed {seed}: {:?}",
+                seg.samples
+            );
+            matched += 1;
+        }
+    }
+    // A crossing window is 1 in 4 of the draws, 20 draws per description: rarely unmatched.
+    assert!(matched >= 45, "{matched} of 50 matched");
+}
+
+/// Holding out marks exactly the segments' samples, and a sample already dropped keeps the
+/// earlier reason (a boundary sample in a segment stays a boundary sample).
+#[test]
+fn holding_out_drops_exactly_the_segments_samples() {
+    let mut samples: Vec<Sample> = (0..12).map(|i| on(i, 1, 0)).collect();
+    samples[3].dropped = Some(DropReason::MixedLandCover);
+    let h = HoldOut {
+        segments: vec![Segment {
+            description: 0,
+            samples: (2..=6).collect(),
+            length_m: 4.0,
+        }],
+        unmatched: vec![],
+    };
+    hold_out(&mut samples, &h);
+    let dropped: Vec<Option<DropReason>> = samples.iter().map(|s| s.dropped).collect();
+    let mut expected = vec![None; 12];
+    expected[2..=6].fill(Some(DropReason::HeldOut));
+    expected[3] = Some(DropReason::MixedLandCover);
+    assert_eq!(dropped, expected);
+}
